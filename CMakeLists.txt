@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled on purpose: Debian's PCLConfig pulls VTK, whose VTK::mpi target
+# needs MPI::MPI_C, which FindMPI only provides when C is enabled.
+project(featbench VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io)
+find_package(CGAL REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(GTest REQUIRED)
+
+# Provenance baked in at configure time (the report also records it at run time).
+execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  OUTPUT_VARIABLE FB_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT FB_GIT_COMMIT)
+  set(FB_GIT_COMMIT "unknown")
+endif()
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
+set(FB_CXX_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}")
+string(STRIP "${FB_CXX_FLAGS}" FB_CXX_FLAGS)
+
+# The default suite is a JSON file embedded into the binary.
+file(READ ${CMAKE_SOURCE_DIR}/suites/default.json FB_DEFAULT_SUITE_JSON)
+configure_file(harness/build_info.cpp.in ${CMAKE_BINARY_DIR}/generated/build_info.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/suites/default.json)
+
+set(FB_DATA_DIR "/usr/share/doc/opencv-doc/examples" CACHE PATH "Root of the opencv-doc examples (real data)")
+
+add_library(featbench_core STATIC
+  ${CMAKE_BINARY_DIR}/generated/build_info.cpp
+  harness/params.cpp
+  harness/registry.cpp
+  harness/suite.cpp
+  harness/runner.cpp
+  harness/transforms2d.cpp
+  harness/geometry2d.cpp
+  harness/repeatability2d.cpp
+  harness/task_repeatability2d.cpp
+  harness/builtin.cpp
+  harness/util.cpp
+  detectors/corner_selection.cpp
+  detectors/harris.cpp
+  detectors/harris_opencv.cpp
+  detectors/opencv_detectors.cpp
+  datasets/images2d.cpp
+  reports/report.cpp
+  reports/provenance.cpp
+)
+target_include_directories(featbench_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(featbench_core PUBLIC FB_DATA_DIR="${FB_DATA_DIR}" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(featbench_core PUBLIC
+  ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_options(featbench_core PRIVATE -Wall -Wextra)
+# Only provenance.cpp includes PCL/CGAL headers (their version macros; CGAL is header-only
+# and CGAL::CGAL adds -isystem /usr/include and -frounding-math, so it is not linked here);
+# or put heavy headers in few translation units.
+find_path(FB_PCL_CONFIG_DIR pcl/pcl_config.h HINTS ${PCL_INCLUDE_DIRS} REQUIRED)
+set_source_files_properties(reports/provenance.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+
+add_executable(featbench harness/main.cpp)
+target_link_libraries(featbench PRIVATE featbench_core CLI11::CLI11)
+target_compile_options(featbench PRIVATE -Wall -Wextra)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(bench)

@@ -1,0 +1,2 @@
+add_executable(featbench_bench bench_detectors.cpp bench_repeatability.cpp)
+target_link_libraries(featbench_bench PRIVATE featbench_core benchmark::benchmark_main)

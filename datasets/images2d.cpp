@@ -1,0 +1,322 @@
+#include "datasets/images2d.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <sys/stat.h>
+
+#include "harness/errors.hpp"
+
+namespace fb {
+
+std::string opencv_doc_dir() {
+  const char* env = std::getenv("FEATBENCH_DATA_DIR");
+  return env && *env ? std::string(env) : std::string(FB_DATA_DIR);
+}
+
+static bool file_exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+cv::Mat read_image(const std::string& path) {
+  if (!file_exists(path))
+    throw InputError(path, "image file not found (install Debian's opencv-doc or set FEATBENCH_DATA_DIR)");
+  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  if (img.empty()) throw InputError(path, "cannot decode image (truncated or not an image)");
+  return img;
+}
+
+cv::Matx33d read_homography(const std::string& path) {
+  if (!file_exists(path)) throw InputError(path, "homography file not found");
+  cv::Mat H;
+  const bool is_xml = path.size() > 4 && (path.substr(path.size() - 4) == ".xml" || path.substr(path.size() - 4) == ".yml");
+  if (is_xml) {
+    try {
+      cv::FileStorage fs(path, cv::FileStorage::READ);
+      if (!fs.isOpened()) throw InputError(path, "cannot open homography file");
+      cv::FileNode root = fs.root();
+      for (auto it = root.begin(); it != root.end(); ++it) {
+        if ((*it).isMap() || (*it).isSeq()) {
+          (*it) >> H;
+          if (!H.empty()) break;
+        }
+      }
+    } catch (const cv::Exception& e) {
+      throw InputError(path, std::string("malformed homography file: ") + e.what());
+    }
+  } else {
+    std::ifstream in(path);
+    std::vector<double> v;
+    double x;
+    while (in >> x) v.push_back(x);
+    if (v.size() == 9) H = cv::Mat(3, 3, CV_64F, v.data()).clone();
+  }
+  if (H.rows != 3 || H.cols != 3) throw InputError(path, "expected a 3x3 homography matrix");
+  H.convertTo(H, CV_64F);
+  cv::Matx33d out;
+  for (int i = 0; i < 9; ++i) out.val[i] = H.at<double>(i / 3, i % 3);
+  if (!std::isfinite(cv::determinant(out)) || std::fabs(cv::determinant(out)) < 1e-12)
+    throw InputError(path, "homography is singular or not finite");
+  return out * (1.0 / out(2, 2));
+}
+
+namespace {
+
+// Smooth multi-octave value noise in [0, 1].
+cv::Mat fractal_noise(cv::Size size, cv::RNG& rng, int octaves, double base_cell) {
+  cv::Mat acc = cv::Mat::zeros(size, CV_32F);
+  double amp = 1.0, total = 0.0, cell = base_cell;
+  for (int o = 0; o < octaves; ++o) {
+    const int gw = std::max(2, static_cast<int>(size.width / cell) + 2);
+    const int gh = std::max(2, static_cast<int>(size.height / cell) + 2);
+    cv::Mat g(gh, gw, CV_32F);
+    rng.fill(g, cv::RNG::UNIFORM, 0.0, 1.0);
+    cv::Mat up;
+    cv::resize(g, up, cv::Size(static_cast<int>(gw * cell), static_cast<int>(gh * cell)), 0, 0, cv::INTER_CUBIC);
+    acc += amp * up(cv::Rect(0, 0, size.width, size.height));
+    total += amp;
+    amp *= 0.55;
+    cell = std::max(2.0, cell / 2.0);
+  }
+  acc /= total;
+  cv::normalize(acc, acc, 0, 1, cv::NORM_MINMAX);
+  return acc;
+}
+
+cv::Scalar random_colour(cv::RNG& rng) { return cv::Scalar(rng.uniform(0, 256), rng.uniform(0, 256), rng.uniform(0, 256)); }
+
+cv::Mat to_bgr(const cv::Mat& f01, const cv::Scalar& lo, const cv::Scalar& hi) {
+  std::vector<cv::Mat> ch(3);
+  for (int c = 0; c < 3; ++c) ch[c] = f01 * (hi[c] - lo[c]) + lo[c];
+  cv::Mat f, out;
+  cv::merge(ch, f);
+  f.convertTo(out, CV_8UC3);
+  return out;
+}
+
+}  // namespace
+
+cv::Mat synthetic_image(SyntheticKind kind, cv::Size size, std::uint64_t seed) {
+  cv::RNG rng(seed ? seed : 0x9E3779B97F4A7C15ULL);
+  const double diag = std::hypot(size.width, size.height);
+  cv::Mat img;
+  if (kind == SyntheticKind::Noise) {
+    return to_bgr(fractal_noise(size, rng, 5, diag / 8), random_colour(rng) * 0.3, cv::Scalar(230, 230, 230));
+  }
+  if (kind == SyntheticKind::Checkerboard) {
+    // A rotated checkerboard with random cell size, drawn 4x supersampled so
+    // corners fall at subpixel positions.
+    const int ss = 4;
+    const double cell = rng.uniform(16.0, 48.0) * ss;
+    const double ang = rng.uniform(-0.6, 0.6);
+    const cv::Point2d off(rng.uniform(0.0, cell), rng.uniform(0.0, cell));
+    cv::Mat big(size.height * ss, size.width * ss, CV_8U);
+    const double c = std::cos(ang), s = std::sin(ang);
+    const int lo = rng.uniform(10, 90), hi = rng.uniform(160, 250);
+    for (int y = 0; y < big.rows; ++y) {
+      uchar* row = big.ptr<uchar>(y);
+      for (int x = 0; x < big.cols; ++x) {
+        const double u = c * x + s * y + off.x, v = -s * x + c * y + off.y;
+        const long iu = static_cast<long>(std::floor(u / cell)), iv = static_cast<long>(std::floor(v / cell));
+        row[x] = static_cast<uchar>(((iu + iv) & 1) ? hi : lo);
+      }
+    }
+    cv::Mat g;
+    cv::resize(big, g, size, 0, 0, cv::INTER_AREA);
+    cv::cvtColor(g, img, cv::COLOR_GRAY2BGR);
+    return img;
+  }
+  // Shapes: textured background with filled polygons, ellipses, rectangles and
+  // striped patches in random colours.
+  img = to_bgr(fractal_noise(size, rng, 4, diag / 6), random_colour(rng) * 0.5, random_colour(rng) * 0.5 + cv::Scalar(100, 100, 100));
+  const int n = 12 + rng.uniform(0, 10);
+  for (int k = 0; k < n; ++k) {
+    const cv::Point c(rng.uniform(0, size.width), rng.uniform(0, size.height));
+    const int r = rng.uniform(static_cast<int>(diag / 40), static_cast<int>(diag / 10));
+    const cv::Scalar col = random_colour(rng);
+    switch (rng.uniform(0, 4)) {
+      case 0: {
+        std::vector<cv::Point> poly;
+        const int m = rng.uniform(3, 8);
+        for (int i = 0; i < m; ++i) {
+          const double a = 2 * CV_PI * (i + rng.uniform(0.0, 0.6)) / m;
+          const double rr = r * rng.uniform(0.5, 1.0);
+          poly.emplace_back(c.x + static_cast<int>(rr * std::cos(a)), c.y + static_cast<int>(rr * std::sin(a)));
+        }
+        cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, col, cv::LINE_AA);
+        break;
+      }
+      case 1:
+        cv::ellipse(img, c, cv::Size(r, std::max(3, static_cast<int>(r * rng.uniform(0.3, 1.0)))), rng.uniform(0.0, 180.0), 0,
+                    360, col, cv::FILLED, cv::LINE_AA);
+        break;
+      case 2: {
+        cv::RotatedRect rr(c, cv::Size2f(static_cast<float>(r * 2), static_cast<float>(r * rng.uniform(0.4, 1.4))),
+                           static_cast<float>(rng.uniform(0.0, 180.0)));
+        cv::Point2f v[4];
+        rr.points(v);
+        std::vector<cv::Point> poly(v, v + 4);
+        cv::fillConvexPoly(img, poly, col, cv::LINE_AA);
+        break;
+      }
+      default: {  // striped disc
+        cv::Mat mask = cv::Mat::zeros(size, CV_8U);
+        cv::circle(mask, c, r, cv::Scalar(255), cv::FILLED, cv::LINE_AA);
+        const double period = rng.uniform(6.0, 18.0), ang = rng.uniform(0.0, CV_PI);
+        const cv::Scalar col2 = random_colour(rng);
+        const cv::Rect box = cv::Rect(c.x - r, c.y - r, 2 * r + 1, 2 * r + 1) & cv::Rect(0, 0, size.width, size.height);
+        for (int y = box.y; y < box.y + box.height; ++y)
+          for (int x = box.x; x < box.x + box.width; ++x) {
+            const uchar m = mask.at<uchar>(y, x);
+            if (!m) continue;
+            const double t = std::cos(2 * CV_PI * (x * std::cos(ang) + y * std::sin(ang)) / period) > 0 ? 1.0 : 0.0;
+            const cv::Scalar s = t > 0 ? col : col2;
+            cv::Vec3b& p = img.at<cv::Vec3b>(y, x);
+            const double w = m / 255.0;
+            for (int ch = 0; ch < 3; ++ch) p[ch] = cv::saturate_cast<uchar>((1 - w) * p[ch] + w * s[ch]);
+          }
+        break;
+      }
+    }
+  }
+  return img;
+}
+
+namespace {
+
+class Synthetic final : public ImageDataset {
+ public:
+  Synthetic(int count, cv::Size size, std::string kind) : count_(count), size_(size), kind_(std::move(kind)) {}
+  size_t count() const override { return static_cast<size_t>(count_); }
+  std::vector<ImageItem> load(std::uint64_t seed) const override {
+    std::vector<ImageItem> out;
+    static const char* names[] = {"shapes", "checkerboard", "noise"};
+    for (int i = 0; i < count_; ++i) {
+      SyntheticKind k;
+      int ki;
+      if (kind_ == "mixed") ki = i % 3;
+      else ki = kind_ == "shapes" ? 0 : kind_ == "checkerboard" ? 1 : 2;
+      k = static_cast<SyntheticKind>(ki);
+      const std::uint64_t s = seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(i) * 0xBF58476D1CE4E5B9ULL + 1;
+      out.push_back({std::string(names[ki]) + "-" + std::to_string(i), synthetic_image(k, size_, s), std::nullopt});
+    }
+    return out;
+  }
+
+ private:
+  int count_;
+  cv::Size size_;
+  std::string kind_;
+};
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+std::string stem(const std::string& file) {
+  const auto slash = file.find_last_of('/');
+  std::string base = slash == std::string::npos ? file : file.substr(slash + 1);
+  const auto dot = base.find_last_of('.');
+  return dot == std::string::npos ? base : base.substr(0, dot);
+}
+
+class OpenCvDocImages final : public ImageDataset {
+ public:
+  OpenCvDocImages(std::vector<std::string> files, int max_side) : files_(std::move(files)), max_side_(max_side) {}
+  void check() const override {
+    for (const auto& f : files_) {
+      const std::string p = opencv_doc_dir() + "/data/" + f;
+      if (!file_exists(p)) throw InputError(p, "image file not found (install Debian's opencv-doc or set FEATBENCH_DATA_DIR)");
+    }
+  }
+  size_t count() const override { return files_.size(); }
+  std::vector<ImageItem> load(std::uint64_t) const override {
+    std::vector<ImageItem> out;
+    for (const auto& f : files_) {
+      cv::Mat img = read_image(opencv_doc_dir() + "/data/" + f);
+      const int side = std::max(img.cols, img.rows);
+      if (max_side_ > 0 && side > max_side_) {
+        const double s = static_cast<double>(max_side_) / side;
+        cv::resize(img, img, cv::Size(), s, s, cv::INTER_AREA);
+      }
+      out.push_back({stem(f), img, std::nullopt});
+    }
+    return out;
+  }
+
+ private:
+  std::vector<std::string> files_;
+  int max_side_;
+};
+
+class Graffiti final : public ImageDataset {
+ public:
+  void check() const override {
+    for (const char* f : {"graf1.png", "graf3.png", "H1to3p.xml"}) {
+      const std::string p = opencv_doc_dir() + "/data/" + f;
+      if (!file_exists(p)) throw InputError(p, "file not found (install Debian's opencv-doc or set FEATBENCH_DATA_DIR)");
+    }
+  }
+  size_t count() const override { return 1; }
+  bool has_pairs() const override { return true; }
+  std::vector<ImageItem> load(std::uint64_t) const override {
+    const std::string d = opencv_doc_dir() + "/data/";
+    ImageItem item{"graf1", read_image(d + "graf1.png"), ImagePairGT{"graf3", read_image(d + "graf3.png"),
+                                                                      read_homography(d + "H1to3p.xml")}};
+    return {item};
+  }
+};
+
+}  // namespace
+
+void register_datasets2d(Registry& r) {
+  {
+    ComponentInfo i;
+    i.name = "synthetic2d";
+    i.doc = "seeded procedural images: textured shapes, rotated checkerboards, fractal noise";
+    i.origin = "native";
+    i.params.add_int("count", 3, 1, 1000, "number of images")
+        .add_int("width", 640, 32, 8192, "image width (px)")
+        .add_int("height", 480, 32, 8192, "image height (px)")
+        .add_enum("kind", "mixed", {"mixed", "shapes", "checkerboard", "noise"}, "mixed cycles through the three kinds");
+    r.add<ImageDataset>(i, [](const ParamSet& p) {
+      return std::make_unique<Synthetic>(p.get_int("count"), cv::Size(p.get_int("width"), p.get_int("height")),
+                                         p.get_string("kind"));
+    });
+  }
+  {
+    ComponentInfo i;
+    i.name = "opencv-doc";
+    i.doc = "natural images shipped by Debian's opencv-doc (examples/data), optionally downscaled";
+    i.origin = "opencv-doc";
+    i.params.add_string("images", "leuvenA.jpg,graf1.png,building.jpg",
+                        "comma-separated file names under examples/data/")
+        .add_int("max_side", 800, 0, 16384, "downscale (INTER_AREA) so the longer side is at most this (0: never)");
+    i.check = [](const ParamSet& p, const std::string& path) {
+      if (split_list(p.get_string("images")).empty()) throw InputError(path + ".images", "no image named");
+    };
+    r.add<ImageDataset>(i, [](const ParamSet& p) {
+      return std::make_unique<OpenCvDocImages>(split_list(p.get_string("images")), p.get_int("max_side"));
+    });
+  }
+  {
+    ComponentInfo i;
+    i.name = "graffiti";
+    i.doc = "the Oxford Graffiti pair graf1 -> graf3 (30 deg viewpoint) with its published homography H1to3p.xml";
+    i.origin = "opencv-doc";
+    r.add<ImageDataset>(i, [](const ParamSet&) { return std::make_unique<Graffiti>(); });
+  }
+}
+
+}  // namespace fb

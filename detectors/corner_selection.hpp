@@ -1,0 +1,33 @@
+#pragma once
+// Corner selection shared by `harris` and `harris.opencv`, so that the two
+// differ only in how the response R is computed: thresholding (absolute,
+// relative to the maximum, or the N strongest), 8-neighbourhood non-maximum
+// suppression, and optional subpixel refinement by a quadratic fit of R over
+// the 3x3 neighbourhood.
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "harness/params.hpp"
+
+namespace fb {
+
+struct CornerSelection {
+  enum class Mode { Absolute, Relative, TopN };
+  Mode mode = Mode::Relative;
+  double threshold = 0.01;  // Absolute: R > threshold; Relative: R > threshold * max(R)
+  int top_n = 1000;         // TopN: the N strongest local maxima with R > 0
+  bool subpixel = true;
+  int border = 3;      // pixels at the image border that never hold a corner
+  float size = 12.f;   // keypoint diameter reported for every corner (px)
+};
+
+// Adds threshold_mode, threshold, top_n and subpixel to a schema.
+void add_corner_selection_params(ParamSchema& s);
+// Rejects settings that do not apply to the chosen mode (threshold with top-n, top_n otherwise).
+void check_corner_selection_params(const ParamSet& p, const std::string& path);
+CornerSelection corner_selection_from(const ParamSet& p, int border, float size);
+
+// R: CV_32F response map. Returns keypoints (response = R at the maximum).
+std::vector<cv::KeyPoint> select_corners(const cv::Mat& R, const CornerSelection& sel);
+
+}  // namespace fb

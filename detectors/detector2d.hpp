@@ -1,0 +1,40 @@
+#pragma once
+// The 2D keypoint detector interface.
+//
+// Contract: detect() takes an 8-bit single-channel image and returns keypoints
+// in OpenCV's convention: pt in pixel coordinates with pixel centres at
+// integers; size = diameter (px) of the region the detector measured (the
+// evaluation uses a circle of radius magnification * size / 2); angle in
+// degrees, or -1 when the detector gives no orientation; response = the
+// detector's own strength. A detector is const after construction and
+// detect() may be called concurrently from several threads.
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "harness/registry.hpp"
+
+namespace fb {
+
+class Detector2D {
+ public:
+  virtual ~Detector2D() = default;
+  virtual std::vector<cv::KeyPoint> detect(const cv::Mat& gray8) const = 0;
+  // True when size follows the image scale (scale-covariant detectors).
+  virtual bool provides_scale() const = 0;
+  virtual bool provides_orientation() const = 0;
+};
+
+template <>
+struct Kind<Detector2D> {
+  static constexpr const char* name = "detector2d";
+};
+
+// Sorts keypoints into a canonical order (response descending, then position,
+// size, angle) so that results never depend on a library's thread scheduling.
+void canonical_order(std::vector<cv::KeyPoint>& kps);
+
+void register_harris(Registry& r);
+void register_harris_opencv(Registry& r);
+void register_opencv_detectors(Registry& r);
+
+}  // namespace fb

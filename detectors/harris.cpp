@@ -1,0 +1,141 @@
+// `harris`: native Harris & Stephens corner detector with Gaussian windows.
+//
+// C. Harris and M. Stephens, "A combined corner and edge detector", Alvey
+// Vision Conference, 1988; as presented in C. Schmid's "Instance-level
+// recognition" slides (seed 001): gradients by Gaussian derivatives of scale
+// sigma_d, the second-moment matrix
+//   A = G(sigma_i) * [Ix^2  IxIy; IxIy  Iy^2],
+// and the cornerness R = det(A) - alpha * trace(A)^2, alpha in [0.04, 0.06].
+// Corners are 8-neighbourhood maxima of R above a threshold (absolute,
+// relative to the maximum, or the top N), optionally refined to subpixel.
+//
+// Conventions: intensities are scaled to [0, 1] and derivatives are
+// scale-normalised (multiplied by sigma_d), so absolute thresholds do not
+// depend on the bit depth or on sigma_d. Harris has no scale: every keypoint
+// gets the fixed diameter 2 * region_scale * sigma_i (the extent of the
+// integration window), which the region-overlap repeatability uses.
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+#include "detectors/corner_selection.hpp"
+#include "detectors/detector2d.hpp"
+
+namespace fb {
+namespace {
+
+struct HarrisOptions {
+  double sigma_d = 1.0;  // derivative scale (px), (0.3, 10]
+  double sigma_i = 2.0;  // integration scale (px), [0.5, 20]
+  double alpha = 0.04;   // [0.04, 0.06]
+  double region_scale = 3.0;
+  CornerSelection selection;
+};
+
+// Correlation kernel of the first Gaussian derivative, normalised so that it
+// returns exactly 1 on the ramp I(x) = x.
+cv::Mat derivative_kernel(double sigma, int r) {
+  cv::Mat k(2 * r + 1, 1, CV_32F);
+  double moment = 0;
+  for (int i = -r; i <= r; ++i) {
+    const double v = i * std::exp(-0.5 * i * i / (sigma * sigma));
+    k.at<float>(i + r) = static_cast<float>(v);
+    moment += v * i;
+  }
+  k /= moment;
+  return k;
+}
+
+cv::Mat smoothing_kernel(double sigma, int r) {
+  cv::Mat k(2 * r + 1, 1, CV_32F);
+  double sum = 0;
+  for (int i = -r; i <= r; ++i) {
+    const double v = std::exp(-0.5 * i * i / (sigma * sigma));
+    k.at<float>(i + r) = static_cast<float>(v);
+    sum += v;
+  }
+  k /= sum;
+  return k;
+}
+
+class Harris final : public Detector2D {
+ public:
+  explicit Harris(HarrisOptions o) : o_(o) {
+    const int rd = std::max(1, static_cast<int>(std::ceil(3.0 * o_.sigma_d)));
+    kd_ = derivative_kernel(o_.sigma_d, rd);
+    kg_ = smoothing_kernel(o_.sigma_d, rd);
+    kd_ *= static_cast<float>(o_.sigma_d);  // scale normalisation
+  }
+
+  std::vector<cv::KeyPoint> detect(const cv::Mat& gray8) const override {
+    CV_Assert(gray8.type() == CV_8UC1);
+    cv::Mat img;
+    gray8.convertTo(img, CV_32F, 1.0 / 255.0);
+    cv::Mat ix, iy;
+    cv::sepFilter2D(img, ix, CV_32F, kd_, kg_, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    cv::sepFilter2D(img, iy, CV_32F, kg_, kd_, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    cv::Mat xx(img.size(), CV_32F), xy(img.size(), CV_32F), yy(img.size(), CV_32F);
+    for (int y = 0; y < img.rows; ++y) {
+      const float* px = ix.ptr<float>(y);
+      const float* py = iy.ptr<float>(y);
+      float* a = xx.ptr<float>(y);
+      float* b = xy.ptr<float>(y);
+      float* c = yy.ptr<float>(y);
+      for (int x = 0; x < img.cols; ++x) {
+        a[x] = px[x] * px[x];
+        b[x] = px[x] * py[x];
+        c[x] = py[x] * py[x];
+      }
+    }
+    const cv::Size k(0, 0);
+    cv::GaussianBlur(xx, xx, k, o_.sigma_i, o_.sigma_i, cv::BORDER_REFLECT_101);
+    cv::GaussianBlur(xy, xy, k, o_.sigma_i, o_.sigma_i, cv::BORDER_REFLECT_101);
+    cv::GaussianBlur(yy, yy, k, o_.sigma_i, o_.sigma_i, cv::BORDER_REFLECT_101);
+    cv::Mat R(img.size(), CV_32F);
+    const float alpha = static_cast<float>(o_.alpha);
+    for (int y = 0; y < img.rows; ++y) {
+      const float* a = xx.ptr<float>(y);
+      const float* b = xy.ptr<float>(y);
+      const float* c = yy.ptr<float>(y);
+      float* r = R.ptr<float>(y);
+      for (int x = 0; x < img.cols; ++x) {
+        const float tr = a[x] + c[x];
+        r[x] = a[x] * c[x] - b[x] * b[x] - alpha * tr * tr;
+      }
+    }
+    return select_corners(R, o_.selection);
+  }
+  bool provides_scale() const override { return false; }
+  bool provides_orientation() const override { return false; }
+
+ private:
+  HarrisOptions o_;
+  cv::Mat kd_, kg_;
+};
+
+}  // namespace
+
+void register_harris(Registry& r) {
+  ComponentInfo info;
+  info.name = "harris";
+  info.doc = "Harris & Stephens corners with Gaussian derivative and integration windows (native)";
+  info.origin = "native";
+  info.params.add_double("sigma_d", 1.0, 0.3, 10.0, "derivative scale sigma_d (px)")
+      .add_double("sigma_i", 2.0, 0.5, 20.0, "integration scale sigma_i of the Gaussian window (px)")
+      .add_double("alpha", 0.04, 0.04, 0.06, "alpha in R = det(A) - alpha trace(A)^2")
+      .add_double("region_scale", 3.0, 0.5, 10.0, "keypoint diameter = 2 * region_scale * sigma_i (px)");
+  add_corner_selection_params(info.params);
+  info.check = check_corner_selection_params;
+  r.add<Detector2D>(info, [](const ParamSet& p) {
+    HarrisOptions o;
+    o.sigma_d = p.get_double("sigma_d");
+    o.sigma_i = p.get_double("sigma_i");
+    o.alpha = p.get_double("alpha");
+    o.region_scale = p.get_double("region_scale");
+    const int border = static_cast<int>(std::ceil(3.0 * std::max(o.sigma_d, o.sigma_i))) + 1;
+    o.selection = corner_selection_from(p, border, static_cast<float>(2.0 * o.region_scale * o.sigma_i));
+    return std::make_unique<Harris>(o);
+  });
+}
+
+}  // namespace fb

@@ -1,0 +1,24 @@
+// Explicit registration of every built-in component (no static initialisers:
+// the linker would drop them from the static library). A new component adds
+// one line here; tests/test_registry.cpp checks the list of names.
+#include "datasets/images2d.hpp"
+#include "detectors/detector2d.hpp"
+#include "harness/registry.hpp"
+#include "harness/task.hpp"
+#include "harness/transforms2d.hpp"
+
+namespace fb {
+
+void register_builtin_components(Registry& r) {
+  // detector2d
+  register_harris(r);
+  register_harris_opencv(r);
+  register_opencv_detectors(r);
+  // transform2d, dataset2d
+  register_transforms2d(r);
+  register_datasets2d(r);
+  // tasks
+  register_repeatability2d(r);
+}
+
+}  // namespace fb

@@ -1,0 +1,141 @@
+// featbench command line: list, run, validate. Exit codes: harness/errors.hpp.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <map>
+
+#include "harness/build_info.hpp"
+#include "harness/errors.hpp"
+#include "harness/runner.hpp"
+#include "reports/report.hpp"
+
+using namespace fb;
+
+namespace {
+
+int cmd_list(bool as_json, const std::string& kind) {
+  const Registry& reg = builtin_registry();
+  const auto comps = reg.list(kind);
+  if (!kind.empty() && comps.empty()) {
+    std::cerr << "featbench list: unknown kind '" << kind << "'\n";
+    return kExitBadInput;
+  }
+  if (as_json) {
+    json a = json::array();
+    for (const auto* c : comps) a.push_back(c->to_json());
+    std::cout << json{{"components", a}}.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::map<std::string, std::vector<const ComponentInfo*>> by_kind;
+  for (const auto* c : comps) by_kind[c->kind].push_back(c);
+  for (const auto& [k, cs] : by_kind) {
+    std::cout << k << ":\n";
+    for (const auto* c : cs) {
+      std::cout << "  " << c->name << "  (" << c->origin << ")  " << c->doc << "\n";
+      if (c->extra.contains("level")) {
+        const auto& l = c->extra["level"];
+        std::cout << "      level: " << l["unit"].get<std::string>() << " in [" << l["min"] << ", " << l["max"]
+                  << "], identity " << l["identity"] << "\n";
+      }
+      for (const auto& p : c->params.specs()) {
+        std::cout << "      " << p.name << " : " << to_string(p.type) << " = " << p.default_value.dump();
+        if (p.min || p.max)
+          std::cout << "  in [" << (p.min ? json(*p.min).dump() : "-inf") << ", " << (p.max ? json(*p.max).dump() : "inf")
+                    << "]";
+        if (!p.choices.empty()) std::cout << "  one of " << json(p.choices).dump();
+        std::cout << "  -- " << p.doc << "\n";
+      }
+    }
+  }
+  return kExitOk;
+}
+
+Suite load(const std::string& path) {
+  return path.empty() ? default_suite(builtin_registry()) : load_suite_file(path, builtin_registry());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"featbench: benchmark and evaluation of feature detectors, descriptors and classifiers"};
+  app.set_version_flag("--version", featbench_version());
+  app.require_subcommand(1);
+
+  auto* list = app.add_subcommand("list", "list every registered component with its parameters");
+  bool list_json = false;
+  std::string list_kind;
+  list->add_flag("--json", list_json, "machine-readable output");
+  list->add_option("--kind", list_kind, "only this kind (detector2d, transform2d, dataset2d, task)");
+
+  auto* run = app.add_subcommand("run", "run a suite (default: the embedded default suite) and write a JSON report");
+  std::string suite_path, out_path = "featbench-report.json";
+  int threads = 0, repetitions = 0;
+  long long seed = -1;
+  bool quiet = false;
+  run->add_option("suite", suite_path, "suite file (JSON); omitted: the embedded default suite");
+  run->add_option("--out,-o", out_path, "report file")->capture_default_str();
+  run->add_option("--threads,-j", threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  run->add_option("--seed", seed, "override the suite's seed")->check(CLI::Range(0LL, 9223372036854775807LL));
+  run->add_option("--repetitions,-r", repetitions, "override the suite's timed repetitions")->check(CLI::Range(1, 1000));
+  run->add_flag("--quiet,-q", quiet, "no progress or summary");
+
+  auto* validate = app.add_subcommand("validate", "check a suite without running it");
+  std::string validate_path;
+  validate->add_option("suite", validate_path, "suite file (JSON)")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+
+  try {
+    if (*list) return cmd_list(list_json, list_kind);
+    if (*validate) {
+      Suite s = load_suite_file(validate_path, builtin_registry());
+      for (auto& t : s.tasks) t.plan->check_data();
+      std::cout << validate_path << ": ok: suite '" << s.name << "', " << s.tasks.size() << " task(s), "
+                << s.case_count() << " case(s)\n";
+      return kExitOk;
+    }
+    if (*run) {
+      Suite s = load(suite_path);
+      RunSettings rs;
+      rs.seed = seed >= 0 ? static_cast<std::uint64_t>(seed) : s.seed;
+      rs.repetitions = repetitions > 0 ? repetitions : s.repetitions;
+      rs.threads = threads;
+      RunOutcome o = run_suite(s, rs, !quiet);
+      sanitise_non_finite(o.report);
+      try {
+        write_json_atomic(out_path, o.report);
+      } catch (const std::exception& e) {
+        std::cerr << "featbench: " << e.what() << "\n";
+        return kExitWriteFailed;
+      }
+      if (!quiet) {
+        std::cout << human_summary(o.report);
+        std::cout << "\nreport: " << out_path << "\n";
+      }
+      if (o.failed > 0) {
+        std::cerr << "featbench: " << o.failed << " of " << o.cases << " cases failed (see \"error\" in the report)\n";
+        return kExitCasesFailed;
+      }
+      return kExitOk;
+    }
+  } catch (const InputError& e) {
+    std::cerr << "featbench: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "featbench: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  return kExitInternal;
+}

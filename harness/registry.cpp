@@ -1,0 +1,92 @@
+#include "harness/registry.hpp"
+
+namespace fb {
+
+json ComponentInfo::to_json() const {
+  json j{{"name", name}, {"kind", kind}, {"doc", doc}, {"origin", origin}, {"params", params.to_json()}};
+  for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
+  return j;
+}
+
+std::string ComponentRef::key() const { return name + params.values().dump(); }
+
+void Registry::add_entry(ComponentInfo info, std::any factory) {
+  if (entries_.count(info.name)) throw std::logic_error("component registered twice: " + info.name);
+  std::string name = info.name;
+  entries_.emplace(name, Entry{std::move(info), std::move(factory)});
+}
+
+const Registry::Entry& Registry::entry(const std::string& name, const std::string& kind) const {
+  auto it = entries_.find(name);
+  if (it == entries_.end() || it->second.info.kind != kind)
+    throw std::logic_error("no registered " + kind + " named '" + name + "'");
+  return it->second;
+}
+
+const ComponentInfo* Registry::find(const std::string& name) const {
+  auto it = entries_.find(name);
+  return it == entries_.end() ? nullptr : &it->second.info;
+}
+
+std::vector<const ComponentInfo*> Registry::list(const std::string& kind) const {
+  std::vector<const ComponentInfo*> out;
+  for (const auto& [n, e] : entries_)
+    if (kind.empty() || e.info.kind == kind) out.push_back(&e.info);
+  return out;
+}
+
+std::vector<std::string> Registry::names(const std::string& kind) const {
+  std::vector<std::string> out;
+  for (const auto* i : list(kind)) out.push_back(i->name);
+  return out;
+}
+
+ComponentRef Registry::resolve(const json& j, const std::string& kind, const std::string& path) const {
+  std::string name;
+  json params = json::object();
+  std::string params_path = path + ".params";
+  if (j.is_string()) {
+    name = j.get<std::string>();
+  } else if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (it.key() != "name" && it.key() != "params")
+        throw InputError(path + "." + it.key(), "unknown key '" + it.key() + "' (a component takes \"name\" and \"params\")");
+    if (!j.contains("name")) throw InputError(path, "missing \"name\"");
+    if (!j["name"].is_string()) throw InputError(path + ".name", "expected a string, got " + j["name"].dump());
+    name = j["name"].get<std::string>();
+    if (j.contains("params")) params = j["params"];
+  } else {
+    throw InputError(path, "expected a " + kind + " name or {\"name\": ..., \"params\": {...}}, got " + j.dump());
+  }
+  const std::string name_path = j.is_object() ? path + ".name" : path;
+  const ComponentInfo* info = find(name);
+  if (!info || info->kind != kind) {
+    std::string msg = "unknown " + kind + " '" + name + "'";
+    if (info) msg += " ('" + name + "' is a " + info->kind + ")";
+    auto near = closest_names(name, names(kind));
+    if (!near.empty()) {
+      msg += " (closest: ";
+      for (size_t i = 0; i < near.size(); ++i) msg += (i ? ", " : "") + near[i];
+      msg += ")";
+    } else {
+      msg += "; registered: ";
+      auto all = names(kind);
+      for (size_t i = 0; i < all.size(); ++i) msg += (i ? ", " : "") + all[i];
+    }
+    throw InputError(name_path, msg);
+  }
+  ComponentRef ref{name, info->params.resolve(params, params_path)};
+  if (info->check) info->check(ref.params, params_path);
+  return ref;
+}
+
+const Registry& builtin_registry() {
+  static const Registry r = [] {
+    Registry reg;
+    register_builtin_components(reg);
+    return reg;
+  }();
+  return r;
+}
+
+}  // namespace fb

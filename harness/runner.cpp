@@ -1,0 +1,228 @@
+#include "harness/runner.hpp"
+
+#include <opencv2/core.hpp>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <map>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+#include "harness/util.hpp"
+#include "reports/report.hpp"
+
+namespace fb {
+
+// ---- helpers for tasks (declared in task.hpp) ----
+
+void Progress::tick(long n) {
+  const long done = done_ += n;
+  if (!enabled_) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  if (start_ < 0) start_ = now;
+  // Stay quiet for short runs; then print at most twice a second.
+  // Stay quiet for short runs; then print twice a second on a terminal (one
+  // line redrawn) and every 5 s into a log.
+  const bool tty = ::isatty(2);
+  if (now - start_ < 2.0 || now - last_print_ < (tty ? 0.5 : 5.0)) return;
+  last_print_ = now;
+  const long total = std::max(total_.load(), done);
+  std::fprintf(stderr, "%s[featbench] %s: %ld/%ld steps (%3.0f%%), %.0f s%s", tty ? "\r" : "", label_.c_str(), done,
+               total, 100.0 * done / std::max(1L, total), now - start_, tty ? "" : "\n");
+  std::fflush(stderr);
+  printed_ = tty;
+}
+
+void Progress::begin(const std::string& label) {
+  std::lock_guard<std::mutex> lock(mu_);
+  label_ = label;
+  total_ = 0;
+  done_ = 0;
+}
+
+void Progress::finish() {
+  if (printed_) std::fprintf(stderr, "\n");
+}
+
+json new_record(const std::string& task, const std::string& label, const std::string& case_id) {
+  return json{{"case_id", case_id},       {"task", task},  {"label", label},       {"status", "ok"},
+              {"error", nullptr},         {"metrics", json::object()}, {"null_reasons", json::object()},
+              {"timing", json::object()}};
+}
+
+void set_metric(json& record, const std::string& name, double v, const std::string& reason) {
+  if (std::isfinite(v)) {
+    record["metrics"][name] = v;
+  } else {
+    record["metrics"][name] = nullptr;
+    record["null_reasons"][name] = reason.empty() ? std::string("not finite") : reason;
+  }
+}
+
+json timing_json(const std::vector<double>& wall, const std::vector<double>& cpu) {
+  auto stats = [](const std::vector<double>& v) {
+    if (v.empty()) return json(nullptr);
+    return json{{"median", median(v)},
+                {"min", *std::min_element(v.begin(), v.end())},
+                {"max", *std::max_element(v.begin(), v.end())},
+                {"samples", v}};
+  };
+  return json{{"repetitions", wall.size()}, {"wall_ms", stats(wall)}, {"cpu_ms", stats(cpu)}};
+}
+
+void fail_record(json& record, const std::string& message) {
+  record["status"] = "failed";
+  record["error"] = message;
+  record["metrics"] = json::object();
+  record["timing"] = json::object();
+}
+
+std::string component_label(const ComponentRef& ref) {
+  std::string out = ref.name;
+  std::string extra;
+  for (auto it = ref.params.values().begin(); it != ref.params.values().end(); ++it) {
+    if (!ref.params.given(it.key())) continue;
+    extra += (extra.empty() ? "" : ",") + it.key() + "=" + (it->is_string() ? it->get<std::string>() : it->dump());
+  }
+  return extra.empty() ? out : out + "[" + extra + "]";
+}
+
+// ---- running ----
+
+RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progress) {
+  const int threads = settings.threads > 0 ? settings.threads : static_cast<int>(tbb::info::default_concurrency());
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+  // Cases run in parallel; each component call runs single-threaded so that
+  // timings are per core and library results cannot depend on scheduling.
+  const int cv_threads = cv::getNumThreads();
+  cv::setNumThreads(0);
+
+  RunOutcome out;
+  const std::string start = iso8601_utc_now();
+  const Stopwatch sw;
+  Progress progress(show_progress);
+  json records = json::array();
+  json metric_info = json::object();
+  for (auto& t : suite.tasks) {
+    t.plan->check_data();
+  }
+  for (auto& t : suite.tasks) {
+    progress.begin(t.label);
+    for (auto& r : t.plan->run(settings, progress)) records.push_back(std::move(r));
+  }
+  progress.finish();
+  cv::setNumThreads(cv_threads);
+  for (const auto& r : records) {
+    ++out.cases;
+    if (r["status"] != "ok") ++out.failed;
+  }
+  json prov = provenance(settings.seed, threads, settings.repetitions, suite.hash, start, iso8601_utc_now());
+  prov["wall_s"] = sw.wall_ms() / 1e3;
+  json tasks = json::array();
+  for (const auto& t : suite.tasks) tasks.push_back({{"task", t.task}, {"label", t.label}, {"options", t.options.params.values()}});
+  out.report = json{{"schema_version", kReportSchemaVersion},
+                    {"tool", "featbench"},
+                    {"suite", {{"name", suite.name}, {"source", suite.source}, {"hash", suite.hash}, {"tasks", tasks},
+                               {"spec", suite.spec}}},
+                    {"provenance", prov},
+                    {"summary", {{"cases", out.cases}, {"failed", out.failed}}},
+                    {"records", records},
+                    {"components", summarise(records)}};
+  return out;
+}
+
+json summarise(const json& records) {
+  struct Acc {
+    json head;
+    long cases = 0, failed = 0;
+    std::map<std::string, std::pair<double, long>> sums;  // metric -> (sum, n)
+    std::map<std::string, std::vector<double>> times;     // timing key -> medians
+  };
+  std::map<std::string, Acc> acc;
+  for (const auto& r : records) {
+    const std::string key = r["label"].get<std::string>() + "|" + r["components"].dump();
+    Acc& a = acc[key];
+    if (a.cases == 0) a.head = {{"task", r["task"]}, {"label", r["label"]}, {"components", r["components"]}};
+    ++a.cases;
+    if (r["status"] != "ok") {
+      ++a.failed;
+      continue;
+    }
+    for (auto it = r["metrics"].begin(); it != r["metrics"].end(); ++it)
+      if (it->is_number()) {
+        auto& s = a.sums[it.key()];
+        s.first += it->get<double>();
+        ++s.second;
+      }
+    for (auto it = r["timing"].begin(); it != r["timing"].end(); ++it)
+      if (it->contains("wall_ms") && (*it)["wall_ms"].is_object())
+        a.times[it.key()].push_back((*it)["wall_ms"]["median"].get<double>());
+  }
+  json out = json::array();
+  for (auto& [k, a] : acc) {
+    json s = a.head;
+    s["cases"] = a.cases;
+    s["failed"] = a.failed;
+    json means = json::object();
+    for (const auto& [m, sn] : a.sums) means[m] = sn.first / sn.second;
+    s["mean_metrics"] = means;
+    json t = json::object();
+    for (const auto& [m, v] : a.times) t[m] = {{"median_of_medians_ms", median(v)}};
+    s["timing"] = t;
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::string human_summary(const json& report) {
+  std::ostringstream os;
+  os << "featbench: suite '" << report["suite"]["name"].get<std::string>() << "', "
+     << report["summary"]["cases"].get<long>() << " cases, " << report["summary"]["failed"].get<long>()
+     << " failed, " << std::fixed << std::setprecision(1) << report["provenance"]["wall_s"].get<double>() << " s on "
+     << report["provenance"]["threads"].get<int>() << " threads\n";
+  std::string last_label;
+  for (const auto& c : report["components"]) {
+    const std::string label = c["label"];
+    if (label != last_label) {
+      os << "\n[" << label << "] (" << c["task"].get<std::string>() << ")\n";
+      os << std::left << std::setw(34) << "  component" << std::right << std::setw(8) << "cases" << std::setw(8)
+         << "failed" << std::setw(10) << "repeat." << std::setw(10) << "point-r." << std::setw(10) << "n_b"
+         << std::setw(12) << "detect ms" << "\n";
+      last_label = label;
+    }
+    std::string name;
+    for (auto it = c["components"].begin(); it != c["components"].end(); ++it)
+      name += (name.empty() ? "" : " + ") + (*it)["name"].get<std::string>();
+    auto metric = [&](const char* m) -> std::string {
+      const auto& mm = c["mean_metrics"];
+      if (!mm.contains(m)) return "-";
+      std::ostringstream v;
+      v << std::fixed << std::setprecision(3) << mm[m].get<double>();
+      return v.str();
+    };
+    auto count = [&](const char* m) -> std::string {
+      const auto& mm = c["mean_metrics"];
+      if (!mm.contains(m)) return "-";
+      std::ostringstream v;
+      v << std::fixed << std::setprecision(0) << mm[m].get<double>();
+      return v.str();
+    };
+    std::string t = "-";
+    if (c["timing"].contains("detect_b")) {
+      std::ostringstream v;
+      v << std::fixed << std::setprecision(2) << c["timing"]["detect_b"]["median_of_medians_ms"].get<double>();
+      t = v.str();
+    }
+    os << "  " << std::left << std::setw(32) << name << std::right << std::setw(8) << c["cases"].get<long>()
+       << std::setw(8) << c["failed"].get<long>() << std::setw(10) << metric("repeatability") << std::setw(10)
+       << metric("point_repeatability") << std::setw(10) << count("n_b") << std::setw(12) << t << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace fb

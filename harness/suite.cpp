@@ -1,0 +1,121 @@
+#include "harness/suite.hpp"
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "harness/build_info.hpp"
+#include "harness/util.hpp"
+
+namespace fb {
+
+size_t Suite::case_count() const {
+  size_t n = 0;
+  for (const auto& t : tasks) n += t.plan->case_count();
+  return n;
+}
+
+static Suite parse_inner(const std::string& text, const std::string& source, const Registry& reg) {
+  Suite s;
+  s.source = source;
+  try {
+    s.spec = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // e.byte is the offset of the error; report line and column.
+    size_t line = 1, col = 1;
+    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        col = 1;
+      } else {
+        ++col;
+      }
+    }
+    std::string what = e.what();
+    const auto pos = what.find("parse error");
+    throw InputError("line " + std::to_string(line) + ", column " + std::to_string(col),
+                     "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  }
+  const json& j = s.spec;
+  if (!j.is_object()) throw InputError("$", "a suite is a JSON object with \"tasks\"");
+  static const std::vector<std::string> keys = {"name", "description", "seed", "repetitions", "tasks"};
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
+      std::string msg = "unknown key '" + it.key() + "'";
+      auto near = closest_names(it.key(), keys);
+      if (!near.empty()) msg += " (closest: " + near[0] + ")";
+      throw InputError("$." + it.key(), msg);
+    }
+  s.name = j.value("name", std::string("unnamed"));
+  if (j.contains("name") && !j["name"].is_string()) throw InputError("$.name", "expected a string");
+  if (j.contains("seed")) {
+    if (!j["seed"].is_number_unsigned() && !(j["seed"].is_number_integer() && j["seed"].get<long long>() >= 0))
+      throw InputError("$.seed", "expected a non-negative integer, got " + j["seed"].dump());
+    s.seed = j["seed"].get<std::uint64_t>();
+  }
+  if (j.contains("repetitions")) {
+    if (!j["repetitions"].is_number_integer() || j["repetitions"].get<long long>() < 1 ||
+        j["repetitions"].get<long long>() > 1000)
+      throw InputError("$.repetitions", "expected an integer in [1, 1000], got " + j["repetitions"].dump());
+    s.repetitions = j["repetitions"].get<int>();
+  }
+  if (!j.contains("tasks")) throw InputError("$", "missing \"tasks\"");
+  const json& ts = j["tasks"];
+  if (!ts.is_array() || ts.empty()) throw InputError("$.tasks", "expected a non-empty array of tasks");
+  std::set<std::string> labels;
+  for (size_t i = 0; i < ts.size(); ++i) {
+    const std::string p = "$.tasks[" + std::to_string(i) + "]";
+    const json& t = ts[i];
+    if (!t.is_object()) throw InputError(p, "expected a task object with \"task\"");
+    if (!t.contains("task")) throw InputError(p, "missing \"task\" (one of: " + [&] {
+      std::string a;
+      for (const auto& n : reg.names("task")) a += (a.empty() ? "" : ", ") + n;
+      return a;
+    }() + ")");
+    json ref = {{"name", t["task"]}};
+    if (t.contains("options")) ref["params"] = t["options"];
+    PlannedTask pt;
+    // Errors about the task name point at .task, about options at .options.
+    try {
+      pt.options = reg.resolve(ref, "task", p);
+    } catch (const InputError& e) {
+      std::string m = e.what();
+      const std::string from = p + ".name", to = p + ".task";
+      if (m.rfind(from, 0) == 0) m = to + m.substr(from.size());
+      const std::string pfrom = p + ".params", pto = p + ".options";
+      if (m.rfind(pfrom, 0) == 0) m = pto + m.substr(pfrom.size());
+      throw InputError(m);
+    }
+    pt.task = pt.options.name;
+    if (t.contains("label") && !t["label"].is_string()) throw InputError(p + ".label", "expected a string");
+    pt.label = t.value("label", pt.task);
+    if (!labels.insert(pt.label).second)
+      throw InputError(p + ".label", "duplicate task label '" + pt.label + "'; give each task a distinct \"label\"");
+    json spec = t;
+    spec["label"] = pt.label;
+    pt.plan = reg.create<Task>(pt.options)->plan(spec, p, pt.options.params, reg);
+    s.tasks.push_back(std::move(pt));
+  }
+  s.hash = "fnv1a64:" + hex64(fnv1a64(j.dump()));
+  return s;
+}
+
+Suite parse_suite(const std::string& text, const std::string& source, const Registry& reg) {
+  try {
+    return parse_inner(text, source, reg);
+  } catch (const InputError& e) {
+    throw InputError(source, e.what());
+  }
+}
+
+Suite load_suite_file(const std::string& path, const Registry& reg) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot read suite file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_suite(ss.str(), path, reg);
+}
+
+Suite default_suite(const Registry& reg) { return parse_suite(default_suite_json(), "<default suite>", reg); }
+
+}  // namespace fb

@@ -1,0 +1,38 @@
+#pragma once
+// Suites: a JSON file naming tasks, each with components, a dataset,
+// transforms with levels and metric options. parse_suite validates all of it
+// against the registry before anything runs.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "harness/registry.hpp"
+#include "harness/task.hpp"
+
+namespace fb {
+
+struct PlannedTask {
+  std::string task;   // registered task name
+  std::string label;  // unique within the suite
+  ComponentRef options;
+  std::unique_ptr<TaskPlan> plan;
+};
+
+struct Suite {
+  std::string source;  // file name, or "<default>"
+  json spec;           // the suite as read
+  std::string name;
+  std::uint64_t seed = 1;
+  int repetitions = 3;
+  std::string hash;    // "fnv1a64:<hex>" of the canonical JSON
+  std::vector<PlannedTask> tasks;
+  size_t case_count() const;
+};
+
+// Throws InputError "<source>: <json path>: <message>" for malformed JSON or
+// any invalid entry.
+Suite parse_suite(const std::string& text, const std::string& source, const Registry& reg);
+Suite load_suite_file(const std::string& path, const Registry& reg);
+Suite default_suite(const Registry& reg);
+
+}  // namespace fb

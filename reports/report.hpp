@@ -1,0 +1,31 @@
+#pragma once
+// The JSON report: one file per run (format: reports/REPORT_FORMAT.md and
+// reports/report.schema.json). Written atomically; non-finite numbers never
+// appear (null plus a reason).
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace fb {
+
+using json = nlohmann::json;
+
+constexpr int kReportSchemaVersion = 1;
+
+// Machine, build and run context, kept apart from the results.
+json provenance(std::uint64_t seed, int threads, int repetitions, const std::string& suite_hash,
+                const std::string& start, const std::string& end);
+
+// Replaces every non-finite number in `j` by null and returns how many it replaced.
+size_t sanitise_non_finite(json& j);
+
+// Writes `j` to `path` through a temporary file in the same directory, flushed
+// and then renamed over `path`: readers never see a partial report. Throws
+// std::runtime_error naming the path on failure (and removes the temporary).
+void write_json_atomic(const std::string& path, const json& j);
+
+// Reads a report; throws std::runtime_error naming the file for missing,
+// malformed or wrong-schema input.
+json read_report(const std::string& path);
+
+}  // namespace fb

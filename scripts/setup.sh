@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# featbench setup: install the Debian packages featbench needs (only those missing),
+# configure a Release build in build/ and build the requested targets.
+# Usage: scripts/setup.sh [TARGET...]   (no target: everything)
+# Quick when already done: dpkg is only queried, cmake only re-runs what changed.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build_dir=${FEATBENCH_BUILD_DIR:-$root/build}
+
+packages=(
+  g++ cmake make ninja-build pkg-config git
+  libopencv-dev opencv-doc
+  libpcl-dev libcgal-dev libeigen3-dev
+  nlohmann-json3-dev libbenchmark-dev libgtest-dev libgmock-dev libtbb-dev libcli11-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'ok installed'; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "featbench setup: installing ${missing[*]}" >&2
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "featbench setup: packages missing and not root; run as root or install: ${missing[*]}" >&2
+    exit 2
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -q >&2
+  apt-get install -y -q --no-install-recommends "${missing[@]}" >&2
+fi
+
+generator=()
+if [ ! -f "$build_dir/CMakeCache.txt" ]; then
+  if command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
+  cmake -S "$root" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release >&2
+fi
+jobs=${FEATBENCH_JOBS:-$(nproc)}
+if [ $# -gt 0 ]; then
+  for t in "$@"; do cmake --build "$build_dir" --target "$t" -j "$jobs" >&2; done
+else
+  cmake --build "$build_dir" -j "$jobs" >&2
+fi

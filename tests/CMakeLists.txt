@@ -1,0 +1,15 @@
+include(GoogleTest)
+add_executable(featbench_tests
+  test_geometry.cpp
+  test_harris.cpp
+  test_repeatability.cpp
+  test_registry_suite.cpp
+  test_report_runner.cpp
+  test_transforms.cpp
+  test_opencv_evaluation.cpp
+)
+target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main)
+target_compile_definitions(featbench_tests PRIVATE FB_CLI_PATH="$<TARGET_FILE:featbench>"
+  FB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(featbench_tests featbench)
+gtest_discover_tests(featbench_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
