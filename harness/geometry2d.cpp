@@ -94,12 +94,18 @@ Param make_param(cv::Point2d c, const cv::Matx22d& N) {
   return e;
 }
 
+// A point is inside (or on) a curve when its implicit value is below this:
+// coincident boundaries (the identity transform's region pairs) then count as
+// containment instead of producing crossings from rounding noise.
+constexpr double kOnCurve = 1e-9;
+inline bool in(double g) { return g <= kOnCurve; }
+
 template <class F>
 double bisect(F g, double lo, double hi, double glo) {
   for (int i = 0; i < 34; ++i) {
     const double mid = 0.5 * (lo + hi);
     const double gm = g(mid);
-    if ((gm < 0) == (glo < 0)) {
+    if (in(gm) == in(glo)) {
       lo = mid;
       glo = gm;
     } else {
@@ -129,7 +135,7 @@ std::vector<cv::Point2d> crossings_on_circle(const Param& e) {
   double g0 = e.f(u[0]);
   for (int k = 1; k <= kSamples; ++k) {
     const double g1 = e.f(u[k]);
-    if ((g0 < 0) != (g1 < 0)) {
+    if (in(g0) != in(g1)) {
       const double t = bisect(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0);
       out.emplace_back(std::cos(t), std::sin(t));
     }
@@ -148,7 +154,7 @@ std::vector<cv::Point2d> crossings_on_ellipse(const Param& e) {
   for (int k = 1; k <= kSamples; ++k) {
     const cv::Point2d p1 = at(u[k]);
     const double g1 = p1.dot(p1) - 1.0;
-    if ((g0 < 0) != (g1 < 0)) out.push_back(e.at(bisect(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0)));
+    if (in(g0) != in(g1)) out.push_back(e.at(bisect(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0)));
     g0 = g1;
   }
   return out;
@@ -213,9 +219,9 @@ double intersection_area(const Ellipse& A, const Ellipse& B) {
     auto pts_e = crossings_on_ellipse(e);
     if (pts_e.size() > pts.size()) pts.swap(pts_e);
     if (pts.empty()) {
-      if (e.f({1.0, 0.0}) < 0) {
+      if (in(e.f({1.0, 0.0}))) {
         area_q = kPi;  // circle inside the ellipse
-      } else if (e.at(0).dot(e.at(0)) < 1.0) {
+      } else if (in(e.at(0).dot(e.at(0)) - 1.0)) {
         area_q = kPi * e.a * e.b;  // ellipse inside the circle
       } else {
         area_q = 0;
@@ -236,13 +242,13 @@ double intersection_area(const Ellipse& A, const Ellipse& B) {
         double t0 = th[i], t1 = th[(i + 1) % n];
         if (t1 <= t0) t1 += kTwoPi;
         const double tm = 0.5 * (t0 + t1);
-        if (e.f({std::cos(tm), std::sin(tm)}) < 0) twice += t1 - t0;  // circle arc inside the ellipse
+        if (in(e.f({std::cos(tm), std::sin(tm)}))) twice += t1 - t0;  // circle arc inside the ellipse
       }
       for (size_t i = 0; i < n; ++i) {
         double t0 = tt[i], t1 = tt[(i + 1) % n];
         if (t1 <= t0) t1 += kTwoPi;
         const cv::Point2d pm = e.at(0.5 * (t0 + t1));
-        if (pm.dot(pm) < 1.0) {  // ellipse arc inside the circle
+        if (in(pm.dot(pm) - 1.0)) {  // ellipse arc inside the circle
           const cv::Point2d p0 = e.at(t0), p1 = e.at(t1);
           twice += e.a * e.b * (t1 - t0) + e.c.x * (p1.y - p0.y) - e.c.y * (p1.x - p0.x);
         }

@@ -17,10 +17,6 @@ bool bbox_inside(const Ellipse& e, cv::Size s) {
   return e.c.x - h[0] > 0 && e.c.x + h[0] < s.width && e.c.y - h[1] > 0 && e.c.y + h[1] < s.height;
 }
 
-bool point_inside(cv::Point2d p, cv::Size s) {
-  return p.x >= 0 && p.y >= 0 && p.x <= s.width - 1 && p.y <= s.height - 1;
-}
-
 // Uniform grid over points for radius queries (the spatial index that keeps
 // the candidate search near-linear instead of nA x nB).
 class Grid {
@@ -164,17 +160,10 @@ RepeatabilityResult evaluate_repeatability(const std::vector<cv::KeyPoint>& a, c
   res.mean_overlap_error = matched.empty() ? kNaN : sum_err / matched.size();
   res.localisation_error = matched.empty() ? kNaN : sum_loc / matched.size();
 
-  // ---- point version, in the frame of image B ----
+  // ---- point version, in the frame of image B, over the same common part ----
   std::vector<cv::Point2d> pa_in_b, pb;
-  for (const auto& k : a) {
-    const cv::Point2d p(k.pt.x, k.pt.y);
-    const cv::Point2d q = apply_homography(H, p);
-    if (point_inside(p, size_a) && point_inside(q, size_b)) pa_in_b.push_back(q);
-  }
-  for (const auto& k : b) {
-    const cv::Point2d p(k.pt.x, k.pt.y);
-    if (point_inside(p, size_b) && point_inside(apply_homography(Hinv, p), size_a)) pb.push_back(p);
-  }
+  for (int k : ia) pa_in_b.push_back(apply_homography(H, cv::Point2d(a[k].pt.x, a[k].pt.y)));
+  for (int k : ib) pb.emplace_back(b[k].pt.x, b[k].pt.y);
   res.point_n_a = static_cast<int>(pa_in_b.size());
   res.point_n_b = static_cast<int>(pb.size());
   Grid pgrid(pb, std::max(4.0, 4 * opt.point_tolerance));

@@ -20,8 +20,9 @@
 //
 // Point version: C. Schmid, R. Mohr, C. Bauckhage, "Evaluation of interest
 // point detectors", IJCV 37, 2000: one-to-one pairs with |H xa - xb| <
-// point_tolerance (1.5 px), greedy by distance, over the keypoints whose centre
-// lies in its own image and projects into the other.
+// point_tolerance (1.5 px), greedy by distance, over the same common part as
+// the region version (so a keypoint next to the border, whose response depends
+// on the border rule or on the black out-of-frame area, is left out of both).
 //
 // common_part = opencv reproduces cv::evaluateFeatureDetector's filter instead:
 // A regions need only lie inside image A, B regions' projections inside image A
@@ -48,7 +49,7 @@ struct RepeatabilityResult {
   double repeatability = 0;            // NaN when min(n_a_common, n_b_common) == 0
   double mean_overlap_error = 0;       // over correspondences; NaN when none
   double localisation_error = 0;       // mean |H xa - xb| (px) over correspondences; NaN when none
-  int point_n_a = 0, point_n_b = 0;
+  int point_n_a = 0, point_n_b = 0;     // = n_a_common, n_b_common
   int point_correspondences = 0;
   double point_repeatability = 0;      // NaN when no point in the common part
   double point_localisation_error = 0; // NaN when none

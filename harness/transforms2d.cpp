@@ -83,30 +83,19 @@ cv::Matx33d scale_homography(cv::Size s, double f) {
 }
 
 cv::Matx33d viewpoint_homography(cv::Size s, double degrees, double focal_factor, bool vertical_axis) {
+  // In centred coordinates (u, v) = x - c, the plane point (u, v, 0) rotated
+  // by t about the axis and placed at depth f projects to
+  //   vertical axis:   (f cos t u, f v) / (f + sin t u)
+  //   horizontal axis: (f u, f cos t v) / (f + sin t v)
+  // which is exact and the identity at t = 0.
   const cv::Point2d c = centre(s);
   const double f = focal_factor * s.width;
-  const double t = degrees * kPi / 180.0;
-  std::vector<cv::Point2f> src, dst;
-  for (const cv::Point2d p : {cv::Point2d(0, 0), cv::Point2d(s.width - 1, 0), cv::Point2d(s.width - 1, s.height - 1),
-                              cv::Point2d(0, s.height - 1)}) {
-    const double X = p.x - c.x, Y = p.y - c.y;
-    double Xr, Yr, Zr;
-    if (vertical_axis) {  // rotate about the image's vertical axis
-      Xr = X * std::cos(t);
-      Yr = Y;
-      Zr = f + X * std::sin(t);
-    } else {
-      Xr = X;
-      Yr = Y * std::cos(t);
-      Zr = f + Y * std::sin(t);
-    }
-    src.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
-    dst.emplace_back(static_cast<float>(f * Xr / Zr + c.x), static_cast<float>(f * Yr / Zr + c.y));
-  }
-  cv::Mat H = cv::getPerspectiveTransform(src, dst, cv::DECOMP_LU);
-  cv::Matx33d out;
-  H.convertTo(cv::Mat(3, 3, CV_64F, out.val), CV_64F);
-  return out * (1.0 / out(2, 2));
+  const double t = degrees * kPi / 180.0, ct = std::cos(t), st = std::sin(t);
+  const cv::Matx33d H0 = vertical_axis ? cv::Matx33d(f * ct, 0, 0, 0, f, 0, st, 0, f)
+                                       : cv::Matx33d(f, 0, 0, 0, f * ct, 0, 0, st, f);
+  const cv::Matx33d T(1, 0, c.x, 0, 1, c.y, 0, 0, 1), Ti(1, 0, -c.x, 0, 1, -c.y, 0, 0, 1);
+  const cv::Matx33d H = T * H0 * Ti;
+  return H * (1.0 / H(2, 2));
 }
 
 void register_transforms2d(Registry& r) {

@@ -1,1 +1,159 @@
-// placeholder
+// Homography projection, ellipse mapping and the exact overlap error, checked
+// against hand-computed values and closed forms (circle lens area) and against
+// an independent polar integration of the intersection.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "harness/geometry2d.hpp"
+
+using namespace fb;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// Lens area of two circles of radius r whose centres are d apart.
+double lens_area(double r, double d) {
+  if (d >= 2 * r) return 0;
+  return 2 * r * r * std::acos(d / (2 * r)) - 0.5 * d * std::sqrt(4 * r * r - d * d);
+}
+
+// Distance from p0 (inside e) to e's boundary along direction u.
+double ray_exit(const Ellipse& e, cv::Point2d p0, cv::Point2d u) {
+  const cv::Vec2d d(p0.x - e.c.x, p0.y - e.c.y), v(u.x, u.y);
+  const double a = (v.t() * e.M * v)[0], b = 2 * (d.t() * e.M * v)[0], c = (d.t() * e.M * d)[0] - 1;
+  return (-b + std::sqrt(b * b - 4 * a * c)) / (2 * a);
+}
+
+// Intersection area by polar integration around p0, a point inside both.
+double polar_intersection(const Ellipse& a, const Ellipse& b, cv::Point2d p0, int n = 200000) {
+  double s = 0;
+  for (int k = 0; k < n; ++k) {
+    const double t = 2 * kPi * (k + 0.5) / n;
+    const cv::Point2d u(std::cos(t), std::sin(t));
+    const double r = std::min(ray_exit(a, p0, u), ray_exit(b, p0, u));
+    s += 0.5 * r * r;
+  }
+  return s * 2 * kPi / n;
+}
+
+Ellipse ellipse(cv::Point2d c, double a, double b, double phi) {
+  const cv::Matx22d R(std::cos(phi), -std::sin(phi), std::sin(phi), std::cos(phi));
+  const cv::Matx22d D(1 / (a * a), 0, 0, 1 / (b * b));
+  return {c, R * D * R.t()};
+}
+}  // namespace
+
+TEST(Homography, ProjectsHandComputedPoints) {
+  const cv::Matx33d A(2, 0, 1, 0, 3, -2, 0, 0, 1);
+  const cv::Point2d p = apply_homography(A, {1, 1});
+  EXPECT_DOUBLE_EQ(p.x, 3);
+  EXPECT_DOUBLE_EQ(p.y, 1);
+  // Projective: w = 0.001 * 100 + 1 = 1.1.
+  const cv::Matx33d P(1, 0, 0, 0, 1, 0, 0.001, 0, 1);
+  const cv::Point2d q = apply_homography(P, {100, 50});
+  EXPECT_NEAR(q.x, 100 / 1.1, 1e-12);
+  EXPECT_NEAR(q.y, 50 / 1.1, 1e-12);
+}
+
+TEST(Homography, JacobianMatchesFiniteDifferences) {
+  const cv::Matx33d H(0.76, -0.30, 225.7, 0.33, 1.01, -77.0, 3.5e-4, -1.4e-5, 1);  // graffiti-like
+  const cv::Point2d p(321.5, 210.25);
+  const cv::Matx22d J = homography_jacobian(H, p);
+  const double h = 1e-4;
+  const cv::Point2d dx = (apply_homography(H, p + cv::Point2d(h, 0)) - apply_homography(H, p - cv::Point2d(h, 0))) / (2 * h);
+  const cv::Point2d dy = (apply_homography(H, p + cv::Point2d(0, h)) - apply_homography(H, p - cv::Point2d(0, h))) / (2 * h);
+  EXPECT_NEAR(J(0, 0), dx.x, 1e-7);
+  EXPECT_NEAR(J(1, 0), dx.y, 1e-7);
+  EXPECT_NEAR(J(0, 1), dy.x, 1e-7);
+  EXPECT_NEAR(J(1, 1), dy.y, 1e-7);
+}
+
+TEST(Ellipse, AffineMapOfCircleIsHandComputedEllipse) {
+  // Circle of radius 2 under x' = 2x + 5, y' = y / 2: semi-axes 4 and 1.
+  const Ellipse c = circle({10, 20}, 2);
+  const cv::Matx33d H(2, 0, 5, 0, 0.5, 0, 0, 0, 1);
+  const Ellipse e = map_ellipse(c, H);
+  EXPECT_NEAR(e.c.x, 25, 1e-12);
+  EXPECT_NEAR(e.c.y, 10, 1e-12);
+  EXPECT_NEAR(e.M(0, 0), 1.0 / 16, 1e-12);
+  EXPECT_NEAR(e.M(1, 1), 1.0, 1e-12);
+  EXPECT_NEAR(e.M(0, 1), 0.0, 1e-12);
+  EXPECT_NEAR(ellipse_area(e), 4 * kPi, 1e-9);
+  EXPECT_NEAR(ellipse_half_extent(e)[0], 4, 1e-12);
+  EXPECT_NEAR(ellipse_half_extent(e)[1], 1, 1e-12);
+  EXPECT_NEAR(ellipse_equivalent_radius(e), 2, 1e-12);
+}
+
+TEST(Ellipse, RotationKeepsCirclesAndShearMatchesFormula) {
+  const double t = 0.7;
+  const cv::Matx33d R(std::cos(t), -std::sin(t), 3, std::sin(t), std::cos(t), 4, 0, 0, 1);
+  const Ellipse e = map_ellipse(circle({0, 0}, 3), R);
+  EXPECT_NEAR(e.M(0, 0), 1.0 / 9, 1e-12);
+  EXPECT_NEAR(e.M(1, 1), 1.0 / 9, 1e-12);
+  EXPECT_NEAR(e.M(0, 1), 0, 1e-12);
+  // Shear x' = x + y: M' = (A A^T)^-1 = [[1, -1], [-1, 2]] for the unit circle.
+  const Ellipse s = map_ellipse(circle({0, 0}, 1), cv::Matx33d(1, 1, 0, 0, 1, 0, 0, 0, 1));
+  EXPECT_NEAR(s.M(0, 0), 1, 1e-12);
+  EXPECT_NEAR(s.M(0, 1), -1, 1e-12);
+  EXPECT_NEAR(s.M(1, 1), 2, 1e-12);
+}
+
+TEST(Overlap, CirclePairsMatchTheLensFormula) {
+  for (double d : {0.0, 0.1, 0.5, 1.0, 1.5, 1.99}) {
+    const Ellipse a = circle({0, 0}, 1), b = circle({d, 0}, 1);
+    const double inter = lens_area(1, d);
+    EXPECT_NEAR(intersection_area(a, b), inter, 1e-7) << "d = " << d;
+    EXPECT_NEAR(overlap_error(a, b), 1 - inter / (2 * kPi - inter), 1e-7) << "d = " << d;
+  }
+}
+
+TEST(Overlap, ContainedDisjointAndIdentical) {
+  EXPECT_NEAR(overlap_error(circle({5, 5}, 1), circle({5, 5}, 0.5)), 0.75, 1e-9);  // IoU = 1/4
+  EXPECT_NEAR(overlap_error(circle({5, 5}, 0.5), circle({5.1, 5}, 2)), 1 - 0.25 / 4, 1e-9);
+  EXPECT_DOUBLE_EQ(overlap_error(circle({0, 0}, 1), circle({3, 0}, 1)), 1.0);
+  EXPECT_NEAR(overlap_error(circle({0, 0}, 1), circle({0, 0}, 1)), 0.0, 1e-9);
+  const Ellipse e = ellipse({1, 2}, 3, 1, 0.4);
+  EXPECT_NEAR(overlap_error(e, e), 0.0, 1e-9);
+}
+
+TEST(Overlap, ConcentricEllipseAndCircle) {
+  // Unit circle and the ellipse a = 2, b = 1/2: the curves cross at x^2 = 0.8,
+  // y^2 = 0.2 (polar angle atan(1/2)); per quadrant the intersection is the
+  // circle sector up to atan(1/2) plus the ellipse sector (ab/2)(pi/2 -
+  // atan((a/b) tan t0)) = (1/2) atan(1/2), so the area is 4 atan(1/2).
+  const Ellipse c = circle({0, 0}, 1), e = ellipse({0, 0}, 2, 0.5, 0);
+  EXPECT_NEAR(intersection_area(c, e), 4 * std::atan(0.5), 1e-8);
+  EXPECT_NEAR(polar_intersection(c, e, {0, 0}), 4 * std::atan(0.5), 1e-6);  // the oracle itself
+  // Rotating both together changes nothing.
+  EXPECT_NEAR(intersection_area(c, ellipse({0, 0}, 2, 0.5, 1.0)), 4 * std::atan(0.5), 1e-8);
+}
+
+TEST(Overlap, RandomPairsAgreeWithPolarIntegration) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(0, 1);
+  int checked = 0;
+  for (int k = 0; k < 60; ++k) {
+    const Ellipse a = ellipse({U(rng) * 4, U(rng) * 4}, 0.5 + 3 * U(rng), 0.5 + 3 * U(rng), kPi * U(rng));
+    // B's centre inside A so that A's centre... use a point inside both: B centred inside A.
+    const cv::Point2d off(U(rng) - 0.5, U(rng) - 0.5);
+    const Ellipse b = ellipse(a.c + off * 0.8, 0.5 + 3 * U(rng), 0.5 + 3 * U(rng), kPi * U(rng));
+    const cv::Point2d p0 = a.c + off * 0.4;  // on the segment between the centres
+    const cv::Vec2d da(p0.x - a.c.x, p0.y - a.c.y), db(p0.x - b.c.x, p0.y - b.c.y);
+    if ((da.t() * a.M * da)[0] >= 1 || (db.t() * b.M * db)[0] >= 1) continue;
+    const double ref = polar_intersection(a, b, p0, 40000);
+    EXPECT_NEAR(intersection_area(a, b), ref, 1e-5 * std::max(1.0, ref)) << "pair " << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, 40);
+}
+
+TEST(Overlap, InvariantToCommonSimilarity) {
+  const Ellipse a = ellipse({3, 4}, 2, 1, 0.3), b = ellipse({3.5, 4.2}, 1.5, 1.2, 1.1);
+  const double e0 = overlap_error(a, b);
+  // Scale both shapes and centres by 7 about the origin.
+  const Ellipse a7{a.c * 7, a.M * (1.0 / 49)}, b7{b.c * 7, b.M * (1.0 / 49)};
+  EXPECT_NEAR(overlap_error(a7, b7), e0, 1e-9);
+  EXPECT_NEAR(overlap_error(b, a), e0, 1e-9);
+}

@@ -1,1 +1,227 @@
-// placeholder
+// Repeatability: hand-made keypoint sets with known answers, the identity and
+// integer translations for every detector, and the spatial index against a
+// brute-force reference.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "datasets/images2d.hpp"
+#include "detectors/detector2d.hpp"
+#include "harness/geometry2d.hpp"
+#include "harness/repeatability2d.hpp"
+#include "harness/transforms2d.hpp"
+#include "test_util.hpp"
+
+using namespace fb;
+
+namespace {
+
+cv::KeyPoint kp(float x, float y, float size) { return cv::KeyPoint(cv::Point2f(x, y), size); }
+
+std::vector<cv::KeyPoint> project(const std::vector<cv::KeyPoint>& a, const cv::Matx33d& H) {
+  std::vector<cv::KeyPoint> b;
+  for (const auto& k : a) {
+    const cv::Point2d p = apply_homography(H, {k.pt.x, k.pt.y});
+    // Scale the size by the local area change, so the projected circle has the same area.
+    const double s = std::sqrt(std::fabs(cv::determinant(homography_jacobian(H, {k.pt.x, k.pt.y}))));
+    b.push_back(kp(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(k.size * s)));
+  }
+  return b;
+}
+
+TEST(Repeatability, HandMadeSetsGiveKnownCounts) {
+  const cv::Size sz(200, 200);
+  std::vector<cv::KeyPoint> a = {kp(50, 50, 10), kp(100, 100, 10), kp(150, 60, 10)};
+  std::vector<cv::KeyPoint> b = a;
+  b[2].pt.y += 50;  // far beyond the 4 sqrt(ab) = 20 px candidate radius
+  const auto r = evaluate_repeatability(a, b, cv::Matx33d::eye(), sz, sz);
+  EXPECT_EQ(r.n_a_common, 3);
+  EXPECT_EQ(r.n_b_common, 3);
+  EXPECT_EQ(r.correspondences, 2);
+  EXPECT_NEAR(r.repeatability, 2.0 / 3.0, 1e-12);
+  EXPECT_EQ(r.point_correspondences, 2);
+  EXPECT_NEAR(r.localisation_error, 0.0, 1e-9);
+}
+
+TEST(Repeatability, MatchingIsOneToOne) {
+  const cv::Size sz(200, 200);
+  // Two A regions on the same spot, one B region: one correspondence.
+  const std::vector<cv::KeyPoint> a = {kp(80, 80, 12), kp(80.5f, 80, 12)};
+  const std::vector<cv::KeyPoint> b = {kp(80.2f, 80, 12)};
+  const auto r = evaluate_repeatability(a, b, cv::Matx33d::eye(), sz, sz);
+  EXPECT_EQ(r.correspondences, 1);
+  EXPECT_DOUBLE_EQ(r.repeatability, 1.0);  // min(2, 1) = 1
+  EXPECT_EQ(r.point_correspondences, 1);
+}
+
+TEST(Repeatability, ScaleNormalisationFollowsVgg) {
+  // Circles of radius 2 and 2 with centres 1.5 px apart: plain overlap error is
+  // large (0.46), but VGG scales shapes to radius 30 and keeps the offset, so
+  // the normalised error is small and the pair matches.
+  const cv::Size sz(200, 200);
+  const std::vector<cv::KeyPoint> a = {kp(100, 100, 4)}, b = {kp(101.5f, 100, 4)};
+  RepeatabilityOptions plain;
+  plain.normalised_radius = 0;
+  EXPECT_EQ(evaluate_repeatability(a, b, cv::Matx33d::eye(), sz, sz, plain).correspondences, 0);
+  EXPECT_EQ(evaluate_repeatability(a, b, cv::Matx33d::eye(), sz, sz).correspondences, 1);
+  // The point version: 1.5 px is not < 1.5 px.
+  EXPECT_EQ(evaluate_repeatability(a, b, cv::Matx33d::eye(), sz, sz).point_correspondences, 0);
+}
+
+TEST(Repeatability, CommonPartExcludesRegionsLeavingEitherImage) {
+  const cv::Size sz(200, 200);
+  const cv::Matx33d shift(1, 0, 50, 0, 1, 0, 0, 0, 1);  // B = A shifted right by 50
+  // A keypoint at x = 170 projects to 220, outside B: not in the common part (VGG).
+  const std::vector<cv::KeyPoint> a = {kp(60, 100, 10), kp(170, 100, 10)};
+  const std::vector<cv::KeyPoint> b = project(a, shift);
+  const auto vgg = evaluate_repeatability(a, b, shift, sz, sz);
+  EXPECT_EQ(vgg.n_a_common, 1);
+  EXPECT_EQ(vgg.n_b_common, 1);
+  EXPECT_DOUBLE_EQ(vgg.repeatability, 1.0);
+  // OpenCV's filter keeps the A region (inside image A) even though its projection is not in B.
+  RepeatabilityOptions cvopt;
+  cvopt.common_part = RepeatabilityOptions::CommonPart::OpenCv;
+  const auto cvr = evaluate_repeatability(a, b, shift, sz, sz, cvopt);
+  EXPECT_EQ(cvr.n_a_common, 2);
+  // b[1] lies outside image B (no detector would report it), yet OpenCV's
+  // filter keeps it because its projection lies inside image A.
+  EXPECT_EQ(cvr.n_b_common, 2);
+  // A region whose bounding box crosses the border is dropped.
+  const std::vector<cv::KeyPoint> edge = {kp(3, 100, 10)};
+  EXPECT_EQ(evaluate_repeatability(edge, edge, cv::Matx33d::eye(), sz, sz).n_a_common, 0);
+  EXPECT_TRUE(std::isnan(evaluate_repeatability(edge, edge, cv::Matx33d::eye(), sz, sz).repeatability));
+}
+
+TEST(Repeatability, ExactUnderAKnownHomography) {
+  // Projecting keypoints through the graffiti homography (with sizes following
+  // the local area change) gives repeatability 1 over the common part.
+  const cv::Matx33d H(7.6285898e-01, -2.9922929e-01, 2.2567123e+02, 3.3443473e-01, 1.0143901e+00, -7.6999973e+01,
+                      3.4663091e-04, -1.4364524e-05, 1.0);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> ux(0, 800), uy(0, 640), us(4, 30);
+  std::vector<cv::KeyPoint> a;
+  for (int i = 0; i < 400; ++i) a.push_back(kp(ux(rng), uy(rng), us(rng)));
+  const auto r = evaluate_repeatability(a, project(a, H), H, {800, 640}, {800, 640});
+  ASSERT_GT(r.n_a_common, 50);
+  // Projected circles are ellipses mapped back through a second linearisation,
+  // so a region on the border of the common part may fall either side.
+  EXPECT_NEAR(r.n_a_common, r.n_b_common, 2);
+  EXPECT_DOUBLE_EQ(r.repeatability, 1.0);
+  EXPECT_DOUBLE_EQ(r.point_repeatability, 1.0);
+  EXPECT_LT(r.localisation_error, 1e-3);
+}
+
+// Brute-force reference: every pair, same rules, no spatial index.
+int brute_force_correspondences(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b,
+                                const cv::Matx33d& H, cv::Size sa, cv::Size sb) {
+  auto inside = [](const Ellipse& e, cv::Size s) {
+    const cv::Vec2d h = ellipse_half_extent(e);
+    return e.c.x - h[0] > 0 && e.c.x + h[0] < s.width && e.c.y - h[1] > 0 && e.c.y + h[1] < s.height;
+  };
+  std::vector<Ellipse> ra, rb;
+  for (const auto& k : a) {
+    const Ellipse e = keypoint_region(k, 1);
+    if (inside(e, sa) && inside(map_ellipse(e, H), sb)) ra.push_back(e);
+  }
+  for (const auto& k : b) {
+    const Ellipse e = keypoint_region(k, 1);
+    const Ellipse p = map_ellipse(e, H.inv());
+    if (inside(e, sb) && inside(p, sa)) rb.push_back(p);
+  }
+  struct P { double e; int i, j; };
+  std::vector<P> ps;
+  for (size_t i = 0; i < ra.size(); ++i)
+    for (size_t j = 0; j < rb.size(); ++j) {
+      const double r = ellipse_equivalent_radius(ra[i]);
+      if (cv::norm(ra[i].c - rb[j].c) >= 4 * r) continue;
+      const double err = overlap_error(scale_shape(ra[i], 30 / r), scale_shape(rb[j], 30 / r));
+      if (err < 0.4) ps.push_back({err, static_cast<int>(i), static_cast<int>(j)});
+    }
+  std::sort(ps.begin(), ps.end(), [](const P& x, const P& y) { return std::tie(x.e, x.i, x.j) < std::tie(y.e, y.i, y.j); });
+  std::vector<char> ua(ra.size()), ub(rb.size());
+  int n = 0;
+  for (const auto& p : ps)
+    if (!ua[p.i] && !ub[p.j]) { ua[p.i] = ub[p.j] = 1; ++n; }
+  return n;
+}
+
+TEST(Repeatability, SpatialIndexMatchesBruteForce) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> ux(0, 640), uy(0, 480), us(3, 40), un(-2, 2);
+  const cv::Matx33d H = rotation_homography({640, 480}, 20) * scale_homography({640, 480}, 1.1);
+  std::vector<cv::KeyPoint> a, b;
+  for (int i = 0; i < 600; ++i) a.push_back(kp(ux(rng), uy(rng), us(rng)));
+  b = project(a, H);
+  for (auto& k : b) {  // perturb positions and sizes; add clutter
+    k.pt.x += un(rng);
+    k.pt.y += un(rng);
+    k.size *= 1 + 0.1f * un(rng);
+  }
+  for (int i = 0; i < 300; ++i) b.push_back(kp(ux(rng), uy(rng), us(rng)));
+  const auto r = evaluate_repeatability(a, b, H, {640, 480}, {640, 480});
+  const int ref = brute_force_correspondences(a, b, H, {640, 480}, {640, 480});
+  EXPECT_GT(ref, 100);
+  EXPECT_EQ(r.correspondences, ref);
+}
+
+// ---- properties of every registered detector ----
+
+class DetectorProperty : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::unique_ptr<Detector2D> det() const {
+    const Registry& r = builtin_registry();
+    return r.create<Detector2D>(r.resolve(GetParam(), "detector2d", "$"));
+  }
+};
+
+TEST_P(DetectorProperty, IdentityGivesRepeatabilityOne) {
+  const cv::Mat img = fbtest::to_gray_for_test(synthetic_image(SyntheticKind::Shapes, {480, 360}, 21));
+  const auto d = det();
+  auto a = d->detect(img), b = d->detect(img);
+  ASSERT_GT(a.size(), 10u) << GetParam();
+  const auto r = evaluate_repeatability(a, b, cv::Matx33d::eye(), img.size(), img.size());
+  EXPECT_DOUBLE_EQ(r.repeatability, 1.0) << GetParam();
+  EXPECT_DOUBLE_EQ(r.point_repeatability, 1.0) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDetectors, DetectorProperty, ::testing::ValuesIn(builtin_registry().names("detector2d")),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (auto& c : n)
+                             if (c == '.') c = '_';
+                           return n;
+                         });
+
+// Translation covariance: single-scale detectors on pixel grids are exactly
+// covariant under integer shifts (content kept 40 px from every border so that
+// no detection depends on the border rule).
+class IntegerTranslation : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(IntegerTranslation, GivesRepeatabilityOne) {
+  cv::Mat canvas(360, 480, CV_8UC3, cv::Scalar(120, 120, 120));
+  synthetic_image(SyntheticKind::Shapes, {400, 280}, 8).copyTo(canvas(cv::Rect(40, 40, 400, 280)));
+  const Registry& reg = builtin_registry();
+  const auto d = reg.create<Detector2D>(reg.resolve(GetParam(), "detector2d", "$"));
+  const auto t = reg.create<Transform2D>(reg.resolve("translation", "transform2d", "$"));
+  for (double shift : {1.0, 7.0, -13.0}) {
+    const TransformedImage ti = t->apply(canvas, shift, 0);
+    const auto a = d->detect(fbtest::to_gray_for_test(canvas));
+    const auto b = d->detect(fbtest::to_gray_for_test(ti.image));
+    const auto r = evaluate_repeatability(a, b, ti.H, canvas.size(), canvas.size());
+    EXPECT_DOUBLE_EQ(r.repeatability, 1.0) << GetParam() << " shift " << shift;
+    EXPECT_DOUBLE_EQ(r.point_repeatability, 1.0) << GetParam() << " shift " << shift;
+    EXPECT_LT(r.point_localisation_error, 1e-3) << GetParam();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SingleScale, IntegerTranslation, ::testing::Values("harris", "harris.opencv", "fast.opencv"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (auto& c : n)
+                             if (c == '.') c = '_';
+                           return n;
+                         });
+
+}  // namespace

@@ -1,1 +1,153 @@
-// placeholder
+// Reports and the runner: atomic writing, no bare NaN, the documented fields,
+// identical metrics whatever the thread count, and a throwing component that
+// fails its own cases only.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <limits>
+#include <sys/stat.h>
+
+#include "detectors/detector2d.hpp"
+#include "harness/runner.hpp"
+#include "reports/report.hpp"
+
+using namespace fb;
+
+namespace {
+
+const char* kSuite = R"({"name": "t", "seed": 5, "repetitions": 2, "tasks": [{"task": "repeatability2d",
+  "detectors": ["harris", "sift.opencv", "orb.opencv"],
+  "dataset": {"name": "synthetic2d", "params": {"count": 2, "width": 240, "height": 180}},
+  "transforms": [{"name": "rotation", "levels": [25]}, {"name": "noise", "levels": [8]},
+                 {"name": "viewpoint", "levels": [35]}]}]})";
+
+TEST(Report, NonFiniteValuesBecomeNull) {
+  json j = {{"a", std::numeric_limits<double>::quiet_NaN()}, {"b", {1.0, std::numeric_limits<double>::infinity()}}, {"c", 2.5}};
+  EXPECT_EQ(sanitise_non_finite(j), 2u);
+  EXPECT_TRUE(j["a"].is_null());
+  EXPECT_TRUE(j["b"][1].is_null());
+  EXPECT_EQ(j["c"], 2.5);
+  EXPECT_EQ(j.dump().find("NaN"), std::string::npos);
+}
+
+TEST(Report, SetMetricRecordsAReasonForNull) {
+  json r = new_record("t", "l", "id");
+  set_metric(r, "repeatability", std::numeric_limits<double>::quiet_NaN(), "no region");
+  EXPECT_TRUE(r["metrics"]["repeatability"].is_null());
+  EXPECT_EQ(r["null_reasons"]["repeatability"], "no region");
+}
+
+TEST(Report, AtomicWriteLeavesNoTemporaryAndFailsCleanly) {
+  const std::string dir = ::testing::TempDir() + "atomic/";
+  ::mkdir(dir.c_str(), 0755);
+  const std::string path = dir + "r.json";
+  write_json_atomic(path, json{{"schema_version", 1}, {"x", 1}});
+  EXPECT_EQ(read_report(path)["x"], 1);
+  write_json_atomic(path, json{{"schema_version", 1}, {"x", 2}});  // replaces
+  EXPECT_EQ(read_report(path)["x"], 2);
+  int files = 0;
+  for (const char* probe : {"r.json"}) files += std::ifstream(dir + probe).good();
+  EXPECT_EQ(files, 1);
+  EXPECT_THROW(write_json_atomic("/nonexistent-dir/r.json", json::object()), std::runtime_error);
+  std::ofstream(dir + "bad.json") << "{\"schema_version\": 99}";
+  EXPECT_THROW(read_report(dir + "bad.json"), InputError);
+  std::ofstream(dir + "trunc.json") << "{\"schema_version\": 1, \"records\": [";
+  EXPECT_THROW(read_report(dir + "trunc.json"), InputError);
+}
+
+json metrics_of(const json& report) {
+  json m = json::object();
+  for (const auto& r : report["records"]) m[r["case_id"].get<std::string>()] = r["metrics"];
+  return m;
+}
+
+TEST(Runner, ReportHasTheDocumentedFields) {
+  Suite s = parse_suite(kSuite, "t.json", builtin_registry());
+  RunSettings rs;
+  rs.seed = s.seed;
+  rs.repetitions = s.repetitions;
+  rs.threads = 2;
+  const RunOutcome o = run_suite(s, rs, false);
+  const json& j = o.report;
+  EXPECT_EQ(j["schema_version"], kReportSchemaVersion);
+  for (const char* k : {"git_commit", "build", "machine", "libraries", "threads", "seed", "suite_hash", "start_time",
+                        "end_time"})
+    EXPECT_TRUE(j["provenance"].contains(k)) << k;
+  for (const char* lib : {"opencv", "pcl", "cgal", "eigen"}) EXPECT_TRUE(j["provenance"]["libraries"].contains(lib)) << lib;
+  ASSERT_EQ(j["records"].size(), 3u * 2u * 3u);
+  for (const auto& r : j["records"]) {
+    EXPECT_EQ(r["status"], "ok") << r.dump();
+    EXPECT_TRUE(r["metrics"].contains("repeatability"));
+    EXPECT_EQ(r["timing"]["detect_b"]["repetitions"], 2);
+    for (const char* k : {"median", "min", "max"}) EXPECT_TRUE(r["timing"]["detect_b"]["wall_ms"].contains(k));
+    EXPECT_TRUE(r["transform"].contains("level"));
+    EXPECT_TRUE(r["dataset"].contains("item"));
+  }
+  EXPECT_EQ(j["components"].size(), 3u);
+  EXPECT_FALSE(human_summary(j).empty());
+}
+
+TEST(Runner, MetricsDoNotDependOnThreadCount) {
+  json by_threads[2];
+  for (int t : {1, 2}) {
+    Suite s = parse_suite(kSuite, "t.json", builtin_registry());
+    RunSettings rs;
+    rs.seed = s.seed;
+    rs.repetitions = 1;
+    rs.threads = t;
+    by_threads[t - 1] = metrics_of(run_suite(s, rs, false).report);
+  }
+  EXPECT_EQ(by_threads[0], by_threads[1]);
+  // And the seed matters (noise is drawn from it).
+  Suite s = parse_suite(kSuite, "t.json", builtin_registry());
+  RunSettings rs;
+  rs.seed = 6;
+  rs.repetitions = 1;
+  EXPECT_NE(metrics_of(run_suite(s, rs, false).report), by_threads[0]);
+}
+
+class Throwing final : public Detector2D {
+ public:
+  std::vector<cv::KeyPoint> detect(const cv::Mat& g) const override {
+    if (g.cols != 240) throw std::runtime_error("synthetic failure on a transformed image");
+    return {};
+  }
+  bool provides_scale() const override { return false; }
+  bool provides_orientation() const override { return false; }
+};
+
+TEST(Runner, AThrowingComponentFailsItsCasesOnly) {
+  Registry reg;
+  register_builtin_components(reg);
+  ComponentInfo info;
+  info.name = "throws";
+  info.doc = "test detector that throws";
+  reg.add<Detector2D>(info, [](const ParamSet&) { return std::make_unique<Throwing>(); });
+  const std::string text = R"({"tasks": [{"task": "repeatability2d", "detectors": ["harris", "throws"],
+    "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 240, "height": 180}},
+    "transforms": [{"name": "scale", "levels": [1.2]}]}]})";
+  Suite s = parse_suite(text, "t.json", reg);
+  RunSettings rs;
+  rs.repetitions = 1;
+  const RunOutcome o = run_suite(s, rs, false);
+  EXPECT_EQ(o.cases, 2u);
+  EXPECT_EQ(o.failed, 0u);  // 240 wide everywhere: nothing thrown yet
+  // Now a transform that changes nothing about the width, but the detector throws on every image.
+  const std::string text2 = R"({"tasks": [{"task": "repeatability2d", "detectors": ["harris", "throws"],
+    "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 200, "height": 180}},
+    "transforms": [{"name": "scale", "levels": [1.2]}]}]})";
+  Suite s2 = parse_suite(text2, "t.json", reg);
+  const RunOutcome o2 = run_suite(s2, rs, false);
+  EXPECT_EQ(o2.cases, 2u);
+  EXPECT_EQ(o2.failed, 1u);
+  for (const auto& r : o2.report["records"]) {
+    if (r["components"]["detector"]["name"] == "throws") {
+      EXPECT_EQ(r["status"], "failed");
+      EXPECT_NE(r["error"].get<std::string>().find("synthetic failure"), std::string::npos);
+    } else {
+      EXPECT_EQ(r["status"], "ok");
+    }
+  }
+}
+
+}  // namespace
