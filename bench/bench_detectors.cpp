@@ -1,1 +1,57 @@
-// placeholder
+// Every registered 2D detector at three image sizes, on the same seeded
+// procedural image, single-threaded (cv::setNumThreads(0)), so that `harris`
+// and `harris.opencv` are compared side by side in one run. Target (issue 2):
+// native harris within 1.5x of the cv::cornerHarris path.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <map>
+
+#include "datasets/images2d.hpp"
+#include "detectors/detector2d.hpp"
+
+using namespace fb;
+
+namespace {
+
+const cv::Mat& image(int width) {
+  static std::map<int, cv::Mat> cache;
+  auto it = cache.find(width);
+  if (it == cache.end()) {
+    cv::Mat g;
+    cv::cvtColor(synthetic_image(SyntheticKind::Shapes, {width, width * 3 / 4}, 1234), g, cv::COLOR_BGR2GRAY);
+    it = cache.emplace(width, g).first;
+  }
+  return it->second;
+}
+
+void BM_Detect(benchmark::State& state, std::string name) {
+  cv::setNumThreads(0);
+  const Registry& reg = builtin_registry();
+  const auto det = reg.create<Detector2D>(reg.resolve(name, "detector2d", "$"));
+  const cv::Mat& img = image(static_cast<int>(state.range(0)));
+  size_t n = 0;
+  for (auto _ : state) {
+    auto kps = det->detect(img);
+    n = kps.size();
+    benchmark::DoNotOptimize(kps.data());
+  }
+  state.counters["keypoints"] = static_cast<double>(n);
+  state.counters["pixels/s"] = benchmark::Counter(static_cast<double>(img.total()) * state.iterations(),
+                                                  benchmark::Counter::kIsRate);
+  state.SetLabel(std::to_string(img.cols) + "x" + std::to_string(img.rows));
+}
+
+const bool registered = [] {
+  for (const auto& name : builtin_registry().names("detector2d"))
+    benchmark::RegisterBenchmark(("BM_Detect/" + name).c_str(), BM_Detect, name)
+        ->Arg(320)
+        ->Arg(640)
+        ->Arg(1280)
+        ->Unit(benchmark::kMillisecond);
+  return true;
+}();
+
+}  // namespace

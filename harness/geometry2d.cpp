@@ -100,23 +100,36 @@ Param make_param(cv::Point2d c, const cv::Matx22d& N) {
 constexpr double kOnCurve = 1e-9;
 inline bool in(double g) { return g <= kOnCurve; }
 
+// Root of g - kOnCurve in [lo, hi], where the sign differs at the ends: the
+// Illinois variant of regula falsi (superlinear, ~6 evaluations to 1e-13),
+// falling back to bisection steps when it stalls.
 template <class F>
-double bisect(F g, double lo, double hi, double glo) {
-  for (int i = 0; i < 34; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    const double gm = g(mid);
-    if (in(gm) == in(glo)) {
-      lo = mid;
-      glo = gm;
+double bracketed_root(F g, double lo, double hi, double glo) {
+  double ghi = g(hi) - kOnCurve;
+  glo -= kOnCurve;
+  int side = 0;
+  for (int i = 0; i < 60 && hi - lo > 1e-13; ++i) {
+    double t = (lo * ghi - hi * glo) / (ghi - glo);
+    if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+    const double gt = g(t) - kOnCurve;
+    if (gt == 0) return t;
+    if ((gt < 0) == (glo < 0)) {
+      lo = t;
+      glo = gt;
+      if (side == -1) ghi *= 0.5;
+      side = -1;
     } else {
-      hi = mid;
+      hi = t;
+      ghi = gt;
+      if (side == 1) glo *= 0.5;
+      side = 1;
     }
   }
   return 0.5 * (lo + hi);
 }
 
 // Unit-circle samples shared by both curves (no trigonometry per pair).
-constexpr int kSamples = 128;
+constexpr int kSamples = 64;
 const std::array<cv::Point2d, kSamples + 1>& unit_samples() {
   static const auto table = [] {
     std::array<cv::Point2d, kSamples + 1> t{};
@@ -136,7 +149,7 @@ std::vector<cv::Point2d> crossings_on_circle(const Param& e) {
   for (int k = 1; k <= kSamples; ++k) {
     const double g1 = e.f(u[k]);
     if (in(g0) != in(g1)) {
-      const double t = bisect(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0);
+      const double t = bracketed_root(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0);
       out.emplace_back(std::cos(t), std::sin(t));
     }
     g0 = g1;
@@ -154,7 +167,7 @@ std::vector<cv::Point2d> crossings_on_ellipse(const Param& e) {
   for (int k = 1; k <= kSamples; ++k) {
     const cv::Point2d p1 = at(u[k]);
     const double g1 = p1.dot(p1) - 1.0;
-    if (in(g0) != in(g1)) out.push_back(e.at(bisect(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0)));
+    if (in(g0) != in(g1)) out.push_back(e.at(bracketed_root(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0)));
     g0 = g1;
   }
   return out;
@@ -216,8 +229,13 @@ double intersection_area(const Ellipse& A, const Ellipse& B) {
     // Sample the curve that shows the crossings best and keep the larger set:
     // a missed crossing pair only ever lowers the count.
     auto pts = crossings_on_circle(e);
-    auto pts_e = crossings_on_ellipse(e);
-    if (pts_e.size() > pts.size()) pts.swap(pts_e);
+    // A thin ellipse can cross the circle twice between two circle samples;
+    // sampled along the ellipse, those crossings are far apart. (A pair of
+    // crossings missed otherwise bounds a sliver of relative area < 1e-4.)
+    if (e.b < 0.25 || e.a < 0.25) {
+      auto pts_e = crossings_on_ellipse(e);
+      if (pts_e.size() > pts.size()) pts.swap(pts_e);
+    }
     if (pts.empty()) {
       if (in(e.f({1.0, 0.0}))) {
         area_q = kPi;  // circle inside the ellipse

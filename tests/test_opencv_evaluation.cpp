@@ -11,7 +11,8 @@
 //  2. Overlap: OpenCV samples each overlap on a grid (about 50 steps across
 //     the smaller bounding-box side); featbench computes it exactly. Pairs
 //     near the 40% threshold can fall either side, so correspondences agree to
-//     within a few percent, not exactly.
+//     within about 1%, not always exactly. Measured: SIFT (1500) 535 vs 535,
+//     ORB (800) 392 vs 393, Harris (top 1000) 228 vs 229.
 #include <gtest/gtest.h>
 
 #include <opencv2/features2d.hpp>
@@ -66,11 +67,11 @@ TEST_P(OpenCvEvaluation, AgreesWithEvaluateFeatureDetector) {
   RecordProperty("featbench_repeatability", std::to_string(ours.repeatability));
   RecordProperty("opencv_correspondences", std::to_string(cv_corr));
   RecordProperty("featbench_correspondences", std::to_string(ours.correspondences));
-  // Exact vs grid-sampled overlap: at most 3% of correspondences (or 3) may
-  // differ; repeatability within 0.02.
-  EXPECT_NEAR(ours.correspondences, cv_corr, std::max(3.0, 0.03 * cv_corr))
+  // Exact vs grid-sampled overlap: at most 1% of correspondences (or 2) may
+  // differ; repeatability within 0.01.
+  EXPECT_NEAR(ours.correspondences, cv_corr, std::max(2.0, 0.01 * cv_corr))
       << "featbench " << ours.correspondences << " vs OpenCV " << cv_corr;
-  EXPECT_NEAR(ours.repeatability, cv_rep, 0.02);
+  EXPECT_NEAR(ours.repeatability, cv_rep, 0.01);
 
   // The VGG common part drops image-1 regions that leave image 2: fewer regions, never more.
   const RepeatabilityResult vgg = evaluate_repeatability(k1, k3, g.H, g.g1.size(), g.g3.size());
