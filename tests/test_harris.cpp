@@ -24,6 +24,8 @@ struct CornerCase {
   std::string detector;
   double tolerance;  // px
 };
+void PrintTo(const CornerCase& c, std::ostream* os) { *os << c.detector; }
+
 
 class CheckerboardCorners : public ::testing::TestWithParam<CornerCase> {};
 

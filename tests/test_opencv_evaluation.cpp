@@ -44,6 +44,8 @@ struct AgreementCase {
   std::string detector;
   json params;
 };
+void PrintTo(const AgreementCase& c, std::ostream* os) { *os << c.detector; }
+
 
 class OpenCvEvaluation : public ::testing::TestWithParam<AgreementCase> {};
 

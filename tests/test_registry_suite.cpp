@@ -71,6 +71,8 @@ struct BadCase {
   std::string name, text;
   std::vector<std::string> expect;  // substrings of the one-line message
 };
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
 
 class BadSuite : public ::testing::TestWithParam<BadCase> {};
 

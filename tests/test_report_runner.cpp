@@ -151,3 +151,36 @@ TEST(Runner, AThrowingComponentFailsItsCasesOnly) {
 }
 
 }  // namespace
+
+namespace {
+
+// Every key the schema file lists as required is present in a real report, at
+// the top level, in provenance and in every record: the documentation cannot
+// drift from the writer without this test failing.
+TEST(Runner, ReportMatchesTheSchemaFile) {
+  std::ifstream in(std::string(FB_SOURCE_DIR) + "/reports/report.schema.json");
+  ASSERT_TRUE(in.good());
+  const json schema = json::parse(in);
+  Suite s = parse_suite(kSuite, "t.json", builtin_registry());
+  RunSettings rs;
+  rs.repetitions = 1;
+  json report = run_suite(s, rs, false).report;
+  sanitise_non_finite(report);
+  for (const auto& k : schema["required"]) EXPECT_TRUE(report.contains(k.get<std::string>())) << k;
+  EXPECT_EQ(report["schema_version"], schema["properties"]["schema_version"]["const"]);
+  for (const char* part : {"suite", "provenance", "summary"})
+    for (const auto& k : schema["properties"][part]["required"])
+      EXPECT_TRUE(report[part].contains(k.get<std::string>())) << part << "." << k;
+  for (const auto& r : report["records"]) {
+    for (const auto& k : schema["$defs"]["record"]["required"]) EXPECT_TRUE(r.contains(k.get<std::string>())) << k;
+    for (auto it = r["metrics"].begin(); it != r["metrics"].end(); ++it)
+      if (it->is_null()) EXPECT_TRUE(r["null_reasons"].contains(it.key())) << it.key();
+    for (auto it = r["timing"].begin(); it != r["timing"].end(); ++it)
+      for (const auto& k : schema["$defs"]["timing"]["required"]) EXPECT_TRUE(it->contains(k.get<std::string>()));
+  }
+  for (const auto& c : report["components"])
+    for (const auto& k : schema["$defs"]["component_summary"]["required"])
+      EXPECT_TRUE(c.contains(k.get<std::string>())) << k;
+}
+
+}  // namespace

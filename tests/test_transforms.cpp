@@ -39,6 +39,8 @@ struct GeoCase {
   double level;
   json params;
 };
+void PrintTo(const GeoCase& c, std::ostream* os) { *os << c.name; }
+
 
 class GeometricTransform : public ::testing::TestWithParam<GeoCase> {};
 
