@@ -61,12 +61,7 @@ INSTANTIATE_TEST_SUITE_P(Harris, CheckerboardCorners,
                          // harris.opencv: measured 0.53 px worst case; its 3x3 box window and Sobel
                          // response is peakier, so the quadratic fit is less exact.
                          ::testing::Values(CornerCase{"harris", 0.5}, CornerCase{"harris.opencv", 0.6}),
-                         [](const auto& info) {
-                           std::string n = info.param.detector;
-                           for (auto& c : n)
-                             if (c == '.') c = '_';
-                           return n;
-                         });
+                         [](const auto& info) { return fbtest::param_name(info.param.detector); });
 
 TEST(Harris, SubpixelBeatsIntegerLocalisation) {
   std::vector<cv::Point2d> truth;

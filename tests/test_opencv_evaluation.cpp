@@ -22,6 +22,8 @@
 #include "detectors/detector2d.hpp"
 #include "harness/repeatability2d.hpp"
 
+#include "test_util.hpp"
+
 using namespace fb;
 
 namespace {
@@ -85,11 +87,6 @@ INSTANTIATE_TEST_SUITE_P(Graffiti, OpenCvEvaluation,
                          ::testing::Values(AgreementCase{"sift.opencv", {{"nfeatures", 1500}}},
                                            AgreementCase{"orb.opencv", {{"nfeatures", 800}}},
                                            AgreementCase{"harris", {{"threshold_mode", "top-n"}, {"top_n", 1000}}}),
-                         [](const auto& info) {
-                           std::string n = info.param.detector;
-                           for (auto& c : n)
-                             if (c == '.') c = '_';
-                           return n;
-                         });
+                         [](const auto& info) { return fbtest::param_name(info.param.detector); });
 
 }  // namespace

@@ -187,12 +187,7 @@ TEST_P(DetectorProperty, IdentityGivesRepeatabilityOne) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllDetectors, DetectorProperty, ::testing::ValuesIn(builtin_registry().names("detector2d")),
-                         [](const auto& info) {
-                           std::string n = info.param;
-                           for (auto& c : n)
-                             if (c == '.') c = '_';
-                           return n;
-                         });
+                         [](const auto& info) { return fbtest::param_name(info.param); });
 
 // Translation covariance: single-scale detectors on pixel grids are exactly
 // covariant under integer shifts (content kept 40 px from every border so that
@@ -217,11 +212,6 @@ TEST_P(IntegerTranslation, GivesRepeatabilityOne) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SingleScale, IntegerTranslation, ::testing::Values("harris", "harris.opencv", "fast.opencv"),
-                         [](const auto& info) {
-                           std::string n = info.param;
-                           for (auto& c : n)
-                             if (c == '.') c = '_';
-                           return n;
-                         });
+                         [](const auto& info) { return fbtest::param_name(info.param); });
 
 }  // namespace

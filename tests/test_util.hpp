@@ -42,6 +42,13 @@ inline cv::Mat to_gray_for_test(const cv::Mat& bgr) {
   return g;
 }
 
+// A gtest parameter name from a component name ("sift.opencv" -> "sift_opencv").
+inline std::string param_name(std::string n) {
+  for (auto& c : n)
+    if (c == '.' || c == '-') c = '_';
+  return n;
+}
+
 inline std::string cli() { return FB_CLI_PATH; }
 
 // Runs a shell command, returns its exit status; stdout+stderr into *out.
