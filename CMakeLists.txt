@@ -46,6 +46,7 @@ add_library(featbench_core STATIC
   harness/transforms2d.cpp
   harness/geometry2d.cpp
   harness/repeatability2d.cpp
+  harness/pairs2d.cpp
   harness/task_repeatability2d.cpp
   harness/builtin.cpp
   harness/util.cpp

@@ -11,21 +11,27 @@ json ComponentInfo::to_json() const {
 std::string ComponentRef::key() const { return name + params.values().dump(); }
 
 void Registry::add_entry(ComponentInfo info, std::any factory) {
-  if (entries_.count(info.name)) throw std::logic_error("component registered twice: " + info.name);
-  std::string name = info.name;
-  entries_.emplace(name, Entry{std::move(info), std::move(factory)});
+  auto key = std::make_pair(info.kind, info.name);
+  if (entries_.count(key)) throw std::logic_error("component registered twice: " + info.kind + " " + info.name);
+  entries_.emplace(std::move(key), Entry{std::move(info), std::move(factory)});
 }
 
 const Registry::Entry& Registry::entry(const std::string& name, const std::string& kind) const {
-  auto it = entries_.find(name);
-  if (it == entries_.end() || it->second.info.kind != kind)
-    throw std::logic_error("no registered " + kind + " named '" + name + "'");
+  auto it = entries_.find({kind, name});
+  if (it == entries_.end()) throw std::logic_error("no registered " + kind + " named '" + name + "'");
   return it->second;
 }
 
-const ComponentInfo* Registry::find(const std::string& name) const {
-  auto it = entries_.find(name);
+const ComponentInfo* Registry::find(const std::string& name, const std::string& kind) const {
+  auto it = entries_.find({kind, name});
   return it == entries_.end() ? nullptr : &it->second.info;
+}
+
+std::vector<std::string> Registry::kinds_of(const std::string& name) const {
+  std::vector<std::string> out;
+  for (const auto& [k, e] : entries_)
+    if (k.second == name) out.push_back(k.first);
+  return out;
 }
 
 std::vector<const ComponentInfo*> Registry::list(const std::string& kind) const {
@@ -59,10 +65,11 @@ ComponentRef Registry::resolve(const json& j, const std::string& kind, const std
     throw InputError(path, "expected a " + kind + " name or {\"name\": ..., \"params\": {...}}, got " + j.dump());
   }
   const std::string name_path = j.is_object() ? path + ".name" : path;
-  const ComponentInfo* info = find(name);
-  if (!info || info->kind != kind) {
+  const ComponentInfo* info = find(name, kind);
+  if (!info) {
     std::string msg = "unknown " + kind + " '" + name + "'";
-    if (info) msg += " ('" + name + "' is a " + info->kind + ")";
+    const auto other = kinds_of(name);
+    if (!other.empty()) msg += " ('" + name + "' is a " + other.front() + ")";
     auto near = closest_names(name, names(kind));
     if (!near.empty()) {
       msg += " (closest: ";

@@ -61,7 +61,11 @@ class Registry {
   // or bad parameters.
   ComponentRef resolve(const json& j, const std::string& kind, const std::string& path) const;
 
-  const ComponentInfo* find(const std::string& name) const;
+  // Names are unique within a kind ("sift.opencv" is both a detector2d and a
+  // descriptor2d).
+  const ComponentInfo* find(const std::string& name, const std::string& kind) const;
+  // Every kind that has a component of this name.
+  std::vector<std::string> kinds_of(const std::string& name) const;
   std::vector<const ComponentInfo*> list(const std::string& kind = "") const;
   std::vector<std::string> names(const std::string& kind = "") const;
 
@@ -72,7 +76,7 @@ class Registry {
   };
   void add_entry(ComponentInfo info, std::any factory);
   const Entry& entry(const std::string& name, const std::string& kind) const;
-  std::map<std::string, Entry> entries_;
+  std::map<std::pair<std::string, std::string>, Entry> entries_;  // (kind, name)
 };
 
 // The registry of every built-in component (built once, thread-safe).

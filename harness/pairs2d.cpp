@@ -1,0 +1,207 @@
+#include "harness/pairs2d.hpp"
+
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include <set>
+#include <sstream>
+
+#include "harness/util.hpp"
+
+namespace fb {
+
+std::string level_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+cv::Mat to_gray(const cv::Mat& img) {
+  if (img.channels() == 1) return img;
+  cv::Mat g;
+  cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+size_t PairSource::pairs_per_item() const {
+  size_t n = dataset->has_pairs() ? 1 : 0;
+  for (const auto& t : transforms) n += t.levels.size();
+  return n;
+}
+
+void check_task_keys(const json& spec, const std::string& path, const std::string& task,
+                     const std::vector<std::string>& allowed) {
+  for (auto it = spec.begin(); it != spec.end(); ++it)
+    if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end()) {
+      std::string msg = "unknown key '" + it.key() + "' in a " + task + " task";
+      auto near = closest_names(it.key(), allowed);
+      if (!near.empty()) msg += " (closest: " + near[0] + ")";
+      throw InputError(path + "." + it.key(), msg);
+    }
+}
+
+std::vector<ComponentRef> parse_component_list(const json& spec, const std::string& key, const std::string& kind,
+                                               const std::string& path, const Registry& reg, bool required) {
+  std::vector<ComponentRef> out;
+  if (!spec.contains(key)) {
+    if (required) throw InputError(path, "missing \"" + key + "\"");
+    return out;
+  }
+  const json& ds = spec[key];
+  if (!ds.is_array() || ds.empty()) throw InputError(path + "." + key, "expected a non-empty array of " + kind + "s");
+  std::set<std::string> seen;
+  for (size_t i = 0; i < ds.size(); ++i) {
+    const std::string p = path + "." + key + "[" + std::to_string(i) + "]";
+    ComponentRef ref = reg.resolve(ds[i], kind, p);
+    if (!seen.insert(ref.key()).second) throw InputError(p, kind + " " + component_label(ref) + " is listed twice");
+    out.push_back(std::move(ref));
+  }
+  return out;
+}
+
+PairSource parse_pair_source(const json& spec, const std::string& path, const Registry& reg) {
+  PairSource src;
+  if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
+  src.dataset_ref = reg.resolve(spec["dataset"], Kind<ImageDataset>::name, path + ".dataset");
+  src.dataset = reg.create<ImageDataset>(src.dataset_ref);
+  const json ts = spec.value("transforms", json::array());
+  if (!ts.is_array()) throw InputError(path + ".transforms", "expected an array of transforms");
+  for (size_t i = 0; i < ts.size(); ++i) {
+    const std::string p = path + ".transforms[" + std::to_string(i) + "]";
+    const json& t = ts[i];
+    if (!t.is_object()) throw InputError(p, "expected {\"name\": ..., \"levels\": [...], \"params\": {...}}");
+    json ref_json = json::object();
+    for (auto it = t.begin(); it != t.end(); ++it) {
+      if (it.key() == "name" || it.key() == "params") ref_json[it.key()] = it.value();
+      else if (it.key() != "levels")
+        throw InputError(p + "." + it.key(), "unknown key '" + it.key() + "' (a transform takes name, params, levels)");
+    }
+    TransformSpec tspec;
+    tspec.ref = reg.resolve(ref_json, Kind<Transform2D>::name, p);
+    tspec.level = level_spec(*reg.find(tspec.ref.name, Kind<Transform2D>::name));
+    if (!t.contains("levels")) throw InputError(p, "missing \"levels\"");
+    const json& lv = t["levels"];
+    if (!lv.is_array() || lv.empty()) throw InputError(p + ".levels", "expected a non-empty array of numbers");
+    for (size_t k = 0; k < lv.size(); ++k) {
+      const std::string lp = p + ".levels[" + std::to_string(k) + "]";
+      if (!lv[k].is_number()) throw InputError(lp, "expected a number, got " + lv[k].dump());
+      const double v = lv[k].get<double>();
+      if (v < tspec.level.min || v > tspec.level.max)
+        throw InputError(lp, "level " + lv[k].dump() + " out of range [" + level_text(tspec.level.min) + ", " +
+                                 level_text(tspec.level.max) + "] " + tspec.level.unit + " of " + tspec.ref.name);
+      if (std::find(tspec.levels.begin(), tspec.levels.end(), v) != tspec.levels.end())
+        throw InputError(lp, "level " + lv[k].dump() + " is listed twice");
+      tspec.levels.push_back(v);
+    }
+    for (const auto& other : src.transforms)
+      if (other.ref.key() == tspec.ref.key())
+        throw InputError(p, "transform " + component_label(tspec.ref) + " is listed twice (merge the levels)");
+    tspec.impl = reg.create<Transform2D>(tspec.ref);
+    src.transforms.push_back(std::move(tspec));
+  }
+  if (src.pairs_per_item() == 0)
+    throw InputError(path + ".transforms", "no transform given and dataset " + src.dataset_ref.name +
+                                               " has no real pairs: the task would have no case");
+  return src;
+}
+
+PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progress) {
+  PairSet set;
+  set.items = src.dataset->load(mix_seed(s.seed, "dataset:" + src.dataset_ref.key()));
+  set.gray_a.resize(set.items.size());
+  for (size_t i = 0; i < set.items.size(); ++i) {
+    if (set.items[i].pair) {
+      ImagePair p;
+      p.item = static_cast<int>(i);
+      p.id = "pair:" + set.items[i].pair->id;
+      set.pairs.push_back(p);
+    }
+    for (size_t t = 0; t < src.transforms.size(); ++t)
+      for (double l : src.transforms[t].levels) {
+        ImagePair p;
+        p.item = static_cast<int>(i);
+        p.transform = static_cast<int>(t);
+        p.level = l;
+        p.id = src.transforms[t].ref.name + "@" + level_text(l);
+        set.pairs.push_back(p);
+      }
+  }
+  progress.add_total(static_cast<long>(set.n_images()));
+  tbb::parallel_for(size_t(0), set.n_images(), [&](size_t k) {
+    if (k < set.items.size()) {
+      set.gray_a[k] = to_gray(set.items[k].image);
+    } else {
+      ImagePair& p = set.pairs[k - set.items.size()];
+      const ImageItem& it = set.items[p.item];
+      try {
+        if (p.transform < 0) {
+          p.gray_b = to_gray(it.pair->image);
+          p.H = it.pair->H;
+        } else {
+          const TransformSpec& t = src.transforms[p.transform];
+          const auto seed = mix_seed(s.seed, "transform:" + it.id + "/" + t.ref.key() + "@" + level_text(p.level));
+          TransformedImage ti = t.impl->apply(it.image, p.level, seed);
+          p.gray_b = to_gray(ti.image);
+          p.H = ti.H;
+        }
+      } catch (const std::exception& e) {
+        p.error = std::string("transform failed: ") + e.what();
+      }
+    }
+    progress.tick();
+  });
+  return set;
+}
+
+Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps) {
+  Detection out;
+  try {
+    for (int r = 0; r < reps; ++r) {
+      Stopwatch sw;
+      auto k = d.detect(gray);
+      out.cpu.push_back(sw.cpu_ms());
+      out.wall.push_back(sw.wall_ms());
+      if (r == 0) out.kps = std::move(k);
+    }
+    canonical_order(out.kps);
+  } catch (const std::exception& e) {
+    out.error = e.what();
+  }
+  return out;
+}
+
+std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, const Registry& reg,
+                                  const PairSet& set, int reps, Progress& progress) {
+  std::vector<std::unique_ptr<Detector2D>> dets(detectors.size());
+  std::vector<std::string> det_error(detectors.size());
+  for (size_t d = 0; d < detectors.size(); ++d) {
+    try {
+      dets[d] = reg.create<Detector2D>(detectors[d]);
+    } catch (const std::exception& e) {
+      det_error[d] = std::string("cannot create detector: ") + e.what();
+    }
+  }
+  const size_t n = set.n_images();
+  std::vector<Detection> out(detectors.size() * n);
+  progress.add_total(static_cast<long>(out.size()));
+  tbb::parallel_for(size_t(0), out.size(), [&](size_t k) {
+    const size_t d = k / n, im = k % n;
+    if (!dets[d]) out[k].error = det_error[d];
+    else if (set.image_ok(im)) out[k] = run_detector(*dets[d], set.image(im), reps);
+    progress.tick();
+  });
+  return out;
+}
+
+void describe_pair(json& rec, const PairSource& src, const PairSet& set, const ImagePair& p) {
+  const ImageItem& it = set.items[p.item];
+  rec["dataset"] = {{"name", src.dataset_ref.name}, {"params", src.dataset_ref.params.values()}, {"item", it.id}};
+  if (p.transform < 0) {
+    rec["transform"] = {{"name", "real-pair"}, {"params", json::object()}, {"level", nullptr}, {"target", it.pair->id}};
+  } else {
+    const TransformSpec& t = src.transforms[p.transform];
+    rec["transform"] = {{"name", t.ref.name}, {"params", t.ref.params.values()}, {"level", p.level}, {"unit", t.level.unit}};
+  }
+}
+
+}  // namespace fb
