@@ -19,6 +19,9 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 find_package(CGAL REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(GTest REQUIRED)
+# OpenBLAS: single-precision GEMM for brute-force descriptor matching.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
 
 # Provenance baked in at configure time (the report also records it at run time).
 execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -48,12 +51,16 @@ add_library(featbench_core STATIC
   harness/repeatability2d.cpp
   harness/pairs2d.cpp
   harness/task_repeatability2d.cpp
+  harness/task_matching2d.cpp
   harness/builtin.cpp
   harness/util.cpp
   detectors/corner_selection.cpp
   detectors/harris.cpp
   detectors/harris_opencv.cpp
   detectors/opencv_detectors.cpp
+  descriptors/patch.cpp
+  descriptors/opencv_descriptors.cpp
+  descriptors/matching.cpp
   datasets/images2d.cpp
   reports/report.cpp
   reports/provenance.cpp
@@ -61,7 +68,7 @@ add_library(featbench_core STATIC
 target_include_directories(featbench_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(featbench_core PUBLIC FB_DATA_DIR="${FB_DATA_DIR}" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(featbench_core PUBLIC
-  ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb)
+  ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb PkgConfig::OPENBLAS)
 target_compile_options(featbench_core PRIVATE -Wall -Wextra)
 # Only provenance.cpp includes PCL/CGAL headers (their version macros; CGAL is header-only
 # and CGAL::CGAL adds -isystem /usr/include and -frounding-math, so it is not linked here);

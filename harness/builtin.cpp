@@ -2,6 +2,7 @@
 // the linker would drop them from the static library). A new component adds
 // one line here; tests/test_registry.cpp checks the list of names.
 #include "datasets/images2d.hpp"
+#include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/registry.hpp"
 #include "harness/task.hpp"
@@ -14,11 +15,15 @@ void register_builtin_components(Registry& r) {
   register_harris(r);
   register_harris_opencv(r);
   register_opencv_detectors(r);
+  // descriptor2d
+  register_patch_descriptors(r);
+  register_opencv_descriptors(r);
   // transform2d, dataset2d
   register_transforms2d(r);
   register_datasets2d(r);
   // tasks
   register_repeatability2d(r);
+  register_matching2d(r);
 }
 
 }  // namespace fb

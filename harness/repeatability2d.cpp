@@ -95,23 +95,17 @@ std::vector<Pair> greedy_one_to_one(std::vector<Pair> pairs, size_t na, size_t n
 
 }  // namespace
 
-RepeatabilityResult evaluate_repeatability(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b,
-                                           const cv::Matx33d& H, cv::Size size_a, cv::Size size_b,
-                                           const RepeatabilityOptions& opt) {
-  RepeatabilityResult res;
-  res.n_a = static_cast<int>(a.size());
-  res.n_b = static_cast<int>(b.size());
+RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b, const cv::Matx33d& H,
+                         cv::Size size_a, cv::Size size_b, const RepeatabilityOptions& opt) {
+  RegionPairs out;
   const cv::Matx33d Hinv = H.inv();
-
-  // ---- region version, in the frame of image A ----
-  std::vector<Ellipse> ra, rb_in_a;  // common-part regions
-  std::vector<int> ia, ib;           // their indices in a, b
+  std::vector<Ellipse> ra, rb_in_a;  // common-part regions, in the frame of image A
   for (size_t i = 0; i < a.size(); ++i) {
     const Ellipse e = keypoint_region(a[i], opt.magnification);
     if (!bbox_inside(e, size_a)) continue;
     if (opt.common_part == RepeatabilityOptions::CommonPart::Vgg && !bbox_inside(map_ellipse(e, H), size_b)) continue;
     ra.push_back(e);
-    ia.push_back(static_cast<int>(i));
+    out.ia.push_back(static_cast<int>(i));
   }
   for (size_t j = 0; j < b.size(); ++j) {
     const Ellipse e = keypoint_region(b[j], opt.magnification);
@@ -119,18 +113,16 @@ RepeatabilityResult evaluate_repeatability(const std::vector<cv::KeyPoint>& a, c
     const Ellipse p = map_ellipse(e, Hinv);
     if (!bbox_inside(p, size_a)) continue;
     rb_in_a.push_back(p);
-    ib.push_back(static_cast<int>(j));
+    out.ib.push_back(static_cast<int>(j));
   }
-  res.n_a_common = static_cast<int>(ra.size());
-  res.n_b_common = static_cast<int>(rb_in_a.size());
-
   std::vector<cv::Point2d> centres_b;
-  centres_b.reserve(rb_in_a.size());
-  for (const auto& e : rb_in_a) centres_b.push_back(e.c);
   std::vector<double> area_b;
-  for (const auto& e : rb_in_a) area_b.push_back(ellipse_area(e));
+  centres_b.reserve(rb_in_a.size());
+  for (const auto& e : rb_in_a) {
+    centres_b.push_back(e.c);
+    area_b.push_back(ellipse_area(e));
+  }
   Grid grid(centres_b, 32.0);
-  std::vector<Pair> cand;
   const double min_ratio = 1.0 - opt.overlap_threshold;  // IoU <= min(area)/max(area)
   for (size_t i = 0; i < ra.size(); ++i) {
     const double r_eq = ellipse_equivalent_radius(ra[i]);
@@ -140,12 +132,37 @@ RepeatabilityResult evaluate_repeatability(const std::vector<cv::KeyPoint>& a, c
     grid.query(ra[i].c, opt.candidate_radius * r_eq, [&](int j) {
       const double ratio = std::min(area_a, area_b[j]) / std::max(area_a, area_b[j]);
       if (ratio <= min_ratio) return;
-      ++res.candidate_pairs;
+      ++out.candidate_pairs;
       const double err = overlap_error(na, scale_shape(rb_in_a[j], fac));
-      if (err < opt.overlap_threshold) cand.push_back({err, static_cast<int>(i), j});
+      if (err < opt.overlap_threshold) out.pairs.push_back({err, static_cast<int>(i), j});
     });
   }
-  const auto matched = greedy_one_to_one(std::move(cand), ra.size(), rb_in_a.size());
+  return out;
+}
+
+std::vector<std::pair<int, int>> one_to_one(const RegionPairs& rp) {
+  std::vector<Pair> cand;
+  for (const auto& p : rp.pairs) cand.push_back({p.error, p.i, p.j});
+  std::vector<std::pair<int, int>> out;
+  for (const auto& m : greedy_one_to_one(std::move(cand), rp.ia.size(), rp.ib.size())) out.emplace_back(m.i, m.j);
+  return out;
+}
+
+RepeatabilityResult evaluate_repeatability(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b,
+                                           const cv::Matx33d& H, cv::Size size_a, cv::Size size_b,
+                                           const RepeatabilityOptions& opt) {
+  RepeatabilityResult res;
+  res.n_a = static_cast<int>(a.size());
+  res.n_b = static_cast<int>(b.size());
+  RegionPairs rp = region_pairs(a, b, H, size_a, size_b, opt);
+  const std::vector<int>& ia = rp.ia;
+  const std::vector<int>& ib = rp.ib;
+  res.n_a_common = static_cast<int>(ia.size());
+  res.n_b_common = static_cast<int>(ib.size());
+  res.candidate_pairs = rp.candidate_pairs;
+  std::vector<Pair> cand;
+  for (const auto& p : rp.pairs) cand.push_back({p.error, p.i, p.j});
+  const auto matched = greedy_one_to_one(std::move(cand), ia.size(), ib.size());
   res.correspondences = static_cast<int>(matched.size());
   const int min_n = std::min(res.n_a_common, res.n_b_common);
   res.repeatability = min_n > 0 ? static_cast<double>(res.correspondences) / min_n : kNaN;

@@ -57,6 +57,23 @@ struct RepeatabilityResult {
   long long candidate_pairs = 0;             // pairs whose overlap was computed exactly
 };
 
+// The common part and every candidate region pair under the overlap threshold
+// (not yet one to one): the ground truth of descriptor matching (with
+// overlap_threshold 0.5, Mikolajczyk & Schmid, PAMI 2005).
+struct RegionPairs {
+  std::vector<int> ia, ib;  // indices into a, b of the regions in the common part
+  struct P {
+    double error;
+    int i, j;  // indices into ia, ib
+  };
+  std::vector<P> pairs;
+  long long candidate_pairs = 0;
+};
+RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b, const cv::Matx33d& H,
+                         cv::Size size_a, cv::Size size_b, const RepeatabilityOptions& opt);
+// Greedy one-to-one assignment of region pairs by increasing error; returns (i, j) pairs into ia, ib.
+std::vector<std::pair<int, int>> one_to_one(const RegionPairs& rp);
+
 // H maps image A to image B. Keypoints as produced by a Detector2D.
 RepeatabilityResult evaluate_repeatability(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b,
                                            const cv::Matx33d& H, cv::Size size_a, cv::Size size_b,

@@ -74,5 +74,6 @@ void fail_record(json& record, const std::string& message);
 std::string component_label(const ComponentRef& ref);
 
 void register_repeatability2d(Registry& r);
+void register_matching2d(Registry& r);
 
 }  // namespace fb

@@ -1,0 +1,47 @@
+#pragma once
+// The 2D descriptor interface.
+//
+// Contract (as OpenCV's Feature2D::compute): compute() takes an 8-bit gray
+// image and keypoints from any detector and returns the keypoints it could
+// describe, in order, with one descriptor row each; keypoints it cannot
+// describe (patch leaving the image, flat patch for ZNCC) are removed and
+// counted, never described with garbage. Const after construction, callable
+// concurrently.
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+#include "harness/registry.hpp"
+
+namespace fb {
+
+// The distance a matcher uses for a descriptor: Euclidean on float rows
+// (CV_32F), or Hamming on packed bits (CV_8U).
+enum class DistanceType { L2, Hamming };
+
+struct Described {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;      // one row per kept keypoint
+  int rejected_border = 0;  // removed: the measurement region leaves the image
+  int rejected_flat = 0;    // removed: zero-variance patch (ZNCC)
+};
+
+class Descriptor2D {
+ public:
+  virtual ~Descriptor2D() = default;
+  virtual Described compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints) const = 0;
+  virtual DistanceType distance() const = 0;
+  // A distance that separates matches from non-matches reasonably for this
+  // descriptor (used as the default of the "threshold" matching strategy).
+  virtual double default_threshold() const = 0;
+};
+
+template <>
+struct Kind<Descriptor2D> {
+  static constexpr const char* name = "descriptor2d";
+};
+
+void register_patch_descriptors(Registry& r);
+void register_opencv_descriptors(Registry& r);
+
+}  // namespace fb
