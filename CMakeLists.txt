@@ -57,6 +57,7 @@ add_library(featbench_core STATIC
   detectors/corner_selection.cpp
   detectors/harris.cpp
   detectors/harris_opencv.cpp
+  detectors/harris_laplace.cpp
   detectors/opencv_detectors.cpp
   descriptors/patch.cpp
   descriptors/opencv_descriptors.cpp

@@ -27,6 +27,11 @@ void add_corner_selection_params(ParamSchema& s);
 void check_corner_selection_params(const ParamSet& p, const std::string& path);
 CornerSelection corner_selection_from(const ParamSet& p, int border, float size);
 
+// The scale-normalised Harris response of a CV_32F image in [0, 1]
+// (detectors/harris.cpp): R = det(A) - alpha trace(A)^2 with Gaussian
+// derivatives of sigma_d (times sigma_d) and a Gaussian window of sigma_i.
+cv::Mat harris_response(const cv::Mat& img01, double sigma_d, double sigma_i, double alpha);
+
 // R: CV_32F response map. Returns keypoints (response = R at the maximum).
 std::vector<cv::KeyPoint> select_corners(const cv::Mat& R, const CornerSelection& sel);
 

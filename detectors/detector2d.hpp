@@ -35,6 +35,7 @@ void canonical_order(std::vector<cv::KeyPoint>& kps);
 
 void register_harris(Registry& r);
 void register_harris_opencv(Registry& r);
+void register_harris_laplace(Registry& r);
 void register_opencv_detectors(Registry& r);
 
 }  // namespace fb

@@ -58,72 +58,77 @@ cv::Mat smoothing_kernel(double sigma, int r) {
   return k;
 }
 
+}  // namespace
+
+cv::Mat harris_response(const cv::Mat& img, double sigma_d, double sigma_i, double alpha) {
+  CV_Assert(img.type() == CV_32F);
+  const int rd = std::max(1, static_cast<int>(std::ceil(3.0 * sigma_d)));
+  cv::Mat kd = derivative_kernel(sigma_d, rd), kg = smoothing_kernel(sigma_d, rd);
+  kd *= static_cast<float>(sigma_d);  // scale normalisation
+  const cv::Mat ki = smoothing_kernel(sigma_i, std::max(1, static_cast<int>(std::ceil(3.0 * sigma_i))));
+  cv::Mat R(img.size(), CV_32F);
+  // Horizontal strips with a halo of the integration radius keep the working
+  // set in cache. Filtering an ROI reads the parent image beyond it (OpenCV
+  // extrapolates only at the true image border), and the halo absorbs the
+  // strip-edge extrapolation of the smoothing, so the result is the same as
+  // filtering the whole image at once.
+  const int ri = ki.rows / 2, strip = std::max(48, 4 * ri);
+  cv::Mat ix, iy, xx, xy, yy;
+  const float a32 = static_cast<float>(alpha);
+  for (int y0 = 0; y0 < img.rows; y0 += strip) {
+    const int y1 = std::min(img.rows, y0 + strip);
+    const int h0 = std::max(0, y0 - ri), h1 = std::min(img.rows, y1 + ri);
+    const cv::Mat src = img.rowRange(h0, h1);
+    cv::sepFilter2D(src, ix, CV_32F, kd, kg, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    cv::sepFilter2D(src, iy, CV_32F, kg, kd, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    xx.create(ix.size(), CV_32F);
+    xy.create(ix.size(), CV_32F);
+    yy.create(ix.size(), CV_32F);
+    for (int y = 0; y < ix.rows; ++y) {
+      const float* px = ix.ptr<float>(y);
+      const float* py = iy.ptr<float>(y);
+      float* a = xx.ptr<float>(y);
+      float* b = xy.ptr<float>(y);
+      float* c = yy.ptr<float>(y);
+      for (int x = 0; x < ix.cols; ++x) {
+        a[x] = px[x] * px[x];
+        b[x] = px[x] * py[x];
+        c[x] = py[x] * py[x];
+      }
+    }
+    cv::sepFilter2D(xx, xx, CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    cv::sepFilter2D(xy, xy, CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    cv::sepFilter2D(yy, yy, CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    for (int y = y0; y < y1; ++y) {
+      const float* a = xx.ptr<float>(y - h0);
+      const float* b = xy.ptr<float>(y - h0);
+      const float* c = yy.ptr<float>(y - h0);
+      float* r = R.ptr<float>(y);
+      for (int x = 0; x < img.cols; ++x) {
+        const float tr = a[x] + c[x];
+        r[x] = a[x] * c[x] - b[x] * b[x] - a32 * tr * tr;
+      }
+    }
+  }
+  return R;
+}
+
+namespace {
+
 class Harris final : public Detector2D {
  public:
-  explicit Harris(HarrisOptions o) : o_(o) {
-    const int rd = std::max(1, static_cast<int>(std::ceil(3.0 * o_.sigma_d)));
-    kd_ = derivative_kernel(o_.sigma_d, rd);
-    kg_ = smoothing_kernel(o_.sigma_d, rd);
-    kd_ *= static_cast<float>(o_.sigma_d);  // scale normalisation
-    ki_ = smoothing_kernel(o_.sigma_i, std::max(1, static_cast<int>(std::ceil(3.0 * o_.sigma_i))));
-  }
-
+  explicit Harris(HarrisOptions o) : o_(o) {}
   std::vector<cv::KeyPoint> detect(const cv::Mat& gray8) const override {
     CV_Assert(gray8.type() == CV_8UC1);
     cv::Mat img;
     gray8.convertTo(img, CV_32F, 1.0 / 255.0);
-    cv::Mat R(img.size(), CV_32F);
-    // Horizontal strips with a halo of the integration radius keep the working
-    // set in cache. Filtering an ROI reads the parent image beyond it (OpenCV
-    // extrapolates only at the true image border), and the halo absorbs the
-    // strip-edge extrapolation of the smoothing, so the result is the same as
-    // filtering the whole image at once.
-    const int ri = ki_.rows / 2, strip = 48;
-    cv::Mat ix, iy, xx, xy, yy;
-    for (int y0 = 0; y0 < img.rows; y0 += strip) {
-      const int y1 = std::min(img.rows, y0 + strip);
-      const int h0 = std::max(0, y0 - ri), h1 = std::min(img.rows, y1 + ri);
-      const cv::Mat src = img.rowRange(h0, h1);
-      cv::sepFilter2D(src, ix, CV_32F, kd_, kg_, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-      cv::sepFilter2D(src, iy, CV_32F, kg_, kd_, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-      xx.create(ix.size(), CV_32F);
-      xy.create(ix.size(), CV_32F);
-      yy.create(ix.size(), CV_32F);
-      for (int y = 0; y < ix.rows; ++y) {
-        const float* px = ix.ptr<float>(y);
-        const float* py = iy.ptr<float>(y);
-        float* a = xx.ptr<float>(y);
-        float* b = xy.ptr<float>(y);
-        float* c = yy.ptr<float>(y);
-        for (int x = 0; x < ix.cols; ++x) {
-          a[x] = px[x] * px[x];
-          b[x] = px[x] * py[x];
-          c[x] = py[x] * py[x];
-        }
-      }
-      cv::sepFilter2D(xx, xx, CV_32F, ki_, ki_, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-      cv::sepFilter2D(xy, xy, CV_32F, ki_, ki_, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-      cv::sepFilter2D(yy, yy, CV_32F, ki_, ki_, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-      const float alpha = static_cast<float>(o_.alpha);
-      for (int y = y0; y < y1; ++y) {
-        const float* a = xx.ptr<float>(y - h0);
-        const float* b = xy.ptr<float>(y - h0);
-        const float* c = yy.ptr<float>(y - h0);
-        float* r = R.ptr<float>(y);
-        for (int x = 0; x < img.cols; ++x) {
-          const float tr = a[x] + c[x];
-          r[x] = a[x] * c[x] - b[x] * b[x] - alpha * tr * tr;
-        }
-      }
-    }
-    return select_corners(R, o_.selection);
+    return select_corners(harris_response(img, o_.sigma_d, o_.sigma_i, o_.alpha), o_.selection);
   }
   bool provides_scale() const override { return false; }
   bool provides_orientation() const override { return false; }
 
  private:
   HarrisOptions o_;
-  cv::Mat kd_, kg_, ki_;
 };
 
 }  // namespace

@@ -14,6 +14,7 @@ void register_builtin_components(Registry& r) {
   // detector2d
   register_harris(r);
   register_harris_opencv(r);
+  register_harris_laplace(r);
   register_opencv_detectors(r);
   // descriptor2d
   register_patch_descriptors(r);
