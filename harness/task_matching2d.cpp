@@ -3,7 +3,9 @@
 // local descriptors", PAMI 27(10), 2005 (VGG descperf.m):
 //  - ground truth from the homography: region pairs (common part, as in
 //    repeatability2d) with overlap error < 0.5 are correct matches; the
-//    one-to-one correspondences among them are the recall denominator;
+//    largest one-to-one set of them (a maximum bipartite matching, which the
+//    greedy assignment of repeatability2d approaches from below) is the
+//    number of correspondences, the recall denominator;
 //  - a matching strategy (nearest neighbour, NN distance ratio, distance
 //    threshold, mutual NN) ranks candidate matches; sweeping its threshold
 //    gives recall = #correct / #correspondences against 1 - precision =
@@ -25,6 +27,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <unordered_set>
 
 #include "descriptors/descriptor2d.hpp"
@@ -65,6 +68,38 @@ struct Candidate {
   int i, j;
   bool correct;
 };
+
+// Size of a maximum one-to-one matching in the bipartite graph of correct
+// region pairs (Kuhn's augmenting paths, started from the greedy assignment).
+// Any set of correct matches that credits each region once is such a
+// matching, so recall = credited / this size never exceeds 1.
+int max_matching(int na, int nb, const RegionPairs& rp) {
+  std::vector<std::vector<int>> adj(na);
+  for (const auto& q : rp.pairs) adj[q.i].push_back(q.j);
+  std::vector<int> match_b(nb, -1), match_a(na, -1);
+  for (const auto& [i, j] : one_to_one(rp)) {
+    match_a[i] = j;
+    match_b[j] = i;
+  }
+  std::vector<int> seen(nb, -1);
+  std::function<bool(int, int)> augment = [&](int i, int stamp) {
+    for (int j : adj[i]) {
+      if (seen[j] == stamp) continue;
+      seen[j] = stamp;
+      if (match_b[j] < 0 || augment(match_b[j], stamp)) {
+        match_b[j] = i;
+        match_a[i] = j;
+        return true;
+      }
+    }
+    return false;
+  };
+  for (int i = 0; i < na; ++i)
+    if (match_a[i] < 0 && !adj[i].empty()) augment(i, i);
+  int n = 0;
+  for (int j = 0; j < nb; ++j) n += match_b[j] >= 0;
+  return n;
+}
 
 cv::Mat rows_of(const cv::Mat& m, const std::vector<int>& idx) {
   cv::Mat out(static_cast<int>(idx.size()), m.cols, m.type());
@@ -160,7 +195,7 @@ class Plan final : public TaskPlan {
     const DistanceType dt = desc.distance();
     const RegionPairs rp = region_pairs(da.d.keypoints, db.d.keypoints, H, sa, sb, opt.gt);
     const int na = static_cast<int>(rp.ia.size()), nb = static_cast<int>(rp.ib.size());
-    const int n_gt = static_cast<int>(one_to_one(rp).size());
+    const int n_gt = max_matching(na, nb, rp);
     std::unordered_set<long long> correct;
     for (const auto& q : rp.pairs) correct.insert(static_cast<long long>(q.i) * nb + q.j);
     auto is_correct = [&](int i, int j) { return correct.count(static_cast<long long>(i) * nb + j) != 0; };

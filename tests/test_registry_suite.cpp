@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "datasets/images2d.hpp"
+#include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/suite.hpp"
 #include "harness/transforms2d.hpp"
@@ -18,12 +19,15 @@ namespace {
 TEST(Registry, RegisteredNames) {
   const Registry& r = builtin_registry();
   EXPECT_EQ(r.names("detector2d"), (std::vector<std::string>{"akaze.opencv", "brisk.opencv", "fast.opencv", "harris",
-                                                             "harris.opencv", "orb.opencv", "sift.opencv"}));
+                                                             "harris-laplace", "harris.opencv", "orb.opencv",
+                                                             "sift.opencv"}));
+  EXPECT_EQ(r.names("descriptor2d"),
+            (std::vector<std::string>{"brisk.opencv", "orb.opencv", "sift.opencv", "ssd", "zncc"}));
   EXPECT_EQ(r.names("transform2d"),
             (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
                                       "scale", "translation", "viewpoint"}));
   EXPECT_EQ(r.names("dataset2d"), (std::vector<std::string>{"graffiti", "opencv-doc", "synthetic2d"}));
-  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"repeatability2d"}));
+  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"matching2d", "repeatability2d"}));
 }
 
 TEST(Registry, EveryComponentBuildsFromItsDefaults) {
@@ -38,6 +42,7 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
       EXPECT_TRUE(c->extra.contains("level")) << c->name;
     }
     if (c->kind == "dataset2d") EXPECT_NE(r.create<ImageDataset>(ref), nullptr);
+    if (c->kind == "descriptor2d") EXPECT_NE(r.create<Descriptor2D>(ref), nullptr);
   }
 }
 
