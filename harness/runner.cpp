@@ -186,41 +186,43 @@ std::string human_summary(const json& report) {
      << " failed, " << std::fixed << std::setprecision(1) << report["provenance"]["wall_s"].get<double>() << " s on "
      << report["provenance"]["threads"].get<int>() << " threads\n";
   std::string last_label;
+  json columns;
   for (const auto& c : report["components"]) {
     const std::string label = c["label"];
     if (label != last_label) {
+      // Each task declares the metrics and the timing its summary shows
+      // (ComponentInfo::extra["summary"]: {"metrics": [[name, header]...], "timing": key}).
+      const ComponentInfo* info = builtin_registry().find(c["task"].get<std::string>(), "task");
+      columns = info && info->extra.contains("summary") ? info->extra["summary"] : json{{"metrics", json::array()}};
       os << "\n[" << label << "] (" << c["task"].get<std::string>() << ")\n";
-      os << std::left << std::setw(34) << "  component" << std::right << std::setw(8) << "cases" << std::setw(8)
-         << "failed" << std::setw(10) << "repeat." << std::setw(10) << "point-r." << std::setw(10) << "n_b"
-         << std::setw(12) << "detect ms" << "\n";
+      os << std::left << std::setw(38) << "  components" << std::right << std::setw(7) << "cases" << std::setw(7)
+         << "failed";
+      for (const auto& m : columns["metrics"]) os << std::setw(11) << m[1].get<std::string>();
+      if (columns.contains("timing")) os << std::setw(11) << "ms";
+      os << "\n";
       last_label = label;
     }
     std::string name;
-    for (auto it = c["components"].begin(); it != c["components"].end(); ++it)
-      name += (name.empty() ? "" : " + ") + (*it)["name"].get<std::string>();
-    auto metric = [&](const char* m) -> std::string {
+    for (const char* role : {"detector", "descriptor", "classifier"})
+      if (c["components"].contains(role)) name += (name.empty() ? "" : " + ") + c["components"][role]["name"].get<std::string>();
+    os << "  " << std::left << std::setw(36) << name << std::right << std::setw(7) << c["cases"].get<long>()
+       << std::setw(7) << c["failed"].get<long>();
+    for (const auto& m : columns["metrics"]) {
       const auto& mm = c["mean_metrics"];
-      if (!mm.contains(m)) return "-";
+      const std::string key = m[0];
       std::ostringstream v;
-      v << std::fixed << std::setprecision(3) << mm[m].get<double>();
-      return v.str();
-    };
-    auto count = [&](const char* m) -> std::string {
-      const auto& mm = c["mean_metrics"];
-      if (!mm.contains(m)) return "-";
-      std::ostringstream v;
-      v << std::fixed << std::setprecision(0) << mm[m].get<double>();
-      return v.str();
-    };
-    std::string t = "-";
-    if (c["timing"].contains("detect_b")) {
-      std::ostringstream v;
-      v << std::fixed << std::setprecision(2) << c["timing"]["detect_b"]["median_of_medians_ms"].get<double>();
-      t = v.str();
+      if (!mm.contains(key)) v << "-";
+      else v << std::fixed << std::setprecision(key.rfind("n_", 0) == 0 ? 0 : 3) << mm[key].get<double>();
+      os << std::setw(11) << v.str();
     }
-    os << "  " << std::left << std::setw(32) << name << std::right << std::setw(8) << c["cases"].get<long>()
-       << std::setw(8) << c["failed"].get<long>() << std::setw(10) << metric("repeatability") << std::setw(10)
-       << metric("point_repeatability") << std::setw(10) << count("n_b") << std::setw(12) << t << "\n";
+    if (columns.contains("timing")) {
+      const std::string tk = columns["timing"];
+      std::ostringstream v;
+      if (c["timing"].contains(tk)) v << std::fixed << std::setprecision(2) << c["timing"][tk]["median_of_medians_ms"].get<double>();
+      else v << "-";
+      os << std::setw(11) << v.str();
+    }
+    os << "\n";
   }
   return os.str();
 }

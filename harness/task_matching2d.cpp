@@ -440,6 +440,12 @@ void register_matching2d(Registry& r) {
                         {"correspondences", "none"}, {"matches", "none"}, {"n_a", "none"}, {"n_b", "none"},
                         {"n_a_common", "none"}, {"n_b_common", "none"}, {"rejected_a", "none"},
                         {"rejected_flat_a", "none"}};
+  // Summary columns (metric, header), in order; an array of arrays, not an object.
+  i.extra["summary"] = {{"metrics", json::array({json::array({"matching_score", "m.score"}),
+                                                 json::array({"average_precision", "AP"}),
+                                                 json::array({"recall", "recall"}), json::array({"precision", "precision"}),
+                                                 json::array({"homography_success_3px", "H@3px"})})},
+                        {"timing", "describe_b"}};
   r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Matching2D>(); });
 }
 

@@ -130,6 +130,11 @@ void register_repeatability2d(Registry& r) {
       {"point_correspondences", "higher"}, {"mean_overlap_error", "lower"}, {"localisation_error_px", "lower"},
       {"point_localisation_error_px", "lower"}, {"n_a", "none"}, {"n_b", "none"}, {"n_a_common", "none"},
       {"n_b_common", "none"}, {"point_n_a", "none"}, {"point_n_b", "none"}};
+  // Summary columns (metric, header), in order; an array of arrays, not an object.
+  i.extra["summary"] = {{"metrics", json::array({json::array({"repeatability", "repeat."}),
+                                                 json::array({"point_repeatability", "point-rep."}),
+                                                 json::array({"n_b", "n_b"})})},
+                        {"timing", "detect_b"}};
   r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Repeatability2D>(); });
 }
 
