@@ -56,6 +56,9 @@ add_library(featbench_core STATIC
   datasets/images2d.cpp
   reports/report.cpp
   reports/provenance.cpp
+  reports/calibration.cpp
+  reports/mann_whitney.cpp
+  reports/compare.cpp
 )
 target_include_directories(featbench_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(featbench_core PUBLIC FB_DATA_DIR="${FB_DATA_DIR}" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,4 +1,5 @@
-// featbench command line: list, run, validate. Exit codes: harness/errors.hpp.
+// featbench command line: list, run, validate, compare, table, plot, html.
+// Exit codes: harness/errors.hpp (compare: 0 pass, 1 regression, 2 unusable input).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include "harness/build_info.hpp"
 #include "harness/errors.hpp"
 #include "harness/runner.hpp"
+#include "reports/compare.hpp"
 #include "reports/report.hpp"
 
 using namespace fb;
@@ -84,6 +86,19 @@ int main(int argc, char** argv) {
   std::string validate_path;
   validate->add_option("suite", validate_path, "suite file (JSON)")->required();
 
+  auto* compare = app.add_subcommand("compare", "regression gate: compare NEW against BASE (reports or Google Benchmark JSON)");
+  std::string cmp_base, cmp_new, cmp_rules, cmp_json_out, cmp_md_out, cmp_timing;
+  bool cmp_json = false, cmp_normalize = false;
+  compare->add_option("base", cmp_base, "baseline report (featbench JSON or Google Benchmark JSON)")->required();
+  compare->add_option("new", cmp_new, "new report of the same kind")->required();
+  compare->add_option("--rules", cmp_rules, "gate rules (JSON; README: The regression gate)");
+  compare->add_flag("--normalize", cmp_normalize, "scale NEW times by the calibration ratio (machine speed)");
+  compare->add_option("--timing", cmp_timing, "timing regressions: fail or warn (overrides the rules file)")
+      ->check(CLI::IsMember({"fail", "warn"}));
+  compare->add_flag("--json", cmp_json, "print the comparison as JSON instead of Markdown");
+  compare->add_option("--json-out", cmp_json_out, "also write the JSON comparison to this file");
+  compare->add_option("--md-out", cmp_md_out, "also write the Markdown summary to this file");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -105,6 +120,25 @@ int main(int argc, char** argv) {
       std::cout << validate_path << ": ok: suite '" << s.name << "', " << s.tasks.size() << " task(s), "
                 << s.case_count() << " case(s)\n";
       return kExitOk;
+    }
+    if (*compare) {
+      CompareOptions opt;
+      if (!cmp_rules.empty()) opt.rules = GateRules::load(cmp_rules);
+      if (!cmp_timing.empty()) opt.rules.timing_on_regression = cmp_timing;
+      opt.normalize = cmp_normalize;
+      const json b = load_comparable(cmp_base), n = load_comparable(cmp_new);
+      const CompareResult r = compare_documents(b, cmp_base, n, cmp_new, opt);
+      const json rj = r.to_json();
+      const std::string md = r.to_markdown();
+      std::cout << (cmp_json ? rj.dump(1) + "\n" : md);
+      try {
+        if (!cmp_json_out.empty()) write_json_atomic(cmp_json_out, rj);
+        if (!cmp_md_out.empty()) write_text_atomic(cmp_md_out, md);
+      } catch (const std::exception& e) {
+        std::cerr << "featbench: " << e.what() << "\n";
+        return kExitWriteFailed;
+      }
+      return r.passed() ? kExitOk : 1;
     }
     if (*run) {
       Suite s = load(suite_path);

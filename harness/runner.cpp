@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "harness/util.hpp"
+#include "reports/calibration.hpp"
 #include "reports/report.hpp"
 
 namespace fb {
@@ -121,10 +122,19 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
     ++out.cases;
     if (r["status"] != "ok") ++out.failed;
   }
+  const double wall_s = sw.wall_ms() / 1e3;
   json prov = provenance(settings.seed, threads, settings.repetitions, suite.hash, start, iso8601_utc_now());
-  prov["wall_s"] = sw.wall_ms() / 1e3;
+  prov["wall_s"] = wall_s;
+  // Machine speed for `compare --normalize`, measured after the cases so it
+  // sees the machine in the state the cases ran in (about 0.1 s).
+  prov["calibration"] = calibrate();
   json tasks = json::array();
-  for (const auto& t : suite.tasks) tasks.push_back({{"task", t.task}, {"label", t.label}, {"options", t.options.params.values()}});
+  for (const auto& t : suite.tasks)
+    tasks.push_back({{"task", t.task},
+                     {"label", t.label},
+                     {"options", t.options.params.values()},
+                     {"metrics", t.metrics},
+                     {"headline_metrics", t.headline}});
   out.report = json{{"schema_version", kReportSchemaVersion},
                     {"tool", "featbench"},
                     {"suite", {{"name", suite.name}, {"source", suite.source}, {"hash", suite.hash}, {"tasks", tasks},

@@ -94,6 +94,10 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
     json spec = t;
     spec["label"] = pt.label;
     pt.plan = reg.create<Task>(pt.options)->plan(spec, p, pt.options.params, reg);
+    if (const ComponentInfo* info = reg.find(pt.task)) {
+      if (info->extra.contains("metrics")) pt.metrics = info->extra["metrics"];
+      if (info->extra.contains("headline_metrics")) pt.headline = info->extra["headline_metrics"];
+    }
     s.tasks.push_back(std::move(pt));
   }
   s.hash = "fnv1a64:" + hex64(fnv1a64(j.dump()));

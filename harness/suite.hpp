@@ -16,6 +16,11 @@ struct PlannedTask {
   std::string label;  // unique within the suite
   ComponentRef options;
   std::unique_ptr<TaskPlan> plan;
+  // From the task's registration (ComponentInfo::extra), copied into the
+  // report's suite.tasks[] for compare/table/plot: metric -> "higher" |
+  // "lower" | "none", and the headline metrics plotted and tabled by default.
+  json metrics = json::object();
+  json headline = json::array();
 };
 
 struct Suite {

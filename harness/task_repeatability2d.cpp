@@ -212,6 +212,10 @@ class Plan final : public TaskPlan {
           timing["detect_b"] = timing_json(db.wall, db.cpu);
           if (!db.kps.empty()) timing["detect_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.kps.size();
           timing["evaluate"] = timing_json({eval_wall}, {eval_cpu});
+          // Input sizes for timing-versus-size plots (REPORT_FORMAT.md: timing).
+          timing["detect_a"]["input_size"] = gray_a[p.item].total();
+          timing["detect_b"]["input_size"] = p.gray_b.total();
+          timing["detect_a"]["input_unit"] = timing["detect_b"]["input_unit"] = "px";
           rec["timing"] = timing;
         } catch (const std::exception& e) {
           fail_record(rec, std::string("evaluation failed: ") + e.what());
@@ -331,6 +335,7 @@ void register_repeatability2d(Registry& r) {
       {"point_correspondences", "higher"}, {"mean_overlap_error", "lower"}, {"localisation_error_px", "lower"},
       {"point_localisation_error_px", "lower"}, {"n_a", "none"}, {"n_b", "none"}, {"n_a_common", "none"},
       {"n_b_common", "none"}, {"point_n_a", "none"}, {"point_n_b", "none"}};
+  i.extra["headline_metrics"] = {"repeatability", "point_repeatability"};
   r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Repeatability2D>(); });
 }
 

@@ -26,11 +26,12 @@ size_t sanitise_non_finite(json& j) {
   return n;
 }
 
-void write_json_atomic(const std::string& path, const json& j) {
-  const std::string text = j.dump(1) + "\n";
+void write_json_atomic(const std::string& path, const json& j) { write_text_atomic(path, j.dump(1) + "\n"); }
+
+void write_text_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw std::runtime_error(path + ": cannot write report (" + std::strerror(errno) + ")");
+  if (fd < 0) throw std::runtime_error(path + ": cannot write file (" + std::strerror(errno) + ")");
   size_t off = 0;
   while (off < text.size()) {
     const ssize_t w = ::write(fd, text.data() + off, text.size() - off);
@@ -38,18 +39,18 @@ void write_json_atomic(const std::string& path, const json& j) {
       const int e = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      throw std::runtime_error(path + ": cannot write report (" + std::strerror(e) + ")");
+      throw std::runtime_error(path + ": cannot write file (" + std::strerror(e) + ")");
     }
     off += static_cast<size_t>(w);
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     ::unlink(tmp.c_str());
-    throw std::runtime_error(path + ": cannot flush report");
+    throw std::runtime_error(path + ": cannot flush file");
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int e = errno;
     ::unlink(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename report into place (" + std::strerror(e) + ")");
+    throw std::runtime_error(path + ": cannot rename file into place (" + std::strerror(e) + ")");
   }
 }
 

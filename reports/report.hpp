@@ -23,6 +23,8 @@ size_t sanitise_non_finite(json& j);
 // and then renamed over `path`: readers never see a partial report. Throws
 // std::runtime_error naming the path on failure (and removes the temporary).
 void write_json_atomic(const std::string& path, const json& j);
+// The same for any text (tables, HTML, Markdown).
+void write_text_atomic(const std::string& path, const std::string& text);
 
 // Reads a report; throws std::runtime_error naming the file for missing,
 // malformed or wrong-schema input.

@@ -12,6 +12,7 @@ packages=(
   libopencv-dev opencv-doc
   libpcl-dev libcgal-dev libeigen3-dev
   nlohmann-json3-dev libbenchmark-dev libgtest-dev libgmock-dev libtbb-dev libcli11-dev
+  gnuplot-nox chromium
 )
 
 missing=()
