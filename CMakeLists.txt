@@ -59,6 +59,9 @@ add_library(featbench_core STATIC
   reports/calibration.cpp
   reports/mann_whitney.cpp
   reports/compare.cpp
+  reports/table.cpp
+  reports/plot.cpp
+  reports/html.cpp
 )
 target_include_directories(featbench_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(featbench_core PUBLIC FB_DATA_DIR="${FB_DATA_DIR}" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

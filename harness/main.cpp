@@ -10,6 +10,9 @@
 #include "harness/errors.hpp"
 #include "harness/runner.hpp"
 #include "reports/compare.hpp"
+#include "reports/html.hpp"
+#include "reports/plot.hpp"
+#include "reports/table.hpp"
 #include "reports/report.hpp"
 
 using namespace fb;
@@ -99,6 +102,40 @@ int main(int argc, char** argv) {
   compare->add_option("--json-out", cmp_json_out, "also write the JSON comparison to this file");
   compare->add_option("--md-out", cmp_md_out, "also write the Markdown summary to this file");
 
+  auto* table = app.add_subcommand("table", "pivot table of a metric (or the confusion matrices) of a report");
+  std::string tb_report, tb_out;
+  std::vector<std::string> tb_where;
+  bool tb_confusion = false;
+  TableOptions tb;
+  table->add_option("report", tb_report, "featbench report")->required();
+  table->add_option("--metric,-m", tb.metric, "metric, or timing.<key> (default: the first headline metric)");
+  table->add_option("--rows", tb.rows, "row dimension: component, a role (detector), transform, level, transform@level, item, dataset, label")
+      ->capture_default_str();
+  table->add_option("--cols", tb.cols, "column dimension (as --rows)")->capture_default_str();
+  table->add_option("--agg", tb.agg, "mean or median over the cases of a cell")->capture_default_str();
+  table->add_option("--format,-f", tb.format, "md, latex, csv or html")->capture_default_str();
+  table->add_option("--where", tb_where, "DIM=GLOB filter, repeatable (e.g. transform=viewpoint)");
+  table->add_option("--precision", tb.precision, "decimals")->capture_default_str();
+  table->add_flag("--confusion", tb_confusion, "the confusion matrices of the records instead of a pivot");
+  table->add_option("--out,-o", tb_out, "write to this file instead of stdout");
+
+  auto* plot = app.add_subcommand("plot", "figures of a report (SVG and PNG, through gnuplot)");
+  std::string pl_report, pl_out;
+  PlotOptions pl;
+  std::string pl_format = "svg,png";
+  plot->add_option("report", pl_report, "featbench report")->required();
+  plot->add_option("--out,-o", pl_out, "output folder")->required();
+  plot->add_option("--metric,-m", pl.metrics, "metrics to plot against transform levels (default: headline metrics)");
+  plot->add_option("--agg", pl.agg, "mean or median over dataset items")->capture_default_str()->check(CLI::IsMember({"mean", "median"}));
+  plot->add_option("--format", pl_format, "svg, png or svg,png")->capture_default_str()->check(CLI::IsMember({"svg", "png", "svg,png", "png,svg"}));
+
+  auto* html = app.add_subcommand("html", "one self-contained HTML page: provenance, tables, figures, failed cases");
+  std::string ht_report, ht_out = "featbench-report.html";
+  bool ht_no_plots = false;
+  html->add_option("report", ht_report, "featbench report")->required();
+  html->add_option("--out,-o", ht_out, "HTML file")->capture_default_str();
+  html->add_flag("--no-plots", ht_no_plots, "leave the figures out (no gnuplot needed)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -139,6 +176,71 @@ int main(int argc, char** argv) {
         return kExitWriteFailed;
       }
       return r.passed() ? kExitOk : 1;
+    }
+    if (*table) {
+      const json rep = read_report(tb_report);
+      std::string text;
+      for (const auto& w : tb_where) {
+        const auto eq = w.find('=');
+        if (eq == std::string::npos) throw InputError("--where " + w, "expected DIM=GLOB");
+        tb.where.emplace_back(w.substr(0, eq), w.substr(eq + 1));
+      }
+      if (tb_confusion) {
+        tb.check();
+        const auto cms = confusions(rep, tb.where);
+        if (cms.empty()) throw InputError(tb_report, "no record has a \"confusion\" matrix (after --where filters)");
+        for (size_t i = 0; i < cms.size(); ++i) {
+          if (cms.size() > 1 && tb.format != "csv") text += (i ? "\n" : "") + std::string(tb.format == "latex" ? "% " : tb.format == "html" ? "<!-- " : "") + cms[i].name + (tb.format == "html" ? " -->" : "") + "\n";
+          text += render_confusion(cms[i], tb.format, tb.precision);
+        }
+      } else {
+        if (tb.metric.empty()) {
+          for (const auto& r : rep["records"]) {
+            const auto h = headline_metrics(rep, r.value("label", std::string()));
+            if (!h.empty()) {
+              tb.metric = h[0];
+              break;
+            }
+          }
+          if (tb.metric.empty()) throw InputError("--metric", "required: the report names no headline metric");
+        }
+        text = render_pivot(make_pivot(rep, tb), tb.format, tb.precision);
+      }
+      if (tb_out.empty()) {
+        std::cout << text;
+      } else {
+        try {
+          write_text_atomic(tb_out, text);
+        } catch (const std::exception& e) {
+          std::cerr << "featbench: " << e.what() << "\n";
+          return kExitWriteFailed;
+        }
+      }
+      return kExitOk;
+    }
+    if (*plot) {
+      const json rep = read_report(pl_report);
+      pl.svg = pl_format.find("svg") != std::string::npos;
+      pl.png = pl_format.find("png") != std::string::npos;
+      const auto figs = make_figures(rep, pl);
+      if (figs.empty()) throw InputError(pl_report, "nothing to plot (no transform levels, curves or input sizes)");
+      const auto files = render_figures(figs, pl_out, pl);
+      std::cout << pl_out << ": " << figs.size() << " figure(s), " << files.size() << " file(s)\n";
+      return kExitOk;
+    }
+    if (*html) {
+      const json rep = read_report(ht_report);
+      HtmlOptions ho;
+      ho.plots = !ht_no_plots;
+      const std::string page = html_report(rep, ht_report, ho);
+      try {
+        write_text_atomic(ht_out, page);
+      } catch (const std::exception& e) {
+        std::cerr << "featbench: " << e.what() << "\n";
+        return kExitWriteFailed;
+      }
+      std::cout << ht_out << "\n";
+      return kExitOk;
     }
     if (*run) {
       Suite s = load(suite_path);

@@ -8,6 +8,8 @@ add_executable(featbench_tests
   test_transforms.cpp
   test_opencv_evaluation.cpp
   test_compare.cpp
+  test_table_plot.cpp
+  test_html.cpp
 )
 target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main)
 target_compile_definitions(featbench_tests PRIVATE FB_CLI_PATH="$<TARGET_FILE:featbench>"

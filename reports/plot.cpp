@@ -1,0 +1,280 @@
+// Figures through gnuplot (see plot.hpp). gnuplot 5.4 svg terminal: each
+// `plot` element becomes <g id="gnuplot_plot_N"><title>label</title>...</g>,
+// which the tests count.
+#include "reports/plot.hpp"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "harness/errors.hpp"
+#include "reports/report.hpp"
+#include "reports/table.hpp"
+
+namespace fb {
+namespace {
+
+std::string safe_name(const std::string& s) {
+  std::string o;
+  for (char c : s) o += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_') ? c : '_';
+  return o;
+}
+
+std::string gq(const std::string& s) {  // gnuplot single-quoted string
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("''") : std::string(1, c);
+  return o + "'";
+}
+
+double aggregate(std::vector<double> v, const std::string& agg) {
+  if (agg == "median") {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  }
+  double s = 0;
+  for (double x : v) s += x;
+  return s / v.size();
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
+}  // namespace
+
+const std::vector<std::string>& plot_palette() {
+  static const std::vector<std::string> p = {"#0072b2", "#e69f00", "#009e73", "#d55e00", "#cc79a7", "#56b4e9",
+                                             "#f0e442", "#000000", "#4e79a7", "#f28e2b", "#59a14f", "#e15759",
+                                             "#b07aa1", "#9c755f"};
+  return p;
+}
+
+std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
+  if (!report.contains("records") || !report["records"].is_array()) throw InputError("$.records", "missing");
+  const json& recs = report["records"];
+  const std::vector<std::string> labels = component_labels(recs);
+  // One style per component label, over the whole report.
+  std::set<std::string> all(labels.begin(), labels.end());
+  std::map<std::string, std::pair<std::string, int>> style;
+  static const int kPoints[] = {7, 5, 9, 13, 11, 15, 1, 2, 3, 4, 6, 8, 10, 12};
+  int k = 0;
+  for (const auto& l : all) {
+    style[l] = {plot_palette()[k % plot_palette().size()], kPoints[k % 14]};
+    ++k;
+  }
+  auto series_of = [&](std::map<std::string, std::map<double, std::vector<double>>>& acc) {
+    std::vector<Series> out;
+    for (auto& [comp, pts] : acc) {
+      Series s;
+      s.label = comp;
+      s.colour = style[comp].first;
+      s.point_type = style[comp].second;
+      for (auto& [x, ys] : pts) s.points.emplace_back(x, aggregate(ys, opt.agg));
+      if (!s.points.empty()) out.push_back(s);
+    }
+    return out;
+  };
+  std::vector<std::string> task_labels;
+  for (const auto& r : recs) {
+    const std::string l = r.value("label", std::string());
+    if (std::find(task_labels.begin(), task_labels.end(), l) == task_labels.end()) task_labels.push_back(l);
+  }
+  std::vector<Figure> figs;
+  for (const auto& tl : task_labels) {
+    // 1. metric versus transform level
+    std::vector<std::string> transforms;
+    std::map<std::string, std::string> units;
+    for (const auto& r : recs)
+      if (r.value("label", std::string()) == tl && r.contains("transform") && r["transform"].value("level", json()).is_number()) {
+        const std::string t = r["transform"].value("name", std::string());
+        if (std::find(transforms.begin(), transforms.end(), t) == transforms.end()) transforms.push_back(t);
+        units[t] = r["transform"].value("unit", std::string());
+      }
+    std::sort(transforms.begin(), transforms.end());
+    const std::vector<std::string> metrics = opt.metrics.empty() ? headline_metrics(report, tl) : opt.metrics;
+    for (const auto& m : metrics)
+      for (const auto& t : transforms) {
+        std::map<std::string, std::map<double, std::vector<double>>> acc;
+        for (size_t i = 0; i < recs.size(); ++i) {
+          const json& r = recs[i];
+          if (r.value("label", std::string()) != tl || r.value("status", std::string()) != "ok" ||
+              r["transform"].value("name", std::string()) != t || !r["transform"]["level"].is_number())
+            continue;
+          if (!r["metrics"].contains(m) || !r["metrics"][m].is_number()) continue;
+          acc[labels[i]][r["transform"]["level"].get<double>()].push_back(r["metrics"][m].get<double>());
+        }
+        Figure f;
+        f.name = safe_name(tl + "--" + m + "-vs-" + t);
+        f.title = tl + ": " + m + " versus " + t + " (" + opt.agg + " over dataset items)";
+        f.xlabel = t + (units[t].empty() ? "" : " (" + units[t] + ")");
+        f.ylabel = m;
+        f.y_unit_interval = m.find("repeatability") != std::string::npos || m.find("precision") != std::string::npos ||
+                            m.find("recall") != std::string::npos || m.find("accuracy") != std::string::npos;
+        f.series = series_of(acc);
+        if (!f.series.empty()) figs.push_back(f);
+      }
+    // 2. curves stored in records: one figure per (curve, case without components)
+    std::map<std::string, Figure> curve_figs;
+    std::vector<std::string> curve_order;
+    for (size_t i = 0; i < recs.size(); ++i) {
+      const json& r = recs[i];
+      if (r.value("label", std::string()) != tl || r.value("status", std::string()) != "ok" || !r.contains("curves") ||
+          !r["curves"].is_object())
+        continue;
+      const std::string where = dimension_value(r, "item", labels[i]) + "--" + dimension_value(r, "transform@level", labels[i]);
+      for (auto it = r["curves"].begin(); it != r["curves"].end(); ++it) {
+        const json& c = *it;
+        const std::string at = "$.records[" + std::to_string(i) + "].curves." + it.key();
+        if (!c.is_object() || !c.contains("x") || !c.contains("y") || !c["x"].is_array() || !c["y"].is_array() ||
+            c["x"].size() != c["y"].size())
+          throw InputError(at, "expected {\"x\": [...], \"y\": [...]} of equal length");
+        const std::string key = it.key() + "|" + where;
+        if (!curve_figs.count(key)) {
+          Figure f;
+          f.name = safe_name(tl + "--" + it.key() + "--" + where);
+          f.title = tl + ": " + it.key() + ", " + dimension_value(r, "item", labels[i]) + ", " +
+                    dimension_value(r, "transform@level", labels[i]);
+          f.xlabel = c.value("x_label", std::string("x"));
+          f.ylabel = c.value("y_label", std::string("y"));
+          f.y_unit_interval = true;
+          curve_figs[key] = f;
+          curve_order.push_back(key);
+        }
+        Series s;
+        s.label = labels[i];
+        s.colour = style[labels[i]].first;
+        s.point_type = style[labels[i]].second;
+        for (size_t p = 0; p < c["x"].size(); ++p)
+          if (c["x"][p].is_number() && c["y"][p].is_number())
+            s.points.emplace_back(c["x"][p].get<double>(), c["y"][p].get<double>());
+        if (!s.points.empty()) curve_figs[key].series.push_back(s);
+      }
+    }
+    for (const auto& key : curve_order)
+      if (!curve_figs[key].series.empty()) {
+        auto& ser = curve_figs[key].series;
+        std::stable_sort(ser.begin(), ser.end(), [](const Series& a, const Series& b) { return a.label < b.label; });
+        figs.push_back(curve_figs[key]);
+      }
+    // 3. timing versus input size
+    std::set<std::string> keys;
+    for (const auto& r : recs)
+      if (r.value("label", std::string()) == tl && r.contains("timing") && r["timing"].is_object())
+        for (auto it = r["timing"].begin(); it != r["timing"].end(); ++it)
+          if (it->contains("input_size")) keys.insert(it.key());
+    for (const auto& key : keys) {
+      std::map<std::string, std::map<double, std::vector<double>>> acc;
+      std::set<double> sizes;
+      std::string unit;
+      for (size_t i = 0; i < recs.size(); ++i) {
+        const json& r = recs[i];
+        if (r.value("label", std::string()) != tl || r.value("status", std::string()) != "ok" || !r["timing"].contains(key))
+          continue;
+        const json& t = r["timing"][key];
+        if (!t.contains("input_size") || !t["input_size"].is_number() || !t["wall_ms"].is_object()) continue;
+        const double x = t["input_size"].get<double>();
+        sizes.insert(x);
+        unit = t.value("input_unit", std::string());
+        acc[labels[i]][x].push_back(t["wall_ms"]["median"].get<double>());
+      }
+      if (sizes.size() < 2) continue;  // one size: nothing to plot against
+      Figure f;
+      f.name = safe_name(tl + "--time-" + key + "-vs-input-size");
+      f.title = tl + ": " + key + " time versus input size (median per call)";
+      f.xlabel = "input size" + (unit.empty() ? "" : " (" + unit + ")");
+      f.ylabel = key + " wall time (ms)";
+      // Timing is summarised by the median of the per-case medians.
+      for (auto& [comp, pts] : acc) {
+        Series s;
+        s.label = comp;
+        s.colour = style[comp].first;
+        s.point_type = style[comp].second;
+        for (auto& [x, ys] : pts) s.points.emplace_back(x, aggregate(ys, "median"));
+        f.series.push_back(s);
+      }
+      figs.push_back(f);
+    }
+  }
+  return figs;
+}
+
+std::string gnuplot_script(const Figure& f, bool svg, bool png) {
+  std::ostringstream os;
+  os << "# generated by featbench plot; data in " << f.name << ".dat (one block per series)\n";
+  // Enhanced text mode is kept (the svg terminal names each series group after
+  // its key title only then); every string is marked noenhanced so "_" stays "_".
+  os << "set title " << gq(f.title) << " noenhanced\n";
+  os << "set xlabel " << gq(f.xlabel) << " noenhanced\nset ylabel " << gq(f.ylabel) << " noenhanced\n";
+  os << "set key outside right top box noenhanced\nset grid lc rgb '#dddddd'\nset border lc rgb '#444444'\n";
+  if (f.y_unit_interval) os << "set yrange [0:1.05]\n";
+  else os << "set yrange [0:*]\n";
+  os << "set offsets graph 0.02, graph 0.02, 0, 0\n";
+  std::ostringstream plot;
+  plot << "plot ";
+  for (size_t i = 0; i < f.series.size(); ++i) {
+    const Series& s = f.series[i];
+    plot << (i ? ", \\\n     " : "") << gq(f.name + ".dat") << " index " << i << " using 1:2 with linespoints lw 2 pt "
+         << s.point_type << " ps 1 lc rgb " << gq(s.colour) << " title " << gq(s.label) << " noenhanced";
+  }
+  plot << "\n";
+  if (svg)
+    os << "set terminal svg size 800,480 dynamic enhanced font 'Sans,13' background '#ffffff'\nset output "
+       << gq(f.name + ".svg") << "\n" << plot.str() << "set output\n";
+  if (png)
+    os << "set terminal pngcairo size 1000,600 enhanced font 'Sans,12' background '#ffffff'\nset output "
+       << gq(f.name + ".png") << "\n" << plot.str() << "set output\n";
+  return os.str();
+}
+
+std::string gnuplot_data(const Figure& f) {
+  std::ostringstream os;
+  for (size_t i = 0; i < f.series.size(); ++i) {
+    if (i) os << "\n\n";
+    os << "# " << f.series[i].label << "\n";
+    for (const auto& [x, y] : f.series[i].points) {
+      char b[96];
+      std::snprintf(b, sizeof b, "%.10g %.10g\n", x, y);
+      os << b;
+    }
+  }
+  return os.str();
+}
+
+bool gnuplot_available(const std::string& exe) {
+  return std::system(("command -v " + shell_quote(exe) + " >/dev/null 2>&1").c_str()) == 0;
+}
+
+std::vector<std::string> render_figures(const std::vector<Figure>& figs, const std::string& dir, const PlotOptions& opt) {
+  if (!gnuplot_available(opt.gnuplot))
+    throw InputError(opt.gnuplot, "not found: plots need gnuplot (Debian: apt-get install gnuplot-nox; scripts/setup.sh installs it)");
+  ::mkdir(dir.c_str(), 0755);
+  struct stat st;
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw InputError(dir, "cannot create the output folder");
+  std::vector<std::string> out;
+  for (const auto& f : figs) {
+    write_text_atomic(dir + "/" + f.name + ".dat", gnuplot_data(f));
+    write_text_atomic(dir + "/" + f.name + ".gp", gnuplot_script(f, opt.svg, opt.png));
+    const std::string cmd = "cd " + shell_quote(dir) + " && " + shell_quote(opt.gnuplot) + " " +
+                            shell_quote(f.name + ".gp") + " 2>&1";
+    std::string log;
+    FILE* p = ::popen(cmd.c_str(), "r");
+    if (!p) throw std::runtime_error("cannot run gnuplot");
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, p)) log += buf;
+    const int rc = ::pclose(p);
+    if (rc != 0) throw std::runtime_error(dir + "/" + f.name + ".gp: gnuplot failed: " + log);
+    if (opt.svg) out.push_back(dir + "/" + f.name + ".svg");
+    if (opt.png) out.push_back(dir + "/" + f.name + ".png");
+  }
+  return out;
+}
+
+}  // namespace fb

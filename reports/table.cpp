@@ -1,0 +1,397 @@
+// Pivot tables and confusion matrices (see table.hpp). booktabs layout:
+// Fear, "Publication quality tables in LaTeX" (booktabs package manual).
+#include "reports/table.hpp"
+
+#include <fnmatch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+#include "harness/errors.hpp"
+
+namespace fb {
+namespace {
+
+std::string num(double v, int precision) {
+  if (std::fabs(v - std::round(v)) < 1e-9 && std::fabs(v) < 1e15 && precision >= 0) {
+    // integers (counts) print without decimals
+    char b[64];
+    std::snprintf(b, sizeof b, "%.0f", v);
+    return b;
+  }
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", precision, v);
+  return b;
+}
+
+std::string fixed(double v, int precision) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", precision, v);
+  return b;
+}
+
+std::string level_text(const json& l) {
+  if (!l.is_number()) return "real";
+  char b[64];
+  std::snprintf(b, sizeof b, "%g", l.get<double>());
+  return b;
+}
+
+bool is_number(const std::string& s, double* v) {
+  char* end = nullptr;
+  const double d = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size()) return false;
+  *v = d;
+  return true;
+}
+
+std::string latex_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&': case '%': case '$': case '#': case '_': case '{': case '}': o += '\\'; o += c; break;
+      case '~': o += "\\textasciitilde{}"; break;
+      case '^': o += "\\textasciicircum{}"; break;
+      case '\\': o += "\\textbackslash{}"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string csv_escape(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return o + "\"";
+}
+
+std::string md_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) o += c == '|' ? std::string("\\|") : std::string(1, c);
+  return o;
+}
+
+// A generic grid renderer: header row, body rows with a leading header cell.
+std::string render_grid(const std::string& corner, const std::vector<std::string>& head,
+                        const std::vector<std::pair<std::string, std::vector<std::string>>>& body,
+                        const std::string& format, size_t rule_before_last = 0) {
+  std::ostringstream os;
+  if (format == "md") {
+    os << "| " << md_escape(corner);
+    for (const auto& h : head) os << " | " << md_escape(h);
+    os << " |\n| ---";
+    for (size_t i = 0; i < head.size(); ++i) os << " | ---:";
+    os << " |\n";
+    for (const auto& [r, cells] : body) {
+      os << "| " << md_escape(r);
+      for (const auto& c : cells) os << " | " << md_escape(c);
+      os << " |\n";
+    }
+  } else if (format == "latex") {
+    std::string c = corner;
+    if (const auto b = c.find(" \\ "); b != std::string::npos) c.replace(b, 3, " / ");
+    os << "\\begin{tabular}{l" << std::string(head.size(), 'r') << "}\n\\toprule\n" << latex_escape(c);
+    for (const auto& h : head) os << " & " << latex_escape(h);
+    os << " \\\\\n\\midrule\n";
+    for (size_t i = 0; i < body.size(); ++i) {
+      if (rule_before_last && i + rule_before_last == body.size()) os << "\\midrule\n";
+      os << latex_escape(body[i].first);
+      for (const auto& c : body[i].second) os << " & " << (c == "–" ? "--" : latex_escape(c));
+      os << " \\\\\n";
+    }
+    os << "\\bottomrule\n\\end{tabular}\n";
+  } else if (format == "csv") {
+    os << csv_escape(corner);
+    for (const auto& h : head) os << "," << csv_escape(h);
+    os << "\n";
+    for (const auto& [r, cells] : body) {
+      os << csv_escape(r);
+      for (const auto& c : cells) os << "," << (c == "–" ? "" : csv_escape(c));
+      os << "\n";
+    }
+  } else if (format == "html") {
+    os << "<table class=\"fb-table\">\n<thead><tr><th>" << html_escape(corner) << "</th>";
+    for (const auto& h : head) os << "<th>" << html_escape(h) << "</th>";
+    os << "</tr></thead>\n<tbody>\n";
+    for (size_t i = 0; i < body.size(); ++i) {
+      const bool foot = rule_before_last && i + rule_before_last >= body.size();
+      os << "<tr" << (foot ? " class=\"fb-foot\"" : "") << "><th>" << html_escape(body[i].first) << "</th>";
+      for (const auto& c : body[i].second) os << "<td>" << html_escape(c) << "</td>";
+      os << "</tr>\n";
+    }
+    os << "</tbody>\n</table>\n";
+  } else {
+    throw InputError("--format", "unknown format '" + format + "' (md, latex, csv, html)");
+  }
+  return os.str();
+}
+
+bool passes(const json& r, const std::string& label, const std::vector<std::pair<std::string, std::string>>& where) {
+  for (const auto& [dim, pat] : where)
+    if (::fnmatch(pat.c_str(), dimension_value(r, dim, label).c_str(), 0) != 0) return false;
+  return true;
+}
+
+}  // namespace
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '&': o += "&amp;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+void TableOptions::check() const {
+  if (agg != "mean" && agg != "median") throw InputError("--agg", "expected mean or median, got '" + agg + "'");
+  if (format != "md" && format != "latex" && format != "csv" && format != "html")
+    throw InputError("--format", "expected md, latex, csv or html, got '" + format + "'");
+  if (precision < 0 || precision > 12) throw InputError("--precision", "expected 0..12");
+  if (rows == cols) throw InputError("--cols", "rows and columns are both '" + rows + "'");
+}
+
+std::vector<std::string> component_labels(const json& records) {
+  // (role, name) -> key -> distinct values
+  std::map<std::pair<std::string, std::string>, std::map<std::string, std::set<std::string>>> seen;
+  for (const auto& r : records)
+    if (r.contains("components") && r["components"].is_object())
+      for (auto it = r["components"].begin(); it != r["components"].end(); ++it) {
+        auto& m = seen[{it.key(), it->value("name", std::string())}];
+        const json p = it->value("params", json::object());
+        for (auto pi = p.begin(); pi != p.end(); ++pi) m[pi.key()].insert(pi->dump());
+      }
+  std::vector<std::string> out;
+  for (const auto& r : records) {
+    std::string label;
+    if (r.contains("components") && r["components"].is_object())
+      for (auto it = r["components"].begin(); it != r["components"].end(); ++it) {
+        const std::string name = it->value("name", std::string());
+        std::string extra;
+        const json p = it->value("params", json::object());
+        for (const auto& [k, vals] : seen[{it.key(), name}])
+          if (vals.size() > 1 && p.contains(k))
+            extra += (extra.empty() ? "" : ",") + k + "=" + (p[k].is_string() ? p[k].get<std::string>() : p[k].dump());
+        label += (label.empty() ? "" : " + ") + name + (extra.empty() ? "" : "[" + extra + "]");
+      }
+    out.push_back(label);
+  }
+  return out;
+}
+
+std::string dimension_value(const json& r, const std::string& dim, const std::string& component_label) {
+  const json tr = r.value("transform", json::object()), ds = r.value("dataset", json::object());
+  if (dim == "component") return component_label;
+  if (dim == "transform") return tr.value("name", std::string());
+  if (dim == "level") return level_text(tr.value("level", json()));
+  if (dim == "transform@level") {
+    const std::string n = tr.value("name", std::string());
+    return tr.value("level", json()).is_number() ? n + "@" + level_text(tr["level"]) : n;
+  }
+  if (dim == "item") return ds.value("item", std::string());
+  if (dim == "dataset") return ds.value("name", std::string());
+  if (dim == "label" || dim == "task") return r.value(dim, std::string());
+  if (r.contains("components") && r["components"].contains(dim)) {
+    // one role: its part of the component label
+    std::stringstream ss(component_label);
+    std::string part;
+    size_t i = 0;
+    const auto& c = r["components"];
+    for (auto it = c.begin(); it != c.end(); ++it, ++i) {
+      std::getline(ss, part, '+');
+      if (it.key() == dim) {
+        part.erase(0, part.find_first_not_of(' '));
+        part.erase(part.find_last_not_of(' ') + 1);
+        return part;
+      }
+    }
+  }
+  throw InputError("dimension '" + dim + "'",
+                   "unknown (one of: component, a role such as detector, transform, level, transform@level, item, "
+                   "dataset, label, task)");
+}
+
+void sort_values(std::vector<std::string>& v) {
+  double d;
+  const bool numeric = std::all_of(v.begin(), v.end(), [&](const std::string& s) { return s == "real" || is_number(s, &d); });
+  if (numeric) {
+    std::sort(v.begin(), v.end(), [](const std::string& a, const std::string& b) {
+      double x, y;
+      const bool na = is_number(a, &x), nb = is_number(b, &y);
+      if (na != nb) return na;  // "real" last
+      return na ? x < y : a < b;
+    });
+    return;
+  }
+  // transform@level: by transform, then numeric level
+  std::sort(v.begin(), v.end(), [](const std::string& a, const std::string& b) {
+    const auto pa = a.rfind('@'), pb = b.rfind('@');
+    double x, y;
+    if (pa != std::string::npos && pb != std::string::npos && a.substr(0, pa) == b.substr(0, pb) &&
+        is_number(a.substr(pa + 1), &x) && is_number(b.substr(pb + 1), &y))
+      return x < y;
+    return a < b;
+  });
+}
+
+Pivot make_pivot(const json& report, const TableOptions& opt) {
+  opt.check();
+  if (!report.contains("records") || !report["records"].is_array()) throw InputError("$.records", "missing");
+  const json& recs = report["records"];
+  const std::vector<std::string> labels = component_labels(recs);
+  Pivot p;
+  p.row_dim = opt.rows;
+  p.col_dim = opt.cols;
+  p.metric = opt.metric;
+  p.agg = opt.agg;
+  const bool timing = opt.metric.rfind("timing.", 0) == 0;
+  std::map<std::pair<std::string, std::string>, std::vector<double>> values;
+  std::set<std::string> rs, cs;
+  for (size_t i = 0; i < recs.size(); ++i) {
+    const json& r = recs[i];
+    if (r.value("status", std::string()) != "ok" || !passes(r, labels[i], opt.where)) continue;
+    std::optional<double> v;
+    if (timing) {
+      const std::string k = opt.metric.substr(7);
+      if (r.contains("timing") && r["timing"].contains(k) && r["timing"][k].contains("wall_ms") &&
+          r["timing"][k]["wall_ms"].is_object() && r["timing"][k]["wall_ms"]["median"].is_number())
+        v = r["timing"][k]["wall_ms"]["median"].get<double>();
+    } else if (r.contains("metrics") && r["metrics"].contains(opt.metric) && r["metrics"][opt.metric].is_number()) {
+      v = r["metrics"][opt.metric].get<double>();
+    }
+    if (!v) continue;
+    const std::string rv = dimension_value(r, opt.rows, labels[i]), cv = dimension_value(r, opt.cols, labels[i]);
+    rs.insert(rv);
+    cs.insert(cv);
+    values[{rv, cv}].push_back(*v);
+  }
+  if (values.empty())
+    throw InputError("--metric " + opt.metric, "no successful case has this metric (after --where filters)");
+  p.rows.assign(rs.begin(), rs.end());
+  p.cols.assign(cs.begin(), cs.end());
+  sort_values(p.rows);
+  sort_values(p.cols);
+  for (const auto& r : p.rows) {
+    std::vector<std::optional<double>> row;
+    std::vector<int> n;
+    for (const auto& c : p.cols) {
+      auto it = values.find({r, c});
+      if (it == values.end()) {
+        row.emplace_back();
+        n.push_back(0);
+        continue;
+      }
+      std::vector<double> v = it->second;
+      double a;
+      if (opt.agg == "mean") {
+        a = 0;
+        for (double x : v) a += x;
+        a /= v.size();
+      } else {
+        std::sort(v.begin(), v.end());
+        a = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+      }
+      row.push_back(a);
+      n.push_back(static_cast<int>(v.size()));
+    }
+    p.cells.push_back(row);
+    p.counts.push_back(n);
+  }
+  return p;
+}
+
+std::string render_pivot(const Pivot& p, const std::string& format, int precision) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> body;
+  for (size_t i = 0; i < p.rows.size(); ++i) {
+    std::vector<std::string> cells;
+    for (const auto& c : p.cells[i]) cells.push_back(c ? fixed(*c, precision) : "–");
+    body.emplace_back(p.rows[i], cells);
+  }
+  return render_grid(p.row_dim + " \\ " + p.col_dim, p.cols, body, format);
+}
+
+std::vector<Confusion> confusions(const json& report, const std::vector<std::pair<std::string, std::string>>& where) {
+  std::vector<Confusion> out;
+  const json& recs = report.at("records");
+  const std::vector<std::string> labels = component_labels(recs);
+  for (size_t i = 0; i < recs.size(); ++i) {
+    const json& r = recs[i];
+    if (!r.contains("confusion") || !passes(r, labels[i], where)) continue;
+    const std::string at = "$.records[" + std::to_string(i) + "].confusion";
+    const json& c = r["confusion"];
+    if (!c.is_object() || !c.contains("classes") || !c["classes"].is_array() || !c.contains("matrix") ||
+        !c["matrix"].is_array())
+      throw InputError(at, "expected {\"classes\": [...], \"matrix\": [[...]]}");
+    Confusion m;
+    m.name = r.value("case_id", at);
+    for (const auto& k : c["classes"]) m.classes.push_back(k.is_string() ? k.get<std::string>() : k.dump());
+    if (c["matrix"].size() != m.classes.size()) throw InputError(at + ".matrix", "expected one row per class");
+    for (size_t a = 0; a < c["matrix"].size(); ++a) {
+      const json& row = c["matrix"][a];
+      if (!row.is_array() || row.size() != m.classes.size())
+        throw InputError(at + ".matrix[" + std::to_string(a) + "]", "expected one count per class");
+      std::vector<double> v;
+      for (const auto& x : row) {
+        if (!x.is_number()) throw InputError(at + ".matrix[" + std::to_string(a) + "]", "expected numbers");
+        v.push_back(x.get<double>());
+      }
+      m.matrix.push_back(v);
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+std::string render_confusion(const Confusion& c, const std::string& format, int precision) {
+  const size_t k = c.classes.size();
+  std::vector<double> col(k, 0.0);
+  double total = 0, diag = 0;
+  std::vector<std::pair<std::string, std::vector<std::string>>> body;
+  for (size_t a = 0; a < k; ++a) {
+    double row = 0;
+    std::vector<std::string> cells;
+    for (size_t d = 0; d < k; ++d) {
+      row += c.matrix[a][d];
+      col[d] += c.matrix[a][d];
+      cells.push_back(num(c.matrix[a][d], precision));
+    }
+    total += row;
+    diag += c.matrix[a][a];
+    cells.push_back(row > 0 ? fixed(c.matrix[a][a] / row, precision) : "–");  // recall
+    body.emplace_back(c.classes[a], cells);
+  }
+  std::vector<std::string> prec;
+  for (size_t d = 0; d < k; ++d) prec.push_back(col[d] > 0 ? fixed(c.matrix[d][d] / col[d], precision) : "–");
+  prec.push_back(total > 0 ? fixed(diag / total, precision) : "–");  // overall accuracy
+  body.emplace_back("precision", prec);
+  std::vector<std::string> head = c.classes;
+  head.push_back("recall");
+  return render_grid("actual \\ detected", head, body, format, 1);
+}
+
+std::vector<std::string> headline_metrics(const json& report, const std::string& label) {
+  std::vector<std::string> out;
+  if (report.contains("suite") && report["suite"].contains("tasks"))
+    for (const auto& t : report["suite"]["tasks"]) {
+      if (t.value("label", std::string()) != label) continue;
+      if (t.contains("headline_metrics") && t["headline_metrics"].is_array() && !t["headline_metrics"].empty()) {
+        for (const auto& m : t["headline_metrics"]) out.push_back(m);
+        return out;
+      }
+      if (t.contains("metrics") && t["metrics"].is_object())
+        for (auto it = t["metrics"].begin(); it != t["metrics"].end(); ++it)
+          if (*it == "higher") out.push_back(it.key());
+    }
+  return out;
+}
+
+}  // namespace fb

@@ -1,0 +1,70 @@
+#pragma once
+// `featbench table REPORT.json`: pivot tables of any metric (rows and columns
+// chosen from components, transforms, levels and dataset items, aggregated
+// by mean or median where several cases fall into a cell) in Markdown,
+// LaTeX (booktabs), CSV and HTML; and confusion matrices in the layout of the
+// MMM-classification seed's tables (rows actual class, columns detected class,
+// a recall column and a precision row; overall accuracy in the corner).
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace fb {
+
+using json = nlohmann::json;
+
+// Dimensions: "component" (every role, " + "-joined), a role name such as
+// "detector", "transform", "level", "transform@level", "item", "dataset",
+// "label", "task".
+struct TableOptions {
+  std::string metric;              // a metric name, or "timing.<key>" (median wall ms per call)
+  std::string rows = "component";
+  std::string cols = "transform@level";
+  std::string agg = "mean";        // "mean" | "median"
+  std::string format = "md";       // "md" | "latex" | "csv" | "html"
+  std::vector<std::pair<std::string, std::string>> where;  // dimension = glob; all must hold
+  int precision = 3;
+  void check() const;              // throws InputError naming the option
+};
+
+struct Pivot {
+  std::string row_dim, col_dim, metric, agg;
+  std::vector<std::string> rows, cols;
+  std::vector<std::vector<std::optional<double>>> cells;  // [row][col]
+  std::vector<std::vector<int>> counts;                   // cases aggregated per cell
+};
+
+// Display label of each record's components: the component names, plus the
+// parameters that differ between records of the same component in this report.
+std::vector<std::string> component_labels(const json& records);
+
+// The value of a dimension for a record (throws InputError for an unknown dimension).
+std::string dimension_value(const json& record, const std::string& dim, const std::string& component_label);
+
+// Sorts dimension values: numerically when all are numbers ("real" last), else lexicographically.
+void sort_values(std::vector<std::string>& values);
+
+// Only successful records with a numeric value of the metric are used.
+Pivot make_pivot(const json& report, const TableOptions& opt);
+std::string render_pivot(const Pivot& p, const std::string& format, int precision);
+
+struct Confusion {
+  std::string name;  // the record's case_id
+  std::vector<std::string> classes;
+  std::vector<std::vector<double>> matrix;  // [truth][detected]
+};
+// Every record with a "confusion" entry ({classes, matrix}), filtered by `where`.
+std::vector<Confusion> confusions(const json& report, const std::vector<std::pair<std::string, std::string>>& where);
+std::string render_confusion(const Confusion& c, const std::string& format, int precision);
+
+// The headline metrics of a task label (suite.tasks[].headline_metrics), else
+// every metric whose direction is "higher".
+std::vector<std::string> headline_metrics(const json& report, const std::string& label);
+
+std::string html_escape(const std::string& s);
+
+}  // namespace fb
