@@ -515,6 +515,7 @@ CompareResult compare_documents(const json& base, const std::string& base_path, 
   for (const auto& c : ns.cases) by_key[c.key] = &c;
   std::set<std::string> matched;
   int min_reps = 1 << 30;
+  std::string min_key;
   for (const auto& b : bs.cases) {
     const auto it = by_key.find(b.key);
     Finding f;
@@ -554,9 +555,11 @@ CompareResult compare_documents(const json& base, const std::string& base_path, 
     compare_quality(b, n, bs, g, out);
     compare_timing(b, n, g, out.normalize_factor, out);
     for (const auto& [k, t] : b.timing)
-      if (n.timing.count(k))
-        min_reps = std::min<int>(min_reps, static_cast<int>(std::min((g.clock == "cpu" ? t.cpu : t.wall).size(),
-                                                                      (g.clock == "cpu" ? n.timing.at(k).cpu : n.timing.at(k).wall).size())));
+      if (n.timing.count(k)) {
+        const int reps = static_cast<int>(std::min((g.clock == "cpu" ? t.cpu : t.wall).size(),
+                                                   (g.clock == "cpu" ? n.timing.at(k).cpu : n.timing.at(k).wall).size()));
+        if (reps < min_reps) min_reps = reps, min_key = k;
+      }
   }
   for (const auto& n : ns.cases)
     if (!matched.count(n.key)) {
@@ -570,10 +573,10 @@ CompareResult compare_documents(const json& base, const std::string& base_path, 
       out.findings.push_back(f);
     }
   if (min_reps < (1 << 30) && min_reps < kUTestRecommendedRepetitions)
-    out.notes.push_back("some timings have " + std::to_string(min_reps) + " repetition(s); the U test needs " +
+    out.notes.push_back("timing '" + min_key + "' has as few as " + std::to_string(min_reps) + " repetition(s); the U test needs " +
                         std::to_string(g.min_repetitions) + " per side to run and " +
                         std::to_string(kUTestRecommendedRepetitions) +
-                        " to be trustworthy (Google Benchmark's advice): use --repetitions 10 for a timing gate");
+                        " to be trustworthy (Google Benchmark's advice); run with --repetitions 10 to gate the timings that repeat");
   return out;
 }
 

@@ -316,3 +316,19 @@ TEST(CompareCli, ExitCodes) {
 }
 
 }  // namespace
+
+namespace {
+
+// The CI baseline must belong to the CI suite as committed: if suites/ci.json
+// changes, the baseline must be refreshed (README: "Refreshing the baseline").
+TEST(CompareCi, BaselineMatchesTheCiSuite) {
+  const std::string root = FB_SOURCE_DIR;
+  const json base = load_comparable(root + "/suites/ci-baseline.json");
+  const Suite s = load_suite_file(root + "/suites/ci.json", builtin_registry());
+  EXPECT_EQ(base["suite"]["hash"], s.hash) << "suites/ci.json changed: refresh suites/ci-baseline.json";
+  EXPECT_EQ(base["summary"]["failed"], 0);
+  EXPECT_TRUE(base["provenance"].contains("calibration"));
+  EXPECT_NO_THROW(GateRules::load(root + "/suites/ci-rules.json"));
+}
+
+}  // namespace
