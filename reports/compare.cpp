@@ -175,7 +175,7 @@ Side read_gbench(const json& j, const std::string& path) {
   // BM_Calibration (bench/bench_calibration.cpp) runs the report's calibration
   // workload: its median time is this file's calibration for --normalize.
   for (auto it = s.cases.begin(); it != s.cases.end(); ++it)
-    if (it->name == "BM_Calibration" && !it->timing["time"].wall.empty()) {
+    if ((it->name == "BM_Calibration" || it->name.rfind("BM_Calibration/", 0) == 0) && !it->timing["time"].wall.empty()) {
       std::vector<double> v = it->timing["time"].wall;
       std::sort(v.begin(), v.end());
       s.calibration_ms = v[v.size() / 2];

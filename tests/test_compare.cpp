@@ -252,9 +252,9 @@ TEST(Compare, NormalizeScalesByCalibration) {
 
 json gbench(double factor, int reps = 10) {
   json bs = json::array();
-  for (const char* name : {"BM_Detect/harris/320", "BM_Calibration"})
+  for (const char* name : {"BM_Detect/harris/320", "BM_Calibration/iterations:1"})  // names as bench/ writes them
     for (int i = 0; i < reps; ++i) {
-      const double t = (std::string(name) == "BM_Calibration" ? 20.0 : 3.0 * factor) * (1.0 + 0.001 * i);
+      const double t = (std::string(name).rfind("BM_Calibration", 0) == 0 ? 20.0 : 3.0 * factor) * (1.0 + 0.001 * i);
       bs.push_back({{"name", name}, {"run_name", name}, {"run_type", "iteration"}, {"repetitions", reps},
                     {"repetition_index", i}, {"iterations", 100}, {"real_time", t * 1e6}, {"cpu_time", t * 1e6},
                     {"time_unit", "ns"}});
