@@ -351,6 +351,12 @@ class Plan final : public TaskPlan {
     timing["describe_b"] = timing_json(db.wall, db.cpu);
     if (!db.d.keypoints.empty()) timing["describe_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.d.keypoints.size();
     timing["match"] = timing_json(mw, mc);
+    // Input sizes for timing-versus-size plots (REPORT_FORMAT.md: timing).
+    timing["describe_a"]["input_size"] = da.d.keypoints.size();
+    timing["describe_b"]["input_size"] = db.d.keypoints.size();
+    timing["describe_a"]["input_unit"] = timing["describe_b"]["input_unit"] = "keypoints";
+    timing["match"]["input_size"] = static_cast<double>(na) * nb;
+    timing["match"]["input_unit"] = "descriptor pairs";
     rec["timing"] = timing;
   }
 };
@@ -446,6 +452,7 @@ void register_matching2d(Registry& r) {
                                                  json::array({"recall", "recall"}), json::array({"precision", "precision"}),
                                                  json::array({"homography_success_3px", "H@3px"})})},
                         {"timing", "describe_b"}};
+  i.extra["headline_metrics"] = {"matching_score", "average_precision"};
   r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Matching2D>(); });
 }
 

@@ -75,6 +75,10 @@ class Plan final : public TaskPlan {
           timing["detect_b"] = timing_json(db.wall, db.cpu);
           if (!db.kps.empty()) timing["detect_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.kps.size();
           timing["evaluate"] = timing_json({eval_wall}, {eval_cpu});
+          // Input sizes for timing-versus-size plots (REPORT_FORMAT.md: timing).
+          timing["detect_a"]["input_size"] = set.gray_a[p.item].total();
+          timing["detect_b"]["input_size"] = p.gray_b.total();
+          timing["detect_a"]["input_unit"] = timing["detect_b"]["input_unit"] = "px";
           rec["timing"] = timing;
         } catch (const std::exception& e) {
           fail_record(rec, std::string("evaluation failed: ") + e.what());
@@ -135,6 +139,7 @@ void register_repeatability2d(Registry& r) {
                                                  json::array({"point_repeatability", "point-rep."}),
                                                  json::array({"n_b", "n_b"})})},
                         {"timing", "detect_b"}};
+  i.extra["headline_metrics"] = {"repeatability", "point_repeatability"};
   r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Repeatability2D>(); });
 }
 
