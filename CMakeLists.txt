@@ -15,7 +15,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(PCL 1.12 REQUIRED COMPONENTS common io)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io features keypoints search kdtree)
 find_package(CGAL REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(GTest REQUIRED)
@@ -63,6 +63,13 @@ add_library(featbench_core STATIC
   descriptors/opencv_descriptors.cpp
   descriptors/matching.cpp
   datasets/images2d.cpp
+  datasets/cloud3d.cpp
+  datasets/io3d_pcl.cpp
+  descriptors/features3d_pcl.cpp
+  detectors/keypoints3d_pcl.cpp
+  descriptors/lsh.cpp
+  descriptors/normal_error.cpp
+  harness/transforms3d.cpp
   reports/report.cpp
   reports/provenance.cpp
   reports/calibration.cpp
@@ -82,6 +89,14 @@ target_compile_options(featbench_core PRIVATE -Wall -Wextra)
 # or put heavy headers in few translation units.
 find_path(FB_PCL_CONFIG_DIR pcl/pcl_config.h HINTS ${PCL_INCLUDE_DIRS} REQUIRED)
 set_source_files_properties(reports/provenance.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+# The PCL translation units (3D I/O, features, keypoints): PCL's include
+# directories and definitions on these files only, its libraries on the target.
+set(FB_PCL_SOURCES datasets/io3d_pcl.cpp descriptors/features3d_pcl.cpp detectors/keypoints3d_pcl.cpp)
+# Only pcl-1.x itself: PCL_INCLUDE_DIRS also lists /usr/include, which as a
+# system directory would break #include_next in libstdc++.
+set_source_files_properties(${FB_PCL_SOURCES} PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+target_link_libraries(featbench_core PRIVATE pcl_common pcl_io pcl_features pcl_keypoints pcl_search pcl_kdtree
+  pcl_filters pcl_octree)
 
 add_executable(featbench harness/main.cpp)
 target_link_libraries(featbench PRIVATE featbench_core CLI11::CLI11)

@@ -1,7 +1,10 @@
 // Explicit registration of every built-in component (no static initialisers:
 // the linker would drop them from the static library). A new component adds
 // one line here; tests/test_registry.cpp checks the list of names.
+#include "datasets/cloud3d.hpp"
 #include "datasets/images2d.hpp"
+#include "descriptors/descriptor3d.hpp"
+#include "harness/transforms3d.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/registry.hpp"
@@ -22,6 +25,12 @@ void register_builtin_components(Registry& r) {
   // transform2d, dataset2d
   register_transforms2d(r);
   register_datasets2d(r);
+  // 3D: datasets, transforms, normals, detectors, descriptors
+  register_datasets3d(r);
+  register_transforms3d(r);
+  register_pcl_features(r);
+  register_pcl_keypoints(r);
+  register_lsh(r);
   // tasks
   register_repeatability2d(r);
   register_matching2d(r);

@@ -1,0 +1,320 @@
+#include "datasets/cloud3d.hpp"
+
+#include <nanoflann.hpp>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <sys/stat.h>
+
+#include "datasets/images2d.hpp"
+#include "harness/errors.hpp"
+
+namespace fb {
+
+namespace {
+struct PointsAdaptor {
+  const std::vector<Eigen::Vector3f>& pts;
+  size_t kdtree_get_point_count() const { return pts.size(); }
+  float kdtree_get_pt(size_t i, size_t d) const { return pts[i][static_cast<int>(d)]; }
+  template <class BBOX>
+  bool kdtree_get_bbox(BBOX&) const {
+    return false;
+  }
+};
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>, PointsAdaptor, 3, int>;
+}  // namespace
+
+struct KdTree3::Impl {
+  PointsAdaptor adaptor;
+  Tree tree;
+  explicit Impl(const std::vector<Eigen::Vector3f>& p)
+      : adaptor{p}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
+    tree.buildIndex();
+  }
+};
+
+KdTree3::KdTree3(const std::vector<Eigen::Vector3f>& pts) : impl_(std::make_unique<Impl>(pts)) {}
+KdTree3::~KdTree3() = default;
+size_t KdTree3::size() const { return impl_->adaptor.pts.size(); }
+
+std::vector<std::pair<int, float>> KdTree3::knn(const Eigen::Vector3f& q, int k) const {
+  k = std::min<int>(k, static_cast<int>(size()));
+  std::vector<int> idx(k);
+  std::vector<float> d(k);
+  if (k == 0) return {};
+  const size_t n = impl_->tree.knnSearch(q.data(), static_cast<size_t>(k), idx.data(), d.data());
+  std::vector<std::pair<int, float>> out;
+  for (size_t i = 0; i < n; ++i) out.emplace_back(idx[i], d[i]);
+  return out;
+}
+
+std::vector<std::pair<int, float>> KdTree3::radius(const Eigen::Vector3f& q, float r) const {
+  std::vector<std::pair<int, float>> m;
+  nanoflann::SearchParams params;
+  params.sorted = true;
+  impl_->tree.radiusSearch(q.data(), r * r, m, params);
+  return m;
+}
+
+double mesh_resolution(const Cloud& c) {
+  if (c.size() < 2) return 0;
+  KdTree3 tree(c.points);
+  double s = 0;
+  for (const auto& p : c.points) {
+    const auto nn = tree.knn(p, 2);
+    s += std::sqrt(nn.back().second);
+  }
+  return s / c.size();
+}
+
+size_t drop_non_finite(Cloud& c) {
+  size_t w = 0, dropped = 0;
+  const bool hn = c.has_normals();
+  for (size_t i = 0; i < c.points.size(); ++i) {
+    if (!c.points[i].allFinite()) {
+      ++dropped;
+      continue;
+    }
+    c.points[w] = c.points[i];
+    if (hn) c.normals[w] = c.normals[i];
+    ++w;
+  }
+  c.points.resize(w);
+  if (hn) c.normals.resize(w);
+  return dropped;
+}
+
+const char* to_string(Shape3D s) {
+  switch (s) {
+    case Shape3D::Plane: return "plane";
+    case Shape3D::Sphere: return "sphere";
+    case Shape3D::Cylinder: return "cylinder";
+    case Shape3D::Box: return "box";
+    case Shape3D::Torus: return "torus";
+    case Shape3D::Scene: return "scene";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+
+void add_plane(Cloud& c, std::mt19937_64& rng, int n, Eigen::Vector3f o, Eigen::Vector3f u, Eigen::Vector3f v) {
+  std::uniform_real_distribution<float> U(0, 1);
+  const Eigen::Vector3f nrm = u.cross(v).normalized();
+  for (int i = 0; i < n; ++i) {
+    c.points.push_back(o + U(rng) * u + U(rng) * v);
+    c.normals.push_back(nrm);
+  }
+}
+
+void add_sphere(Cloud& c, std::mt19937_64& rng, int n, Eigen::Vector3f ctr, float r) {
+  std::normal_distribution<float> N(0, 1);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3f d(N(rng), N(rng), N(rng));
+    d.normalize();
+    c.points.push_back(ctr + r * d);
+    c.normals.push_back(d);
+  }
+}
+
+void add_cylinder(Cloud& c, std::mt19937_64& rng, int n, Eigen::Vector3f base, float r, float h) {
+  std::uniform_real_distribution<float> U(0, 1);
+  for (int i = 0; i < n; ++i) {
+    const float a = 2 * kPi * U(rng);
+    const Eigen::Vector3f d(std::cos(a), std::sin(a), 0);
+    c.points.push_back(base + r * d + Eigen::Vector3f(0, 0, h * U(rng)));
+    c.normals.push_back(d);
+  }
+}
+
+void add_box(Cloud& c, std::mt19937_64& rng, int n, Eigen::Vector3f lo, Eigen::Vector3f size) {
+  // Faces sampled in proportion to their area.
+  const float ax = size.y() * size.z(), ay = size.x() * size.z(), az = size.x() * size.y();
+  const float total = 2 * (ax + ay + az);
+  const Eigen::Vector3f X(size.x(), 0, 0), Y(0, size.y(), 0), Z(0, 0, size.z());
+  auto k = [&](float a) { return std::max(1, static_cast<int>(std::lround(n * a / total))); };
+  add_plane(c, rng, k(az), lo, Y, X);          // bottom, normal -z
+  add_plane(c, rng, k(az), lo + Z, X, Y);      // top, +z
+  add_plane(c, rng, k(ay), lo, X, Z);          // front, -y
+  add_plane(c, rng, k(ay), lo + Y, Z, X);      // back, +y
+  add_plane(c, rng, k(ax), lo, Z, Y);          // left, -x
+  add_plane(c, rng, k(ax), lo + X, Y, Z);      // right, +x
+}
+
+void add_torus(Cloud& c, std::mt19937_64& rng, int n, Eigen::Vector3f ctr, float R, float r) {
+  // Rejection sampling for uniform area density (density proportional to R + r cos v).
+  std::uniform_real_distribution<float> U(0, 1);
+  int made = 0;
+  while (made < n) {
+    const float u = 2 * kPi * U(rng), v = 2 * kPi * U(rng);
+    if (U(rng) * (R + r) > R + r * std::cos(v)) continue;
+    const Eigen::Vector3f d(std::cos(v) * std::cos(u), std::cos(v) * std::sin(u), std::sin(v));
+    c.points.push_back(ctr + Eigen::Vector3f((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
+                                             r * std::sin(v)));
+    c.normals.push_back(d);
+    ++made;
+  }
+}
+
+}  // namespace
+
+Cloud synthetic_shape(Shape3D s, int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Cloud c;
+  switch (s) {
+    case Shape3D::Plane:
+      add_plane(c, rng, n, {-0.5f, -0.5f, 0}, {1, 0, 0}, {0, 1, 0});
+      break;
+    case Shape3D::Sphere:
+      add_sphere(c, rng, n, {0, 0, 0}, 0.5f);
+      break;
+    case Shape3D::Cylinder:
+      add_cylinder(c, rng, n, {0, 0, -0.5f}, 0.3f, 1.0f);
+      break;
+    case Shape3D::Box:
+      add_box(c, rng, n, {-0.4f, -0.3f, -0.2f}, {0.8f, 0.6f, 0.4f});
+      break;
+    case Shape3D::Torus:
+      add_torus(c, rng, n, {0, 0, 0}, 0.4f, 0.15f);
+      break;
+    case Shape3D::Scene: {
+      // A small scene: a ground plane with a box, a sphere, a cylinder and a torus on it.
+      add_plane(c, rng, n * 3 / 10, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0});
+      add_box(c, rng, n / 5, {-0.8f, -0.7f, 0}, {0.5f, 0.4f, 0.3f});
+      add_sphere(c, rng, n / 6, {0.4f, 0.4f, 0.25f}, 0.25f);
+      add_cylinder(c, rng, n / 6, {0.5f, -0.5f, 0}, 0.15f, 0.5f);
+      add_torus(c, rng, n - static_cast<int>(c.size()), {-0.4f, 0.5f, 0.1f}, 0.25f, 0.08f);
+      break;
+    }
+  }
+  return c;
+}
+
+namespace {
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+class Shapes3D final : public CloudDataset {
+ public:
+  Shapes3D(std::vector<Shape3D> shapes, int n) : shapes_(std::move(shapes)), n_(n) {}
+  size_t count() const override { return shapes_.size(); }
+  std::vector<CloudItem> load(std::uint64_t seed) const override {
+    std::vector<CloudItem> out;
+    for (size_t i = 0; i < shapes_.size(); ++i) {
+      CloudItem it;
+      it.id = to_string(shapes_[i]);
+      it.cloud = synthetic_shape(shapes_[i], n_, seed * 0x9E3779B97F4A7C15ULL + i + 1);
+      it.object = static_cast<int>(shapes_[i]);
+      it.mesh_resolution = mesh_resolution(it.cloud);
+      out.push_back(std::move(it));
+    }
+    return out;
+  }
+
+ private:
+  std::vector<Shape3D> shapes_;
+  int n_;
+};
+
+class OpenCvDocScans final : public CloudDataset {
+ public:
+  OpenCvDocScans(std::vector<std::string> files, int max_points) : files_(std::move(files)), max_points_(max_points) {}
+  size_t count() const override { return files_.size(); }
+  void check() const override {
+    for (const auto& f : files_) {
+      const std::string p = opencv_doc_dir() + "/" + f;
+      struct stat st;
+      if (::stat(p.c_str(), &st) != 0) throw InputError(p, "point cloud not found (install Debian's opencv-doc)");
+    }
+  }
+  std::vector<CloudItem> load(std::uint64_t seed) const override {
+    std::vector<CloudItem> out;
+    for (size_t i = 0; i < files_.size(); ++i) {
+      CloudItem it;
+      const std::string p = opencv_doc_dir() + "/" + files_[i];
+      it.cloud = load_cloud_file(p, &it.dropped);
+      if (max_points_ > 0 && static_cast<int>(it.cloud.size()) > max_points_) {
+        // Seeded random decimation to max_points.
+        std::mt19937_64 rng(seed + i);
+        std::vector<int> idx(it.cloud.size());
+        for (size_t k = 0; k < idx.size(); ++k) idx[k] = static_cast<int>(k);
+        std::shuffle(idx.begin(), idx.end(), rng);
+        idx.resize(static_cast<size_t>(max_points_));
+        std::sort(idx.begin(), idx.end());
+        Cloud d;
+        for (int k : idx) {
+          d.points.push_back(it.cloud.points[k]);
+          if (it.cloud.has_normals()) d.normals.push_back(it.cloud.normals[k]);
+        }
+        it.cloud = std::move(d);
+      }
+      const auto slash = files_[i].find_last_of('/');
+      std::string base = slash == std::string::npos ? files_[i] : files_[i].substr(slash + 1);
+      it.id = base.substr(0, base.find_last_of('.'));
+      it.object = 100 + static_cast<int>(i);
+      it.mesh_resolution = mesh_resolution(it.cloud);
+      out.push_back(std::move(it));
+    }
+    return out;
+  }
+
+ private:
+  std::vector<std::string> files_;
+  int max_points_;
+};
+
+}  // namespace
+
+void register_datasets3d(Registry& r) {
+  {
+    ComponentInfo i;
+    i.name = "shapes3d";
+    i.doc = "seeded synthetic shapes with analytic normals: plane, sphere, cylinder, box, torus, scene";
+    i.origin = "native";
+    i.params.add_string("shapes", "box,torus,scene", "comma-separated: plane, sphere, cylinder, box, torus, scene")
+        .add_int("points", 6000, 100, 5000000, "points per shape");
+    i.check = [](const ParamSet& p, const std::string& path) {
+      const auto names = split(p.get_string("shapes"));
+      if (names.empty()) throw InputError(path + ".shapes", "no shape named");
+      for (const auto& n : names)
+        if (n != "plane" && n != "sphere" && n != "cylinder" && n != "box" && n != "torus" && n != "scene")
+          throw InputError(path + ".shapes", "unknown shape '" + n + "' (plane, sphere, cylinder, box, torus, scene)");
+    };
+    r.add<CloudDataset>(i, [](const ParamSet& p) {
+      std::vector<Shape3D> s;
+      for (const auto& n : split(p.get_string("shapes")))
+        s.push_back(n == "plane" ? Shape3D::Plane : n == "sphere" ? Shape3D::Sphere : n == "cylinder" ? Shape3D::Cylinder
+                    : n == "box" ? Shape3D::Box : n == "torus" ? Shape3D::Torus : Shape3D::Scene);
+      return std::make_unique<Shapes3D>(s, p.get_int("points"));
+    });
+  }
+  {
+    ComponentInfo i;
+    i.name = "opencv-doc-3d";
+    i.doc = "real scans shipped by Debian's opencv-doc: the Stanford bunny and the surface_matching PLY files";
+    i.origin = "opencv-doc";
+    i.params.add_string("files", "viz/data/bunny.ply,surface_matching/data/parasaurolophus_6700.ply",
+                        "comma-separated paths under examples/")
+        .add_int("max_points", 20000, 0, 10000000, "seeded random decimation to at most this many points (0: all)");
+    i.check = [](const ParamSet& p, const std::string& path) {
+      if (split(p.get_string("files")).empty()) throw InputError(path + ".files", "no file named");
+    };
+    r.add<CloudDataset>(i, [](const ParamSet& p) {
+      return std::make_unique<OpenCvDocScans>(split(p.get_string("files")), p.get_int("max_points"));
+    });
+  }
+}
+
+}  // namespace fb

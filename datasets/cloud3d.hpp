@@ -1,0 +1,85 @@
+#pragma once
+// Point clouds for the 3D tasks, kept free of PCL headers (PCL is confined to
+// the few translation units that wrap it): points, optional normals, and a
+// kd-tree (nanoflann) for the native code. Also the seeded generator of
+// synthetic shapes with analytic normals, and the loaders' entry points.
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "harness/registry.hpp"
+
+namespace fb {
+
+struct Cloud {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<Eigen::Vector3f> normals;  // empty, or one per point (unit; NaN where unknown)
+  bool has_normals() const { return !normals.empty() && normals.size() == points.size(); }
+  size_t size() const { return points.size(); }
+};
+
+// Exact nearest-neighbour and radius queries over a cloud's points.
+class KdTree3 {
+ public:
+  explicit KdTree3(const std::vector<Eigen::Vector3f>& pts);
+  ~KdTree3();
+  KdTree3(const KdTree3&) = delete;
+  KdTree3& operator=(const KdTree3&) = delete;
+  // k nearest (index, squared distance), nearest first.
+  std::vector<std::pair<int, float>> knn(const Eigen::Vector3f& q, int k) const;
+  // All within radius (index, squared distance), nearest first.
+  std::vector<std::pair<int, float>> radius(const Eigen::Vector3f& q, float r) const;
+  size_t size() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Mean distance of each point to its nearest other point (the "mesh
+// resolution" of the 3D keypoint literature, Tombari et al.).
+double mesh_resolution(const Cloud& c);
+
+// Drops points with a non-finite coordinate (and their normals); returns how many.
+size_t drop_non_finite(Cloud& c);
+
+// Reads a PLY or PCD file through PCL's I/O (datasets/io3d_pcl.cpp): normals
+// when the file has nx, ny, nz. Throws InputError naming the file for a
+// missing, truncated or malformed file; non-finite points are dropped and
+// counted in *dropped.
+Cloud load_cloud_file(const std::string& path, size_t* dropped);
+
+// Synthetic shapes with analytic normals, sampled uniformly by area, seeded.
+enum class Shape3D { Plane, Sphere, Cylinder, Box, Torus, Scene };
+const char* to_string(Shape3D s);
+Cloud synthetic_shape(Shape3D s, int n_points, std::uint64_t seed);
+
+struct CloudItem {
+  std::string id;
+  Cloud cloud;
+  int object = 0;  // object identity (for recognition)
+  double mesh_resolution = 0;
+  size_t dropped = 0;  // non-finite points dropped when loading
+};
+
+class CloudDataset {
+ public:
+  virtual ~CloudDataset() = default;
+  virtual void check() const {}
+  virtual std::vector<CloudItem> load(std::uint64_t seed) const = 0;
+  virtual size_t count() const = 0;
+};
+
+template <>
+struct Kind<CloudDataset> {
+  static constexpr const char* name = "dataset3d";
+};
+
+void register_datasets3d(Registry& r);
+
+}  // namespace fb

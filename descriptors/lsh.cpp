@@ -1,0 +1,97 @@
+// `lsh`: the local shape histogram of P. Agrawal, A. Nakazawa, H. Takemura,
+// "MMM-classification of 3D range data", ICRA 2009 (seed 004), section III-A.
+// Not locality-sensitive hashing.
+//
+// Around a point t with normal n, a cube of side s is split into d x d x d
+// bins in the local frame of the paper's equation (1), built from n and the
+// up vector u:
+//   x = (n x u) x u,  y = n x u,  z = u  (each normalised),  origin t.
+// The neighbours inside the cube are counted per bin and the counts divided by
+// their total (a d^3-vector summing to 1). The frame keeps z vertical, so the
+// descriptor is invariant to rotations about the vertical and deliberately
+// not to tilt (the paper classifies ground, walls and trees by it).
+//
+// Degenerate frame: when n is (nearly) parallel to u (|n x u| < 1e-6, a
+// horizontal surface), y is taken as u x e_x (or u x e_y when u is along e_x)
+// and x = y x u. That is deterministic but fixes the azimuth to the world
+// axes, so for exactly horizontal surfaces the histogram is not yaw invariant;
+// the invariance test uses points whose normals are not vertical. A point with
+// a non-finite normal, or no neighbour in its cube, gets an invalid
+// descriptor. Computed in double precision so that bin assignment does not
+// depend on rounding of the frame.
+#include <cmath>
+
+#include "descriptors/descriptor3d.hpp"
+#include "harness/errors.hpp"
+
+namespace fb {
+namespace {
+
+class Lsh final : public Descriptor3D {
+ public:
+  Lsh(double side, bool side_in_mr, int bins, Eigen::Vector3d up) : side_(side), side_in_mr_(side_in_mr), d_(bins), up_(up.normalized()) {}
+
+  Described3D compute(const Cloud& surface, const std::vector<int>& kps, double mr) const override {
+    if (!surface.has_normals()) throw std::invalid_argument("lsh needs normals");
+    const double s = side_in_mr_ ? side_ * mr : side_;
+    const double half = 0.5 * s;
+    Described3D out;
+    out.descriptors = cv::Mat::zeros(static_cast<int>(kps.size()), d_ * d_ * d_, CV_32F);
+    out.valid.assign(kps.size(), 0);
+    if (kps.empty()) return out;
+    KdTree3 tree(surface.points);
+    const Eigen::Vector3d u = up_;
+    const Eigen::Vector3d ex = std::fabs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    for (size_t k = 0; k < kps.size(); ++k) {
+      const Eigen::Vector3d n = surface.normals[kps[k]].cast<double>();
+      if (!n.allFinite() || n.norm() < 1e-12) continue;
+      Eigen::Vector3d y = n.normalized().cross(u);
+      if (y.norm() < 1e-6) y = u.cross(ex);
+      y.normalize();
+      const Eigen::Vector3d x = y.cross(u).normalized();  // = (n x u) x u, normalised
+      const Eigen::Vector3d t = surface.points[kps[k]].cast<double>();
+      float* row = out.descriptors.ptr<float>(static_cast<int>(k));
+      int count = 0;
+      for (const auto& [j, d2] : tree.radius(surface.points[kps[k]], static_cast<float>(half * std::sqrt(3.0) * 1.0001))) {
+        const Eigen::Vector3d q = surface.points[j].cast<double>() - t;
+        const double a = q.dot(x) + half, b = q.dot(y) + half, c = q.dot(u) + half;
+        if (a < 0 || b < 0 || c < 0 || a >= s || b >= s || c >= s) continue;
+        const int ia = std::min(d_ - 1, static_cast<int>(a / s * d_));
+        const int ib = std::min(d_ - 1, static_cast<int>(b / s * d_));
+        const int ic = std::min(d_ - 1, static_cast<int>(c / s * d_));
+        row[(ic * d_ + ib) * d_ + ia] += 1.f;
+        ++count;
+      }
+      if (count == 0) continue;
+      for (int i = 0; i < d_ * d_ * d_; ++i) row[i] /= static_cast<float>(count);
+      out.valid[k] = 1;
+    }
+    return out;
+  }
+
+ private:
+  double side_;
+  bool side_in_mr_;
+  int d_;
+  Eigen::Vector3d up_;
+};
+
+}  // namespace
+
+void register_lsh(Registry& r) {
+  ComponentInfo i;
+  i.name = "lsh";
+  i.doc = "local shape histogram of the MMM seed: d^3 bins of a cube in the (normal, up) frame (native)";
+  i.origin = "native";
+  i.params.add_double("side", 20.0, 0.001, 10000.0, "cube side s, in side_unit (the paper: 0.8 m)")
+      .add_enum("side_unit", "mesh_resolution", {"mesh_resolution", "absolute"}, "unit of side")
+      .add_int("bins", 5, 1, 16, "d: bins per axis (descriptor length d^3)")
+      .add_enum("up", "z", {"x", "y", "z"}, "the up vector u");
+  r.add<Descriptor3D>(i, [](const ParamSet& p) {
+    const std::string up = p.get_string("up");
+    const Eigen::Vector3d u = up == "x" ? Eigen::Vector3d::UnitX() : up == "y" ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
+    return std::make_unique<Lsh>(p.get_double("side"), p.get_string("side_unit") == "mesh_resolution", p.get_int("bins"), u);
+  });
+}
+
+}  // namespace fb

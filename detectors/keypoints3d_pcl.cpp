@@ -1,0 +1,177 @@
+// PCL's 3D keypoint detectors, mapped back to input points.
+//   sift3d.pcl   pcl::SIFTKeypoint on PointNormal, whose "intensity" is the
+//                curvature (rotation invariant; on PointXYZ it would be z, which
+//                is not). Its keypoints are points of its downsampled octave
+//                clouds, not input points (getKeypointsIndices is empty in PCL
+//                1.13), so each is mapped to its nearest input point.
+//   iss3d.pcl    Y. Zhong, "Intrinsic shape signatures", ICCV Workshops 2009 (pcl::ISSKeypoint3D)
+//   harris3d.pcl pcl::HarrisKeypoint3D (Harris on normals), Sipiran & Bustos 2011 style
+// Scales and radii are in mesh resolutions. Output indices are sorted and unique.
+#include <pcl/features/normal_3d.h>
+#include <pcl/keypoints/harris_3d.h>
+#include <pcl/keypoints/iss_3d.h>
+#include <pcl/keypoints/sift_keypoint.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+
+#include <algorithm>
+
+#include "descriptors/descriptor3d.hpp"
+
+namespace fb {
+namespace {
+
+template <class P>
+std::vector<int> to_indices(const pcl::PointCloud<P>& kps, const KdTree3& tree) {
+  std::vector<int> out;
+  for (const auto& k : kps) {
+    if (!std::isfinite(k.x) || !std::isfinite(k.y) || !std::isfinite(k.z)) continue;
+    const auto nn = tree.knn(Eigen::Vector3f(k.x, k.y, k.z), 1);
+    if (!nn.empty()) out.push_back(nn[0].first);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(const Cloud& c) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : c.points) out->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  return out;
+}
+
+class Sift3D final : public Keypoint3D {
+ public:
+  Sift3D(double min_scale, int octaves, int scales, double contrast, double curvature_radius)
+      : min_scale_(min_scale), octaves_(octaves), scales_(scales), contrast_(contrast), curv_radius_(curvature_radius) {}
+  std::vector<int> detect(const Cloud& c, double mr) const override {
+    auto pc = xyz(c);
+    // Curvature: PCA over a radius (the input normals carry no curvature).
+    pcl::NormalEstimation<pcl::PointXYZ, pcl::PointNormal> ne;
+    ne.setInputCloud(pc);
+    ne.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+    ne.setRadiusSearch(curv_radius_ * mr);
+    pcl::PointCloud<pcl::PointNormal>::Ptr pn(new pcl::PointCloud<pcl::PointNormal>);
+    ne.compute(*pn);
+    for (size_t i = 0; i < pn->size(); ++i) {
+      (*pn)[i].x = (*pc)[i].x;
+      (*pn)[i].y = (*pc)[i].y;
+      (*pn)[i].z = (*pc)[i].z;
+      if (!std::isfinite((*pn)[i].curvature)) (*pn)[i].curvature = 0;
+    }
+    pcl::SIFTKeypoint<pcl::PointNormal, pcl::PointWithScale> sift;
+    sift.setSearchMethod(pcl::search::KdTree<pcl::PointNormal>::Ptr(new pcl::search::KdTree<pcl::PointNormal>));
+    sift.setScales(static_cast<float>(min_scale_ * mr), octaves_, scales_);
+    sift.setMinimumContrast(static_cast<float>(contrast_));
+    sift.setInputCloud(pn);
+    pcl::PointCloud<pcl::PointWithScale> kps;
+    sift.compute(kps);
+    KdTree3 tree(c.points);
+    return to_indices(kps, tree);
+  }
+
+ private:
+  double min_scale_;
+  int octaves_, scales_;
+  double contrast_, curv_radius_;
+};
+
+class Iss3D final : public Keypoint3D {
+ public:
+  Iss3D(double salient, double nonmax, double t21, double t32, int min_nb)
+      : salient_(salient), nonmax_(nonmax), t21_(t21), t32_(t32), min_nb_(min_nb) {}
+  std::vector<int> detect(const Cloud& c, double mr) const override {
+    auto pc = xyz(c);
+    pcl::ISSKeypoint3D<pcl::PointXYZ, pcl::PointXYZ> iss;
+    iss.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+    iss.setSalientRadius(salient_ * mr);
+    iss.setNonMaxRadius(nonmax_ * mr);
+    iss.setThreshold21(t21_);
+    iss.setThreshold32(t32_);
+    iss.setMinNeighbors(min_nb_);
+    iss.setNumberOfThreads(1);
+    iss.setInputCloud(pc);
+    pcl::PointCloud<pcl::PointXYZ> kps;
+    iss.compute(kps);
+    KdTree3 tree(c.points);
+    return to_indices(kps, tree);
+  }
+
+ private:
+  double salient_, nonmax_, t21_, t32_;
+  int min_nb_;
+};
+
+class Harris3D final : public Keypoint3D {
+ public:
+  Harris3D(double radius, double threshold) : radius_(radius), threshold_(threshold) {}
+  std::vector<int> detect(const Cloud& c, double mr) const override {
+    auto pc = xyz(c);
+    pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+    for (const auto& n : c.normals) normals->push_back(pcl::Normal(n.x(), n.y(), n.z()));
+    pcl::HarrisKeypoint3D<pcl::PointXYZ, pcl::PointXYZI, pcl::Normal> h;
+    h.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+    h.setRadius(static_cast<float>(radius_ * mr));
+    h.setNonMaxSupression(true);
+    h.setRefine(false);
+    h.setThreshold(static_cast<float>(threshold_));
+    h.setNormals(normals);
+    h.setNumberOfThreads(1);
+    h.setInputCloud(pc);
+    pcl::PointCloud<pcl::PointXYZI> kps;
+    h.compute(kps);
+    KdTree3 tree(c.points);
+    return to_indices(kps, tree);
+  }
+
+ private:
+  double radius_, threshold_;
+};
+
+}  // namespace
+
+void register_pcl_keypoints(Registry& r) {
+  {
+    ComponentInfo i;
+    i.name = "sift3d.pcl";
+    i.doc = "3D SIFT on curvature (pcl::SIFTKeypoint<PointNormal>), mapped to nearest input points";
+    i.origin = "pcl";
+    i.params.add_double("min_scale", 2.0, 0.5, 100.0, "smallest scale (mesh resolutions)")
+        .add_int("octaves", 4, 1, 10, "number of octaves")
+        .add_int("scales_per_octave", 4, 1, 10, "scales per octave")
+        .add_double("min_contrast", 0.001, 0.0, 1.0, "minimum |DoG| of curvature")
+        .add_double("curvature_radius", 4.0, 1.0, 50.0, "radius of the curvature estimate (mesh resolutions)");
+    r.add<Keypoint3D>(i, [](const ParamSet& p) {
+      return std::make_unique<Sift3D>(p.get_double("min_scale"), p.get_int("octaves"), p.get_int("scales_per_octave"),
+                                      p.get_double("min_contrast"), p.get_double("curvature_radius"));
+    });
+  }
+  {
+    ComponentInfo i;
+    i.name = "iss3d.pcl";
+    i.doc = "Intrinsic Shape Signatures keypoints (pcl::ISSKeypoint3D)";
+    i.origin = "pcl";
+    i.params.add_double("salient_radius", 6.0, 1.0, 100.0, "scatter-matrix radius (mesh resolutions)")
+        .add_double("non_max_radius", 4.0, 1.0, 100.0, "non-maximum suppression radius (mesh resolutions)")
+        .add_double("threshold21", 0.975, 0.1, 1.0, "maximum ratio lambda2 / lambda1")
+        .add_double("threshold32", 0.975, 0.1, 1.0, "maximum ratio lambda3 / lambda2")
+        .add_int("min_neighbors", 5, 1, 1000, "minimum neighbours within the salient radius");
+    r.add<Keypoint3D>(i, [](const ParamSet& p) {
+      return std::make_unique<Iss3D>(p.get_double("salient_radius"), p.get_double("non_max_radius"),
+                                     p.get_double("threshold21"), p.get_double("threshold32"), p.get_int("min_neighbors"));
+    });
+  }
+  {
+    ComponentInfo i;
+    i.name = "harris3d.pcl";
+    i.doc = "3D Harris on normals (pcl::HarrisKeypoint3D), non-maximum suppressed";
+    i.origin = "pcl";
+    i.params.add_double("radius", 6.0, 1.0, 100.0, "neighbourhood radius (mesh resolutions)")
+        .add_double("threshold", 1e-4, 0.0, 1.0, "minimum Harris response");
+    r.add<Keypoint3D>(i, [](const ParamSet& p) {
+      return std::make_unique<Harris3D>(p.get_double("radius"), p.get_double("threshold"));
+    });
+  }
+}
+
+}  // namespace fb
