@@ -52,6 +52,10 @@ add_library(featbench_core STATIC
   harness/pairs2d.cpp
   harness/task_repeatability2d.cpp
   harness/task_matching2d.cpp
+  harness/pairs3d.cpp
+  harness/task_repeatability3d.cpp
+  harness/task_matching3d.cpp
+  harness/task_recognition3d.cpp
   harness/builtin.cpp
   harness/util.cpp
   detectors/corner_selection.cpp

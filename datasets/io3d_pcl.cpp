@@ -4,6 +4,7 @@
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
+#include <pcl/console/print.h>
 #include <pcl/point_types.h>
 
 #include <sys/stat.h>
@@ -14,6 +15,8 @@
 namespace fb {
 
 Cloud load_cloud_file(const std::string& path, size_t* dropped) {
+  // PCL prints warnings (unhandled PLY faces) to the console; featbench reports problems itself.
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
   struct stat st;
   if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) throw InputError(path, "point cloud file not found");
   const auto dot = path.find_last_of('.');

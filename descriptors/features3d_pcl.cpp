@@ -19,6 +19,7 @@
 #include <pcl/features/pfh.h>
 #include <pcl/features/shot.h>
 #include <pcl/features/vfh.h>
+#include <pcl/console/print.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
@@ -29,6 +30,13 @@
 
 namespace fb {
 namespace {
+
+// PCL prints warnings (unhandled PLY faces, NaN normals in SHOT neighbourhoods)
+// to the console; featbench reports such cases itself.
+[[maybe_unused]] const bool kQuietPcl = [] {
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  return true;
+}();
 
 pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const Cloud& c) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);

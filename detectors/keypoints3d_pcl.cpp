@@ -11,6 +11,7 @@
 #include <pcl/keypoints/harris_3d.h>
 #include <pcl/keypoints/iss_3d.h>
 #include <pcl/keypoints/sift_keypoint.h>
+#include <pcl/console/print.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
@@ -20,6 +21,13 @@
 
 namespace fb {
 namespace {
+
+// PCL prints warnings (unhandled PLY faces, NaN normals in SHOT neighbourhoods)
+// to the console; featbench reports such cases itself.
+[[maybe_unused]] const bool kQuietPcl = [] {
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  return true;
+}();
 
 template <class P>
 std::vector<int> to_indices(const pcl::PointCloud<P>& kps, const KdTree3& tree) {

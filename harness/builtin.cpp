@@ -34,6 +34,9 @@ void register_builtin_components(Registry& r) {
   // tasks
   register_repeatability2d(r);
   register_matching2d(r);
+  register_repeatability3d(r);
+  register_matching3d(r);
+  register_recognition3d(r);
 }
 
 }  // namespace fb

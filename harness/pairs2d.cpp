@@ -59,11 +59,9 @@ std::vector<ComponentRef> parse_component_list(const json& spec, const std::stri
   return out;
 }
 
-PairSource parse_pair_source(const json& spec, const std::string& path, const Registry& reg) {
-  PairSource src;
-  if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
-  src.dataset_ref = reg.resolve(spec["dataset"], Kind<ImageDataset>::name, path + ".dataset");
-  src.dataset = reg.create<ImageDataset>(src.dataset_ref);
+std::vector<ParsedTransform> parse_transform_list(const json& spec, const std::string& path, const std::string& kind,
+                                                  const Registry& reg) {
+  std::vector<ParsedTransform> out;
   const json ts = spec.value("transforms", json::array());
   if (!ts.is_array()) throw InputError(path + ".transforms", "expected an array of transforms");
   for (size_t i = 0; i < ts.size(); ++i) {
@@ -76,9 +74,9 @@ PairSource parse_pair_source(const json& spec, const std::string& path, const Re
       else if (it.key() != "levels")
         throw InputError(p + "." + it.key(), "unknown key '" + it.key() + "' (a transform takes name, params, levels)");
     }
-    TransformSpec tspec;
-    tspec.ref = reg.resolve(ref_json, Kind<Transform2D>::name, p);
-    tspec.level = level_spec(*reg.find(tspec.ref.name, Kind<Transform2D>::name));
+    ParsedTransform pt;
+    pt.ref = reg.resolve(ref_json, kind, p);
+    pt.level = level_spec(*reg.find(pt.ref.name, kind));
     if (!t.contains("levels")) throw InputError(p, "missing \"levels\"");
     const json& lv = t["levels"];
     if (!lv.is_array() || lv.empty()) throw InputError(p + ".levels", "expected a non-empty array of numbers");
@@ -86,16 +84,31 @@ PairSource parse_pair_source(const json& spec, const std::string& path, const Re
       const std::string lp = p + ".levels[" + std::to_string(k) + "]";
       if (!lv[k].is_number()) throw InputError(lp, "expected a number, got " + lv[k].dump());
       const double v = lv[k].get<double>();
-      if (v < tspec.level.min || v > tspec.level.max)
-        throw InputError(lp, "level " + lv[k].dump() + " out of range [" + level_text(tspec.level.min) + ", " +
-                                 level_text(tspec.level.max) + "] " + tspec.level.unit + " of " + tspec.ref.name);
-      if (std::find(tspec.levels.begin(), tspec.levels.end(), v) != tspec.levels.end())
+      if (v < pt.level.min || v > pt.level.max)
+        throw InputError(lp, "level " + lv[k].dump() + " out of range [" + level_text(pt.level.min) + ", " +
+                                 level_text(pt.level.max) + "] " + pt.level.unit + " of " + pt.ref.name);
+      if (std::find(pt.levels.begin(), pt.levels.end(), v) != pt.levels.end())
         throw InputError(lp, "level " + lv[k].dump() + " is listed twice");
-      tspec.levels.push_back(v);
+      pt.levels.push_back(v);
     }
-    for (const auto& other : src.transforms)
-      if (other.ref.key() == tspec.ref.key())
-        throw InputError(p, "transform " + component_label(tspec.ref) + " is listed twice (merge the levels)");
+    for (const auto& other : out)
+      if (other.ref.key() == pt.ref.key())
+        throw InputError(p, "transform " + component_label(pt.ref) + " is listed twice (merge the levels)");
+    out.push_back(std::move(pt));
+  }
+  return out;
+}
+
+PairSource parse_pair_source(const json& spec, const std::string& path, const Registry& reg) {
+  PairSource src;
+  if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
+  src.dataset_ref = reg.resolve(spec["dataset"], Kind<ImageDataset>::name, path + ".dataset");
+  src.dataset = reg.create<ImageDataset>(src.dataset_ref);
+  for (auto& t : parse_transform_list(spec, path, Kind<Transform2D>::name, reg)) {
+    TransformSpec tspec;
+    tspec.ref = std::move(t.ref);
+    tspec.level = t.level;
+    tspec.levels = std::move(t.levels);
     tspec.impl = reg.create<Transform2D>(tspec.ref);
     src.transforms.push_back(std::move(tspec));
   }

@@ -23,6 +23,16 @@ struct TransformSpec {
   std::vector<double> levels;
 };
 
+// One entry of a task's "transforms": a component of `kind` (transform2d,
+// transform3d) with its levels checked against the range it declares.
+struct ParsedTransform {
+  ComponentRef ref;
+  LevelSpec level;
+  std::vector<double> levels;
+};
+std::vector<ParsedTransform> parse_transform_list(const json& spec, const std::string& path, const std::string& kind,
+                                                  const Registry& reg);
+
 // The "dataset" and "transforms" keys of a task block.
 struct PairSource {
   ComponentRef dataset_ref;

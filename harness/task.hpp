@@ -75,5 +75,8 @@ std::string component_label(const ComponentRef& ref);
 
 void register_repeatability2d(Registry& r);
 void register_matching2d(Registry& r);
+void register_repeatability3d(Registry& r);
+void register_matching3d(Registry& r);
+void register_recognition3d(Registry& r);
 
 }  // namespace fb

@@ -64,13 +64,21 @@ void add(Registry& r, const std::string& name, const std::string& doc, LevelSpec
 
 }  // namespace
 
+Eigen::Vector3f view_point(const Cloud& c, double azimuth_deg, double elevation_deg, double distance) {
+  const double az = azimuth_deg * kPi / 180.0, el = elevation_deg * kPi / 180.0;
+  const Eigen::Vector3f dir(static_cast<float>(std::cos(el) * std::cos(az)), static_cast<float>(std::cos(el) * std::sin(az)),
+                            static_cast<float>(std::sin(el)));
+  return centroid(c) + dir * static_cast<float>(distance * extent(c));
+}
+
 Eigen::Matrix4f random_rigid(const Cloud& c, double degrees, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<float> N(0, 1);
   Eigen::Vector3f axis(N(rng), N(rng), N(rng));
   axis.normalize();
   Eigen::Vector3f shift(N(rng), N(rng), N(rng));
-  shift = shift.normalized() * 0.1f * extent(c);
+  // The shift grows with the angle (1/10 of the extent at 180 deg), so level 0 is the exact identity.
+  shift = shift.normalized() * 0.1f * extent(c) * static_cast<float>(degrees / 180.0);
   const Eigen::Matrix3f R = Eigen::AngleAxisf(static_cast<float>(degrees * kPi / 180.0), axis).toRotationMatrix();
   const Eigen::Vector3f m = centroid(c);
   Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
@@ -80,7 +88,7 @@ Eigen::Matrix4f random_rigid(const Cloud& c, double degrees, std::uint64_t seed)
 }
 
 void register_transforms3d(Registry& r) {
-  add(r, "rigid", "random rigid motion about the centroid (level = rotation angle; random axis, shift of 1/10 extent)",
+  add(r, "rigid", "random rigid motion about the centroid (level = rotation angle; random axis; shift up to 1/10 extent, 0 at level 0)",
       {"degrees", 0, 180, 0}, {}, [](const ParamSet&) -> Fn {
         return [](const Cloud& c, double level, double, std::uint64_t seed) {
           TransformedCloud out;
@@ -178,12 +186,10 @@ void register_transforms3d(Registry& r) {
         "points visible from a viewpoint (level = its azimuth in degrees): facing it and not hidden in a depth buffer "
         "of 3 mesh resolutions",
         {"degrees", -360, 360, 0}, p, [](const ParamSet& ps) -> Fn {
-          const double elev = ps.get_double("elevation") * kPi / 180.0, dist = ps.get_double("distance");
+          const double elev = ps.get_double("elevation"), dist = ps.get_double("distance");
           return [elev, dist](const Cloud& c, double level, double mr, std::uint64_t) {
-            const double az = level * kPi / 180.0;
-            const Eigen::Vector3f dir(static_cast<float>(std::cos(elev) * std::cos(az)),
-                                      static_cast<float>(std::cos(elev) * std::sin(az)), static_cast<float>(std::sin(elev)));
-            const Eigen::Vector3f vp = centroid(c) + dir * static_cast<float>(dist * extent(c));
+            const Eigen::Vector3f vp = view_point(c, level, elev, dist);
+            const Eigen::Vector3f dir = (vp - centroid(c)).normalized();
             // Orthographic depth buffer along -dir.
             Eigen::Vector3f u = dir.unitOrthogonal(), v = dir.cross(u);
             const double cell = 3.0 * mr;

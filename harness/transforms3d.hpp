@@ -31,9 +31,13 @@ struct Kind<Transform3D> {
   static constexpr const char* name = "transform3d";
 };
 
-// A rotation by `degrees` about a random axis (seeded) with a translation of
-// one tenth of the cloud's extent, about the centroid.
+// A rotation by `degrees` about a random axis (seeded) about the centroid, with
+// a translation of degrees/180 tenths of the cloud's extent (none at 0).
 Eigen::Matrix4f random_rigid(const Cloud& c, double degrees, std::uint64_t seed);
+
+// The viewpoint the partial-view transform uses: at `distance` cloud extents
+// from the centroid, azimuth and elevation in degrees.
+Eigen::Vector3f view_point(const Cloud& c, double azimuth_deg, double elevation_deg, double distance);
 
 void register_transforms3d(Registry& r);
 

@@ -8,11 +8,15 @@ add_executable(featbench_tests
   test_transforms.cpp
   test_opencv_evaluation.cpp
   test_descriptors.cpp
+  test_3d.cpp
+  test_pcl_direct.cpp
   test_compare.cpp
   test_table_plot.cpp
   test_html.cpp
 )
-target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main)
+target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree)
+# The one test file that calls PCL directly (featbench's wrappers against PCL).
+set_source_files_properties(test_pcl_direct.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
 target_compile_definitions(featbench_tests PRIVATE FB_CLI_PATH="$<TARGET_FILE:featbench>"
   FB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(featbench_tests featbench)
