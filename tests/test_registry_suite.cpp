@@ -27,7 +27,15 @@ TEST(Registry, RegisteredNames) {
             (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
                                       "scale", "translation", "viewpoint"}));
   EXPECT_EQ(r.names("dataset2d"), (std::vector<std::string>{"graffiti", "opencv-doc", "synthetic2d"}));
-  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"matching2d", "repeatability2d"}));
+  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"matching2d", "matching3d", "recognition3d", "repeatability2d",
+                                                       "repeatability3d"}));
+  EXPECT_EQ(r.names("dataset3d"), (std::vector<std::string>{"opencv-doc-3d", "shapes3d"}));
+  EXPECT_EQ(r.names("transform3d"),
+            (std::vector<std::string>{"decimate", "noise3d", "outliers", "partial-view", "rigid", "voxel"}));
+  EXPECT_EQ(r.names("normals3d"), (std::vector<std::string>{"normals.pcl"}));
+  EXPECT_EQ(r.names("detector3d"), (std::vector<std::string>{"harris3d.pcl", "iss3d.pcl", "sift3d.pcl"}));
+  EXPECT_EQ(r.names("descriptor3d"), (std::vector<std::string>{"fpfh.pcl", "lsh", "pfh.pcl", "shot.pcl"}));
+  EXPECT_EQ(r.names("global3d"), (std::vector<std::string>{"vfh.pcl"}));
 }
 
 TEST(Registry, EveryComponentBuildsFromItsDefaults) {
