@@ -52,6 +52,8 @@ add_library(featbench_core STATIC
   harness/pairs2d.cpp
   harness/task_repeatability2d.cpp
   harness/task_matching2d.cpp
+  harness/task_edges2d.cpp
+  harness/edges_eval.cpp
   harness/builtin.cpp
   harness/util.cpp
   detectors/corner_selection.cpp
@@ -59,10 +61,17 @@ add_library(featbench_core STATIC
   detectors/harris_opencv.cpp
   detectors/harris_laplace.cpp
   detectors/opencv_detectors.cpp
+  detectors/edge2d.cpp
+  detectors/cumani.cpp
+  detectors/edges_opencv.cpp
+  detectors/log_edges.cpp
+  detectors/sobel_color.cpp
+  detectors/reconstruction2d.cpp
   descriptors/patch.cpp
   descriptors/opencv_descriptors.cpp
   descriptors/matching.cpp
   datasets/images2d.cpp
+  datasets/edges2d.cpp
   reports/report.cpp
   reports/provenance.cpp
   reports/calibration.cpp

@@ -1,14 +1,19 @@
 // Explicit registration of every built-in component (no static initialisers:
 // the linker would drop them from the static library). A new component adds
 // one line here; tests/test_registry.cpp checks the list of names.
+#include "datasets/edges2d.hpp"
 #include "datasets/images2d.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
+#include "detectors/edge2d.hpp"
 #include "harness/registry.hpp"
 #include "harness/task.hpp"
 #include "harness/transforms2d.hpp"
 
 namespace fb {
+
+// harness/task_edges2d.cpp (declared here, not in the widely included task.hpp).
+void register_edges2d(Registry& r);
 
 void register_builtin_components(Registry& r) {
   // detector2d
@@ -16,15 +21,22 @@ void register_builtin_components(Registry& r) {
   register_harris_opencv(r);
   register_harris_laplace(r);
   register_opencv_detectors(r);
+  // edge2d
+  register_cumani(r);
+  register_edges_opencv(r);
+  register_log_edges(r);
+  register_sobel_color(r);
   // descriptor2d
   register_patch_descriptors(r);
   register_opencv_descriptors(r);
   // transform2d, dataset2d
   register_transforms2d(r);
   register_datasets2d(r);
+  register_edge_datasets(r);
   // tasks
   register_repeatability2d(r);
   register_matching2d(r);
+  register_edges2d(r);
 }
 
 }  // namespace fb

@@ -5,9 +5,11 @@
 
 #include <fstream>
 
+#include "datasets/edges2d.hpp"
 #include "datasets/images2d.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
+#include "detectors/edge2d.hpp"
 #include "harness/suite.hpp"
 #include "harness/transforms2d.hpp"
 #include "test_util.hpp"
@@ -27,7 +29,10 @@ TEST(Registry, RegisteredNames) {
             (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
                                       "scale", "translation", "viewpoint"}));
   EXPECT_EQ(r.names("dataset2d"), (std::vector<std::string>{"graffiti", "opencv-doc", "synthetic2d"}));
-  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"matching2d", "repeatability2d"}));
+  EXPECT_EQ(r.names("edge2d"),
+            (std::vector<std::string>{"canny.opencv", "cumani", "log", "sobel-color", "sobel.opencv"}));
+  EXPECT_EQ(r.names("edgeset2d"), (std::vector<std::string>{"synthetic-edges"}));
+  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"edges2d", "matching2d", "repeatability2d"}));
 }
 
 TEST(Registry, EveryComponentBuildsFromItsDefaults) {
@@ -43,6 +48,8 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
     }
     if (c->kind == "dataset2d") EXPECT_NE(r.create<ImageDataset>(ref), nullptr);
     if (c->kind == "descriptor2d") EXPECT_NE(r.create<Descriptor2D>(ref), nullptr);
+    if (c->kind == "edge2d") EXPECT_NE(r.create<Edge2D>(ref), nullptr);
+    if (c->kind == "edgeset2d") EXPECT_NE(r.create<EdgeDataset>(ref), nullptr);
   }
 }
 

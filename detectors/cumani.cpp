@@ -1,0 +1,162 @@
+// cumani: colour edges as zero crossings of the directional derivative of the
+// maximal squared local contrast.
+//
+// A. Cumani, "Edge detection in multispectral images", CVGIP: Graphical
+// Models and Image Processing 53(1), 1991; as used by G. Bellaire, K. Talmi,
+// E. Oezguer, A. Koschan, "Object recognition: obtaining 2-D reconstructions
+// from color edges", IEEE SSIAI 1998 (section II).
+//
+// The image is a vector field f(x, y) = (B, G, R). With f_x, f_y the Gaussian
+// derivatives of width `sigma` of every channel,
+//   E = sum_c f_x f_x,   F = sum_c f_x f_y,   H = sum_c f_y f_y,
+//   S(P; n) = E n1^2 + 2 F n1 n2 + H n2^2   (squared local contrast along n),
+//   lambda  = (E + H)/2 + sqrt(((E - H)/2)^2 + F^2), n its eigenvector,
+//   D_S     = E_x n1^3 + (E_y + 2 F_x) n1^2 n2 + (H_x + 2 F_y) n1 n2^2 + H_y n2^3,
+// the derivative of S along n. An edge pixel is where D_S changes sign
+// between a pixel and its 8-neighbour along n, with sqrt(lambda) at least
+// `threshold` (optional hysteresis up to `high_threshold`).
+//
+// n is defined only up to sign: D_S is odd in n, so the neighbour's D_S is
+// compared after turning its eigenvector to the side of the centre pixel's
+// (n_p . n_q >= 0). Without that, a horizontal edge, where atan2 wraps and
+// neighbouring eigenvectors point up and down at random, loses its crossings
+// and gains spurious ones on its flanks (`orientation_consistency: false`
+// keeps the naive handling, for the test that shows it).
+//
+// Deviations: E_x ... H_y are central differences of the E, F, H images (not
+// the analytic second Gaussian derivatives); the crossing is claimed by the
+// pixel with the smaller |D_S| and placed by linear interpolation of D_S
+// along the step to the neighbour; the step is n quantised to 8 neighbours.
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+#include "detectors/edge2d.hpp"
+
+namespace fb {
+namespace {
+
+class Cumani final : public Edge2D {
+ public:
+  Cumani(double sigma, double low, double high, bool consistent)
+      : sigma_(sigma), low_(low), high_(high), consistent_(consistent) {}
+  bool uses_color() const override { return true; }
+
+  EdgeMap detect(const cv::Mat& bgr8) const override {
+    CV_Assert(bgr8.type() == CV_8UC3);
+    cv::Mat f, fx, fy;
+    bgr8.convertTo(f, CV_32FC3);
+    const cv::Mat g = gaussian_kernel(sigma_), d = gaussian_derivative_kernel(sigma_);
+    cv::sepFilter2D(f, fx, CV_32F, d, g, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    cv::sepFilter2D(f, fy, CV_32F, g, d, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    const int W = f.cols, Hh = f.rows;
+    cv::Mat E(f.size(), CV_32F), F(f.size(), CV_32F), H(f.size(), CV_32F);
+    for (int y = 0; y < Hh; ++y) {
+      const float* a = fx.ptr<float>(y);
+      const float* b = fy.ptr<float>(y);
+      float *e = E.ptr<float>(y), *ff = F.ptr<float>(y), *h = H.ptr<float>(y);
+      for (int x = 0; x < W; ++x) {
+        const float* ax = a + 3 * x;
+        const float* bx = b + 3 * x;
+        e[x] = ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2];
+        ff[x] = ax[0] * bx[0] + ax[1] * bx[1] + ax[2] * bx[2];
+        h[x] = bx[0] * bx[0] + bx[1] * bx[1] + bx[2] * bx[2];
+      }
+    }
+    // lambda, n and D_S per pixel.
+    cv::Mat strength = cv::Mat::zeros(f.size(), CV_32F), n1m(f.size(), CV_32F), n2m(f.size(), CV_32F),
+            Dm = cv::Mat::zeros(f.size(), CV_32F);
+    for (int y = 1; y + 1 < Hh; ++y) {
+      const float *e = E.ptr<float>(y), *ff = F.ptr<float>(y), *h = H.ptr<float>(y);
+      const float *eu = E.ptr<float>(y - 1), *ed = E.ptr<float>(y + 1), *fu = F.ptr<float>(y - 1),
+                  *fd = F.ptr<float>(y + 1), *hu = H.ptr<float>(y - 1), *hd = H.ptr<float>(y + 1);
+      float *s = strength.ptr<float>(y), *n1p = n1m.ptr<float>(y), *n2p = n2m.ptr<float>(y), *dp = Dm.ptr<float>(y);
+      for (int x = 1; x + 1 < W; ++x) {
+        const float half = 0.5f * (e[x] - h[x]);
+        const float root = std::sqrt(half * half + ff[x] * ff[x]);
+        const float lam = 0.5f * (e[x] + h[x]) + root;
+        s[x] = std::sqrt(std::max(lam, 0.f));
+        // Eigenvector of the larger eigenvalue: angle 0.5 atan2(2F, E - H).
+        const float th = 0.5f * std::atan2(2 * ff[x], e[x] - h[x]);
+        const float n1 = std::cos(th), n2 = std::sin(th);
+        n1p[x] = n1;
+        n2p[x] = n2;
+        const float Ex = 0.5f * (e[x + 1] - e[x - 1]), Ey = 0.5f * (ed[x] - eu[x]);
+        const float Fx = 0.5f * (ff[x + 1] - ff[x - 1]), Fy = 0.5f * (fd[x] - fu[x]);
+        const float Hx = 0.5f * (h[x + 1] - h[x - 1]), Hy = 0.5f * (hd[x] - hu[x]);
+        dp[x] = Ex * n1 * n1 * n1 + (Ey + 2 * Fx) * n1 * n1 * n2 + (Hx + 2 * Fy) * n1 * n2 * n2 + Hy * n2 * n2 * n2;
+      }
+    }
+    EdgeMap out;
+    out.gradient = strength;
+    out.map = cv::Mat::zeros(f.size(), CV_8U);
+    for (int y = 2; y + 2 < Hh; ++y) {
+      const float* s = strength.ptr<float>(y);
+      for (int x = 2; x + 2 < W; ++x) {
+        if (s[x] < low_ || s[x] <= 0) continue;
+        const float n1 = n1m.at<float>(y, x), n2 = n2m.at<float>(y, x), dp = Dm.at<float>(y, x);
+        // n quantised to an 8-neighbour step.
+        const int sx = std::fabs(n1) > 0.3827f ? (n1 > 0 ? 1 : -1) : 0;
+        const int sy = std::fabs(n2) > 0.3827f ? (n2 > 0 ? 1 : -1) : 0;
+        for (int dir = 1; dir >= -1; dir -= 2) {
+          const int qx = x + dir * sx, qy = y + dir * sy;
+          float dq = Dm.at<float>(qy, qx);
+          if (consistent_ && n1 * n1m.at<float>(qy, qx) + n2 * n2m.at<float>(qy, qx) < 0) dq = -dq;
+          // Along +n lambda rises at p and falls at q (or the mirror for -n).
+          const float a = dir * dp, b = dir * dq;
+          if (!(a > 0 && b < 0) && !(a == 0 && b < 0)) continue;
+          if (std::fabs(dp) > std::fabs(dq)) continue;  // the neighbour is closer to the crossing
+          const float t = a / (a - b);                   // in [0, 0.5]
+          EdgePoint ep;
+          ep.pixel = {x, y};
+          ep.pt = cv::Point2f(x + t * dir * sx, y + t * dir * sy);
+          ep.strength = s[x];
+          float ang = std::atan2(n2, n1);
+          if (ang <= -float(M_PI) / 2) ang += float(M_PI);
+          if (ang > float(M_PI) / 2) ang -= float(M_PI);
+          ep.angle = ang;
+          out.map.at<uchar>(y, x) = 255;
+          out.points.push_back(ep);
+          break;
+        }
+      }
+    }
+    if (high_ > low_) {
+      hysteresis(out.map, strength, high_);
+      prune_points(out);
+    }
+    return out;
+  }
+
+ private:
+  double sigma_, low_, high_;
+  bool consistent_;
+};
+
+}  // namespace
+
+void register_cumani(Registry& r) {
+  ComponentInfo i;
+  i.name = "cumani";
+  i.doc = "Cumani colour edges: zero crossings of the derivative of the largest eigenvalue of the colour structure";
+  i.origin = "native";
+  i.params.add_double("sigma", 1.0, 0.5, 8.0, "width of the Gaussian derivative masks (px)")
+      .add_double("threshold", 4.0, 0.0, 1000.0, "minimum sqrt(lambda), the colour contrast (gray levels per px)")
+      .add_double("high_threshold", 0.0, 0.0, 1000.0,
+                  "hysteresis: keep components reaching this sqrt(lambda) (0: off; else > threshold)")
+      .add_bool("orientation_consistency", true,
+                "turn neighbouring eigenvectors to one side before testing the zero crossing (false: naive, "
+                "for diagnosis)");
+  i.check = [](const ParamSet& p, const std::string& path) {
+    const double hi = p.get_double("high_threshold");
+    if (hi != 0 && hi <= p.get_double("threshold"))
+      throw InputError(path + ".high_threshold", "high_threshold " + std::to_string(hi) +
+                                                     " must exceed threshold (or be 0 to disable hysteresis)");
+  };
+  r.add<Edge2D>(i, [](const ParamSet& p) {
+    return std::make_unique<Cumani>(p.get_double("sigma"), p.get_double("threshold"), p.get_double("high_threshold"),
+                                    p.get_bool("orientation_consistency"));
+  });
+}
+
+}  // namespace fb

@@ -1,0 +1,118 @@
+// Gray-level edge peers from OpenCV, on cv::COLOR_BGR2GRAY of the input:
+//  - canny.opencv: cv::Canny (J. Canny, "A computational approach to edge
+//    detection", PAMI 8(6), 1986) on the 3x3 Sobel gradient with the L2 norm,
+//    after an optional Gaussian pre-smoothing of width `sigma`;
+//  - sobel.opencv: the 3x3 cv::Sobel gradient magnitude, non-maximum
+//    suppression along the gradient and a threshold (optional hysteresis).
+// Thresholds are in gray levels per pixel: cv::Sobel's 3x3 masks return 8x
+// the slope of a ramp, so they are scaled by 8 (Canny) or the gradient by 1/8.
+// Canny's points lie at pixel centres (no subpixel step in OpenCV).
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+#include "detectors/edge2d.hpp"
+
+namespace fb {
+namespace {
+
+cv::Mat gray_of(const cv::Mat& bgr8) {
+  CV_Assert(bgr8.type() == CV_8UC3);
+  cv::Mat g;
+  cv::cvtColor(bgr8, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+void sobel8(const cv::Mat& g, cv::Mat& gx, cv::Mat& gy, cv::Mat& mag) {
+  cv::Sobel(g, gx, CV_32F, 1, 0, 3, 1.0 / 8, 0, cv::BORDER_REFLECT_101);
+  cv::Sobel(g, gy, CV_32F, 0, 1, 3, 1.0 / 8, 0, cv::BORDER_REFLECT_101);
+  cv::magnitude(gx, gy, mag);
+}
+
+class Canny final : public Edge2D {
+ public:
+  Canny(double sigma, double low, double high) : sigma_(sigma), low_(low), high_(high) {}
+  bool uses_color() const override { return false; }
+  EdgeMap detect(const cv::Mat& bgr8) const override {
+    cv::Mat g = gray_of(bgr8);
+    if (sigma_ > 0) cv::GaussianBlur(g, g, cv::Size(0, 0), sigma_, sigma_, cv::BORDER_REFLECT_101);
+    EdgeMap e;
+    cv::Canny(g, e.map, 8 * low_, 8 * high_, 3, true);
+    cv::Mat gx, gy;
+    sobel8(g, gx, gy, e.gradient);
+    for (int y = 0; y < e.map.rows; ++y)
+      for (int x = 0; x < e.map.cols; ++x)
+        if (e.map.at<uchar>(y, x)) {
+          EdgePoint p;
+          p.pixel = {x, y};
+          p.pt = cv::Point2f(static_cast<float>(x), static_cast<float>(y));
+          p.strength = e.gradient.at<float>(y, x);
+          float a = std::atan2(gy.at<float>(y, x), gx.at<float>(y, x));
+          if (a <= -float(M_PI) / 2) a += float(M_PI);
+          if (a > float(M_PI) / 2) a -= float(M_PI);
+          p.angle = a;
+          e.points.push_back(p);
+        }
+    return e;
+  }
+
+ private:
+  double sigma_, low_, high_;
+};
+
+class Sobel final : public Edge2D {
+ public:
+  Sobel(double low, double high) : low_(low), high_(high) {}
+  bool uses_color() const override { return false; }
+  EdgeMap detect(const cv::Mat& bgr8) const override {
+    cv::Mat gx, gy, mag;
+    sobel8(gray_of(bgr8), gx, gy, mag);
+    return nms_edges(mag, gx, gy, low_, high_);
+  }
+
+ private:
+  double low_, high_;
+};
+
+void check_high(const ParamSet& p, const std::string& path, const char* low, const char* high, bool zero_ok) {
+  const double hi = p.get_double(high);
+  if ((zero_ok && hi == 0)) return;
+  if (hi <= p.get_double(low))
+    throw InputError(path + "." + high, std::string(high) + " " + std::to_string(hi) + " must exceed " + low +
+                                            (zero_ok ? " (or be 0 to disable hysteresis)" : ""));
+}
+
+}  // namespace
+
+void register_edges_opencv(Registry& r) {
+  {
+    ComponentInfo i;
+    i.name = "canny.opencv";
+    i.doc = "cv::Canny on the gray image (3x3 Sobel, L2 gradient), thresholds in gray levels per px";
+    i.origin = "opencv";
+    i.params.add_double("sigma", 1.0, 0.0, 8.0, "Gaussian pre-smoothing of the gray image (px; 0: none)")
+        .add_double("low_threshold", 4.0, 0.0, 1000.0, "hysteresis low threshold (gray levels per px)")
+        .add_double("high_threshold", 8.0, 0.0, 1000.0, "hysteresis high threshold (gray levels per px)");
+    i.check = [](const ParamSet& p, const std::string& path) {
+      check_high(p, path, "low_threshold", "high_threshold", false);
+    };
+    r.add<Edge2D>(i, [](const ParamSet& p) {
+      return std::make_unique<Canny>(p.get_double("sigma"), p.get_double("low_threshold"),
+                                     p.get_double("high_threshold"));
+    });
+  }
+  {
+    ComponentInfo i;
+    i.name = "sobel.opencv";
+    i.doc = "3x3 cv::Sobel gradient of the gray image, non-maximum suppression and threshold";
+    i.origin = "opencv";
+    i.params.add_double("threshold", 4.0, 0.0, 1000.0, "minimum gradient magnitude (gray levels per px)")
+        .add_double("high_threshold", 0.0, 0.0, 1000.0, "hysteresis high threshold (0: off; else > threshold)");
+    i.check = [](const ParamSet& p, const std::string& path) { check_high(p, path, "threshold", "high_threshold", true); };
+    r.add<Edge2D>(i, [](const ParamSet& p) {
+      return std::make_unique<Sobel>(p.get_double("threshold"), p.get_double("high_threshold"));
+    });
+  }
+}
+
+}  // namespace fb
