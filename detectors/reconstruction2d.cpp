@@ -67,8 +67,9 @@ bool fit_circle(const std::vector<cv::Point2f>& pts, cv::Point2d& centre, double
     A += r * r.t();
     b += r * z;
   }
-  cv::Vec3d s;
-  if (!cv::solve(cv::Mat(A), cv::Mat(b), cv::Mat(s), cv::DECOMP_SVD)) return false;
+  cv::Mat sm;
+  if (!cv::solve(cv::Mat(A), cv::Mat(b), sm, cv::DECOMP_SVD)) return false;
+  const cv::Vec3d s(sm.at<double>(0), sm.at<double>(1), sm.at<double>(2));
   centre = cv::Point2d(-s[0] / 2, -s[1] / 2);
   const double r2 = centre.x * centre.x + centre.y * centre.y - s[2];
   if (!(r2 > 0) || !std::isfinite(r2)) return false;
@@ -153,6 +154,7 @@ Reconstruction reconstruct(const EdgeMap& e, const ReconstructionOptions& o) {
     for (size_t k = 0; k < npairs && m >= 2; ++k) {
       ReconSegment &a = seg(k), &b = seg(k + 1);
       if (std::fabs(turns[k]) >= o.max_turn_deg) continue;
+      if (a.last - a.first < o.min_segment || b.last - b.first < o.min_segment) continue;
       std::vector<cv::Point2f> arc(pts.begin() + a.first, pts.begin() + a.last + 1);
       arc.insert(arc.end(), pts.begin() + b.first + 1, pts.begin() + b.last + 1);
       cv::Point2d c;
@@ -160,10 +162,9 @@ Reconstruction reconstruct(const EdgeMap& e, const ReconstructionOptions& o) {
       if (!fit_circle(arc, c, r)) continue;
       const cv::Point2d test[4] = {pts[a.first], pts[(a.first + a.last) / 2], pts[(b.first + b.last) / 2], pts[b.last]};
       bool ok = true;
-      for (const auto& t : test) {
-        const double d2 = (t.x - c.x) * (t.x - c.x) + (t.y - c.y) * (t.y - c.y);
-        if (std::fabs(d2 - r * r) > o.kappa * r * r) ok = false;
-      }
+      const double tau = std::min(o.max_tau, o.kappa * r);  // the dynamic threshold (px)
+      for (const auto& t : test)
+        if (std::fabs(std::hypot(t.x - c.x, t.y - c.y) - r) > tau) ok = false;
       const cv::Point2d ma = (cv::Point2d(pts[a.first]) + cv::Point2d(pts[a.last])) * 0.5,
                         mb = (cv::Point2d(pts[b.first]) + cv::Point2d(pts[b.last])) * 0.5;
       if (cross(dir(a), c - ma) * cross(dir(b), c - mb) <= 0) ok = false;
@@ -172,11 +173,28 @@ Reconstruction reconstruct(const EdgeMap& e, const ReconstructionOptions& o) {
       if (sag < o.min_sagitta) ok = false;
       if (ok) a.curved = b.curved = true;
     }
-    // Corners between straight segments, refined by the gradient maximum search.
-    for (size_t k = 0; k < npairs && m >= 2; ++k) {
-      const ReconSegment &a = seg(k), &b = seg(k + 1);
-      if (a.curved || b.curved || std::fabs(turns[k]) < o.corner_deg) continue;
-      const cv::Point2d pa = pts[a.first], pb = pts[b.last], v0 = pts[a.last];
+    // Corners between straight segments (short segments between them, which
+    // cut a rounded corner, are skipped), refined by the gradient maximum search.
+    std::vector<size_t> longs;
+    for (size_t k = 0; k < m; ++k)
+      if (!seg(k).curved && seg(k).last - seg(k).first >= o.min_segment) longs.push_back(k);
+    const size_t nl = longs.size();
+    for (size_t q = 0; q + (closed ? 0 : 1) < nl && nl >= 2; ++q) {
+      const size_t ka = longs[q], kb = longs[(q + 1) % nl];
+      const size_t gap = (kb + m - ka - 1) % m;  // segments strictly between
+      bool all_short = true;
+      int between = 0;
+      for (size_t g = 1; g <= gap; ++g) {
+        const ReconSegment& sg = seg(ka + g);
+        between += sg.last - sg.first;
+        if (sg.curved) all_short = false;
+      }
+      if (!all_short || between > 2 * o.min_segment) continue;
+      const ReconSegment &a = seg(ka), &b = seg(kb);
+      if (std::fabs(turn(a, b)) < o.corner_deg) continue;
+      const int mid = gap == 0 ? a.last : (a.last + (b.first < a.last ? b.first + static_cast<int>(pts.size()) - 1 : b.first)) / 2 %
+                                              (static_cast<int>(pts.size()) - 1);
+      const cv::Point2d pa = pts[a.first], pb = pts[b.last], v0 = pts[mid];
       auto energy = [&](cv::Point2d v) {
         return line_gradient(e.gradient, pa, v) + line_gradient(e.gradient, v, pb) + o.energy_k / (1 + cv::norm(v - v0));
       };

@@ -15,11 +15,13 @@
 //  3. Straight/curved: two neighbouring segments are combined into one arc when
 //     the least-squares circle (Kasa fit) through their chain points passes
 //     the seed's four-point test: the start, the two middle points and the end
-//     lie at distances d_k from the centre with |d_k^2 - r^2| <= kappa r^2
-//     (the dynamic threshold, on squared distances, scaling with the circle,
-//     where Etemadi fixes 1.4 px), both turns have the same direction (no
-//     change of curvature direction), the turn between them is below
-//     `max_turn_deg`, and the arc's sagitta over its chord is at least
+//     lie at distances d_k from the centre with |d_k - r| <= tau, tau =
+//     min(max_tau, kappa r) the dynamic threshold (it grows with the circle;
+//     Etemadi fixes 1.4 px; the seed's exact formula, "depending on the square
+//     of these distances", is not given, so this form is ours), the centre lies
+//     on the same side of both segments (no change of curvature direction),
+//     the turn between them is below `max_turn_deg`, both span at least
+//     `min_segment` points, and the arc's sagitta over its chord is at least
 //     `min_sagitta` px (a circle of huge radius is a straight line). Segments
 //     combined with a neighbour are curved, the others straight.
 //  4. Corners: vertices between two straight segments turning by at least
@@ -40,7 +42,9 @@ namespace fb {
 struct ReconstructionOptions {
   int min_chain = 10;         // px
   double epsilon = 1.0;       // Douglas-Peucker tolerance (px)
-  double kappa = 0.08;        // dynamic threshold: |d^2 - r^2| <= kappa r^2
+  double kappa = 0.05;        // dynamic threshold tau = min(max_tau, kappa r) (px)
+  double max_tau = 1.0;       // px
+  int min_segment = 4;        // points of each segment combined into an arc
   double max_turn_deg = 40;   // segments turning more are never one arc
   double min_sagitta = 0.6;   // px
   double corner_deg = 25;     // minimum turn of a corner between straight segments

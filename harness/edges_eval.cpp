@@ -60,6 +60,44 @@ struct HopcroftKarp {
 
 }  // namespace
 
+void thin_edges(cv::Mat& map) {
+  cv::Mat img = map != 0;
+  img /= 255;
+  cv::Mat marker = cv::Mat::zeros(img.size(), CV_8U);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int iter = 0; iter < 2; ++iter) {
+      marker.setTo(0);
+      for (int y = 1; y + 1 < img.rows; ++y)
+        for (int x = 1; x + 1 < img.cols; ++x) {
+          if (!img.at<uchar>(y, x)) continue;
+          const int p2 = img.at<uchar>(y - 1, x), p3 = img.at<uchar>(y - 1, x + 1), p4 = img.at<uchar>(y, x + 1),
+                    p5 = img.at<uchar>(y + 1, x + 1), p6 = img.at<uchar>(y + 1, x), p7 = img.at<uchar>(y + 1, x - 1),
+                    p8 = img.at<uchar>(y, x - 1), p9 = img.at<uchar>(y - 1, x - 1);
+          const int C = ((!p2) & (p3 | p4)) + ((!p4) & (p5 | p6)) + ((!p6) & (p7 | p8)) + ((!p8) & (p9 | p2));
+          const int N1 = (p9 | p2) + (p3 | p4) + (p5 | p6) + (p7 | p8);
+          const int N2 = (p2 | p3) + (p4 | p5) + (p6 | p7) + (p8 | p9);
+          const int N = std::min(N1, N2);
+          const int m = iter == 0 ? ((p6 | p7 | !p9) & p8) : ((p2 | p3 | !p5) & p4);
+          if (C == 1 && N >= 2 && N <= 3 && m == 0) marker.at<uchar>(y, x) = 1;
+        }
+      if (cv::countNonZero(marker)) {
+        changed = true;
+        img.setTo(0, marker);
+      }
+    }
+  }
+  map = img * 255;
+}
+
+EdgeMap thinned(const EdgeMap& e) {
+  EdgeMap t = e;
+  t.map = e.map.clone();
+  thin_edges(t.map);
+  prune_points(t);
+  return t;
+}
+
 std::vector<std::pair<int, int>> match_within(const std::vector<cv::Point>& a, const std::vector<cv::Point>& b,
                                               double tol) {
   std::vector<std::pair<int, int>> out;
@@ -101,8 +139,10 @@ std::vector<std::pair<int, int>> match_within(const std::vector<cv::Point>& a, c
   return out;
 }
 
-EdgeScore evaluate_edges(const EdgeMap& det, const cv::Mat& truth, const cv::Mat& foot, double tol, double alpha) {
-  CV_Assert(truth.type() == CV_8U && det.map.size() == truth.size());
+EdgeScore evaluate_edges(const EdgeMap& det_in, const cv::Mat& truth, const cv::Mat& foot, double tol, double alpha,
+                         bool thin) {
+  CV_Assert(truth.type() == CV_8U && det_in.map.size() == truth.size());
+  const EdgeMap det = thin ? thinned(det_in) : det_in;
   EdgeScore s;
   std::vector<uchar> tclass;
   for (int y = 0; y < truth.rows; ++y)

@@ -14,6 +14,9 @@
 //    (W. K. Pratt, Digital Image Processing, 1978; alpha = 1/9);
 //  - localisation error: mean distance of a matched detection's subpixel
 //    point from the true boundary's tangent line at its matched pixel.
+// As BSDS (bwmorph 'thin' on the detector's map), the detected map is thinned
+// first when `thin` is set (Guo-Hall, which removes the staircase pixels of a
+// 4-connected line so that a one-pixel-thick 8-connected curve remains).
 // Per class (isoluminant, ordinary) the true set is that class's pixels and
 // the detected set the detections whose nearest true pixel is of that class.
 #include <opencv2/core.hpp>
@@ -44,6 +47,12 @@ std::vector<std::pair<int, int>> match_within(const std::vector<cv::Point>& a, c
 // truth: CV_8U, 0 none, 1 ordinary, 2 isoluminant edge pixel; foot: CV_32FC4
 // (x, y, nx, ny) of the boundary at each true pixel, or empty (then the
 // localisation error is measured to the true pixel's centre).
-EdgeScore evaluate_edges(const EdgeMap& det, const cv::Mat& truth, const cv::Mat& foot, double tol, double alpha);
+EdgeScore evaluate_edges(const EdgeMap& det, const cv::Mat& truth, const cv::Mat& foot, double tol, double alpha,
+                         bool thin = true);
+// Guo-Hall thinning of a CV_8U 0/non-zero map, in place (Z. Guo, R. W. Hall,
+// "Parallel thinning with two-subiteration algorithms", CACM 32(3), 1989).
+void thin_edges(cv::Mat& map);
+// The points of `e` whose pixels survive thinning of its map.
+EdgeMap thinned(const EdgeMap& e);
 
 }  // namespace fb

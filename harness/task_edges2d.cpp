@@ -48,7 +48,7 @@ class Plan final : public TaskPlan {
   std::vector<TransformSpec> transforms;
   std::vector<ComponentRef> detectors;
   double tolerance = 2, alpha = 1.0 / 9, corner_radius = 4;
-  bool with_reconstruction = true;
+  bool with_reconstruction = true, thin = true;
   ReconstructionOptions ropt;
   const Registry* reg = nullptr;
 
@@ -145,7 +145,8 @@ class Plan final : public TaskPlan {
     if (e.map.size() != it.truth.size() || e.map.type() != CV_8U)
       throw std::runtime_error("edge map of the wrong size or type");
     Stopwatch sw;
-    const EdgeScore sc = evaluate_edges(e, it.truth, it.foot, tolerance, alpha);
+    if (thin) e = thinned(e);
+    const EdgeScore sc = evaluate_edges(e, it.truth, it.foot, tolerance, alpha, false);
     const double eval_wall = sw.wall_ms(), eval_cpu = sw.cpu_ms();
     const char* nodet = "no detected edge pixel of this class";
     const char* notrue = "no true edge pixel of this class";
@@ -247,6 +248,7 @@ class Edges2D final : public Task {
     plan->alpha = o.get_double("fom_alpha");
     plan->corner_radius = o.get_double("corner_radius_px");
     plan->with_reconstruction = o.get_bool("reconstruction");
+    plan->thin = o.get_bool("thin");
     plan->ropt.epsilon = o.get_double("polygon_epsilon_px");
     plan->ropt.kappa = o.get_double("circle_kappa");
     plan->ropt.min_chain = o.get_int("min_chain_px");
@@ -282,10 +284,11 @@ void register_edges2d(Registry& r) {
   i.origin = "native";
   i.params.add_double("tolerance_px", 2.0, 0.0, 20.0, "a detected and a true edge pixel match within this distance (px)")
       .add_double("fom_alpha", 1.0 / 9, 0.0, 10.0, "alpha of Pratt's figure of merit")
+      .add_bool("thin", true, "thin the detector's map first (Guo-Hall), as BSDS does with bwmorph 'thin'")
       .add_bool("reconstruction", true, "also run the 2-D reconstruction and score segments and corners")
       .add_double("corner_radius_px", 4.0, 0.5, 50.0, "a reconstructed corner matches a true one within this (px)")
       .add_double("polygon_epsilon_px", 1.0, 0.1, 20.0, "Douglas-Peucker tolerance of the polygonal approximation (px)")
-      .add_double("circle_kappa", 0.08, 0.001, 1.0, "dynamic circle threshold: |d^2 - r^2| <= kappa r^2")
+      .add_double("circle_kappa", 0.05, 0.001, 1.0, "dynamic circle threshold: |d - r| <= min(1 px, kappa r)")
       .add_int("min_chain_px", 10, 2, 10000, "edge chains shorter than this are dropped (px)");
   json m = json::object();
   for (const std::string suf : {"", "_iso", "_ord"}) {
