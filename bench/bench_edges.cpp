@@ -1,0 +1,55 @@
+// Every registered edge detector (kind edge2d) at three sizes on the same
+// seeded synthetic colour image, single-threaded (cv::setNumThreads(0)).
+// Target (issue 4): cumani at sigma 1 on a 2048^2 colour image under 10x the
+// time of canny.opencv on the same input (which includes its BGR2GRAY).
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
+
+#include <map>
+
+#include "datasets/edges2d.hpp"
+#include "detectors/edge2d.hpp"
+
+using namespace fb;
+
+namespace {
+
+const cv::Mat& image(int side) {
+  static std::map<int, cv::Mat> cache;
+  auto it = cache.find(side);
+  if (it == cache.end()) {
+    EdgeSynthOptions o;
+    o.size = {side, side};
+    o.cell = std::max(64, side / 8);
+    it = cache.emplace(side, synthetic_edge_image(o, 1234).image).first;
+  }
+  return it->second;
+}
+
+void BM_Edges(benchmark::State& state, std::string name) {
+  cv::setNumThreads(0);
+  const Registry& reg = builtin_registry();
+  const auto det = reg.create<Edge2D>(reg.resolve(name, "edge2d", "$"));
+  const cv::Mat& img = image(static_cast<int>(state.range(0)));
+  size_t n = 0;
+  for (auto _ : state) {
+    EdgeMap e = det->detect(img);
+    n = e.points.size();
+    benchmark::DoNotOptimize(e.map.data);
+  }
+  state.counters["edge_px"] = static_cast<double>(n);
+  state.SetLabel(std::to_string(img.cols) + "x" + std::to_string(img.rows));
+}
+
+const bool registered = [] {
+  for (const auto& name : builtin_registry().names("edge2d"))
+    benchmark::RegisterBenchmark(("BM_Edges/" + name).c_str(), BM_Edges, name)
+        ->Arg(256)
+        ->Arg(512)
+        ->Arg(2048)
+        ->Unit(benchmark::kMillisecond);
+  return true;
+}();
+
+}  // namespace

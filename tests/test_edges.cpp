@@ -1,0 +1,306 @@
+// Edge detectors (kind edge2d), the edges2d evaluation and the 2-D
+// reconstruction: hand-computed precision/recall/FOM cases, the matching
+// against brute force, the seed's isoluminant claim (Bellaire et al. 1998:
+// gray detectors miss edges between regions of equal intensity, Cumani's
+// colour operator finds them), larger sigma helping under noise, the
+// eigenvector sign handling, straight/curved distinction and corner
+// refinement, and the task's bad-input paths.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "datasets/edges2d.hpp"
+#include "detectors/edge2d.hpp"
+#include "detectors/reconstruction2d.hpp"
+#include "harness/edges_eval.hpp"
+#include "harness/suite.hpp"
+
+using namespace fb;
+
+namespace {
+
+std::unique_ptr<Edge2D> make(const std::string& name, json params = json::object()) {
+  const Registry& r = builtin_registry();
+  return r.create<Edge2D>(r.resolve(json{{"name", name}, {"params", params}}, "edge2d", "$"));
+}
+
+EdgeMap from_pixels(cv::Size size, const std::vector<cv::Point>& px) {
+  EdgeMap e;
+  e.map = cv::Mat::zeros(size, CV_8U);
+  e.gradient = cv::Mat::zeros(size, CV_32F);
+  for (const auto& p : px) e.map.at<uchar>(p) = 255;
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x)
+      if (e.map.at<uchar>(y, x)) e.points.push_back({{x, y}, cv::Point2f(float(x), float(y)), 1.f, 0.f});
+  return e;
+}
+
+TEST(EdgeEval, HandComputedPrecisionRecallFom) {
+  // Truth: a vertical line x = 5, y = 0..9 (10 px). Detected: x = 6 for
+  // y = 0..4 (5 px at distance 1), and 2 px far away (distance 10).
+  cv::Mat truth = cv::Mat::zeros(20, 20, CV_8U);
+  for (int y = 0; y < 10; ++y) truth.at<uchar>(y, 5) = 1;
+  std::vector<cv::Point> det;
+  for (int y = 0; y < 5; ++y) det.emplace_back(6, y);
+  det.emplace_back(15, 2);
+  det.emplace_back(15, 3);
+  const EdgeScore s = evaluate_edges(from_pixels(truth.size(), det), truth, cv::Mat(), 2.0, 1.0 / 9, false);
+  EXPECT_EQ(s.all.matched_true, 5);
+  EXPECT_DOUBLE_EQ(s.all.precision, 5.0 / 7);
+  EXPECT_DOUBLE_EQ(s.all.recall, 0.5);
+  EXPECT_NEAR(s.all.f, 2 * (5.0 / 7) * 0.5 / (5.0 / 7 + 0.5), 1e-12);
+  // FOM = (5 / (1 + 1/9) + 2 / (1 + 100/9)) / max(10, 7).
+  EXPECT_NEAR(s.all.fom, (5 / (1 + 1.0 / 9) + 2 / (1 + 100.0 / 9)) / 10, 1e-6);
+  EXPECT_NEAR(s.all.localisation_error, 1.0, 1e-6);
+  EXPECT_TRUE(std::isnan(s.iso.recall));  // no isoluminant truth
+}
+
+TEST(EdgeEval, OneToOneMatchingIsMaximum) {
+  // Greedy nearest-first would pair a0-b0 (distance 1) and leave a1, whose
+  // only candidate is b0; the maximum matching pairs a0-b1 and a1-b0.
+  const std::vector<cv::Point> a = {{5, 5}, {3, 5}}, b = {{4, 5}, {6, 6}};
+  EXPECT_EQ(match_within(a, b, 1.5).size(), 2u);
+  // Two detections on one true pixel: only one matches (precision 1/2).
+  cv::Mat truth = cv::Mat::zeros(10, 10, CV_8U);
+  truth.at<uchar>(5, 5) = 1;
+  const EdgeScore s = evaluate_edges(from_pixels(truth.size(), {{5, 5}, {5, 6}}), truth, cv::Mat(), 2.0, 1.0 / 9, false);
+  EXPECT_DOUBLE_EQ(s.all.precision, 0.5);
+  EXPECT_DOUBLE_EQ(s.all.recall, 1.0);
+}
+
+TEST(EdgeEval, MatchingAgreesWithBruteForceCardinality) {
+  cv::RNG rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<cv::Point> a, b;
+    for (int i = 0; i < 8; ++i) a.emplace_back(rng.uniform(0, 6), rng.uniform(0, 6));
+    for (int i = 0; i < 8; ++i) b.emplace_back(rng.uniform(0, 6), rng.uniform(0, 6));
+    std::sort(b.begin(), b.end(), [](cv::Point p, cv::Point q) { return p.y != q.y ? p.y < q.y : p.x < q.x; });
+    b.erase(std::unique(b.begin(), b.end()), b.end());
+    // Brute force over subsets of b assigned to a (augmenting by recursion).
+    std::function<int(size_t, std::vector<char>&)> best = [&](size_t i, std::vector<char>& used) -> int {
+      if (i == a.size()) return 0;
+      int r = best(i + 1, used);
+      for (size_t j = 0; j < b.size(); ++j)
+        if (!used[j] && cv::norm(a[i] - b[j]) <= 1.5) {
+          used[j] = 1;
+          r = std::max(r, 1 + best(i + 1, used));
+          used[j] = 0;
+        }
+      return r;
+    };
+    std::vector<char> used(b.size(), 0);
+    EXPECT_EQ(static_cast<int>(match_within(a, b, 1.5).size()), best(0, used)) << trial;
+  }
+}
+
+EdgeSynthOptions iso_options() {
+  EdgeSynthOptions o;
+  o.isoluminant_fraction = 0.5;
+  return o;
+}
+
+TEST(EdgeDataset, IsoluminantColoursHaveTheBackgroundsGrayValue) {
+  const EdgeItem it = synthetic_edge_image(iso_options(), 11);
+  int iso = 0;
+  for (const auto& s : it.shapes) {
+    if (s.isoluminant) {
+      ++iso;
+      EXPECT_EQ(gray_of(s.color), gray_of(it.background));
+      EXPECT_GE(cv::norm(cv::Vec3d(s.color[0], s.color[1], s.color[2]) -
+                         cv::Vec3d(it.background[0], it.background[1], it.background[2])), 80.0);
+    } else {
+      EXPECT_EQ(std::abs(gray_of(s.color) - gray_of(it.background)), 40);
+    }
+  }
+  EXPECT_EQ(iso, 6);
+  EXPECT_GT(cv::countNonZero(it.truth == 2), 300);
+  EXPECT_GT(cv::countNonZero(it.truth == 1), 300);
+}
+
+// The seed's claim (section II): edges between regions of different hue and
+// equal intensity do not exist in the gray image. Measured on 3 images with
+// defaults (contrast 40, blur 1): gray detectors' isoluminant recall 0.000,
+// cumani 0.98 (sobel-color 0.99), while all find > 0.98 of the ordinary edges.
+TEST(EdgeClaims, IsoluminantEdgesExistOnlyInColour) {
+  for (const char* name : {"cumani", "sobel-color", "canny.opencv", "sobel.opencv", "log"}) {
+    const auto det = make(name);
+    double iso = 0, ord = 0;
+    for (int k = 0; k < 3; ++k) {
+      const EdgeItem it = synthetic_edge_image(iso_options(), 100 + k);
+      const EdgeScore s = evaluate_edges(det->detect(it.image), it.truth, it.foot, 2.0, 1.0 / 9);
+      iso += s.iso.recall / 3;
+      ord += s.ord.recall / 3;
+    }
+    std::cout << "[ measured ] " << name << " recall isoluminant " << iso << ", ordinary " << ord << "\n";
+    EXPECT_GT(ord, 0.9) << name;
+    if (det->uses_color()) EXPECT_GT(iso, 0.9) << name;
+    else EXPECT_LT(iso, 0.02) << name;
+  }
+}
+
+// Larger Gaussian masks beat small ones under noise (seed, section II).
+// Measured at noise sigma 16, threshold 8 (3 images): sigma 1 F 0.36, sigma 2
+// F 0.98. Recall alone does not separate them at one fixed threshold (0.985 vs
+// 0.968: sigma 1 also matches noise crossings beside the edge, which its
+// precision pays for; a higher threshold drops sigma 2's weaker, smoothed
+// response first), so the test asserts F and precision.
+TEST(EdgeClaims, LargerSigmaHelpsUnderNoise) {
+  EdgeSynthOptions o;
+  o.noise = 16;
+  double f1 = 0, f2 = 0, r1 = 0, r2 = 0, p1 = 0, p2 = 0;
+  const auto d1 = make("cumani", {{"sigma", 1.0}, {"threshold", 8.0}});
+  const auto d2 = make("cumani", {{"sigma", 2.0}, {"threshold", 8.0}});
+  for (int k = 0; k < 3; ++k) {
+    const EdgeItem it = synthetic_edge_image(o, 200 + k);
+    const EdgeScore s1 = evaluate_edges(d1->detect(it.image), it.truth, it.foot, 2.0, 1.0 / 9);
+    const EdgeScore s2 = evaluate_edges(d2->detect(it.image), it.truth, it.foot, 2.0, 1.0 / 9);
+    f1 += s1.all.f / 3, f2 += s2.all.f / 3, r1 += s1.all.recall / 3, r2 += s2.all.recall / 3;
+    p1 += s1.all.precision / 3, p2 += s2.all.precision / 3;
+  }
+  std::cout << "[ measured ] cumani at noise 16: sigma 1 F " << f1 << " recall " << r1 << ", sigma 2 F " << f2
+            << " recall " << r2 << "\n";
+  EXPECT_GT(f2, f1 + 0.3);
+  EXPECT_GT(p2, p1 + 0.3);
+  EXPECT_GT(r2, 0.9);
+}
+
+// A horizontal edge with a little noise: F = sum f_x f_y has a random sign,
+// so 0.5 atan2(2F, E - H) jumps between +90 and -90 degrees and neighbouring
+// eigenvectors point up and down. The sign-consistent operator keeps the
+// edge; the naive one loses much of it and adds spurious crossings.
+TEST(Cumani, EigenvectorSignConsistencyMatters) {
+  cv::Mat img(64, 64, CV_8UC3, cv::Scalar(60, 140, 100));
+  img(cv::Rect(0, 32, 64, 32)).setTo(cv::Scalar(150, 90, 120));
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  cv::Mat n(img.size(), CV_32FC3), f;
+  cv::RNG(5).fill(n, cv::RNG::NORMAL, 0, 2);
+  img.convertTo(f, CV_32FC3);
+  cv::Mat(f + n).convertTo(img, CV_8UC3);
+  cv::Mat truth = cv::Mat::zeros(img.size(), CV_8U);
+  for (int x = 4; x < 60; ++x) truth.at<uchar>(31, x) = 1;  // boundary at y = 31.5, the upper row claims it
+  auto score = [&](bool consistent) {
+    const auto d = make("cumani", {{"orientation_consistency", consistent}});
+    EdgeMap e = d->detect(img);
+    cv::Mat band = cv::Mat::zeros(img.size(), CV_8U);
+    band(cv::Rect(4, 0, 56, 64)).setTo(255);
+    e.map &= band;
+    prune_points(e);
+    return evaluate_edges(e, truth, cv::Mat(), 1.0, 1.0 / 9);
+  };
+  const EdgeScore good = score(true), naive = score(false);
+  std::cout << "[ measured ] consistent F " << good.all.f << ", naive F " << naive.all.f << "\n";
+  EXPECT_GT(good.all.f, 0.95);
+  EXPECT_LT(naive.all.f, good.all.f - 0.2);
+}
+
+TEST(Cumani, SubpixelPositionOfAStraightEdge) {
+  // A vertical step at x = 20.3 (antialiased by area): crossings within 0.15 px.
+  cv::Mat big(40 * 8, 40 * 8, CV_8UC3, cv::Scalar(40, 200, 90));
+  big(cv::Rect(static_cast<int>((20.3 + 0.5) * 8), 0, 40 * 8 - static_cast<int>((20.3 + 0.5) * 8), 40 * 8))
+      .setTo(cv::Scalar(200, 60, 160));
+  cv::Mat img;
+  cv::resize(big, img, cv::Size(40, 40), 0, 0, cv::INTER_AREA);
+  const EdgeMap e = make("cumani")->detect(img);
+  int n = 0;
+  for (const auto& p : e.points)
+    if (p.pt.y > 5 && p.pt.y < 35) {
+      EXPECT_NEAR(p.pt.x, 20.3, 0.15);
+      EXPECT_NEAR(std::fabs(p.angle), 0.0, 0.05);
+      ++n;
+    }
+  EXPECT_GE(n, 28);
+}
+
+// Section III: straight/curved distinction and corner refinement on shapes
+// with known sides and corners. Measured (defaults, 3 images): cumani
+// accuracy 0.97, corner error 0.3 px refined vs 1.5 px before refinement.
+TEST(Reconstruction, StraightCurvedAndCorners) {
+  const auto det = make("cumani");
+  long total = 0, correct = 0;
+  double err = 0, err0 = 0;
+  int found = 0;
+  for (int k = 0; k < 3; ++k) {
+    const EdgeItem it = synthetic_edge_image(EdgeSynthOptions{}, 300 + k);
+    const Reconstruction r = reconstruct(thinned(det->detect(it.image)));
+    for (const auto& sg : r.segments)
+      for (int i = sg.first; i < sg.last; ++i) {
+        const cv::Point p(cvRound(r.chains[sg.chain][i].x), cvRound(r.chains[sg.chain][i].y));
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int s = it.side.at<int>(p.y + dy, p.x + dx);
+            if (s >= 0 && dx == 0 && dy == 0) ++total, correct += it.sides[s].curved == sg.curved;
+          }
+      }
+    for (const auto& sh : it.shapes)
+      for (const auto& c : sh.corners) {
+        double best = 4;
+        const ReconCorner* bc = nullptr;
+        for (const auto& rc : r.corners)
+          if (cv::norm(rc.refined - c) < best) best = cv::norm(rc.refined - c), bc = &rc;
+        if (bc) ++found, err += best, err0 += cv::norm(bc->initial - c);
+      }
+  }
+  ASSERT_GT(total, 500);
+  ASSERT_GT(found, 10);
+  std::cout << "[ measured ] straight/curved accuracy " << double(correct) / total << ", corners " << found
+            << ", error refined " << err / found << " px, unrefined " << err0 / found << " px\n";
+  EXPECT_GT(double(correct) / total, 0.9);
+  EXPECT_LT(err / found, 0.6);
+  EXPECT_LT(err / found, err0 / found);
+}
+
+TEST(Reconstruction, CircleFit) {
+  std::vector<cv::Point2f> pts;
+  for (int i = 0; i < 20; ++i) pts.emplace_back(3 + 7 * std::cos(i * 0.2), -2 + 7 * std::sin(i * 0.2));
+  cv::Point2d c;
+  double r = 0;
+  ASSERT_TRUE(fit_circle(pts, c, r));
+  EXPECT_NEAR(c.x, 3, 1e-4);
+  EXPECT_NEAR(c.y, -2, 1e-4);
+  EXPECT_NEAR(r, 7, 1e-4);
+}
+
+std::string suite_error(const std::string& tasks) {
+  try {
+    parse_suite(R"({"name": "t", "tasks": [)" + tasks + "]}", "s.json", builtin_registry());
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Edges2DTask, BadInputNamesThePath) {
+  const std::string ds = R"("dataset": {"name": "synthetic-edges", "params": {"count": 1}})";
+  EXPECT_NE(suite_error(R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + "}"), "x");
+  EXPECT_EQ(suite_error(R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + "}"), "");
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {R"({"task": "edges2d", )" + ds + "}", "$.tasks[0]: missing \"detectors\""},
+      {R"({"task": "edges2d", "detectors": ["harris"], )" + ds + "}", "$.tasks[0].detectors[0]"},
+      {R"({"task": "edges2d", "detectors": ["cumani"]})", "missing \"dataset\""},
+      {R"({"task": "edges2d", "detectors": ["cumani"], "dataset": "synthetic2d"})", "$.tasks[0].dataset"},
+      {R"({"task": "edges2d", "detectors": [{"name": "cumani", "params": {"sigma": 0.1}}], )" + ds + "}",
+       "$.tasks[0].detectors[0].params.sigma"},
+      {R"({"task": "edges2d", "detectors": [{"name": "cumani", "params": {"threshold": 5, "high_threshold": 3}}], )" +
+           ds + "}",
+       "$.tasks[0].detectors[0].params.high_threshold"},
+      {R"({"task": "edges2d", "detectors": [{"name": "canny.opencv", "params": {"low_threshold": 9}}], )" + ds + "}",
+       "high_threshold"},
+      {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + R"(, "transforms": [{"name": "rotation", "levels": [10]}]})",
+       "$.tasks[0].transforms[0].name: edges2d takes photometric transforms only"},
+      {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + R"(, "transforms": [{"name": "noise", "levels": [500]}]})",
+       "$.tasks[0].transforms[0].levels[0]"},
+      {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + R"(, "transforms": []})", "$.tasks[0].transforms"},
+      {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + R"(, "options": {"tolerance": 2}})",
+       "$.tasks[0].options.tolerance"},
+      {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + R"(, "transfroms": []})", "closest: transforms"},
+      {R"({"task": "edges2d", "detectors": ["cumani"], "dataset": {"name": "synthetic-edges", "params": {"cell": 500}}})",
+       "$.tasks[0].dataset.params.cell"},
+  };
+  for (const auto& [text, expect] : bad) {
+    const std::string e = suite_error(text);
+    EXPECT_NE(e.find(expect), std::string::npos) << text << "\n -> " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+}
+
+}  // namespace
