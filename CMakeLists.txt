@@ -56,6 +56,8 @@ add_library(featbench_core STATIC
   harness/task_repeatability3d.cpp
   harness/task_matching3d.cpp
   harness/task_recognition3d.cpp
+  harness/task_edges2d.cpp
+  harness/edges_eval.cpp
   harness/builtin.cpp
   harness/util.cpp
   detectors/corner_selection.cpp
@@ -63,6 +65,12 @@ add_library(featbench_core STATIC
   detectors/harris_opencv.cpp
   detectors/harris_laplace.cpp
   detectors/opencv_detectors.cpp
+  detectors/edge2d.cpp
+  detectors/cumani.cpp
+  detectors/edges_opencv.cpp
+  detectors/log_edges.cpp
+  detectors/sobel_color.cpp
+  detectors/reconstruction2d.cpp
   descriptors/patch.cpp
   descriptors/opencv_descriptors.cpp
   descriptors/matching.cpp
@@ -74,6 +82,7 @@ add_library(featbench_core STATIC
   descriptors/lsh.cpp
   descriptors/normal_error.cpp
   harness/transforms3d.cpp
+  datasets/edges2d.cpp
   reports/report.cpp
   reports/provenance.cpp
   reports/calibration.cpp

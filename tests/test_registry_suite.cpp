@@ -5,9 +5,11 @@
 
 #include <fstream>
 
+#include "datasets/edges2d.hpp"
 #include "datasets/images2d.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
+#include "detectors/edge2d.hpp"
 #include "harness/suite.hpp"
 #include "harness/transforms2d.hpp"
 #include "test_util.hpp"
@@ -27,8 +29,8 @@ TEST(Registry, RegisteredNames) {
             (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
                                       "scale", "translation", "viewpoint"}));
   EXPECT_EQ(r.names("dataset2d"), (std::vector<std::string>{"graffiti", "opencv-doc", "synthetic2d"}));
-  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"matching2d", "matching3d", "recognition3d", "repeatability2d",
-                                                       "repeatability3d"}));
+  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"edges2d", "matching2d", "matching3d", "recognition3d",
+                                                       "repeatability2d", "repeatability3d"}));
   EXPECT_EQ(r.names("dataset3d"), (std::vector<std::string>{"opencv-doc-3d", "shapes3d"}));
   EXPECT_EQ(r.names("transform3d"),
             (std::vector<std::string>{"decimate", "noise3d", "outliers", "partial-view", "rigid", "voxel"}));
@@ -36,6 +38,9 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("detector3d"), (std::vector<std::string>{"harris3d.pcl", "iss3d.pcl", "sift3d.pcl"}));
   EXPECT_EQ(r.names("descriptor3d"), (std::vector<std::string>{"fpfh.pcl", "lsh", "pfh.pcl", "shot.pcl"}));
   EXPECT_EQ(r.names("global3d"), (std::vector<std::string>{"vfh.pcl"}));
+  EXPECT_EQ(r.names("edge2d"),
+            (std::vector<std::string>{"canny.opencv", "cumani", "log", "sobel-color", "sobel.opencv"}));
+  EXPECT_EQ(r.names("edgeset2d"), (std::vector<std::string>{"synthetic-edges"}));
 }
 
 TEST(Registry, EveryComponentBuildsFromItsDefaults) {
@@ -51,6 +56,8 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
     }
     if (c->kind == "dataset2d") EXPECT_NE(r.create<ImageDataset>(ref), nullptr);
     if (c->kind == "descriptor2d") EXPECT_NE(r.create<Descriptor2D>(ref), nullptr);
+    if (c->kind == "edge2d") EXPECT_NE(r.create<Edge2D>(ref), nullptr);
+    if (c->kind == "edgeset2d") EXPECT_NE(r.create<EdgeDataset>(ref), nullptr);
   }
 }
 
