@@ -52,6 +52,7 @@ add_library(featbench_core STATIC
   harness/pairs2d.cpp
   harness/task_repeatability2d.cpp
   harness/task_matching2d.cpp
+  harness/task_places.cpp
   harness/builtin.cpp
   harness/util.cpp
   detectors/corner_selection.cpp
@@ -63,6 +64,9 @@ add_library(featbench_core STATIC
   descriptors/opencv_descriptors.cpp
   descriptors/matching.cpp
   datasets/images2d.cpp
+  datasets/places.cpp
+  classifiers/hmm.cpp
+  classifiers/place_votes.cpp
   reports/report.cpp
   reports/provenance.cpp
   reports/calibration.cpp

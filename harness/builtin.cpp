@@ -1,7 +1,9 @@
 // Explicit registration of every built-in component (no static initialisers:
 // the linker would drop them from the static library). A new component adds
 // one line here; tests/test_registry.cpp checks the list of names.
+#include "classifiers/place_recognition.hpp"
 #include "datasets/images2d.hpp"
+#include "datasets/places.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/registry.hpp"
@@ -22,9 +24,15 @@ void register_builtin_components(Registry& r) {
   // transform2d, dataset2d
   register_transforms2d(r);
   register_datasets2d(r);
+  // dataset-places
+  register_place_datasets(r);
+  // classifier
+  register_place_votes(r);
+  register_hmm(r);
   // tasks
   register_repeatability2d(r);
   register_matching2d(r);
+  register_places(r);
 }
 
 }  // namespace fb

@@ -213,7 +213,7 @@ std::string human_summary(const json& report) {
       last_label = label;
     }
     std::string name;
-    for (const char* role : {"detector", "descriptor", "classifier"})
+    for (const char* role : {"detector", "descriptor", "classifier", "filter"})
       if (c["components"].contains(role)) name += (name.empty() ? "" : " + ") + c["components"][role]["name"].get<std::string>();
     os << "  " << std::left << std::setw(36) << name << std::right << std::setw(7) << c["cases"].get<long>()
        << std::setw(7) << c["failed"].get<long>();

@@ -75,5 +75,6 @@ std::string component_label(const ComponentRef& ref);
 
 void register_repeatability2d(Registry& r);
 void register_matching2d(Registry& r);
+void register_places(Registry& r);
 
 }  // namespace fb

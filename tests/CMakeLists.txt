@@ -11,6 +11,8 @@ add_executable(featbench_tests
   test_compare.cpp
   test_table_plot.cpp
   test_html.cpp
+  test_hmm.cpp
+  test_places.cpp
 )
 target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main)
 target_compile_definitions(featbench_tests PRIVATE FB_CLI_PATH="$<TARGET_FILE:featbench>"

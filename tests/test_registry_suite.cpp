@@ -5,7 +5,9 @@
 
 #include <fstream>
 
+#include "classifiers/place_recognition.hpp"
 #include "datasets/images2d.hpp"
+#include "datasets/places.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/suite.hpp"
@@ -27,7 +29,9 @@ TEST(Registry, RegisteredNames) {
             (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
                                       "scale", "translation", "viewpoint"}));
   EXPECT_EQ(r.names("dataset2d"), (std::vector<std::string>{"graffiti", "opencv-doc", "synthetic2d"}));
-  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"matching2d", "repeatability2d"}));
+  EXPECT_EQ(r.names("dataset-places"), (std::vector<std::string>{"synthetic-places"}));
+  EXPECT_EQ(r.names("classifier"), (std::vector<std::string>{"hmm", "place-votes"}));
+  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"matching2d", "places", "repeatability2d"}));
 }
 
 TEST(Registry, EveryComponentBuildsFromItsDefaults) {
@@ -43,6 +47,13 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
     }
     if (c->kind == "dataset2d") EXPECT_NE(r.create<ImageDataset>(ref), nullptr);
     if (c->kind == "descriptor2d") EXPECT_NE(r.create<Descriptor2D>(ref), nullptr);
+    if (c->kind == "dataset-places") EXPECT_NE(r.create<PlaceDataset>(ref), nullptr);
+    if (c->kind == "classifier") {
+      const std::string role = c->extra.value("role", "");
+      if (role == kRolePlaceRecognizer) EXPECT_NE(r.create<PlaceRecognizer>(ref), nullptr);
+      else if (role == kRoleSequenceFilter) EXPECT_NE(r.create<SequenceFilter>(ref), nullptr);
+      else ADD_FAILURE() << c->name << ": classifier without a known role";
+    }
   }
 }
 

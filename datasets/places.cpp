@@ -1,0 +1,321 @@
+// The seeded synthetic place world (dataset-places "synthetic-places").
+// Stands in for the exploration video of J. Kosecka et al., "Qualitative
+// image based localization in indoor environments", CVPR 2003, as the seed
+// (P. Robertson, "Introduction to SLAM, Part II") describes it:
+//  - places are distinct textured scenes, each 2x as wide as a frame: crops
+//    of opencv-doc natural images (default; place p uses image p mod k, later
+//    uses zoomed crops of it, so larger worlds alias), or procedural "shapes"
+//    images (sparse: few features per view);
+//  - the place graph is a corridor ring 0-1-...-(n-1)-0 with `junctions`
+//    extra seeded edges;
+//  - a route dwells at each place for a few frames, the camera sliding along
+//    the scene, then moves to a neighbour (never straight back when another
+//    neighbour exists). The exploration route walks the corridor 0..n-1 with
+//    clean views; test and training routes are seeded random walks;
+//  - every frame passes through featbench's registered transforms (viewpoint,
+//    scale, illumination, noise) at mild random levels; the first and last
+//    `boundary_frames` of each visit show the previous / next place over 25 %
+//    to `boundary_share` of the view; a fraction `degraded_fraction` of the
+//    frames is heavily degraded (blur σ 3.5–5, noise σ 25, gain 0.3, 50° tilt;
+//    one or two of them), so that single-view recognition is imperfect.
+// Every random choice is drawn from the seed the harness passes (per route
+// and per frame), so the world does not depend on thread count.
+#include "datasets/places.hpp"
+
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <sstream>
+#include <sys/stat.h>
+
+#include "datasets/images2d.hpp"
+#include "harness/transforms2d.hpp"
+#include "harness/util.hpp"
+
+namespace fb {
+namespace {
+
+std::vector<std::string> split_names(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+struct WorldOptions {
+  int places = 8;
+  int junctions = 2;
+  cv::Size frame{320, 240};
+  std::string texture = "natural";
+  std::vector<std::string> images;
+  int exploration_frames = 4;
+  int training_routes = 1, test_routes = 2, route_length = 80;
+  int dwell_min = 4, dwell_max = 10;
+  int boundary_frames = 1;
+  double boundary_share = 0.5;
+  double degraded_fraction = 0.4;
+  double viewpoint = 25;  // max mild tilt (degrees)
+};
+
+// What a frame shows, drawn sequentially; rendered in parallel.
+struct FramePlan {
+  int place = 0, other = -1;  // other: neighbouring place in view
+  bool other_left = false;    // entering (previous place on the left) or leaving
+  double share = 0, pos = 0.5;
+  bool degraded = false;
+  std::uint64_t seed = 0;
+};
+
+class SyntheticPlaces final : public PlaceDataset {
+ public:
+  explicit SyntheticPlaces(WorldOptions o) : o_(std::move(o)) {}
+
+  void check() const override {
+    if (o_.texture != "natural") return;
+    for (const auto& f : o_.images) {
+      const std::string p = opencv_doc_dir() + "/data/" + f;
+      struct stat st;
+      if (stat(p.c_str(), &st) != 0)
+        throw InputError(p, "image file not found (install Debian's opencv-doc or set FEATBENCH_DATA_DIR)");
+    }
+  }
+  size_t test_routes() const override { return static_cast<size_t>(o_.test_routes); }
+
+  PlaceWorld load(std::uint64_t seed) const override {
+    PlaceWorld w;
+    const int n = o_.places;
+    w.graph.neighbours.resize(n);
+    for (int i = 0; i < n; ++i) w.graph.names.push_back("p" + std::to_string(i));
+    auto link = [&](int a, int b) {
+      if (a == b) return;
+      auto& na = w.graph.neighbours[a];
+      if (std::find(na.begin(), na.end(), b) != na.end()) return;
+      na.push_back(b);
+      w.graph.neighbours[b].push_back(a);
+    };
+    for (int i = 0; i + 1 < n; ++i) link(i, i + 1);
+    if (n > 2) link(n - 1, 0);
+    std::mt19937_64 g(mix_seed(seed, "graph"));
+    for (int k = 0, tries = 0; k < o_.junctions && n > 3 && tries < 100 * (o_.junctions + 1); ++tries) {
+      const int a = static_cast<int>(g() % n), b = static_cast<int>(g() % n);
+      const auto& na = w.graph.neighbours[a];
+      if (a == b || std::find(na.begin(), na.end(), b) != na.end()) continue;
+      link(a, b);
+      ++k;
+    }
+    for (auto& nb : w.graph.neighbours) std::sort(nb.begin(), nb.end());
+
+    const std::vector<cv::Mat> scenes = make_scenes(seed);
+    const Registry& reg = builtin_registry();
+    auto transform = [&](const char* name) { return reg.create<Transform2D>(reg.resolve(name, "transform2d", "$")); };
+    Tools t{transform("viewpoint"), transform("scale"), transform("illumination"), transform("noise"),
+            transform("blur")};
+
+    // Exploration: the corridor 0..n-1, clean views spread over each scene.
+    {
+      std::vector<FramePlan> plan;
+      for (int p = 0; p < n; ++p)
+        for (int k = 0; k < o_.exploration_frames; ++k) {
+          FramePlan f;
+          f.place = p;
+          f.pos = o_.exploration_frames == 1 ? 0.5 : 0.1 + 0.8 * k / (o_.exploration_frames - 1);
+          f.seed = mix_seed(seed, "exploration/" + std::to_string(plan.size()));
+          plan.push_back(f);
+        }
+      w.exploration = render("exploration", plan, scenes, t, false);
+    }
+    for (int r = 0; r < o_.training_routes; ++r)
+      w.training.push_back(random_route("train-" + std::to_string(r), w.graph, seed, scenes, t));
+    for (int r = 0; r < o_.test_routes; ++r)
+      w.test.push_back(random_route("test-" + std::to_string(r), w.graph, seed, scenes, t));
+    return w;
+  }
+
+ private:
+  struct Tools {
+    std::unique_ptr<Transform2D> viewpoint, scale, illumination, noise, blur;
+  };
+
+  std::vector<cv::Mat> make_scenes(std::uint64_t seed) const {
+    const cv::Size ss(2 * o_.frame.width, o_.frame.height);
+    std::vector<cv::Mat> scenes(o_.places);
+    if (o_.texture == "natural") {
+      std::vector<cv::Mat> imgs;
+      for (const auto& f : o_.images) imgs.push_back(read_image(opencv_doc_dir() + "/data/" + f));
+      for (int p = 0; p < o_.places; ++p) {
+        // Place p: image p mod k; further uses of an image take other crops.
+        const cv::Mat& img = imgs[p % imgs.size()];
+        const int use = p / static_cast<int>(imgs.size());
+        const double s = std::max(static_cast<double>(ss.height) / img.rows, static_cast<double>(ss.width) / img.cols);
+        cv::Mat big;
+        cv::resize(img, big, cv::Size(), s * (1 + 0.35 * use), s * (1 + 0.35 * use), cv::INTER_AREA);
+        std::mt19937_64 g(mix_seed(seed, "crop/" + std::to_string(p)));
+        const int x0 = big.cols > ss.width ? static_cast<int>(g() % (big.cols - ss.width + 1)) : 0;
+        const int y0 = big.rows > ss.height ? static_cast<int>(g() % (big.rows - ss.height + 1)) : 0;
+        cv::Mat gray;
+        cv::cvtColor(big(cv::Rect(x0, y0, ss.width, ss.height)), gray, cv::COLOR_BGR2GRAY);
+        scenes[p] = gray;
+      }
+    } else {
+      tbb::parallel_for(0, o_.places, [&](int p) {
+        cv::Mat img = synthetic_image(SyntheticKind::Shapes, ss, mix_seed(seed, "scene/" + std::to_string(p)));
+        cv::Mat gray;
+        if (img.channels() == 3) cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
+        else gray = img;
+        scenes[p] = gray;
+      });
+    }
+    return scenes;
+  }
+
+  PlaceRoute random_route(const std::string& id, const PlaceGraph& graph, std::uint64_t seed,
+                          const std::vector<cv::Mat>& scenes, const Tools& t) const {
+    std::mt19937_64 g(mix_seed(seed, "route/" + id));
+    auto uni = [&](double a, double b) { return a + (b - a) * static_cast<double>(g() >> 11) * 0x1.0p-53; };
+    const int n = graph.size();
+    int prev = -1, cur = static_cast<int>(g() % n);
+    std::vector<FramePlan> plan;
+    while (static_cast<int>(plan.size()) < o_.route_length) {
+      const auto& nb = graph.neighbours[cur];
+      std::vector<int> options;
+      for (int q : nb)
+        if (q != prev || nb.size() == 1) options.push_back(q);
+      const int next = options.empty() ? cur : options[g() % options.size()];
+      const int dwell = o_.dwell_min + static_cast<int>(g() % (o_.dwell_max - o_.dwell_min + 1));
+      for (int k = 0; k < dwell && static_cast<int>(plan.size()) < o_.route_length; ++k) {
+        FramePlan f;
+        f.place = cur;
+        f.pos = std::clamp((k + uni(0.2, 0.8)) / dwell, 0.0, 1.0);
+        if (k < o_.boundary_frames && prev >= 0) {
+          f.other = prev;
+          f.other_left = true;
+        } else if (k >= dwell - o_.boundary_frames && next != cur) {
+          f.other = next;
+        }
+        f.share = f.other >= 0 ? uni(0.25, std::max(0.25, o_.boundary_share)) : 0;
+        f.degraded = uni(0, 1) < o_.degraded_fraction;
+        f.seed = mix_seed(seed, id + "/" + std::to_string(plan.size()));
+        plan.push_back(f);
+      }
+      prev = cur;
+      cur = next;
+    }
+    return render(id, plan, scenes, t, true);
+  }
+
+  PlaceRoute render(const std::string& id, const std::vector<FramePlan>& plan, const std::vector<cv::Mat>& scenes,
+                    const Tools& t, bool varied) const {
+    PlaceRoute r;
+    r.id = id;
+    r.frames.resize(plan.size());
+    const int W = o_.frame.width;
+    tbb::parallel_for(size_t(0), plan.size(), [&](size_t k) {
+      const FramePlan& f = plan[k];
+      const cv::Mat& sc = scenes[f.place];
+      const int x0 = static_cast<int>(std::lround(f.pos * (sc.cols - W)));
+      cv::Mat view = sc(cv::Rect(x0, 0, W, sc.rows)).clone();
+      if (f.other >= 0) {
+        // The neighbouring scene's facing end fills `share` of the view.
+        const cv::Mat& os = scenes[f.other];
+        const int w = std::clamp(static_cast<int>(std::lround(f.share * W)), 1, W - 1);
+        if (f.other_left) {
+          os(cv::Rect(os.cols - w, 0, w, os.rows)).copyTo(view(cv::Rect(0, 0, w, view.rows)));
+        } else {
+          os(cv::Rect(0, 0, w, os.rows)).copyTo(view(cv::Rect(W - w, 0, w, view.rows)));
+        }
+      }
+      std::mt19937_64 g(f.seed);
+      auto uni = [&](double a, double b) { return a + (b - a) * static_cast<double>(g() >> 11) * 0x1.0p-53; };
+      auto sub = [&](std::uint64_t i) { return mix_seed(f.seed, std::to_string(i)); };
+      if (varied) {
+        view = t.viewpoint->apply(view, uni(-o_.viewpoint, o_.viewpoint), sub(1)).image;
+        view = t.scale->apply(view, uni(0.85, 1.2), sub(2)).image;
+        view = t.illumination->apply(view, uni(0.75, 1.25), sub(3)).image;
+        view = t.noise->apply(view, 3, sub(4)).image;
+      }
+      if (f.degraded) {
+        // One or two heavy degradations.
+        const int a = static_cast<int>(g() % 4), b = uni(0, 1) < 0.5 ? static_cast<int>(g() % 4) : a;
+        for (int d : std::set<int>{a, b}) {
+          if (d == 0) view = t.blur->apply(view, uni(3.5, 5.0), sub(5)).image;
+          if (d == 1) view = t.noise->apply(view, 25, sub(6)).image;
+          if (d == 2) view = t.illumination->apply(view, 0.3, sub(7)).image;
+          if (d == 3) view = t.viewpoint->apply(view, uni(0, 1) < 0.5 ? -50 : 50, sub(8)).image;
+        }
+      }
+      PlaceFrame& out = r.frames[k];
+      out.gray = view;
+      out.place = f.place;
+      out.boundary = f.other >= 0;
+      out.degraded = f.degraded;
+    });
+    return r;
+  }
+
+  WorldOptions o_;
+};
+
+}  // namespace
+
+void register_place_datasets(Registry& r) {
+  ComponentInfo i;
+  i.name = "synthetic-places";
+  i.doc = "seeded world of textured places on a corridor ring with junctions: exploration, training and test routes";
+  i.origin = "native";
+  i.params.add_int("places", 8, 2, 500, "number of places")
+      .add_int("junctions", 2, 0, 1000, "extra seeded edges beyond the corridor ring")
+      .add_int("width", 320, 64, 4096, "frame width (px); a place's scene is twice as wide")
+      .add_int("height", 240, 64, 4096, "frame height (px)")
+      .add_enum("texture", "natural", {"synthetic", "natural"},
+                "synthetic: procedural shapes per place; natural: crops of the opencv-doc images in 'images'")
+      .add_string("images", "baboon.jpg,fruits.jpg,building.jpg,leuvenA.jpg,home.jpg,aero1.jpg,board.jpg,messi5.jpg,starry_night.jpg,graf1.png,butterfly.jpg,orange.jpg",
+                  "texture=natural: comma-separated files under examples/data/ (place p uses image p mod count)")
+      .add_int("exploration_frames", 4, 1, 100, "frames per place on the exploration route")
+      .add_int("training_routes", 1, 0, 100, "unlabelled routes for Baum-Welch")
+      .add_int("test_routes", 2, 1, 100, "test routes (one case each)")
+      .add_int("route_length", 80, 1, 1000000, "frames per training or test route")
+      .add_int("dwell_min", 4, 1, 1000, "fewest frames per visit of a place")
+      .add_int("dwell_max", 10, 1, 1000, "most frames per visit of a place")
+      .add_int("boundary_frames", 1, 0, 100, "frames at each end of a visit that show the neighbouring place too")
+      .add_double("boundary_share", 0.5, 0.25, 0.95, "largest share of a boundary frame showing the neighbour")
+      .add_double("degraded_fraction", 0.4, 0.0, 1.0, "fraction of route frames heavily degraded")
+      .add_double("viewpoint", 25.0, 0.0, 70.0, "largest mild tilt of a route frame (degrees)");
+  i.check = [](const ParamSet& p, const std::string& path) {
+    if (p.get_int("dwell_min") > p.get_int("dwell_max"))
+      throw InputError(path + ".dwell_min", "dwell_min " + std::to_string(p.get_int("dwell_min")) +
+                                                " exceeds dwell_max " + std::to_string(p.get_int("dwell_max")));
+    if (p.get_string("texture") == "natural" && split_names(p.get_string("images")).empty())
+      throw InputError(path + ".images", "no image named");
+    if (p.given("images") && p.get_string("texture") != "natural")
+      throw InputError(path + ".images", "'images' only applies with texture \"natural\"");
+  };
+  r.add<PlaceDataset>(i, [](const ParamSet& p) {
+    WorldOptions o;
+    o.places = p.get_int("places");
+    o.junctions = p.get_int("junctions");
+    o.frame = cv::Size(p.get_int("width"), p.get_int("height"));
+    o.texture = p.get_string("texture");
+    o.images = split_names(p.get_string("images"));
+    o.exploration_frames = p.get_int("exploration_frames");
+    o.training_routes = p.get_int("training_routes");
+    o.test_routes = p.get_int("test_routes");
+    o.route_length = p.get_int("route_length");
+    o.dwell_min = p.get_int("dwell_min");
+    o.dwell_max = p.get_int("dwell_max");
+    o.boundary_frames = p.get_int("boundary_frames");
+    o.boundary_share = p.get_double("boundary_share");
+    o.degraded_fraction = p.get_double("degraded_fraction");
+    o.viewpoint = p.get_double("viewpoint");
+    return std::make_unique<SyntheticPlaces>(std::move(o));
+  });
+}
+
+}  // namespace fb
