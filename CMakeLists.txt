@@ -58,6 +58,7 @@ add_library(featbench_core STATIC
   harness/task_recognition3d.cpp
   harness/task_edges2d.cpp
   harness/edges_eval.cpp
+  harness/task_places.cpp
   harness/builtin.cpp
   harness/util.cpp
   detectors/corner_selection.cpp
@@ -83,6 +84,9 @@ add_library(featbench_core STATIC
   descriptors/normal_error.cpp
   harness/transforms3d.cpp
   datasets/edges2d.cpp
+  datasets/places.cpp
+  classifiers/hmm.cpp
+  classifiers/place_votes.cpp
   reports/report.cpp
   reports/provenance.cpp
   reports/calibration.cpp

@@ -6,6 +6,8 @@
 #include "datasets/images2d.hpp"
 #include "descriptors/descriptor3d.hpp"
 #include "harness/transforms3d.hpp"
+#include "classifiers/place_recognition.hpp"
+#include "datasets/places.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "detectors/edge2d.hpp"
@@ -42,6 +44,10 @@ void register_builtin_components(Registry& r) {
   register_pcl_keypoints(r);
   register_lsh(r);
   register_edge_datasets(r);
+  // dataset-places, classifier
+  register_place_datasets(r);
+  register_place_votes(r);
+  register_hmm(r);
   // tasks
   register_repeatability2d(r);
   register_matching2d(r);
@@ -49,6 +55,7 @@ void register_builtin_components(Registry& r) {
   register_matching3d(r);
   register_recognition3d(r);
   register_edges2d(r);
+  register_places(r);
 }
 
 }  // namespace fb

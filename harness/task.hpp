@@ -78,5 +78,6 @@ void register_matching2d(Registry& r);
 void register_repeatability3d(Registry& r);
 void register_matching3d(Registry& r);
 void register_recognition3d(Registry& r);
+void register_places(Registry& r);
 
 }  // namespace fb

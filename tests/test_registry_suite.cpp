@@ -6,7 +6,9 @@
 #include <fstream>
 
 #include "datasets/edges2d.hpp"
+#include "classifiers/place_recognition.hpp"
 #include "datasets/images2d.hpp"
+#include "datasets/places.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "detectors/edge2d.hpp"
@@ -29,8 +31,8 @@ TEST(Registry, RegisteredNames) {
             (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
                                       "scale", "translation", "viewpoint"}));
   EXPECT_EQ(r.names("dataset2d"), (std::vector<std::string>{"graffiti", "opencv-doc", "synthetic2d"}));
-  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"edges2d", "matching2d", "matching3d", "recognition3d",
-                                                       "repeatability2d", "repeatability3d"}));
+  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"edges2d", "matching2d", "matching3d", "places",
+                                                       "recognition3d", "repeatability2d", "repeatability3d"}));
   EXPECT_EQ(r.names("dataset3d"), (std::vector<std::string>{"opencv-doc-3d", "shapes3d"}));
   EXPECT_EQ(r.names("transform3d"),
             (std::vector<std::string>{"decimate", "noise3d", "outliers", "partial-view", "rigid", "voxel"}));
@@ -41,6 +43,8 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("edge2d"),
             (std::vector<std::string>{"canny.opencv", "cumani", "log", "sobel-color", "sobel.opencv"}));
   EXPECT_EQ(r.names("edgeset2d"), (std::vector<std::string>{"synthetic-edges"}));
+  EXPECT_EQ(r.names("dataset-places"), (std::vector<std::string>{"synthetic-places"}));
+  EXPECT_EQ(r.names("classifier"), (std::vector<std::string>{"hmm", "place-votes"}));
 }
 
 TEST(Registry, EveryComponentBuildsFromItsDefaults) {
@@ -58,6 +62,13 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
     if (c->kind == "descriptor2d") EXPECT_NE(r.create<Descriptor2D>(ref), nullptr);
     if (c->kind == "edge2d") EXPECT_NE(r.create<Edge2D>(ref), nullptr);
     if (c->kind == "edgeset2d") EXPECT_NE(r.create<EdgeDataset>(ref), nullptr);
+    if (c->kind == "dataset-places") EXPECT_NE(r.create<PlaceDataset>(ref), nullptr);
+    if (c->kind == "classifier") {
+      const std::string role = c->extra.value("role", "");
+      if (role == kRolePlaceRecognizer) EXPECT_NE(r.create<PlaceRecognizer>(ref), nullptr);
+      else if (role == kRoleSequenceFilter) EXPECT_NE(r.create<SequenceFilter>(ref), nullptr);
+      else ADD_FAILURE() << c->name << ": classifier without a known role";
+    }
   }
 }
 
