@@ -99,6 +99,46 @@ std::vector<ParsedTransform> parse_transform_list(const json& spec, const std::s
   return out;
 }
 
+DetectorDescriptorPairs parse_detector_descriptor_pairs(const json& spec, const std::string& path,
+                                                        const std::string& detector_kind,
+                                                        const std::string& descriptor_kind, const Registry& reg) {
+  DetectorDescriptorPairs out;
+  auto detector_index = [&](const ComponentRef& d) {
+    for (size_t i = 0; i < out.detectors.size(); ++i)
+      if (out.detectors[i].key() == d.key()) return static_cast<int>(i);
+    out.detectors.push_back(d);
+    return static_cast<int>(out.detectors.size() - 1);
+  };
+  std::set<std::string> seen;
+  auto add_pair = [&](const ComponentRef& d, const ComponentRef& e, const std::string& where) {
+    if (!seen.insert(d.key() + "+" + e.key()).second)
+      throw InputError(where, "pair " + component_label(d) + " + " + component_label(e) + " is listed twice");
+    out.pairs.push_back({detector_index(d), e});
+  };
+  const auto dets = parse_component_list(spec, "detectors", detector_kind, path, reg, false);
+  const auto descs = parse_component_list(spec, "descriptors", descriptor_kind, path, reg, false);
+  if (dets.empty() != descs.empty())
+    throw InputError(path + (dets.empty() ? ".detectors" : ".descriptors"),
+                     "\"detectors\" and \"descriptors\" go together (every detector with every descriptor)");
+  for (const auto& d : dets)
+    for (const auto& e : descs) add_pair(d, e, path + ".descriptors");
+  if (spec.contains("pairs")) {
+    const json& ps = spec["pairs"];
+    if (!ps.is_array() || ps.empty())
+      throw InputError(path + ".pairs", "expected a non-empty array of {\"detector\", \"descriptor\"}");
+    for (size_t i = 0; i < ps.size(); ++i) {
+      const std::string p = path + ".pairs[" + std::to_string(i) + "]";
+      if (!ps[i].is_object() || !ps[i].contains("detector") || !ps[i].contains("descriptor") || ps[i].size() != 2)
+        throw InputError(p, "expected {\"detector\": ..., \"descriptor\": ...}");
+      add_pair(reg.resolve(ps[i]["detector"], detector_kind, p + ".detector"),
+               reg.resolve(ps[i]["descriptor"], descriptor_kind, p + ".descriptor"), p);
+    }
+  }
+  if (out.pairs.empty())
+    throw InputError(path, "no (detector, descriptor) pair: give \"detectors\" and \"descriptors\", or \"pairs\"");
+  return out;
+}
+
 PairSource parse_pair_source(const json& spec, const std::string& path, const Registry& reg) {
   PairSource src;
   if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");

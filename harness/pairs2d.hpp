@@ -50,6 +50,22 @@ void check_task_keys(const json& spec, const std::string& path, const std::strin
 std::vector<ComponentRef> parse_component_list(const json& spec, const std::string& key, const std::string& kind,
                                                const std::string& path, const Registry& reg, bool required);
 
+// The component pairs of a matching task: "detectors" x "descriptors" (every
+// detector with every descriptor) and/or explicit "pairs" of {"detector",
+// "descriptor"}. Detectors are deduplicated (each runs once per image);
+// a pair listed twice is an error.
+struct DetectorDescriptorPairs {
+  std::vector<ComponentRef> detectors;
+  struct Pair {
+    int detector;  // index into detectors
+    ComponentRef descriptor;
+  };
+  std::vector<Pair> pairs;
+};
+DetectorDescriptorPairs parse_detector_descriptor_pairs(const json& spec, const std::string& path,
+                                                        const std::string& detector_kind,
+                                                        const std::string& descriptor_kind, const Registry& reg);
+
 struct ImagePair {
   int item = 0;
   int transform = -1;  // -1: the dataset's real pair

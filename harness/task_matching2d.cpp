@@ -380,37 +380,10 @@ class Matching2D final : public Task {
     plan->opt.ransac_threshold = o.get_double("ransac_threshold");
     plan->opt.curve_points = o.get_int("curve_points");
 
-    auto detector_index = [&](const ComponentRef& d) {
-      for (size_t i = 0; i < plan->detectors.size(); ++i)
-        if (plan->detectors[i].key() == d.key()) return static_cast<int>(i);
-      plan->detectors.push_back(d);
-      return static_cast<int>(plan->detectors.size() - 1);
-    };
-    std::set<std::string> seen;
-    auto add_pair = [&](const ComponentRef& d, const ComponentRef& e, const std::string& where) {
-      if (!seen.insert(d.key() + "+" + e.key()).second)
-        throw InputError(where, "pair " + component_label(d) + " + " + component_label(e) + " is listed twice");
-      plan->pairs.push_back({detector_index(d), e});
-    };
-    const auto dets = parse_component_list(spec, "detectors", Kind<Detector2D>::name, path, reg, false);
-    const auto descs = parse_component_list(spec, "descriptors", Kind<Descriptor2D>::name, path, reg, false);
-    if (dets.empty() != descs.empty())
-      throw InputError(path + (dets.empty() ? ".detectors" : ".descriptors"),
-                       "\"detectors\" and \"descriptors\" go together (every detector with every descriptor)");
-    for (const auto& d : dets)
-      for (const auto& e : descs) add_pair(d, e, path + ".descriptors");
-    if (spec.contains("pairs")) {
-      const json& ps = spec["pairs"];
-      if (!ps.is_array() || ps.empty()) throw InputError(path + ".pairs", "expected a non-empty array of {\"detector\", \"descriptor\"}");
-      for (size_t i = 0; i < ps.size(); ++i) {
-        const std::string p = path + ".pairs[" + std::to_string(i) + "]";
-        if (!ps[i].is_object() || !ps[i].contains("detector") || !ps[i].contains("descriptor") || ps[i].size() != 2)
-          throw InputError(p, "expected {\"detector\": ..., \"descriptor\": ...}");
-        add_pair(reg.resolve(ps[i]["detector"], Kind<Detector2D>::name, p + ".detector"),
-                 reg.resolve(ps[i]["descriptor"], Kind<Descriptor2D>::name, p + ".descriptor"), p);
-      }
-    }
-    if (plan->pairs.empty()) throw InputError(path, "no (detector, descriptor) pair: give \"detectors\" and \"descriptors\", or \"pairs\"");
+    DetectorDescriptorPairs dp =
+        parse_detector_descriptor_pairs(spec, path, Kind<Detector2D>::name, Kind<Descriptor2D>::name, reg);
+    plan->detectors = std::move(dp.detectors);
+    for (auto& q : dp.pairs) plan->pairs.push_back({q.detector, std::move(q.descriptor)});
     plan->src = parse_pair_source(spec, path, reg);
     return plan;
   }
