@@ -58,12 +58,21 @@ struct WorldOptions {
   std::vector<std::string> images;
   int exploration_frames = 4;
   int training_routes = 1, test_routes = 2, route_length = 80;
-  int dwell_min = 4, dwell_max = 10;
+  int dwell_min = 6, dwell_max = 14;
   int boundary_frames = 1;
-  double boundary_share = 0.5;
-  double degraded_fraction = 0.4;
+  double boundary_share = 0.35;
+  double degraded_fraction = 0.3;
+  double occluded_fraction = 0.2;
+  double occluder_share = 0.8;
   double viewpoint = 25;  // max mild tilt (degrees)
 };
+
+// Heavy degradations of a degraded frame (one or two of the four, each at
+// a level drawn uniformly in its range).
+constexpr double kBlur[2] = {3.0, 6.0};     // Gaussian sigma (px)
+constexpr double kNoise[2] = {20.0, 40.0};  // sigma (gray levels)
+constexpr double kGain[2] = {0.15, 0.3};
+constexpr double kTilt[2] = {45.0, 65.0};  // degrees
 
 // What a frame shows, drawn sequentially; rendered in parallel.
 struct FramePlan {
@@ -71,6 +80,7 @@ struct FramePlan {
   bool other_left = false;    // entering (previous place on the left) or leaving
   double share = 0, pos = 0.5;
   bool degraded = false;
+  int occluder = -1;  // place whose texture occludes most of the view
   std::uint64_t seed = 0;
 };
 
@@ -200,8 +210,19 @@ class SyntheticPlaces final : public PlaceDataset {
         } else if (k >= dwell - o_.boundary_frames && next != cur) {
           f.other = next;
         }
-        f.share = f.other >= 0 ? uni(0.25, std::max(0.25, o_.boundary_share)) : 0;
-        f.degraded = uni(0, 1) < o_.degraded_fraction;
+        f.share = f.other >= 0 ? uni(0.1, std::max(0.1, o_.boundary_share)) : 0;
+        // Isolated events inside a visit (never on a boundary frame, never
+        // two in a row): a heavily degraded view, or a view mostly occluded
+        // by texture that belongs to another place (a poster, a door, a
+        // passer-by seen elsewhere: perceptual aliasing).
+        const bool free = f.other < 0 && (plan.empty() || !(plan.back().degraded || plan.back().occluder >= 0));
+        const double u = uni(0, 1);
+        if (free && n > 1 && u < o_.occluded_fraction) {
+          f.occluder = static_cast<int>(g() % (n - 1));
+          if (f.occluder >= cur) ++f.occluder;
+        } else if (free && u < o_.occluded_fraction + o_.degraded_fraction) {
+          f.degraded = true;
+        }
         f.seed = mix_seed(seed, id + "/" + std::to_string(plan.size()));
         plan.push_back(f);
       }
@@ -235,6 +256,17 @@ class SyntheticPlaces final : public PlaceDataset {
       std::mt19937_64 g(f.seed);
       auto uni = [&](double a, double b) { return a + (b - a) * static_cast<double>(g() >> 11) * 0x1.0p-53; };
       auto sub = [&](std::uint64_t i) { return mix_seed(f.seed, std::to_string(i)); };
+      if (f.occluder >= 0) {
+        // A near object covers 55 % to occluder_share of the view (full
+        // height, at a random offset), showing a random part of another
+        // place's scene.
+        const cv::Mat& os = scenes[f.occluder];
+        const double lo = std::min(0.55, o_.occluder_share);
+        const int w = std::clamp(static_cast<int>(std::lround(uni(lo, o_.occluder_share) * W)), 1, W);
+        const int at = static_cast<int>(std::lround(uni(0, 1) * (W - w)));
+        const int from = static_cast<int>(std::lround(uni(0, 1) * (os.cols - w)));
+        os(cv::Rect(from, 0, w, os.rows)).copyTo(view(cv::Rect(at, 0, w, view.rows)));
+      }
       if (varied) {
         view = t.viewpoint->apply(view, uni(-o_.viewpoint, o_.viewpoint), sub(1)).image;
         view = t.scale->apply(view, uni(0.85, 1.2), sub(2)).image;
@@ -242,13 +274,15 @@ class SyntheticPlaces final : public PlaceDataset {
         view = t.noise->apply(view, 3, sub(4)).image;
       }
       if (f.degraded) {
-        // One or two heavy degradations.
-        const int a = static_cast<int>(g() % 4), b = uni(0, 1) < 0.5 ? static_cast<int>(g() % 4) : a;
+        // One or two heavy degradations (motion blur, sensor noise in the
+        // dark, under-exposure, a sharp turn of the camera).
+        const int a = static_cast<int>(g() % 4);
+        const int b = uni(0, 1) < 0.5 ? (a + 1 + static_cast<int>(g() % 3)) % 4 : a;
         for (int d : std::set<int>{a, b}) {
-          if (d == 0) view = t.blur->apply(view, uni(3.5, 5.0), sub(5)).image;
-          if (d == 1) view = t.noise->apply(view, 25, sub(6)).image;
-          if (d == 2) view = t.illumination->apply(view, 0.3, sub(7)).image;
-          if (d == 3) view = t.viewpoint->apply(view, uni(0, 1) < 0.5 ? -50 : 50, sub(8)).image;
+          if (d == 0) view = t.blur->apply(view, uni(kBlur[0], kBlur[1]), sub(5)).image;
+          if (d == 1) view = t.noise->apply(view, uni(kNoise[0], kNoise[1]), sub(6)).image;
+          if (d == 2) view = t.illumination->apply(view, uni(kGain[0], kGain[1]), sub(7)).image;
+          if (d == 3) view = t.viewpoint->apply(view, (uni(0, 1) < 0.5 ? -1 : 1) * uni(kTilt[0], kTilt[1]), sub(8)).image;
         }
       }
       PlaceFrame& out = r.frames[k];
@@ -256,6 +290,7 @@ class SyntheticPlaces final : public PlaceDataset {
       out.place = f.place;
       out.boundary = f.other >= 0;
       out.degraded = f.degraded;
+      out.occluded = f.occluder >= 0;
     });
     return r;
   }
@@ -282,11 +317,15 @@ void register_place_datasets(Registry& r) {
       .add_int("training_routes", 1, 0, 100, "unlabelled routes for Baum-Welch")
       .add_int("test_routes", 2, 1, 100, "test routes (one case each)")
       .add_int("route_length", 80, 1, 1000000, "frames per training or test route")
-      .add_int("dwell_min", 4, 1, 1000, "fewest frames per visit of a place")
-      .add_int("dwell_max", 10, 1, 1000, "most frames per visit of a place")
+      .add_int("dwell_min", 6, 1, 1000, "fewest frames per visit of a place")
+      .add_int("dwell_max", 14, 1, 1000, "most frames per visit of a place")
       .add_int("boundary_frames", 1, 0, 100, "frames at each end of a visit that show the neighbouring place too")
-      .add_double("boundary_share", 0.5, 0.25, 0.95, "largest share of a boundary frame showing the neighbour")
-      .add_double("degraded_fraction", 0.4, 0.0, 1.0, "fraction of route frames heavily degraded")
+      .add_double("boundary_share", 0.35, 0.1, 0.95, "largest share of a boundary frame showing the neighbour (smallest: 0.1)")
+      .add_double("degraded_fraction", 0.3, 0.0, 1.0,
+                  "probability that an interior route frame is heavily degraded (two of: blur, noise, darkness, tilt)")
+      .add_double("occluded_fraction", 0.2, 0.0, 1.0,
+                  "probability that an interior route frame is mostly occluded by another place's texture")
+      .add_double("occluder_share", 0.8, 0.1, 1.0, "largest share of an occluded view covered (smallest: 0.55 or this)")
       .add_double("viewpoint", 25.0, 0.0, 70.0, "largest mild tilt of a route frame (degrees)");
   i.check = [](const ParamSet& p, const std::string& path) {
     if (p.get_int("dwell_min") > p.get_int("dwell_max"))
@@ -313,6 +352,8 @@ void register_place_datasets(Registry& r) {
     o.boundary_frames = p.get_int("boundary_frames");
     o.boundary_share = p.get_double("boundary_share");
     o.degraded_fraction = p.get_double("degraded_fraction");
+    o.occluded_fraction = p.get_double("occluded_fraction");
+    o.occluder_share = p.get_double("occluder_share");
     o.viewpoint = p.get_double("viewpoint");
     return std::make_unique<SyntheticPlaces>(std::move(o));
   });

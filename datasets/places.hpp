@@ -23,6 +23,7 @@ struct PlaceFrame {
   int place = 0;          // ground truth
   bool boundary = false;  // part of the view shows a neighbouring place
   bool degraded = false;  // heavy blur / noise / illumination / viewpoint
+  bool occluded = false;  // mostly covered by texture of another place
 };
 
 struct PlaceRoute {

@@ -10,7 +10,9 @@
 //  - single-view label = argmax_i C(i); forward label = argmax of the filtered
 //    posterior P(L_t | o_1..t); Viterbi label = the most likely route;
 //  - per-frame recognition rate (accuracy) of each, their gains, the rates on
-//    the hard frames (boundary or degraded), confusion matrices [truth][label].
+//    the hard frames (boundary, degraded or occluded), the share of each
+//    method's errors that falls on boundary frames (transitions between
+//    places), confusion matrices [truth][label].
 // The filter is fitted once per (recognizer, filter) from the training
 // routes' scores (Baum-Welch when the filter asks for it).
 #include <tbb/parallel_for.h>
@@ -198,23 +200,35 @@ class Plan final : public TaskPlan {
     auto rate = [&](const std::vector<int>& l, bool hard_only) {
       int ok = 0, m = 0;
       for (size_t k = 0; k < n_frames; ++k) {
-        const bool hard = route.frames[k].boundary || route.frames[k].degraded;
+        const bool hard = route.frames[k].boundary || route.frames[k].degraded || route.frames[k].occluded;
         if (hard_only && !hard) continue;
         ++m;
         ok += l[k] == truth[k];
       }
       return m > 0 ? static_cast<double>(ok) / m : kNaN;
     };
-    int n_boundary = 0, n_degraded = 0;
+    // Share of a method's errors on boundary frames (NaN without errors).
+    auto boundary_share = [&](const std::vector<int>& l) {
+      int e = 0, b = 0;
+      for (size_t k = 0; k < n_frames; ++k)
+        if (l[k] != truth[k]) {
+          ++e;
+          b += route.frames[k].boundary;
+        }
+      return e > 0 ? static_cast<double>(b) / e : kNaN;
+    };
+    int n_boundary = 0, n_degraded = 0, n_occluded = 0;
     for (const auto& f : route.frames) {
       n_boundary += f.boundary;
       n_degraded += f.degraded;
+      n_occluded += f.occluded;
     }
     const double s1 = rate(single, false), s2 = rate(fwd, false), s3 = rate(vit, false);
     set_metric(rec, "frames", static_cast<double>(n_frames), "");
     set_metric(rec, "places", w.graph.size(), "");
     set_metric(rec, "boundary_frames", n_boundary, "");
     set_metric(rec, "degraded_frames", n_degraded, "");
+    set_metric(rec, "occluded_frames", n_occluded, "");
     set_metric(rec, "database_views", static_cast<double>(index.views()), "");
     set_metric(rec, "database_features", static_cast<double>(index.features()), "");
     set_metric(rec, "baum_welch_iterations", model.training_iterations(), "");
@@ -223,10 +237,13 @@ class Plan final : public TaskPlan {
     set_metric(rec, "viterbi_accuracy", s3, "empty route");
     set_metric(rec, "forward_gain", s2 - s1, "empty route");
     set_metric(rec, "viterbi_gain", s3 - s1, "empty route");
-    const char* no_hard = "no boundary or degraded frame on the route";
+    const char* no_hard = "no boundary, degraded or occluded frame on the route";
     set_metric(rec, "single_view_accuracy_hard", rate(single, true), no_hard);
     set_metric(rec, "forward_accuracy_hard", rate(fwd, true), no_hard);
     set_metric(rec, "viterbi_accuracy_hard", rate(vit, true), no_hard);
+    const char* no_error = "no error on the route";
+    set_metric(rec, "single_view_boundary_error_share", boundary_share(single), no_error);
+    set_metric(rec, "forward_boundary_error_share", boundary_share(fwd), no_error);
     rec["confusion"] = confusion_json(w.graph, truth, fwd);
     rec["confusion_single_view"] = confusion_json(w.graph, truth, single);
     rec["confusion_viterbi"] = confusion_json(w.graph, truth, vit);
@@ -273,7 +290,8 @@ void register_places(Registry& r) {
                         {"viterbi_accuracy", "higher"}, {"forward_gain", "higher"}, {"viterbi_gain", "higher"},
                         {"single_view_accuracy_hard", "higher"}, {"forward_accuracy_hard", "higher"},
                         {"viterbi_accuracy_hard", "higher"}, {"frames", "none"}, {"places", "none"},
-                        {"boundary_frames", "none"}, {"degraded_frames", "none"}, {"database_views", "none"},
+                        {"boundary_frames", "none"}, {"degraded_frames", "none"}, {"occluded_frames", "none"},
+                        {"single_view_boundary_error_share", "none"}, {"forward_boundary_error_share", "none"}, {"database_views", "none"},
                         {"database_features", "none"}, {"baum_welch_iterations", "none"}};
   i.extra["summary"] = {{"metrics", json::array({json::array({"single_view_accuracy", "single"}),
                                                  json::array({"forward_accuracy", "forward"}),
