@@ -44,13 +44,14 @@ TEST(Places, HmmFilteringBeatsSingleViewVoting) {
   const json rep = run_text(kSuite, 0);
   ASSERT_EQ(rep["summary"]["failed"], 0);
   ASSERT_EQ(rep["records"].size(), 4u);
-  double single = 0, fwd = 0, vit = 0, fwd_bw = 0;
+  double single = 0, fwd = 0, vit = 0, fwd_bw = 0, boundary_share = 0;
   for (const auto& r : rep["records"]) {
     const auto& m = r["metrics"];
     const bool bw = r["components"]["filter"]["params"]["baum_welch"].get<bool>();
     std::cout << r["case_id"].get<std::string>() << ": single " << m["single_view_accuracy"] << " forward "
               << m["forward_accuracy"] << " viterbi " << m["viterbi_accuracy"] << " hard: single "
-              << m["single_view_accuracy_hard"] << " forward " << m["forward_accuracy_hard"] << "\n";
+              << m["single_view_accuracy_hard"] << " forward " << m["forward_accuracy_hard"]
+              << " single-view errors on boundaries " << m["single_view_boundary_error_share"] << "\n";
     if (bw) {
       fwd_bw += m["forward_accuracy"].get<double>() / 2;
       EXPECT_GE(m["baum_welch_iterations"].get<double>(), 1);
@@ -59,6 +60,9 @@ TEST(Places, HmmFilteringBeatsSingleViewVoting) {
     single += m["single_view_accuracy"].get<double>() / 2;
     fwd += m["forward_accuracy"].get<double>() / 2;
     vit += m["viterbi_accuracy"].get<double>() / 2;
+    boundary_share += m["single_view_boundary_error_share"].get<double>() / 2;
+    EXPECT_GT(m["degraded_frames"].get<double>(), 0);
+    EXPECT_GT(m["occluded_frames"].get<double>(), 0);
     // Confusion rows are the truth and sum to the frames of each place.
     const auto& c = r["confusion"];
     ASSERT_EQ(c["classes"].size(), 8u);
@@ -67,15 +71,18 @@ TEST(Places, HmmFilteringBeatsSingleViewVoting) {
       for (const auto& v : row) total += v.get<double>();
     EXPECT_EQ(total, m["frames"].get<double>());
   }
-  // Measured (seed 1, mean of the two routes): single 0.944, forward 0.900,
-  // Viterbi 0.963, forward after Baum-Welch 0.894. Viterbi smoothing beats
-  // single-view voting; forward filtering does NOT on this world: it lags one
-  // frame behind each change of place (see README, What places measures).
-  EXPECT_LT(single, 0.97);  // single-view recognition is imperfect
-  EXPECT_GT(single, 0.85);
-  EXPECT_GE(vit - single, 0.015);
-  EXPECT_GT(fwd, 0.85);
-  EXPECT_GT(fwd_bw, 0.85);
+  // Measured (seed 1, default world and filter parameters, mean of the two
+  // 80-frame routes): single 0.850, forward 0.950 (+10.0 points), Viterbi
+  // 0.994 (+14.4), forward after Baum-Welch 0.950; of the single-view errors,
+  // 1 of 24 on a boundary frame (the rest: isolated degraded or
+  // occluded views inside a place, which the place graph corrects). The seed:
+  // 82 % -> 96 %.
+  EXPECT_LT(single, 0.90);  // single-view recognition is clearly imperfect
+  EXPECT_GT(single, 0.75);
+  EXPECT_LT(boundary_share, 0.5);  // transitions are a minority of its errors
+  EXPECT_GE(fwd - single, 0.07);
+  EXPECT_GE(vit - single, 0.10);
+  EXPECT_GE(fwd_bw - single, 0.07);
 }
 
 TEST(Places, ResultsDoNotDependOnThreads) {
