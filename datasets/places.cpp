@@ -8,16 +8,29 @@
 //    images (sparse: few features per view);
 //  - the place graph is a corridor ring 0-1-...-(n-1)-0 with `junctions`
 //    extra seeded edges;
-//  - a route dwells at each place for a few frames, the camera sliding along
-//    the scene, then moves to a neighbour (never straight back when another
-//    neighbour exists). The exploration route walks the corridor 0..n-1 with
-//    clean views; test and training routes are seeded random walks;
+//  - a route is a sequence of consecutive views, as from a video: it dwells
+//    at each place for `dwell_min`..`dwell_max` frames (6-14), the camera
+//    sliding along the scene, then moves to a neighbour on the graph (never
+//    straight back when another neighbour exists). The exploration route
+//    walks the corridor 0..n-1 with clean views; test and training routes
+//    are seeded random walks;
 //  - every frame passes through featbench's registered transforms (viewpoint,
 //    scale, illumination, noise) at mild random levels; the first and last
-//    `boundary_frames` of each visit show the previous / next place over 25 %
-//    to `boundary_share` of the view; a fraction `degraded_fraction` of the
-//    frames is heavily degraded (blur σ 3.5–5, noise σ 25, gain 0.3, 50° tilt;
-//    one or two of them), so that single-view recognition is imperfect.
+//    `boundary_frames` of each visit show the previous / next place over 10 %
+//    to `boundary_share` (35 %) of the view;
+//  - single-view recognition fails mostly on isolated views inside a place,
+//    as in the seed's experiments: each interior frame (not on a boundary,
+//    not right after another such frame) is, with probability
+//    `occluded_fraction` (0.2), mostly occluded (55 % to `occluder_share` of
+//    the view, full height) by a random part of another place's scene: a
+//    view dominated by texture that belongs elsewhere (perceptual aliasing),
+//    which votes confidently for that place; else with probability
+//    `degraded_fraction` (0.3) heavily degraded by one or two of blur σ 3–6,
+//    noise σ 20–40, gain 0.15–0.3, a 45–65° tilt (few, noisy votes).
+//  The place graph, not any tuning, lets a filter correct those frames: the
+//  aliased place is rarely a neighbour, and a degraded view hardly moves the
+//  belief. Transitions stay a minority of the single-view errors (the
+//  places task reports single_view_boundary_error_share).
 // Every random choice is drawn from the seed the harness passes (per route
 // and per frame), so the world does not depend on thread count.
 #include "datasets/places.hpp"
