@@ -99,7 +99,7 @@ TEST(PlaceVotes, CleanViewsVoteForTheirPlace) {
   const Registry& reg = builtin_registry();
   const auto ds = reg.create<PlaceDataset>(reg.resolve(
       json{{"name", "synthetic-places"},
-           {"params", {{"places", 5}, {"test_routes", 1}, {"route_length", 30}, {"degraded_fraction", 0.0},
+           {"params", {{"places", 5}, {"test_routes", 1}, {"route_length", 30}, {"degraded_fraction", 0.0}, {"occluded_fraction", 0.0},
                        {"boundary_frames", 0}, {"training_routes", 0}}}},
       "dataset-places", "$"));
   const PlaceWorld w = ds->load(7);
