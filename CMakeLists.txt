@@ -85,6 +85,11 @@ add_library(featbench_core STATIC
   harness/transforms3d.cpp
   datasets/edges2d.cpp
   datasets/places.cpp
+  datasets/range_scan.cpp
+  datasets/range_scan_cgal.cpp
+  classifiers/scan_classifiers.cpp
+  classifiers/alpha_expansion_cgal.cpp
+  harness/task_classification3d.cpp
   classifiers/hmm.cpp
   classifiers/place_votes.cpp
   reports/report.cpp

@@ -7,6 +7,8 @@
 #include "descriptors/descriptor3d.hpp"
 #include "harness/transforms3d.hpp"
 #include "classifiers/place_recognition.hpp"
+#include "classifiers/scan_classifier.hpp"
+#include "datasets/range_scan.hpp"
 #include "datasets/places.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
@@ -19,6 +21,8 @@ namespace fb {
 
 // harness/task_edges2d.cpp (declared here, not in the widely included task.hpp).
 void register_edges2d(Registry& r);
+// harness/task_classification3d.cpp
+void register_classification3d(Registry& r);
 
 void register_builtin_components(Registry& r) {
   // detector2d
@@ -48,6 +52,9 @@ void register_builtin_components(Registry& r) {
   register_place_datasets(r);
   register_place_votes(r);
   register_hmm(r);
+  // scanset3d, classifier3d (range-scan classification)
+  register_scan_datasets(r);
+  register_scan_classifiers(r);
   // tasks
   register_repeatability2d(r);
   register_matching2d(r);
@@ -56,6 +63,7 @@ void register_builtin_components(Registry& r) {
   register_recognition3d(r);
   register_edges2d(r);
   register_places(r);
+  register_classification3d(r);
 }
 
 }  // namespace fb

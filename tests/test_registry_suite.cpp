@@ -7,6 +7,7 @@
 
 #include "datasets/edges2d.hpp"
 #include "classifiers/place_recognition.hpp"
+#include "classifiers/scan_classifier.hpp"
 #include "datasets/images2d.hpp"
 #include "datasets/places.hpp"
 #include "descriptors/descriptor2d.hpp"
@@ -31,7 +32,7 @@ TEST(Registry, RegisteredNames) {
             (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
                                       "scale", "translation", "viewpoint"}));
   EXPECT_EQ(r.names("dataset2d"), (std::vector<std::string>{"graffiti", "opencv-doc", "synthetic2d"}));
-  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"edges2d", "matching2d", "matching3d", "places",
+  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"classification3d", "edges2d", "matching2d", "matching3d", "places",
                                                        "recognition3d", "repeatability2d", "repeatability3d"}));
   EXPECT_EQ(r.names("dataset3d"), (std::vector<std::string>{"opencv-doc-3d", "shapes3d"}));
   EXPECT_EQ(r.names("transform3d"),
@@ -45,6 +46,8 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("edgeset2d"), (std::vector<std::string>{"synthetic-edges"}));
   EXPECT_EQ(r.names("dataset-places"), (std::vector<std::string>{"synthetic-places"}));
   EXPECT_EQ(r.names("classifier"), (std::vector<std::string>{"hmm", "place-votes"}));
+  EXPECT_EQ(r.names("classifier3d"), (std::vector<std::string>{"knn-codebook", "mrf.alpha-expansion"}));
+  EXPECT_EQ(r.names("scanset3d"), (std::vector<std::string>{"simulated-scans"}));
 }
 
 TEST(Registry, EveryComponentBuildsFromItsDefaults) {
@@ -69,6 +72,13 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
       else if (role == kRoleSequenceFilter) EXPECT_NE(r.create<SequenceFilter>(ref), nullptr);
       else ADD_FAILURE() << c->name << ": classifier without a known role";
     }
+    if (c->kind == "classifier3d") {
+      const std::string role = c->extra.value("role", "");
+      if (role == kRolePolygonClassifier) EXPECT_NE(r.create<PolygonClassifier>(ref), nullptr);
+      else if (role == kRoleLabelSmoother) EXPECT_NE(r.create<LabelSmoother>(ref), nullptr);
+      else ADD_FAILURE() << c->name << ": classifier3d without a known role";
+    }
+    if (c->kind == "scanset3d") EXPECT_NE(r.create<ScanDataset>(ref), nullptr);
   }
 }
 

@@ -1,0 +1,206 @@
+// knn-codebook and mrf.alpha-expansion (classifiers/scan_classifier.hpp).
+//
+// knn-codebook (MMM seed, section V): per class, k-means++ (cv::kmeans with
+// KMEANS_PP_CENTERS, cv::theRNG() seeded per class on the calling thread) over
+// the LSH of that class's training polygons, so no class dominates the
+// codebook; a cluster's entry is the mean histogram (k-means' centre). At test
+// time the n nearest entries (squared L2, brute force: |q|^2 + |c|^2 - 2 q.c
+// with the cross terms as one OpenBLAS sgemm per block of polygons) vote, and
+// the votes per class divided by n are P^s.
+//
+// mrf.alpha-expansion (section VI): one node per polygon, node potential
+// phi_i(l) = w_s P^s_i(l), Potts edge potentials phi_L (same label) and phi_S
+// (different) between polygons sharing an edge. As energies (-log):
+// D_i(l) = -log(w_s P^s_i(l) + epsilon) and, dropping the constant -log phi_L
+// per edge, V = log(phi_L / phi_S) when the labels differ, 0 otherwise. Solved
+// by CGAL's alpha_expansion_graphcut from the argmax labelling.
+#include <cblas.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+#include "classifiers/scan_classifier.hpp"
+#include "harness/util.hpp"
+
+namespace fb {
+
+std::vector<int> argmax_rows(const cv::Mat& p) {
+  std::vector<int> out(p.rows, 0);
+  for (int i = 0; i < p.rows; ++i) {
+    const float* r = p.ptr<float>(i);
+    for (int c = 1; c < p.cols; ++c)
+      if (r[c] > r[out[i]]) out[i] = c;
+  }
+  return out;
+}
+
+double potts_energy(const Edges& edges, const std::vector<double>& w, const std::vector<std::vector<double>>& cost,
+                    const std::vector<std::size_t>& labels) {
+  double e = 0;
+  for (size_t i = 0; i < labels.size(); ++i) e += cost[labels[i]][i];
+  for (size_t k = 0; k < edges.size(); ++k)
+    if (labels[edges[k].first] != labels[edges[k].second]) e += w[k];
+  return e;
+}
+
+namespace {
+
+class CodebookModel final : public PolygonModel {
+ public:
+  cv::Mat entries_;         // CV_32F, one row per cluster centre
+  std::vector<int> label_;  // class of each entry
+  int classes_ = 0, n_ = 0;
+
+  size_t entries() const override { return static_cast<size_t>(entries_.rows); }
+
+  cv::Mat predict(const ScanFeatures& f) const override {
+    static std::once_flag once;
+    std::call_once(once, [] { openblas_set_num_threads(1); });  // polygons run in parallel blocks
+    const int n = f.lsh.rows, m = entries_.rows, d = entries_.cols;
+    cv::Mat out(n, classes_, CV_32F, cv::Scalar(1.0f / classes_));
+    if (n == 0 || m == 0) return out;
+    if (f.lsh.cols != d) throw std::invalid_argument("descriptor length differs from the codebook's");
+    std::vector<float> en(m);
+    for (int j = 0; j < m; ++j) en[j] = static_cast<float>(cv::norm(entries_.row(j), cv::NORM_L2SQR));
+    const int nn = std::min(n_, m);
+    constexpr int kBlock = 512;
+    const cv::Mat q = f.lsh.isContinuous() ? f.lsh : f.lsh.clone();
+    tbb::parallel_for(0, (n + kBlock - 1) / kBlock, [&](int b) {
+      const int i0 = b * kBlock, rows = std::min(kBlock, n - i0);
+      std::vector<float> dist(static_cast<size_t>(rows) * m);
+      cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, m, d, -2.0f, q.ptr<float>(i0), static_cast<int>(q.step1()),
+                  entries_.ptr<float>(0), static_cast<int>(entries_.step1()), 0.0f, dist.data(), m);
+      std::vector<std::pair<float, int>> row(m);
+      for (int r = 0; r < rows; ++r) {
+        const int i = i0 + r;
+        if (!f.valid.empty() && !f.valid[i]) continue;
+        const float qn = static_cast<float>(cv::norm(q.row(i), cv::NORM_L2SQR));
+        for (int j = 0; j < m; ++j) row[j] = {std::max(0.0f, dist[static_cast<size_t>(r) * m + j] + qn + en[j]), j};
+        std::nth_element(row.begin(), row.begin() + (nn - 1), row.end());
+        float* o = out.ptr<float>(i);
+        std::fill(o, o + classes_, 0.0f);
+        for (int k = 0; k < nn; ++k) o[label_[row[k].second]] += 1.0f / nn;
+      }
+    });
+    return out;
+  }
+};
+
+class KnnCodebook final : public PolygonClassifier {
+ public:
+  int clusters = 100, neighbours = 50, iterations = 20, attempts = 1;
+
+  std::unique_ptr<PolygonModel> train(const std::vector<ScanFeatures>& scenes, int classes,
+                                      std::uint64_t seed) const override {
+    auto model = std::make_unique<CodebookModel>();
+    model->classes_ = classes;
+    model->n_ = neighbours;
+    int d = 0;
+    for (const auto& s : scenes) d = std::max(d, s.lsh.cols);
+    std::vector<cv::Mat> parts;
+    for (int c = 0; c < classes; ++c) {
+      cv::Mat data(0, d, CV_32F);
+      for (const auto& s : scenes)
+        for (int i = 0; i < s.lsh.rows; ++i)
+          if ((s.valid.empty() || s.valid[i]) && s.polygons->label[i] == c) data.push_back(s.lsh.row(i));
+      if (data.rows == 0) continue;
+      const int k = std::min(clusters, data.rows);
+      cv::Mat centres, assign;
+      // cv::kmeans draws from the calling thread's cv::theRNG(): seed it per class.
+      cv::theRNG().state = mix_seed(seed, "knn-codebook:class:" + std::to_string(c)) | 1;
+      if (k == data.rows) {
+        centres = data.clone();
+      } else {
+        cv::kmeans(data, k, assign, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, iterations, 1e-5),
+                   attempts, cv::KMEANS_PP_CENTERS, centres);
+      }
+      parts.push_back(centres);
+      model->label_.insert(model->label_.end(), centres.rows, c);
+    }
+    if (parts.empty()) throw std::invalid_argument("knn-codebook: no training polygon has a descriptor");
+    cv::vconcat(parts, model->entries_);
+    return model;
+  }
+};
+
+class MrfAlphaExpansion final : public LabelSmoother {
+ public:
+  double phi_s = 0.1, phi_l = 1.5, w_s = 1.0, epsilon = 1e-3;
+
+  SmoothResult smooth(const ScanPolygons& g, const cv::Mat& p) const override {
+    const size_t n = g.size();
+    if (static_cast<size_t>(p.rows) != n) throw std::invalid_argument("distributions and polygons differ in count");
+    const int L = p.cols;
+    std::vector<std::vector<double>> cost(L, std::vector<double>(n));
+    for (size_t i = 0; i < n; ++i) {
+      const float* r = p.ptr<float>(static_cast<int>(i));
+      for (int l = 0; l < L; ++l) cost[l][i] = -std::log(w_s * r[l] + epsilon);
+    }
+    Edges edges;
+    for (size_t i = 0; i < n; ++i)
+      for (int j : g.adjacency[i])
+        if (static_cast<size_t>(j) > i) edges.emplace_back(i, static_cast<size_t>(j));
+    const std::vector<double> w(edges.size(), std::log(phi_l / phi_s));
+    const std::vector<int> init = argmax_rows(p);
+    std::vector<std::size_t> labels(init.begin(), init.end());
+    SmoothResult res;
+    res.energy_initial = potts_energy(edges, w, cost, labels);
+    alpha_expansion(edges, w, cost, labels);
+    res.energy_final = potts_energy(edges, w, cost, labels);
+    res.labels.assign(labels.begin(), labels.end());
+    return res;
+  }
+};
+
+}  // namespace
+
+void register_scan_classifiers(Registry& r) {
+  {
+    ComponentInfo i;
+    i.name = "knn-codebook";
+    i.doc = "MMM seed: per-class k-means++ codebook of LSH; P^s from the n nearest entries (brute-force sgemm)";
+    i.origin = "native";
+    i.params.add_int("clusters", 100, 1, 100000, "k-means clusters per class (the paper: 100)")
+        .add_int("neighbours", 50, 1, 100000, "n nearest codebook entries voting for P^s (the paper: 100 of 1000)")
+        .add_int("iterations", 20, 1, 1000, "k-means iterations")
+        .add_int("attempts", 1, 1, 20, "k-means attempts (best compactness kept)");
+    i.extra["role"] = kRolePolygonClassifier;
+    r.add<PolygonClassifier>(i, [](const ParamSet& p) {
+      auto c = std::make_unique<KnnCodebook>();
+      c->clusters = p.get_int("clusters");
+      c->neighbours = p.get_int("neighbours");
+      c->iterations = p.get_int("iterations");
+      c->attempts = p.get_int("attempts");
+      return c;
+    });
+  }
+  {
+    ComponentInfo i;
+    i.name = "mrf.alpha-expansion";
+    i.doc = "MMM seed: Potts MRF over the polygon adjacency, -log(w_s P^s) data term, solved by CGAL's "
+            "alpha_expansion_graphcut";
+    i.origin = "cgal";
+    i.params.add_double("phi_s", 0.1, 1e-9, 1e9, "edge potential for different labels (the paper: 0.1)")
+        .add_double("phi_l", 1.5, 1e-9, 1e9, "edge potential for equal labels (the paper: 1.5)")
+        .add_double("w_s", 1.0, 1e-9, 1e9, "weight of the shape distribution P^s (the paper: 1.0)")
+        .add_double("epsilon", 1e-3, 1e-12, 1.0, "floor added inside the log of the node potential");
+    i.check = [](const ParamSet& p, const std::string& path) {
+      if (!(p.get_double("phi_l") > p.get_double("phi_s")))
+        throw InputError(path, "phi_l must exceed phi_s (equal labels must be favoured)");
+    };
+    i.extra["role"] = kRoleLabelSmoother;
+    r.add<LabelSmoother>(i, [](const ParamSet& p) {
+      auto m = std::make_unique<MrfAlphaExpansion>();
+      m->phi_s = p.get_double("phi_s");
+      m->phi_l = p.get_double("phi_l");
+      m->w_s = p.get_double("w_s");
+      m->epsilon = p.get_double("epsilon");
+      return m;
+    });
+  }
+}
+
+}  // namespace fb

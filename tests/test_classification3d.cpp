@@ -1,0 +1,238 @@
+// Range-scan classification (MMM seed, issue 6): CGAL ray casting against
+// analytic ranges, the scanner and reconstruction, alpha-expansion against a
+// brute-force optimum (factor-2 Potts bound), and the classification3d task
+// (LSH + kNN codebook alone vs + MRF) on seeded tiny scenes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include "classifiers/scan_classifier.hpp"
+#include "datasets/range_scan.hpp"
+#include "harness/runner.hpp"
+#include "harness/suite.hpp"
+
+using namespace fb;
+
+namespace {
+
+// One axis-aligned box x in [5, 7], y in [-1, 1], z in [0, 2] (12 triangles).
+SceneMesh one_box() {
+  SceneMesh m;
+  for (int k = 0; k < 8; ++k) m.vertices.emplace_back(k & 1 ? 7.0 : 5.0, k & 2 ? 1.0 : -1.0, k & 4 ? 2.0 : 0.0);
+  const int f[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : f) {
+    m.triangles.push_back({q[0], q[1], q[2]});
+    m.triangles.push_back({q[0], q[2], q[3]});
+  }
+  m.label.assign(m.triangles.size(), kBuilding);
+  m.instance.assign(m.triangles.size(), 1);
+  m.instances = 2;
+  return m;
+}
+
+// A flat ground square z = 0 of half size g.
+SceneMesh flat_ground(double g) {
+  SceneMesh m;
+  m.vertices = {{-g, -g, 0}, {g, -g, 0}, {g, g, 0}, {-g, g, 0}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  m.label = {kGround, kGround};
+  m.instance = {0, 0};
+  m.instances = 1;
+  return m;
+}
+
+}  // namespace
+
+TEST(RangeScan, CgalRayCastingHitsABoxAtTheAnalyticRange) {
+  const SceneMesh box = one_box();
+  const Eigen::Vector3d o(0, 0, 1);
+  const std::vector<Eigen::Vector3d> origins(4, o);
+  // Straight at the x = 5 face; up through it at slope 0.1 (hits x = 5 at z = 1.5);
+  // away from the box; above it.
+  const std::vector<Eigen::Vector3d> dirs{{1, 0, 0}, {1, 0, 0.1}, {-1, 0, 0}, {1, 0, 1}};
+  const auto r = cast_rays(box, origins, dirs);
+  EXPECT_NEAR(r[0], 5.0, 1e-9);
+  EXPECT_NEAR(r[1], 5.0 * std::sqrt(1.01), 1e-9);
+  EXPECT_LT(r[2], 0);
+  EXPECT_LT(r[3], 0);
+}
+
+TEST(RangeScan, NoiselessScanOfFlatGroundMatchesTheElevationGeometry) {
+  ScannerSpec sp;
+  sp.lines = 36;
+  sp.beams = 10;
+  sp.theta_min = -60;
+  sp.theta_max = 30;
+  sp.height = 1.5;
+  sp.noise = 0;
+  sp.max_range = 100;
+  const RangeScan s = simulate_scan(flat_ground(200), sp, 1);
+  int hits = 0;
+  for (int l = 0; l < sp.lines; ++l)
+    for (int b = 0; b < sp.beams; ++b) {
+      const double th = (sp.theta_min + (sp.theta_max - sp.theta_min) * b / (sp.beams - 1)) * M_PI / 180;
+      const int i = s.index(l, b);
+      if (th < -0.01) {
+        const double want = sp.height / std::sin(-th);
+        ASSERT_TRUE(s.hit[i]) << l << " " << b;
+        EXPECT_NEAR(s.range[i], want, 1e-4 * want);
+        EXPECT_NEAR(s.points[i].z(), 0.0, 1e-4);
+        EXPECT_EQ(s.label[i], kGround);
+        ++hits;
+      } else {
+        EXPECT_FALSE(s.hit[i] && s.range[i] < 60) << "beam at or above the horizon hit flat ground";
+      }
+    }
+  EXPECT_EQ(hits, 36 * 6);  // beams 0..5 point below the horizon (-60 .. -10 degrees)
+}
+
+TEST(RangeScan, ReconstructionAdjacencyIsSymmetricAndEdgesAreShort) {
+  SceneSpec spec;
+  spec.extent = 15;
+  const SceneMesh mesh = make_scene(spec, 7);
+  ScannerSpec sp;
+  sp.lines = 120;
+  sp.beams = 30;
+  const RangeScan s = simulate_scan(mesh, sp, 3);
+  const double max_edge = 1.0;
+  const ScanPolygons P = reconstruct(s, max_edge);
+  ASSERT_GT(P.size(), 2000u);
+  size_t with3 = 0;
+  for (size_t t = 0; t < P.size(); ++t) {
+    EXPECT_LE(P.adjacency[t].size(), 3u);
+    with3 += P.adjacency[t].size() == 3;
+    for (int u : P.adjacency[t]) {
+      EXPECT_NE(static_cast<size_t>(u), t);
+      EXPECT_TRUE(std::binary_search(P.adjacency[u].begin(), P.adjacency[u].end(), static_cast<int>(t)));
+    }
+    for (int e = 0; e < 3; ++e)
+      EXPECT_LE((P.points[P.triangles[t][e]] - P.points[P.triangles[t][(e + 1) % 3]]).norm(), max_edge + 1e-5);
+    EXPECT_GE(P.label[t], 0);
+    EXPECT_LT(P.label[t], kScanClasses);
+    EXPECT_GT(P.normal[t].dot(s.origin.cast<float>() - P.centroid[t]), 0.f);
+  }
+  // Most polygons are interior to a surface patch (three neighbours).
+  EXPECT_GT(static_cast<double>(with3) / P.size(), 0.6);
+}
+
+TEST(RangeScan, ScenesAreDeterministicAndHoldEveryClass) {
+  const auto& reg = builtin_registry();
+  const auto d = reg.create<ScanDataset>(reg.resolve(json{{"name", "simulated-scans"}, {"params", {{"size", "tiny"}}}},
+                                                     "scanset3d", "$"));
+  const ScanSplit a = d->load(5), b = d->load(5), c = d->load(6);
+  ASSERT_EQ(a.train.size(), 2u);
+  ASSERT_EQ(a.test.size(), 2u);
+  EXPECT_EQ(a.train[0].polygons.points, b.train[0].polygons.points);
+  EXPECT_EQ(a.test[1].polygons.label, b.test[1].polygons.label);
+  EXPECT_NE(a.train[0].polygons.points, c.train[0].polygons.points);
+  EXPECT_NE(a.train[0].seed, a.test[0].seed);
+  std::vector<int> count(kScanClasses, 0);
+  for (const auto& sc : a.train)
+    for (int l : sc.polygons.label) ++count[l];
+  for (int k = 0; k < kScanClasses; ++k) EXPECT_GT(count[k], 10) << scan_class_name(k);
+  std::cout << "[tiny train polygons]";
+  for (int k = 0; k < kScanClasses; ++k) std::cout << " " << scan_class_name(k) << "=" << count[k];
+  std::cout << " scene0=" << a.train[0].polygons.size() << "\n";
+}
+
+TEST(AlphaExpansion, WithinTheFactorTwoPottsBoundOfTheBruteForceOptimum) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0, 3);
+  int strictly_better_than_init = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const size_t n = 7, L = 3;
+    Edges edges;
+    for (size_t i = 0; i < n; ++i)
+      for (size_t j = i + 1; j < n; ++j)
+        if (rng() % 2) edges.emplace_back(i, j);
+    std::vector<double> w(edges.size());
+    for (auto& x : w) x = U(rng) * 0.7;
+    std::vector<std::vector<double>> cost(L, std::vector<double>(n));
+    for (auto& r : cost)
+      for (auto& x : r) x = U(rng);
+    std::vector<std::size_t> labels(n);
+    for (size_t i = 0; i < n; ++i) {
+      size_t best = 0;
+      for (size_t l = 1; l < L; ++l)
+        if (cost[l][i] < cost[best][i]) best = l;
+      labels[i] = best;
+    }
+    const double e_init = potts_energy(edges, w, cost, labels);
+    alpha_expansion(edges, w, cost, labels);
+    const double e = potts_energy(edges, w, cost, labels);
+    double opt = 1e300;
+    std::vector<std::size_t> x(n, 0);
+    for (int code = 0; code < 2187; ++code) {  // 3^7
+      int c = code;
+      for (size_t i = 0; i < n; ++i, c /= 3) x[i] = c % 3;
+      opt = std::min(opt, potts_energy(edges, w, cost, x));
+    }
+    EXPECT_LE(e, e_init + 1e-12);
+    EXPECT_GE(e, opt - 1e-9);
+    EXPECT_LE(e, 2 * opt + 1e-9);
+    strictly_better_than_init += e < e_init - 1e-9;
+    // Converged: one more run changes nothing.
+    std::vector<std::size_t> again = labels;
+    alpha_expansion(edges, w, cost, again);
+    EXPECT_EQ(again, labels);
+  }
+  EXPECT_GT(strictly_better_than_init, 5);  // the smoothness term matters on these graphs
+}
+
+namespace {
+
+const char* kSuite = R"({"name": "c3d-test", "seed": 1, "repetitions": 1, "tasks": [{"task": "classification3d",
+  "dataset": {"name": "simulated-scans", "params": {"size": "tiny"}},
+  "smoothers": ["mrf.alpha-expansion"]}]})";
+
+json run_text(const std::string& text) {
+  Suite s = parse_suite(text, "t.json", builtin_registry());
+  RunSettings rs;
+  rs.seed = 1;
+  rs.repetitions = 1;
+  return run_suite(s, rs, false).report;
+}
+
+}  // namespace
+
+TEST(Classification3D, MrfBeatsCodebookKnnAloneOnTinyScenes) {
+  const json rep = run_text(kSuite);
+  const auto& recs = rep["records"];
+  ASSERT_EQ(recs.size(), 2u);
+  for (const auto& r : recs) {
+    ASSERT_EQ(r["status"], "ok") << r.dump();
+    // Confusion rows sum to the per-class counts of test polygons.
+    const auto& m = r["confusion"]["matrix"];
+    double total = 0;
+    for (int k = 0; k < kScanClasses; ++k) {
+      double row = 0;
+      for (int j = 0; j < kScanClasses; ++j) row += m[k][j].get<double>();
+      EXPECT_EQ(row, r["metrics"]["polygons." + std::string(scan_class_name(k))].get<double>());
+      total += row;
+    }
+    EXPECT_EQ(total, r["metrics"]["test_polygons"].get<double>());
+    // 100 clusters per class, fewer for a class with fewer training polygons.
+    EXPECT_LE(r["metrics"]["codebook_entries"].get<double>(), 600.0);
+    EXPECT_GE(r["metrics"]["codebook_entries"].get<double>(), 400.0);
+  }
+  const double oa_knn = recs[0]["metrics"]["overall_accuracy"], oa_mrf = recs[1]["metrics"]["overall_accuracy"];
+  const double miou_knn = recs[0]["metrics"]["mean_iou"], miou_mrf = recs[1]["metrics"]["mean_iou"];
+  std::cout << "[tiny] OA knn " << oa_knn << " mrf " << oa_mrf << "  mIoU knn " << miou_knn << " mrf " << miou_mrf
+            << "  test polygons " << recs[0]["metrics"]["test_polygons"] << "  energy "
+            << recs[1]["metrics"]["energy_initial"] << " -> " << recs[1]["metrics"]["energy_final"] << "\n";
+  for (int k = 0; k < kScanClasses; ++k) {
+    const std::string c = scan_class_name(k);
+    std::cout << "  " << c << " recall " << recs[0]["metrics"]["recall." + c] << " -> " << recs[1]["metrics"]["recall." + c]
+              << "  precision " << recs[0]["metrics"]["precision." + c] << " -> "
+              << recs[1]["metrics"]["precision." + c] << "\n";
+  }
+  EXPECT_GT(oa_knn, 0.5);
+  EXPECT_GT(oa_mrf, oa_knn);
+  EXPECT_LT(recs[1]["metrics"]["energy_final"].get<double>(), recs[1]["metrics"]["energy_initial"].get<double>());
+  // Determinism: the same suite gives the same labels.
+  const json rep2 = run_text(kSuite);
+  EXPECT_EQ(rep2["records"][1]["confusion"], recs[1]["confusion"]);
+  EXPECT_EQ(rep2["records"][0]["confusion"], recs[0]["confusion"]);
+}
