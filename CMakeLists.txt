@@ -88,6 +88,7 @@ add_library(featbench_core STATIC
   datasets/range_scan.cpp
   datasets/range_scan_cgal.cpp
   classifiers/scan_classifiers.cpp
+  classifiers/object_features.cpp
   classifiers/alpha_expansion_cgal.cpp
   harness/task_classification3d.cpp
   classifiers/hmm.cpp

@@ -51,8 +51,27 @@ struct SmoothResult {
 class LabelSmoother {
  public:
   virtual ~LabelSmoother() = default;
-  // p: n x classes distributions (P^s), one row per polygon of g.
-  virtual SmoothResult smooth(const ScanPolygons& g, const cv::Mat& p) const = 0;
+  // ps: n x classes shape distributions P^s, one row per polygon of g; po:
+  // object distributions P^o of the same layout, or null (shape only).
+  virtual SmoothResult smooth(const ScanPolygons& g, const cv::Mat& ps, const cv::Mat* po) const = 0;
+};
+
+// Object features (MMM seed, section IV; role "object-classifier", e.g.
+// object-features): trained on the ground-truth objects (instances) of the
+// training scenes; at test time the scene is segmented into connected polygon
+// groups and every polygon gets its group's object class distribution P^o.
+class ObjectModel {
+ public:
+  virtual ~ObjectModel() = default;
+  // ps: the scene's P^s (the segmentation may use it). n x classes CV_32F, rows sum to 1.
+  virtual cv::Mat predict(const ScanFeatures& f, const cv::Mat& ps) const = 0;
+  virtual size_t entries() const = 0;   // training objects
+  virtual size_t segments(const ScanFeatures& f, const cv::Mat& ps) const = 0;  // test segments
+};
+class ObjectClassifier {
+ public:
+  virtual ~ObjectClassifier() = default;
+  virtual std::unique_ptr<ObjectModel> train(const std::vector<ScanFeatures>& scenes, int classes) const = 0;
 };
 
 template <>
@@ -63,8 +82,21 @@ template <>
 struct Kind<LabelSmoother> {
   static constexpr const char* name = "classifier3d";
 };
+template <>
+struct Kind<ObjectClassifier> {
+  static constexpr const char* name = "classifier3d";
+};
 inline constexpr const char* kRolePolygonClassifier = "polygon-classifier";
 inline constexpr const char* kRoleLabelSmoother = "label-smoother";
+inline constexpr const char* kRoleObjectClassifier = "object-classifier";
+
+// Bhattacharyya distance between zero-mean Gaussians of covariances a and b:
+// 1/2 ln(det((a + b) / 2) / sqrt(det a det b)).
+double bhattacharyya(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
+// Covariance (1/(n-1)) of points, rotated about the vertical so that its
+// horizontal block is diagonal with the larger variance first (yaw
+// invariant), plus reg * I (near-singular groups: flat or linear).
+Eigen::Matrix3d object_covariance(const std::vector<Eigen::Vector3f>& pts, double reg);
 
 // Per-row argmax (ties to the lowest class).
 std::vector<int> argmax_rows(const cv::Mat& p);
@@ -80,5 +112,6 @@ double alpha_expansion(const Edges& edges, const std::vector<double>& w, const s
                        std::vector<std::size_t>& labels);
 
 void register_scan_classifiers(Registry& r);  // classifiers/scan_classifiers.cpp
+void register_object_features(Registry& r);   // classifiers/object_features.cpp
 
 }  // namespace fb

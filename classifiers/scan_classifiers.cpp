@@ -9,9 +9,10 @@
 // the votes per class divided by n are P^s.
 //
 // mrf.alpha-expansion (section VI): one node per polygon, node potential
-// phi_i(l) = w_s P^s_i(l), Potts edge potentials phi_L (same label) and phi_S
+// phi_i(l) = w_s P^s_i(l) + w_o P^o_i(l) (equation 4; P^o from object-features
+// when the task has them, else the w_o term is absent), Potts edge potentials phi_L (same label) and phi_S
 // (different) between polygons sharing an edge. As energies (-log):
-// D_i(l) = -log(w_s P^s_i(l) + epsilon) and, dropping the constant -log phi_L
+// D_i(l) = -log(phi_i(l) + epsilon) and, dropping the constant -log phi_L
 // per edge, V = log(phi_L / phi_S) when the labels differ, 0 otherwise. Solved
 // by CGAL's alpha_expansion_graphcut from the argmax labelling.
 #include <cblas.h>
@@ -128,23 +129,26 @@ class KnnCodebook final : public PolygonClassifier {
 
 class MrfAlphaExpansion final : public LabelSmoother {
  public:
-  double phi_s = 0.1, phi_l = 1.5, w_s = 1.0, epsilon = 1e-3;
+  double phi_s = 0.1, phi_l = 1.5, w_s = 1.0, w_o = 0.2, epsilon = 1e-3;
 
-  SmoothResult smooth(const ScanPolygons& g, const cv::Mat& p) const override {
+  SmoothResult smooth(const ScanPolygons& g, const cv::Mat& p, const cv::Mat* po) const override {
     const size_t n = g.size();
-    if (static_cast<size_t>(p.rows) != n) throw std::invalid_argument("distributions and polygons differ in count");
+    if (static_cast<size_t>(p.rows) != n || (po && (po->rows != p.rows || po->cols != p.cols)))
+      throw std::invalid_argument("distributions and polygons differ in count");
     const int L = p.cols;
     std::vector<std::vector<double>> cost(L, std::vector<double>(n));
+    cv::Mat phi = w_s * p;
+    if (po) phi += w_o * *po;
     for (size_t i = 0; i < n; ++i) {
-      const float* r = p.ptr<float>(static_cast<int>(i));
-      for (int l = 0; l < L; ++l) cost[l][i] = -std::log(w_s * r[l] + epsilon);
+      const float* r = phi.ptr<float>(static_cast<int>(i));
+      for (int l = 0; l < L; ++l) cost[l][i] = -std::log(r[l] + epsilon);
     }
     Edges edges;
     for (size_t i = 0; i < n; ++i)
       for (int j : g.adjacency[i])
         if (static_cast<size_t>(j) > i) edges.emplace_back(i, static_cast<size_t>(j));
     const std::vector<double> w(edges.size(), std::log(phi_l / phi_s));
-    const std::vector<int> init = argmax_rows(p);
+    const std::vector<int> init = argmax_rows(phi);
     std::vector<std::size_t> labels(init.begin(), init.end());
     SmoothResult res;
     res.energy_initial = potts_energy(edges, w, cost, labels);
@@ -180,12 +184,13 @@ void register_scan_classifiers(Registry& r) {
   {
     ComponentInfo i;
     i.name = "mrf.alpha-expansion";
-    i.doc = "MMM seed: Potts MRF over the polygon adjacency, -log(w_s P^s) data term, solved by CGAL's "
+    i.doc = "MMM seed: Potts MRF over the polygon adjacency, -log(w_s P^s + w_o P^o) data term, solved by CGAL's "
             "alpha_expansion_graphcut";
     i.origin = "cgal";
     i.params.add_double("phi_s", 0.1, 1e-9, 1e9, "edge potential for different labels (the paper: 0.1)")
         .add_double("phi_l", 1.5, 1e-9, 1e9, "edge potential for equal labels (the paper: 1.5)")
         .add_double("w_s", 1.0, 1e-9, 1e9, "weight of the shape distribution P^s (the paper: 1.0)")
+        .add_double("w_o", 0.2, 0.0, 1e9, "weight of the object distribution P^o when given (the paper: 0.2)")
         .add_double("epsilon", 1e-3, 1e-12, 1.0, "floor added inside the log of the node potential");
     i.check = [](const ParamSet& p, const std::string& path) {
       if (!(p.get_double("phi_l") > p.get_double("phi_s")))
@@ -197,6 +202,7 @@ void register_scan_classifiers(Registry& r) {
       m->phi_s = p.get_double("phi_s");
       m->phi_l = p.get_double("phi_l");
       m->w_s = p.get_double("w_s");
+      m->w_o = p.get_double("w_o");
       m->epsilon = p.get_double("epsilon");
       return m;
     });

@@ -55,6 +55,7 @@ void register_builtin_components(Registry& r) {
   // scanset3d, classifier3d (range-scan classification)
   register_scan_datasets(r);
   register_scan_classifiers(r);
+  register_object_features(r);
   // tasks
   register_repeatability2d(r);
   register_matching2d(r);

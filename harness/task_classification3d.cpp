@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <ctime>
+#include <optional>
 
 #include "classifiers/scan_classifier.hpp"
 #include "descriptors/descriptor3d.hpp"
@@ -49,10 +50,25 @@ class Plan final : public TaskPlan {
   std::string label;
   ComponentRef dataset_ref, descriptor_ref, classifier_ref;
   std::vector<ComponentRef> smoothers;
+  std::optional<ComponentRef> objects_ref;
   std::shared_ptr<ScanDataset> dataset;
+  struct Variant {
+    std::string name;
+    int smoother = -1;  // index into smoothers, -1: argmax of P^s
+    bool objects = false;
+  };
+  std::vector<Variant> variants() const {
+    const std::string base = component_label(descriptor_ref) + "+" + component_label(classifier_ref);
+    std::vector<Variant> v{{base, -1, false}};
+    for (size_t k = 0; k < smoothers.size(); ++k) v.push_back({base + "+" + component_label(smoothers[k]), int(k), false});
+    if (objects_ref)
+      for (size_t k = 0; k < smoothers.size(); ++k)
+        v.push_back({base + "+" + component_label(*objects_ref) + "+" + component_label(smoothers[k]), int(k), true});
+    return v;
+  }
   const Registry* reg = nullptr;
 
-  size_t case_count() const override { return 1 + smoothers.size(); }
+  size_t case_count() const override { return variants().size(); }
   void check_data() const override {}
 
   static ScanFeatures describe(const Descriptor3D& d, const ScanPolygons& p, Ms* ms) {
@@ -73,10 +89,12 @@ class Plan final : public TaskPlan {
     return f;
   }
 
-  json base_record(const std::string& variant, const ComponentRef* smoother) const {
+  json base_record(const Variant& v) const {
+    const std::string& variant = v.name;
     json rec = new_record("classification3d", label, label + "/" + variant + "/" + dataset_ref.name);
     rec["components"] = {{"descriptor", descriptor_ref.to_json()}, {"classifier", classifier_ref.to_json()}};
-    if (smoother) rec["components"]["smoother"] = smoother->to_json();
+    if (v.smoother >= 0) rec["components"]["smoother"] = smoothers[v.smoother].to_json();
+    if (v.objects) rec["components"]["objects"] = objects_ref->to_json();
     rec["dataset"] = {{"name", dataset_ref.name}, {"params", dataset_ref.params.values()}, {"item", "test"}};
     rec["transform"] = {{"name", "none"}, {"params", json::object()}, {"level", nullptr}};
     rec["variant"] = variant;
@@ -84,11 +102,9 @@ class Plan final : public TaskPlan {
   }
 
   std::vector<json> run(const RunSettings& s, Progress& progress) override {
-    progress.add_total(static_cast<long>(3 + smoothers.size()));
+    const std::vector<Variant> vars = variants();
+    progress.add_total(static_cast<long>(3 + vars.size()));
     std::vector<json> out;
-    const std::string base_variant = component_label(descriptor_ref) + "+" + component_label(classifier_ref);
-    std::vector<std::string> variants{base_variant};
-    for (const auto& sm : smoothers) variants.push_back(base_variant + "+" + component_label(sm));
     try {
       Clock clk_data;
       const ScanSplit split = dataset->load(mix_seed(s.seed, "scanset3d:" + dataset_ref.key()));
@@ -115,6 +131,20 @@ class Plan final : public TaskPlan {
       Clock clk_pred;
       for (const auto& f : test) P.push_back(model->predict(f));
       const Ms predict_ms = clk_pred.read();
+      // Object features (MMM's macro stage), when the task names them.
+      std::unique_ptr<ObjectModel> objects;
+      std::vector<cv::Mat> PO;
+      Ms objects_train{0, 0}, objects_predict{0, 0};
+      size_t segments = 0;
+      if (objects_ref) {
+        Clock ct;
+        objects = reg->create<ObjectClassifier>(*objects_ref)->train(train, kScanClasses);
+        objects_train = ct.read();
+        Clock cp;
+        for (size_t t = 0; t < test.size(); ++t) PO.push_back(objects->predict(test[t], P[t]));
+        objects_predict = cp.read();
+        for (size_t t = 0; t < test.size(); ++t) segments += objects->segments(test[t], P[t]);
+      }
       progress.tick();
       auto finish = [&](json& rec, const std::vector<std::vector<int>>& labels, Ms extra_ms, const char* extra_key) {
         std::vector<std::vector<double>> conf(kScanClasses, std::vector<double>(kScanClasses, 0));
@@ -141,22 +171,23 @@ class Plan final : public TaskPlan {
         t["inference"] = timing_of(inference);
         rec["timing"] = t;
       };
-      {
-        json rec = base_record(base_variant, nullptr);
-        std::vector<std::vector<int>> labels;
-        for (const auto& p : P) labels.push_back(argmax_rows(p));
-        finish(rec, labels, Ms{0, 0}, nullptr);
-        out.push_back(rec);
-      }
-      for (size_t k = 0; k < smoothers.size(); ++k) {
-        json rec = base_record(variants[k + 1], &smoothers[k]);
+      for (const Variant& v : vars) {
+        json rec = base_record(v);
+        if (v.smoother < 0) {
+          std::vector<std::vector<int>> labels;
+          for (const auto& p : P) labels.push_back(argmax_rows(p));
+          finish(rec, labels, Ms{0, 0}, nullptr);
+          out.push_back(rec);
+          progress.tick();
+          continue;
+        }
         try {
-          const auto sm = reg->create<LabelSmoother>(smoothers[k]);
+          const auto sm = reg->create<LabelSmoother>(smoothers[v.smoother]);
           std::vector<std::vector<int>> labels;
           double e0 = 0, e1 = 0;
           Clock clk;
           for (size_t t = 0; t < test.size(); ++t) {
-            SmoothResult r = sm->smooth(*test[t].polygons, P[t]);
+            SmoothResult r = sm->smooth(*test[t].polygons, P[t], v.objects ? &PO[t] : nullptr);
             e0 += r.energy_initial;
             e1 += r.energy_final;
             labels.push_back(std::move(r.labels));
@@ -164,6 +195,14 @@ class Plan final : public TaskPlan {
           finish(rec, labels, clk.read(), "smooth");
           set_metric(rec, "energy_initial", e0, "");
           set_metric(rec, "energy_final", e1, "");
+          if (v.objects) {
+            rec["timing"]["objects_train"] = timing_of(objects_train);
+            rec["timing"]["objects_predict"] = timing_of(objects_predict);
+            rec["timing"]["inference"] = timing_of({rec["timing"]["inference"]["wall_ms"]["median"].get<double>() + objects_predict.first,
+                                                    rec["timing"]["inference"]["cpu_ms"]["median"].get<double>() + objects_predict.second});
+            set_metric(rec, "object_entries", static_cast<double>(objects->entries()), "");
+            set_metric(rec, "test_segments", static_cast<double>(segments), "");
+          }
         } catch (const std::exception& e) {
           fail_record(rec, e.what());
         }
@@ -172,8 +211,8 @@ class Plan final : public TaskPlan {
       }
     } catch (const std::exception& e) {
       out.clear();
-      for (size_t k = 0; k < variants.size(); ++k) {
-        json rec = base_record(variants[k], k == 0 ? nullptr : &smoothers[k - 1]);
+      for (const Variant& v : vars) {
+        json rec = base_record(v);
         fail_record(rec, e.what());
         out.push_back(rec);
       }
@@ -187,7 +226,7 @@ class Classification3D final : public Task {
   std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet&,
                                  const Registry& reg) const override {
     check_task_keys(spec, path, "classification3d",
-                    {"task", "label", "dataset", "descriptor", "classifier", "smoothers", "options"});
+                    {"task", "label", "dataset", "descriptor", "classifier", "smoothers", "objects", "options"});
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("classification3d"));
@@ -207,6 +246,12 @@ class Classification3D final : public Task {
         if (reg.find(plan->smoothers[k].name, "classifier3d")->extra.value("role", "") != kRoleLabelSmoother)
           throw InputError(path + ".smoothers[" + std::to_string(k) + "]",
                            plan->smoothers[k].name + " is not a label smoother");
+    }
+    if (spec.contains("objects")) {
+      plan->objects_ref = reg.resolve(spec["objects"], Kind<ObjectClassifier>::name, path + ".objects");
+      if (reg.find(plan->objects_ref->name, "classifier3d")->extra.value("role", "") != kRoleObjectClassifier)
+        throw InputError(path + ".objects", plan->objects_ref->name + " is not an object classifier");
+      if (plan->smoothers.empty()) throw InputError(path + ".objects", "object features need a smoother (\"smoothers\")");
     }
     return plan;
   }
@@ -254,7 +299,8 @@ void register_classification3d(Registry& r) {
   i.origin = "native";
   json m = {{"overall_accuracy", "higher"}, {"mean_iou", "higher"},       {"train_scenes", "none"},
             {"test_scenes", "none"},       {"train_polygons", "none"},   {"test_polygons", "none"},
-            {"codebook_entries", "none"},  {"energy_initial", "lower"},  {"energy_final", "lower"}};
+            {"codebook_entries", "none"},  {"energy_initial", "lower"},  {"energy_final", "lower"},
+            {"object_entries", "none"},    {"test_segments", "none"}};
   for (const auto& c : scan_class_names()) {
     m["precision." + c] = "higher";
     m["recall." + c] = "higher";

@@ -185,7 +185,7 @@ namespace {
 
 const char* kSuite = R"({"name": "c3d-test", "seed": 1, "repetitions": 1, "tasks": [{"task": "classification3d",
   "dataset": {"name": "simulated-scans", "params": {"size": "tiny"}},
-  "smoothers": ["mrf.alpha-expansion"]}]})";
+  "smoothers": ["mrf.alpha-expansion"], "objects": "object-features"}]})";
 
 json run_text(const std::string& text) {
   Suite s = parse_suite(text, "t.json", builtin_registry());
@@ -200,7 +200,7 @@ json run_text(const std::string& text) {
 TEST(Classification3D, MrfBeatsCodebookKnnAloneOnTinyScenes) {
   const json rep = run_text(kSuite);
   const auto& recs = rep["records"];
-  ASSERT_EQ(recs.size(), 2u);
+  ASSERT_EQ(recs.size(), 3u);
   for (const auto& r : recs) {
     ASSERT_EQ(r["status"], "ok") << r.dump();
     // Confusion rows sum to the per-class counts of test polygons.
@@ -219,14 +219,15 @@ TEST(Classification3D, MrfBeatsCodebookKnnAloneOnTinyScenes) {
   }
   const double oa_knn = recs[0]["metrics"]["overall_accuracy"], oa_mrf = recs[1]["metrics"]["overall_accuracy"];
   const double miou_knn = recs[0]["metrics"]["mean_iou"], miou_mrf = recs[1]["metrics"]["mean_iou"];
-  std::cout << "[tiny] OA knn " << oa_knn << " mrf " << oa_mrf << "  mIoU knn " << miou_knn << " mrf " << miou_mrf
+  std::cout << "[tiny] OA knn " << oa_knn << " mrf " << oa_mrf << " mmm " << recs[2]["metrics"]["overall_accuracy"]
+            << " segments " << recs[2]["metrics"]["test_segments"] << " objects " << recs[2]["metrics"]["object_entries"] << "  mIoU knn " << miou_knn << " mrf " << miou_mrf
             << "  test polygons " << recs[0]["metrics"]["test_polygons"] << "  energy "
             << recs[1]["metrics"]["energy_initial"] << " -> " << recs[1]["metrics"]["energy_final"] << "\n";
   for (int k = 0; k < kScanClasses; ++k) {
     const std::string c = scan_class_name(k);
     std::cout << "  " << c << " recall " << recs[0]["metrics"]["recall." + c] << " -> " << recs[1]["metrics"]["recall." + c]
-              << "  precision " << recs[0]["metrics"]["precision." + c] << " -> "
-              << recs[1]["metrics"]["precision." + c] << "\n";
+              << " -> " << recs[2]["metrics"]["recall." + c] << "  precision " << recs[0]["metrics"]["precision." + c]
+              << " -> " << recs[1]["metrics"]["precision." + c] << " -> " << recs[2]["metrics"]["precision." + c] << "\n";
   }
   EXPECT_GT(oa_knn, 0.5);
   EXPECT_GT(oa_mrf, oa_knn);

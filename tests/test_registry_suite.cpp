@@ -46,7 +46,7 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("edgeset2d"), (std::vector<std::string>{"synthetic-edges"}));
   EXPECT_EQ(r.names("dataset-places"), (std::vector<std::string>{"synthetic-places"}));
   EXPECT_EQ(r.names("classifier"), (std::vector<std::string>{"hmm", "place-votes"}));
-  EXPECT_EQ(r.names("classifier3d"), (std::vector<std::string>{"knn-codebook", "mrf.alpha-expansion"}));
+  EXPECT_EQ(r.names("classifier3d"), (std::vector<std::string>{"knn-codebook", "mrf.alpha-expansion", "object-features"}));
   EXPECT_EQ(r.names("scanset3d"), (std::vector<std::string>{"simulated-scans"}));
 }
 
@@ -76,6 +76,7 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
       const std::string role = c->extra.value("role", "");
       if (role == kRolePolygonClassifier) EXPECT_NE(r.create<PolygonClassifier>(ref), nullptr);
       else if (role == kRoleLabelSmoother) EXPECT_NE(r.create<LabelSmoother>(ref), nullptr);
+      else if (role == kRoleObjectClassifier) EXPECT_NE(r.create<ObjectClassifier>(ref), nullptr);
       else ADD_FAILURE() << c->name << ": classifier3d without a known role";
     }
     if (c->kind == "scanset3d") EXPECT_NE(r.create<ScanDataset>(ref), nullptr);
