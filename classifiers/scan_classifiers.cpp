@@ -3,7 +3,7 @@
 // knn-codebook (MMM seed, section V): per class, k-means++ (cv::kmeans with
 // KMEANS_PP_CENTERS, cv::theRNG() seeded per class on the calling thread) over
 // the LSH of that class's training polygons, so no class dominates the
-// codebook; a cluster's entry is the mean histogram (k-means' centre). At test
+// codebook (classes clustered in parallel); a cluster's entry is the mean histogram (k-means' centre). At test
 // time the n nearest entries (squared L2, brute force: |q|^2 + |c|^2 - 2 q.c
 // with the cross terms as one OpenBLAS sgemm per block of polygons) vote, and
 // the votes per class divided by n are P^s.
@@ -101,25 +101,31 @@ class KnnCodebook final : public PolygonClassifier {
     model->n_ = neighbours;
     int d = 0;
     for (const auto& s : scenes) d = std::max(d, s.lsh.cols);
-    std::vector<cv::Mat> parts;
-    for (int c = 0; c < classes; ++c) {
+    // Classes in parallel; each seeds cv::theRNG() of the thread that runs it
+    // right before its kmeans, so the codebook does not depend on threading.
+    std::vector<cv::Mat> per_class(classes);
+    tbb::parallel_for(0, classes, [&](int c) {
       cv::Mat data(0, d, CV_32F);
       for (const auto& s : scenes)
         for (int i = 0; i < s.lsh.rows; ++i)
           if ((s.valid.empty() || s.valid[i]) && s.polygons->label[i] == c) data.push_back(s.lsh.row(i));
-      if (data.rows == 0) continue;
+      if (data.rows == 0) return;
       const int k = std::min(clusters, data.rows);
-      cv::Mat centres, assign;
-      // cv::kmeans draws from the calling thread's cv::theRNG(): seed it per class.
-      cv::theRNG().state = mix_seed(seed, "knn-codebook:class:" + std::to_string(c)) | 1;
       if (k == data.rows) {
-        centres = data.clone();
-      } else {
-        cv::kmeans(data, k, assign, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, iterations, 1e-5),
-                   attempts, cv::KMEANS_PP_CENTERS, centres);
+        per_class[c] = data.clone();
+        return;
       }
-      parts.push_back(centres);
-      model->label_.insert(model->label_.end(), centres.rows, c);
+      cv::Mat centres, assign;
+      cv::theRNG().state = mix_seed(seed, "knn-codebook:class:" + std::to_string(c)) | 1;
+      cv::kmeans(data, k, assign, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, iterations, 1e-5),
+                 attempts, cv::KMEANS_PP_CENTERS, centres);
+      per_class[c] = centres;
+    });
+    std::vector<cv::Mat> parts;
+    for (int c = 0; c < classes; ++c) {
+      if (per_class[c].empty()) continue;
+      parts.push_back(per_class[c]);
+      model->label_.insert(model->label_.end(), per_class[c].rows, c);
     }
     if (parts.empty()) throw std::invalid_argument("knn-codebook: no training polygon has a descriptor");
     cv::vconcat(parts, model->entries_);

@@ -187,11 +187,12 @@ const char* kSuite = R"({"name": "c3d-test", "seed": 1, "repetitions": 1, "tasks
   "dataset": {"name": "simulated-scans", "params": {"size": "tiny"}},
   "smoothers": ["mrf.alpha-expansion"], "objects": "object-features"}]})";
 
-json run_text(const std::string& text) {
+json run_text(const std::string& text, int threads = 0) {
   Suite s = parse_suite(text, "t.json", builtin_registry());
   RunSettings rs;
   rs.seed = 1;
   rs.repetitions = 1;
+  rs.threads = threads;
   return run_suite(s, rs, false).report;
 }
 
@@ -229,11 +230,41 @@ TEST(Classification3D, MrfBeatsCodebookKnnAloneOnTinyScenes) {
               << " -> " << recs[2]["metrics"]["recall." + c] << "  precision " << recs[0]["metrics"]["precision." + c]
               << " -> " << recs[1]["metrics"]["precision." + c] << " -> " << recs[2]["metrics"]["precision." + c] << "\n";
   }
-  EXPECT_GT(oa_knn, 0.5);
-  EXPECT_GT(oa_mrf, oa_knn);
+  // Measured at seed 1 (tiny, 2 train + 2 test scenes, 22746 test polygons):
+  // OA 0.913 (kNN) -> 0.927 (+MRF) -> 0.946 (MMM); car recall 0.006 -> 0.000
+  // -> 0.067 (cars are taken for building walls, the seed's observation; the
+  // object features recover a part). Seeds 2-5 order the same way: OA gains
+  // of MRF over kNN 0.005-0.015, MMM over MRF 0.018-0.056, MMM car recall
+  // 0.11-0.88 where MRF gives 0.00-0.03. Margins below are about 2/3 of seed 1's.
+  const double oa_mmm = recs[2]["metrics"]["overall_accuracy"], miou_mmm = recs[2]["metrics"]["mean_iou"];
+  EXPECT_GT(oa_knn, 0.88);
+  EXPECT_GT(oa_mrf, oa_knn + 0.01);
+  EXPECT_GT(miou_mrf, miou_knn + 0.05);
+  EXPECT_GT(oa_mmm, oa_mrf + 0.012);
+  EXPECT_GT(miou_mmm, miou_mrf + 0.1);
+  EXPECT_GT(recs[2]["metrics"]["recall.car"].get<double>(), recs[1]["metrics"]["recall.car"].get<double>() + 0.04);
+  EXPECT_LT(recs[2]["metrics"]["energy_final"].get<double>(), recs[2]["metrics"]["energy_initial"].get<double>());
   EXPECT_LT(recs[1]["metrics"]["energy_final"].get<double>(), recs[1]["metrics"]["energy_initial"].get<double>());
-  // Determinism: the same suite gives the same labels.
-  const json rep2 = run_text(kSuite);
+  // Determinism: the same suite gives the same labels, on one thread too.
+  const json rep2 = run_text(kSuite, 1);
   EXPECT_EQ(rep2["records"][1]["confusion"], recs[1]["confusion"]);
   EXPECT_EQ(rep2["records"][0]["confusion"], recs[0]["confusion"]);
+  EXPECT_EQ(rep2["records"][2]["confusion"], recs[2]["confusion"]);
+}
+
+TEST(Classification3D, BadInputNamesItsPath) {
+  auto err = [](const std::string& text) {
+    try {
+      parse_suite(text, "s.json", builtin_registry());
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string head = R"({"name": "x", "tasks": [{"task": "classification3d", "dataset": "simulated-scans", )";
+  EXPECT_NE(err(head + R"("objects": "object-features"}]})").find("$.tasks[0].objects"), std::string::npos);
+  EXPECT_NE(err(head + R"("classifier": "mrf.alpha-expansion"}]})").find("$.tasks[0].classifier"), std::string::npos);
+  EXPECT_NE(err(head + R"("smoothers": ["knn-codebook"]}]})").find("$.tasks[0].smoothers[0]"), std::string::npos);
+  EXPECT_NE(err(head + R"("smoothers": [{"name": "mrf.alpha-expansion", "params": {"phi_l": 0.05}}]}]})")
+                .find("phi_l"), std::string::npos);
 }
