@@ -324,7 +324,8 @@ void register_scan_datasets(Registry& r) {
           "(CGAL AABB ray casting), reconstructed into labelled polygons; train/test split by scene seed";
   i.origin = "native";
   i.params.add_enum("size", "small", {"tiny", "small", "medium", "large"},
-                    "scanner resolution and scene extent: tiny ~4k, small ~15k, medium ~100k, large ~400k polygons")
+                    "scan lines x beams and scene extent: tiny 240x40 (14 m; ~11k polygons a scene), small 360x64 (24 m), "
+                    "medium 900x160 (30 m), large 1800x320 (32 m); at most 2 lines (beams - 1) polygons")
       .add_int("train_scenes", 2, 1, 50, "training scenes (seeds train-0, train-1, ...)")
       .add_int("test_scenes", 2, 1, 50, "test scenes (seeds test-0, ...), never used for training")
       .add_double("noise", 0.01, 0.0, 1.0, "range noise sigma (m)")
