@@ -9,6 +9,7 @@
 
 #include "datasets/images2d.hpp"
 #include "harness/errors.hpp"
+#include "harness/util.hpp"
 
 namespace fb {
 
@@ -195,17 +196,6 @@ Cloud synthetic_shape(Shape3D s, int n, std::uint64_t seed) {
 
 namespace {
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
-    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
-  }
-  return out;
-}
-
 class Shapes3D final : public CloudDataset {
  public:
   Shapes3D(std::vector<Shape3D> shapes, int n) : shapes_(std::move(shapes)), n_(n) {}
@@ -286,7 +276,7 @@ void register_datasets3d(Registry& r) {
     i.params.add_string("shapes", "box,torus,scene", "comma-separated: plane, sphere, cylinder, box, torus, scene")
         .add_int("points", 6000, 100, 5000000, "points per shape");
     i.check = [](const ParamSet& p, const std::string& path) {
-      const auto names = split(p.get_string("shapes"));
+      const auto names = split_list(p.get_string("shapes"));
       if (names.empty()) throw InputError(path + ".shapes", "no shape named");
       for (const auto& n : names)
         if (n != "plane" && n != "sphere" && n != "cylinder" && n != "box" && n != "torus" && n != "scene")
@@ -294,7 +284,7 @@ void register_datasets3d(Registry& r) {
     };
     r.add<CloudDataset>(i, [](const ParamSet& p) {
       std::vector<Shape3D> s;
-      for (const auto& n : split(p.get_string("shapes")))
+      for (const auto& n : split_list(p.get_string("shapes")))
         s.push_back(n == "plane" ? Shape3D::Plane : n == "sphere" ? Shape3D::Sphere : n == "cylinder" ? Shape3D::Cylinder
                     : n == "box" ? Shape3D::Box : n == "torus" ? Shape3D::Torus : Shape3D::Scene);
       return std::make_unique<Shapes3D>(s, p.get_int("points"));
@@ -309,10 +299,10 @@ void register_datasets3d(Registry& r) {
                         "comma-separated paths under examples/")
         .add_int("max_points", 20000, 0, 10000000, "seeded random decimation to at most this many points (0: all)");
     i.check = [](const ParamSet& p, const std::string& path) {
-      if (split(p.get_string("files")).empty()) throw InputError(path + ".files", "no file named");
+      if (split_list(p.get_string("files")).empty()) throw InputError(path + ".files", "no file named");
     };
     r.add<CloudDataset>(i, [](const ParamSet& p) {
-      return std::make_unique<OpenCvDocScans>(split(p.get_string("files")), p.get_int("max_points"));
+      return std::make_unique<OpenCvDocScans>(split_list(p.get_string("files")), p.get_int("max_points"));
     });
   }
 }

@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include "harness/errors.hpp"
+#include "harness/util.hpp"
 
 namespace fb {
 
@@ -212,17 +213,6 @@ class Synthetic final : public ImageDataset {
   cv::Size size_;
   std::string kind_;
 };
-
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
-    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
-  }
-  return out;
-}
 
 std::string stem(const std::string& file) {
   const auto slash = file.find_last_of('/');

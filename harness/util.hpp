@@ -28,4 +28,8 @@ class Stopwatch {
 
 double median(std::vector<double> v);
 
+// Comma-separated list with surrounding blanks trimmed and empty items dropped
+// (parameters such as "leuvenA.jpg, graf1.png").
+std::vector<std::string> split_list(const std::string& s);
+
 }  // namespace fb
