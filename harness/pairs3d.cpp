@@ -96,6 +96,42 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
   return set;
 }
 
+const Cloud* CloudSet::cloud(size_t k) const {
+  if (k < models.size()) return models[k].error.empty() ? &models[k].item.cloud : nullptr;
+  const CloudPair& p = pairs[k - models.size()];
+  return p.error.empty() ? &p.scene.cloud : nullptr;
+}
+
+double CloudSet::mesh_resolution(size_t k) const {
+  return models[k < models.size() ? k : pairs[k - models.size()].item].item.mesh_resolution;
+}
+
+std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoint3D>>& detectors, const CloudSet& set,
+                                       int reps, Progress& progress) {
+  const size_t n = set.n_clouds();
+  std::vector<Detection3D> out(detectors.size() * n);
+  progress.add_total(static_cast<long>(out.size()));
+  tbb::parallel_for(size_t(0), out.size(), [&](size_t k) {
+    const size_t d = k / n, im = k % n;
+    if (const Cloud* c = set.cloud(im)) {
+      Detection3D& o = out[k];
+      try {
+        for (int r = 0; r < reps; ++r) {
+          Stopwatch sw;
+          auto v = detectors[d]->detect(*c, set.mesh_resolution(im));
+          o.cpu.push_back(sw.cpu_ms());
+          o.wall.push_back(sw.wall_ms());
+          if (r == 0) o.kps = std::move(v);
+        }
+      } catch (const std::exception& e) {
+        o.error = e.what();
+      }
+    }
+    progress.tick();
+  });
+  return out;
+}
+
 void describe_cloud_pair(json& rec, const CloudSource& src, const CloudSet& set, const CloudPair& p) {
   const CloudItem& it = set.models[p.item].item;
   rec["dataset"] = {{"name", src.dataset_ref.name}, {"params", src.dataset_ref.params.values()}, {"item", it.id}};

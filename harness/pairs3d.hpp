@@ -55,7 +55,22 @@ struct CloudPair {
 struct CloudSet {
   std::vector<ModelCloud> models;
   std::vector<CloudPair> pairs;
+  // Clouds indexed 0..n_clouds(): the models, then the scenes; null where
+  // loading, transforming or normal estimation failed.
+  size_t n_clouds() const { return models.size() + pairs.size(); }
+  const Cloud* cloud(size_t k) const;
+  double mesh_resolution(size_t k) const;  // the model's, for scenes too
 };
+
+struct Detection3D {
+  std::vector<int> kps;
+  std::vector<double> wall, cpu;
+  std::string error;
+};
+// Every detector on every cloud of the set, timed over `reps`, in parallel:
+// result[d * n_clouds + k].
+std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoint3D>>& detectors, const CloudSet& set,
+                                       int reps, Progress& progress);
 
 CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progress& progress);
 

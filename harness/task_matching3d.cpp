@@ -57,55 +57,31 @@ class Plan final : public TaskPlan {
     std::vector<std::unique_ptr<Descriptor3D>> descs;
     for (const auto& p : pairs) descs.push_back(reg->create<Descriptor3D>(p.descriptor));
     // Detection once per (detector, cloud); description per (pair, cloud).
-    std::vector<std::vector<int>> kps(detectors.size() * n_img);
-    std::vector<std::string> kerr(kps.size());
-    std::vector<std::vector<double>> kw(kps.size()), kc(kps.size());
-    auto cloud_of = [&](size_t im) -> const Cloud* {
-      if (im < nm) return set.models[im].error.empty() ? &set.models[im].item.cloud : nullptr;
-      return set.pairs[im - nm].error.empty() ? &set.pairs[im - nm].scene.cloud : nullptr;
-    };
-    auto mr_of = [&](size_t im) { return set.models[im < nm ? im : set.pairs[im - nm].item].item.mesh_resolution; };
-    progress.add_total(static_cast<long>(kps.size() + pairs.size() * n_img));
-    tbb::parallel_for(size_t(0), kps.size(), [&](size_t k) {
-      const size_t d = k / n_img, im = k % n_img;
-      if (const Cloud* c = cloud_of(im)) {
-        try {
-          for (int r = 0; r < s.repetitions; ++r) {
-            Stopwatch sw;
-            auto v = dets[d]->detect(*c, mr_of(im));
-            kc[k].push_back(sw.cpu_ms());
-            kw[k].push_back(sw.wall_ms());
-            if (r == 0) kps[k] = std::move(v);
-          }
-        } catch (const std::exception& e) {
-          kerr[k] = std::string("detector: ") + e.what();
-        }
-      }
-      progress.tick();
-    });
+    const std::vector<Detection3D> det = detect_all_3d(dets, set, s.repetitions, progress);
+    progress.add_total(static_cast<long>(pairs.size() * n_img));
     std::vector<Described> described(pairs.size() * n_img);
     tbb::parallel_for(size_t(0), described.size(), [&](size_t k) {
       const size_t c = k / n_img, im = k % n_img;
       Described& out = described[k];
-      const size_t kk = pairs[c].detector * n_img + im;
-      const Cloud* cl = cloud_of(im);
-      if (!kerr[kk].empty()) {
-        out.error = kerr[kk];
+      const Detection3D& dk = det[pairs[c].detector * n_img + im];
+      const Cloud* cl = set.cloud(im);
+      if (!dk.error.empty()) {
+        out.error = "detector: " + dk.error;
       } else if (cl) {
         try {
           Described3D d;
           for (int r = 0; r < s.repetitions; ++r) {
             Stopwatch sw;
-            Described3D v = descs[c]->compute(*cl, kps[kk], mr_of(im));
+            Described3D v = descs[c]->compute(*cl, dk.kps, set.mesh_resolution(im));
             out.cpu.push_back(sw.cpu_ms());
             out.wall.push_back(sw.wall_ms());
             if (r == 0) d = std::move(v);
           }
-          out.detected = static_cast<int>(kps[kk].size());
+          out.detected = static_cast<int>(dk.kps.size());
           std::vector<int> rows;
-          for (size_t i = 0; i < kps[kk].size(); ++i) {
+          for (size_t i = 0; i < dk.kps.size(); ++i) {
             if (d.valid[i]) {
-              out.kps.push_back(kps[kk][i]);
+              out.kps.push_back(dk.kps[i]);
               rows.push_back(static_cast<int>(i));
             } else {
               ++out.invalid;
@@ -113,8 +89,8 @@ class Plan final : public TaskPlan {
           }
           out.desc.create(static_cast<int>(rows.size()), d.descriptors.cols, CV_32F);
           for (size_t i = 0; i < rows.size(); ++i) d.descriptors.row(rows[i]).copyTo(out.desc.row(static_cast<int>(i)));
-          out.det_wall = kw[kk];
-          out.det_cpu = kc[kk];
+          out.det_wall = dk.wall;
+          out.det_cpu = dk.cpu;
         } catch (const std::exception& e) {
           out.error = std::string("descriptor: ") + e.what();
         }

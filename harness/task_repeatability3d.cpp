@@ -49,28 +49,6 @@ Repeatability3DResult repeatability3d(const std::vector<Eigen::Vector3f>& model_
 
 namespace {
 
-struct Detection3D {
-  std::vector<int> kps;
-  std::vector<double> wall, cpu;
-  std::string error;
-};
-
-Detection3D run3d(const Keypoint3D& d, const Cloud& c, double mr, int reps) {
-  Detection3D out;
-  try {
-    for (int r = 0; r < reps; ++r) {
-      Stopwatch sw;
-      auto k = d.detect(c, mr);
-      out.cpu.push_back(sw.cpu_ms());
-      out.wall.push_back(sw.wall_ms());
-      if (r == 0) out.kps = std::move(k);
-    }
-  } catch (const std::exception& e) {
-    out.error = e.what();
-  }
-  return out;
-}
-
 std::vector<Eigen::Vector3f> at(const Cloud& c, const std::vector<int>& idx) {
   std::vector<Eigen::Vector3f> out;
   for (int i : idx) out.push_back(c.points[i]);
@@ -94,19 +72,7 @@ class Plan final : public TaskPlan {
     const size_t nm = set.models.size(), n_img = nm + set.pairs.size();
     std::vector<std::unique_ptr<Keypoint3D>> dets;
     for (const auto& d : detectors) dets.push_back(reg->create<Keypoint3D>(d));
-    std::vector<Detection3D> det(detectors.size() * n_img);
-    progress.add_total(static_cast<long>(det.size()));
-    tbb::parallel_for(size_t(0), det.size(), [&](size_t k) {
-      const size_t d = k / n_img, im = k % n_img;
-      if (im < nm) {
-        const ModelCloud& m = set.models[im];
-        if (m.error.empty()) det[k] = run3d(*dets[d], m.item.cloud, m.item.mesh_resolution, s.repetitions);
-      } else {
-        const CloudPair& p = set.pairs[im - nm];
-        if (p.error.empty()) det[k] = run3d(*dets[d], p.scene.cloud, set.models[p.item].item.mesh_resolution, s.repetitions);
-      }
-      progress.tick();
-    });
+    const std::vector<Detection3D> det = detect_all_3d(dets, set, s.repetitions, progress);
     std::vector<json> records(detectors.size() * set.pairs.size());
     progress.add_total(static_cast<long>(records.size()));
     tbb::parallel_for(size_t(0), records.size(), [&](size_t k) {
