@@ -22,6 +22,8 @@ find_package(GTest REQUIRED)
 # OpenBLAS: single-precision GEMM for brute-force descriptor matching.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
+# Kolmogorov's Boykov-Kolmogorov max-flow (libmaxflow-dev), for the native alpha-expansion.
+pkg_check_modules(MAXFLOW REQUIRED IMPORTED_TARGET maxflow)
 
 # Provenance baked in at configure time (the report also records it at run time).
 execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -90,6 +92,7 @@ add_library(featbench_core STATIC
   classifiers/scan_classifiers.cpp
   classifiers/object_features.cpp
   classifiers/alpha_expansion_cgal.cpp
+  classifiers/alpha_expansion.cpp
   harness/task_classification3d.cpp
   classifiers/hmm.cpp
   classifiers/place_votes.cpp
@@ -105,7 +108,7 @@ add_library(featbench_core STATIC
 target_include_directories(featbench_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(featbench_core PUBLIC FB_DATA_DIR="${FB_DATA_DIR}" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(featbench_core PUBLIC
-  ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb PkgConfig::OPENBLAS)
+  ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb PkgConfig::OPENBLAS PkgConfig::MAXFLOW)
 target_compile_options(featbench_core PRIVATE -Wall -Wextra)
 # Only provenance.cpp includes PCL/CGAL headers (their version macros; CGAL is header-only
 # and CGAL::CGAL adds -isystem /usr/include and -frounding-math, so it is not linked here);

@@ -46,6 +46,10 @@ struct SmoothResult {
   std::vector<int> labels;
   double energy_initial = 0;  // energy of the per-polygon argmax labelling
   double energy_final = 0;    // energy of the returned labelling
+  // Solvers that report them: the energy before the first expansion cycle and
+  // after each cycle (empty otherwise), and whether the last cycle changed nothing.
+  std::vector<double> cycle_energies;
+  bool converged = true;
 };
 
 class LabelSmoother {
@@ -111,9 +115,40 @@ double potts_energy(const Edges& edges, const std::vector<double>& w, const std:
 // max-flow graph: Boost's adjacency_list or compressed_sparse_row (CGAL's
 // two Boost-based implementations; both Boykov-Kolmogorov). adjacency_list is
 // the default: compressed_sparse_row measured 10x slower (bench, 100k nodes).
+// Each vertex's smallest cost is subtracted first (CGAL's stopping test
+// never holds for negative energies: the stall of issue 6; see the .cpp).
+// resolution > 0 then rounds costs and weights to multiples of it (as
+// integer-valued doubles, so that Boost's max-flow sums exactly); 0 passes
+// them as they are.
 enum class MaxFlowGraph { AdjacencyList, CompressedSparseRow };
 double alpha_expansion(const Edges& edges, const std::vector<double>& w, const std::vector<std::vector<double>>& cost,
-                       std::vector<std::size_t>& labels, MaxFlowGraph impl = MaxFlowGraph::AdjacencyList);
+                       std::vector<std::size_t>& labels, MaxFlowGraph impl = MaxFlowGraph::AdjacencyList,
+                       double resolution = 0);
+// The same without the shift: costs go to CGAL as given (tests show the stall).
+double alpha_expansion_shifted(const Edges& edges, const std::vector<double>& w, const std::vector<std::vector<double>>& cost,
+                               std::vector<std::size_t>& labels, MaxFlowGraph impl, double resolution);
+
+// Native alpha-expansion loop over libmaxflow's Boykov-Kolmogorov max-flow
+// on integer capacities (classifiers/alpha_expansion.cpp): labels 0..L-1 in
+// order each cycle, a move kept only when it lowers the (rounded) energy,
+// stop after a cycle without a decrease or after max_cycles.
+struct ExpansionOptions {
+  double resolution = 1e-6;  // costs and weights rounded to multiples of this
+  int max_cycles = 100;
+};
+struct ExpansionStats {
+  std::vector<double> energies;  // unrounded energy before the first cycle and after each cycle
+  int cycles = 0;                // cycles run (the last one changed nothing when converged)
+  long long maxflows = 0;
+  bool converged = false;
+};
+// Vertex costs may be negative (each vertex's smallest cost is subtracted
+// before rounding). Throws std::invalid_argument on non-finite costs,
+// negative edge weights, labels out of range, or edges naming a vertex out of
+// range or a loop.
+ExpansionStats alpha_expansion_bk(const Edges& edges, const std::vector<double>& w,
+                                  const std::vector<std::vector<double>>& cost, std::vector<std::size_t>& labels,
+                                  const ExpansionOptions& opt = {});
 
 void register_scan_classifiers(Registry& r);  // classifiers/scan_classifiers.cpp
 void register_object_features(Registry& r);   // classifiers/object_features.cpp

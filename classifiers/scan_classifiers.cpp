@@ -14,7 +14,10 @@
 // (different) between polygons sharing an edge. As energies (-log):
 // D_i(l) = -log(phi_i(l) + epsilon) and, dropping the constant -log phi_L
 // per edge, V = log(phi_L / phi_S) when the labels differ, 0 otherwise. Solved
-// by CGAL's alpha_expansion_graphcut from the argmax labelling.
+// by alpha-expansion from the argmax labelling: natively over libmaxflow's
+// Boykov-Kolmogorov max-flow on integer capacities (solver "bk", the default,
+// per-cycle energies recorded) or by CGAL's alpha_expansion_graphcut (solvers
+// "cgal", "cgal-csr"), both on costs rounded to multiples of `resolution`.
 #include <cblas.h>
 #include <tbb/parallel_for.h>
 
@@ -135,7 +138,9 @@ class KnnCodebook final : public PolygonClassifier {
 
 class MrfAlphaExpansion final : public LabelSmoother {
  public:
-  double phi_s = 0.1, phi_l = 1.5, w_s = 1.0, w_o = 0.2, epsilon = 1e-3;
+  double phi_s = 0.1, phi_l = 1.5, w_s = 1.0, w_o = 0.2, epsilon = 1e-3, resolution = 1e-6;
+  std::string solver = "bk";
+  int max_cycles = 100;
 
   SmoothResult smooth(const ScanPolygons& g, const cv::Mat& p, const cv::Mat* po) const override {
     const size_t n = g.size();
@@ -158,7 +163,17 @@ class MrfAlphaExpansion final : public LabelSmoother {
     std::vector<std::size_t> labels(init.begin(), init.end());
     SmoothResult res;
     res.energy_initial = potts_energy(edges, w, cost, labels);
-    alpha_expansion(edges, w, cost, labels);
+    if (solver == "bk") {
+      ExpansionOptions opt;
+      opt.resolution = resolution;
+      opt.max_cycles = max_cycles;
+      ExpansionStats st = alpha_expansion_bk(edges, w, cost, labels, opt);
+      res.cycle_energies = std::move(st.energies);
+      res.converged = st.converged;
+    } else {
+      alpha_expansion(edges, w, cost, labels, solver == "cgal-csr" ? MaxFlowGraph::CompressedSparseRow : MaxFlowGraph::AdjacencyList,
+                      resolution);
+    }
     res.energy_final = potts_energy(edges, w, cost, labels);
     res.labels.assign(labels.begin(), labels.end());
     return res;
@@ -190,17 +205,25 @@ void register_scan_classifiers(Registry& r) {
   {
     ComponentInfo i;
     i.name = "mrf.alpha-expansion";
-    i.doc = "MMM seed: Potts MRF over the polygon adjacency, -log(w_s P^s + w_o P^o) data term, solved by CGAL's "
-            "alpha_expansion_graphcut";
-    i.origin = "cgal";
+    i.doc = "MMM seed: Potts MRF over the polygon adjacency, -log(w_s P^s + w_o P^o) data term, solved by "
+            "alpha-expansion: native over libmaxflow's Boykov-Kolmogorov max-flow, or CGAL's alpha_expansion_graphcut";
+    i.origin = "native";
     i.params.add_double("phi_s", 0.1, 1e-9, 1e9, "edge potential for different labels (the paper: 0.1)")
         .add_double("phi_l", 1.5, 1e-9, 1e9, "edge potential for equal labels (the paper: 1.5)")
         .add_double("w_s", 1.0, 1e-9, 1e9, "weight of the shape distribution P^s (the paper: 1.0)")
         .add_double("w_o", 0.2, 0.0, 1e9, "weight of the object distribution P^o when given (the paper: 0.2)")
-        .add_double("epsilon", 1e-3, 1e-12, 1.0, "floor added inside the log of the node potential");
+        .add_double("epsilon", 1e-3, 1e-12, 1.0, "floor added inside the log of the node potential")
+        .add_enum("solver", "bk", {"bk", "cgal", "cgal-csr"},
+                  "bk: native expansion loop over libmaxflow (integer capacities, per-cycle energies); cgal / cgal-csr: "
+                  "CGAL::alpha_expansion_graphcut with Boost's adjacency_list / compressed_sparse_row max-flow")
+        .add_double("resolution", 1e-6, 0.0, 1.0,
+                    "costs rounded to multiples of this before the max-flow (bk needs > 0; 0: CGAL on raw doubles)")
+        .add_int("max_cycles", 100, 1, 100000, "bk: stop after this many expansion cycles (the record says if it converged)");
     i.check = [](const ParamSet& p, const std::string& path) {
       if (!(p.get_double("phi_l") > p.get_double("phi_s")))
         throw InputError(path, "phi_l must exceed phi_s (equal labels must be favoured)");
+      if (p.get_string("solver") == "bk" && !(p.get_double("resolution") > 0))
+        throw InputError(path, "solver bk needs resolution > 0 (integer capacities)");
     };
     i.extra["role"] = kRoleLabelSmoother;
     r.add<LabelSmoother>(i, [](const ParamSet& p) {
@@ -210,6 +233,9 @@ void register_scan_classifiers(Registry& r) {
       m->w_s = p.get_double("w_s");
       m->w_o = p.get_double("w_o");
       m->epsilon = p.get_double("epsilon");
+      m->solver = p.get_string("solver");
+      m->resolution = p.get_double("resolution");
+      m->max_cycles = p.get_int("max_cycles");
       return m;
     });
   }

@@ -15,6 +15,7 @@
 // predictions.
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <optional>
@@ -185,16 +186,24 @@ class Plan final : public TaskPlan {
           const auto sm = reg->create<LabelSmoother>(smoothers[v.smoother]);
           std::vector<std::vector<int>> labels;
           double e0 = 0, e1 = 0;
+          size_t unconverged = 0, max_cycles = 0;
+          json energies = json::array();
           Clock clk;
           for (size_t t = 0; t < test.size(); ++t) {
             SmoothResult r = sm->smooth(*test[t].polygons, P[t], v.objects ? &PO[t] : nullptr);
             e0 += r.energy_initial;
             e1 += r.energy_final;
+            unconverged += r.converged ? 0 : 1;
+            if (!r.cycle_energies.empty()) max_cycles = std::max(max_cycles, r.cycle_energies.size() - 1);
+            energies.push_back({{"scene", split.test[t].id}, {"cycles", r.cycle_energies}, {"converged", r.converged}});
             labels.push_back(std::move(r.labels));
           }
           finish(rec, labels, clk.read(), "smooth");
           set_metric(rec, "energy_initial", e0, "");
           set_metric(rec, "energy_final", e1, "");
+          set_metric(rec, "expansion_cycles", static_cast<double>(max_cycles), "");
+          set_metric(rec, "unconverged_scenes", static_cast<double>(unconverged), "");
+          rec["energies"] = energies;
           if (v.objects) {
             rec["timing"]["objects_train"] = timing_of(objects_train);
             rec["timing"]["objects_predict"] = timing_of(objects_predict);
@@ -300,6 +309,7 @@ void register_classification3d(Registry& r) {
   json m = {{"overall_accuracy", "higher"}, {"mean_iou", "higher"},       {"train_scenes", "none"},
             {"test_scenes", "none"},       {"train_polygons", "none"},   {"test_polygons", "none"},
             {"codebook_entries", "none"},  {"energy_initial", "lower"},  {"energy_final", "lower"},
+            {"expansion_cycles", "none"}, {"unconverged_scenes", "lower"},
             {"object_entries", "none"},    {"test_segments", "none"}};
   for (const auto& c : scan_class_names()) {
     m["precision." + c] = "higher";

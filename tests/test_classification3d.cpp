@@ -137,48 +137,160 @@ TEST(RangeScan, ScenesAreDeterministicAndHoldEveryClass) {
   std::cout << " scene0=" << a.train[0].polygons.size() << "\n";
 }
 
-TEST(AlphaExpansion, WithinTheFactorTwoPottsBoundOfTheBruteForceOptimum) {
+namespace {
+
+// A random Potts problem: n vertices, L labels, each pair joined with
+// probability p_edge; costs U(0, 3), weights U(0, 3) * w_scale; labels
+// start at the per-vertex argmin.
+struct Potts {
+  Edges edges;
+  std::vector<double> w;
+  std::vector<std::vector<double>> cost;
+  std::vector<std::size_t> init;
+};
+Potts random_potts(std::mt19937& rng, size_t n, size_t L, double p_edge, double w_scale) {
+  std::uniform_real_distribution<double> U(0, 3), P(0, 1);
+  Potts p;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j)
+      if (P(rng) < p_edge) p.edges.emplace_back(i, j);
+  p.w.resize(p.edges.size());
+  for (auto& x : p.w) x = U(rng) * w_scale;
+  p.cost.assign(L, std::vector<double>(n));
+  for (auto& r : p.cost)
+    for (auto& x : r) x = U(rng);
+  p.init.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    size_t best = 0;
+    for (size_t l = 1; l < L; ++l)
+      if (p.cost[l][i] < p.cost[best][i]) best = l;
+    p.init[i] = best;
+  }
+  return p;
+}
+
+enum class Solver { Bk, Cgal, CgalRounded };
+// Runs one solver; the bk solver's per-cycle energies go to `cycles`.
+void solve(Solver s, const Potts& p, std::vector<std::size_t>& labels, std::vector<double>* cycles = nullptr) {
+  if (s == Solver::Bk) {
+    ExpansionStats st = alpha_expansion_bk(p.edges, p.w, p.cost, labels);
+    EXPECT_TRUE(st.converged);
+    if (cycles) *cycles = st.energies;
+  } else {
+    alpha_expansion(p.edges, p.w, p.cost, labels, MaxFlowGraph::AdjacencyList, s == Solver::Cgal ? 0.0 : 1e-6);
+  }
+}
+
+}  // namespace
+
+class AlphaExpansionSolvers : public ::testing::TestWithParam<Solver> {};
+
+// Boykov, Veksler, Zabih (PAMI 2001), theorem 6.1: an expansion-move local
+// minimum of a Potts energy is within a factor 2 of the global optimum.
+TEST_P(AlphaExpansionSolvers, WithinTheFactorTwoPottsBoundOfTheBruteForceOptimum) {
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> U(0, 3);
   int strictly_better_than_init = 0;
   for (int trial = 0; trial < 20; ++trial) {
-    const size_t n = 7, L = 3;
-    Edges edges;
-    for (size_t i = 0; i < n; ++i)
-      for (size_t j = i + 1; j < n; ++j)
-        if (rng() % 2) edges.emplace_back(i, j);
-    std::vector<double> w(edges.size());
-    for (auto& x : w) x = U(rng) * 0.7;
-    std::vector<std::vector<double>> cost(L, std::vector<double>(n));
-    for (auto& r : cost)
-      for (auto& x : r) x = U(rng);
-    std::vector<std::size_t> labels(n);
-    for (size_t i = 0; i < n; ++i) {
-      size_t best = 0;
-      for (size_t l = 1; l < L; ++l)
-        if (cost[l][i] < cost[best][i]) best = l;
-      labels[i] = best;
-    }
-    const double e_init = potts_energy(edges, w, cost, labels);
-    alpha_expansion(edges, w, cost, labels);
-    const double e = potts_energy(edges, w, cost, labels);
+    const size_t n = 7;
+    const Potts p = random_potts(rng, n, 3, 0.5, 0.7);
+    std::vector<std::size_t> labels = p.init;
+    const double e_init = potts_energy(p.edges, p.w, p.cost, labels);
+    std::vector<double> cycles;
+    solve(GetParam(), p, labels, &cycles);
+    const double e = potts_energy(p.edges, p.w, p.cost, labels);
     double opt = 1e300;
     std::vector<std::size_t> x(n, 0);
     for (int code = 0; code < 2187; ++code) {  // 3^7
       int c = code;
       for (size_t i = 0; i < n; ++i, c /= 3) x[i] = c % 3;
-      opt = std::min(opt, potts_energy(edges, w, cost, x));
+      opt = std::min(opt, potts_energy(p.edges, p.w, p.cost, x));
     }
     EXPECT_LE(e, e_init + 1e-12);
     EXPECT_GE(e, opt - 1e-9);
     EXPECT_LE(e, 2 * opt + 1e-9);
     strictly_better_than_init += e < e_init - 1e-9;
-    // Converged: one more run changes nothing.
+    if (GetParam() == Solver::Bk) {
+      // Energies per cycle: from the initial labelling, never increasing,
+      // ending at the result; the last cycle changed nothing.
+      ASSERT_GE(cycles.size(), 2u);
+      EXPECT_DOUBLE_EQ(cycles.front(), e_init);
+      EXPECT_DOUBLE_EQ(cycles.back(), e);
+      for (size_t k = 1; k < cycles.size(); ++k) EXPECT_LE(cycles[k], cycles[k - 1] + 1e-9);
+      EXPECT_DOUBLE_EQ(cycles[cycles.size() - 2], cycles.back());
+    }
+    // Converged: one more run changes nothing (bk: in a single cycle).
     std::vector<std::size_t> again = labels;
-    alpha_expansion(edges, w, cost, again);
+    std::vector<double> cycles2;
+    solve(GetParam(), p, again, &cycles2);
     EXPECT_EQ(again, labels);
+    if (GetParam() == Solver::Bk) EXPECT_EQ(cycles2.size(), 2u);
   }
   EXPECT_GT(strictly_better_than_init, 5);  // the smoothness term matters on these graphs
+}
+INSTANTIATE_TEST_SUITE_P(All, AlphaExpansionSolvers, ::testing::Values(Solver::Bk, Solver::Cgal, Solver::CgalRounded),
+                         [](const auto& info) {
+                           return std::string(info.param == Solver::Bk ? "Bk" : info.param == Solver::Cgal ? "Cgal" : "CgalRounded");
+                         });
+
+// The native loop and CGAL's run the same moves (labels in order, optimal
+// expansion moves); they can part only where a move has several minimum
+// cuts. On sparse random graphs their final energies agree closely.
+TEST(AlphaExpansion, NativeAndCgalReachTheSameEnergies) {
+  std::mt19937 rng(3);
+  double worst = 0, sum = 0;
+  const int trials = 10;
+  for (int t = 0; t < trials; ++t) {
+    const Potts p = random_potts(rng, 400, 6, 0.012, 0.5);
+    std::vector<std::size_t> a = p.init, b = p.init;
+    solve(Solver::Bk, p, a);
+    solve(Solver::Cgal, p, b);
+    const double ea = potts_energy(p.edges, p.w, p.cost, a), eb = potts_energy(p.edges, p.w, p.cost, b);
+    const double rel = std::abs(ea - eb) / eb;
+    worst = std::max(worst, rel);
+    sum += rel;
+  }
+  std::cout << "[bk vs cgal] relative energy difference: mean " << sum / trials << " worst " << worst << "\n";
+  // Measured: identical energies (difference 0) on all ten graphs.
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_LT(sum / trials, 1e-4);
+}
+
+TEST(AlphaExpansion, NegativeCostsAreShiftedAndBadInputThrows) {
+  std::mt19937 rng(5);
+  Potts p = random_potts(rng, 30, 4, 0.2, 0.5);
+  std::vector<std::size_t> a = p.init;
+  solve(Solver::Bk, p, a);
+  Potts q = p;  // a per-vertex constant (here negative) changes nothing
+  for (auto& r : q.cost)
+    for (size_t i = 0; i < r.size(); ++i) r[i] -= 10.0 + static_cast<double>(i);
+  std::vector<std::size_t> b = q.init;
+  solve(Solver::Bk, q, b);
+  EXPECT_EQ(a, b);
+  // CGAL's loop never stops on a negative energy (its stopping test; the
+  // stall of issue 6): the wrapper shifts the costs, so this returns, with
+  // the native solver's energy.
+  std::vector<std::size_t> c = q.init;
+  alpha_expansion(q.edges, q.w, q.cost, c);
+  EXPECT_LT(potts_energy(q.edges, q.w, q.cost, c), 0.0);
+  EXPECT_NEAR(potts_energy(q.edges, q.w, q.cost, c), potts_energy(q.edges, q.w, q.cost, b), 1e-9);
+  auto throws = [](Potts x, std::vector<std::size_t> l) {
+    EXPECT_THROW(alpha_expansion_bk(x.edges, x.w, x.cost, l), std::invalid_argument);
+  };
+  Potts bad = p;
+  bad.cost[1][3] = std::nan("");
+  throws(bad, p.init);
+  bad = p;
+  bad.w[0] = -1;
+  throws(bad, p.init);
+  bad = p;
+  bad.edges[0].second = 999;
+  throws(bad, p.init);
+  std::vector<std::size_t> l = p.init;
+  l[0] = 4;
+  throws(p, l);
+  ExpansionOptions opt;
+  opt.resolution = 0;
+  EXPECT_THROW(alpha_expansion_bk(p.edges, p.w, p.cost, l = p.init, opt), std::invalid_argument);
 }
 
 namespace {
@@ -245,6 +357,24 @@ TEST(Classification3D, MrfBeatsCodebookKnnAloneOnTinyScenes) {
   EXPECT_GT(recs[2]["metrics"]["recall.car"].get<double>(), recs[1]["metrics"]["recall.car"].get<double>() + 0.04);
   EXPECT_LT(recs[2]["metrics"]["energy_final"].get<double>(), recs[2]["metrics"]["energy_initial"].get<double>());
   EXPECT_LT(recs[1]["metrics"]["energy_final"].get<double>(), recs[1]["metrics"]["energy_initial"].get<double>());
+  // Per-cycle energies (native solver): one entry per test scene, from the
+  // argmax labelling's energy, never increasing, converged.
+  for (int v = 1; v <= 2; ++v) {
+    const auto& en = recs[v]["energies"];
+    ASSERT_EQ(en.size(), 2u);
+    double first = 0, last = 0;
+    for (const auto& sc : en) {
+      EXPECT_TRUE(sc["converged"].get<bool>());
+      const auto& c = sc["cycles"];
+      ASSERT_GE(c.size(), 2u);
+      for (size_t k = 1; k < c.size(); ++k) EXPECT_LE(c[k].get<double>(), c[k - 1].get<double>() + 1e-9);
+      first += c.front().get<double>();
+      last += c.back().get<double>();
+    }
+    EXPECT_NEAR(first, recs[v]["metrics"]["energy_initial"].get<double>(), 1e-6);
+    EXPECT_NEAR(last, recs[v]["metrics"]["energy_final"].get<double>(), 1e-6);
+    EXPECT_EQ(recs[v]["metrics"]["unconverged_scenes"].get<double>(), 0.0);
+  }
   // Determinism: the same suite gives the same labels, on one thread too.
   const json rep2 = run_text(kSuite, 1);
   EXPECT_EQ(rep2["records"][1]["confusion"], recs[1]["confusion"]);
