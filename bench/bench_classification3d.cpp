@@ -1,15 +1,18 @@
 // Range-scan classification costs (issue 6 targets: k-NN against a
 // 600-entry codebook at 100k polygons < 1 s; alpha-expansion on 100k nodes
 // with 6 labels < 2 s): scan simulation (CGAL AABB ray casting) plus
-// reconstruction, codebook k-NN and CGAL alpha-expansion at 10k, 100k and
-// 500k polygons / nodes. Inputs are seeded random (histograms, costs).
+// reconstruction, codebook k-NN and alpha-expansion (native over libmaxflow
+// and CGAL's, side by side) at 10k, 100k and 500k polygons / nodes. Inputs are seeded random (histograms, costs).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "classifiers/scan_classifier.hpp"
 #include "datasets/range_scan.hpp"
+#include "descriptors/descriptor3d.hpp"
+#include "harness/registry.hpp"
 
 namespace {
 
@@ -59,33 +62,131 @@ void BM_CodebookKnn(benchmark::State& st) {
 }
 BENCHMARK(BM_CodebookKnn)->Arg(10000)->Arg(100000)->Arg(500000)->Unit(benchmark::kMillisecond);
 
-// A 4-connected grid of n nodes, 6 labels, random data costs, Potts weight log 15.
-void BM_AlphaExpansion(benchmark::State& st) {
-  const int n = static_cast<int>(st.range(0)), w = 400, L = fb::kScanClasses;
+// A 4-connected grid of n nodes, 6 labels, random data costs U(0, 4), Potts
+// weight log 15 (the paper's phi_L / phi_S): harder than a scene's costs,
+// whose argmax is mostly right. Solvers side by side on the same problem:
+// 0 = native expansion over libmaxflow (the default), 1 = CGAL with Boost's
+// adjacency_list, 2 = CGAL with Boost's compressed_sparse_row.
+struct GridPotts {
+  fb::Edges edges;
+  std::vector<double> w;
+  std::vector<std::vector<double>> cost;
+  std::vector<std::size_t> init;
+};
+GridPotts grid_potts(int n) {
+  const int width = 400, L = fb::kScanClasses;
+  GridPotts p;
   std::mt19937_64 g(4);
   std::uniform_real_distribution<double> u(0, 4);
-  std::vector<std::vector<double>> cost(L, std::vector<double>(n));
-  for (auto& r : cost)
+  p.cost.assign(L, std::vector<double>(n));
+  for (auto& r : p.cost)
     for (auto& x : r) x = u(g);
-  fb::Edges edges;
   for (int i = 0; i < n; ++i) {
-    if ((i + 1) % w != 0 && i + 1 < n) edges.emplace_back(i, i + 1);
-    if (i + w < n) edges.emplace_back(i, i + w);
+    if ((i + 1) % width != 0 && i + 1 < n) p.edges.emplace_back(i, i + 1);
+    if (i + width < n) p.edges.emplace_back(i, i + width);
   }
-  const std::vector<double> wt(edges.size(), std::log(15.0));
-  std::vector<std::size_t> init(n);
+  p.w.assign(p.edges.size(), std::log(15.0));
+  p.init.resize(n);
   for (int i = 0; i < n; ++i) {
     int b = 0;
     for (int l = 1; l < L; ++l)
-      if (cost[l][i] < cost[b][i]) b = l;
-    init[i] = b;
+      if (p.cost[l][i] < p.cost[b][i]) b = l;
+    p.init[i] = b;
   }
+  return p;
+}
+
+void BM_AlphaExpansion(benchmark::State& st) {
+  const int solver = static_cast<int>(st.range(0)), n = static_cast<int>(st.range(1));
+  const GridPotts p = grid_potts(n);
+  double energy = 0, cycles = 0;
   for (auto _ : st) {
-    std::vector<std::size_t> labels = init;
-    benchmark::DoNotOptimize(fb::alpha_expansion(edges, wt, cost, labels));
+    std::vector<std::size_t> labels = p.init;
+    if (solver == 0) {
+      const fb::ExpansionStats s = fb::alpha_expansion_bk(p.edges, p.w, p.cost, labels);
+      cycles = s.cycles;
+    } else {
+      fb::alpha_expansion(p.edges, p.w, p.cost, labels,
+                          solver == 1 ? fb::MaxFlowGraph::AdjacencyList : fb::MaxFlowGraph::CompressedSparseRow);
+    }
+    energy = fb::potts_energy(p.edges, p.w, p.cost, labels);
+    benchmark::DoNotOptimize(energy);
   }
+  st.counters["energy"] = energy;
+  st.counters["energy_initial"] = fb::potts_energy(p.edges, p.w, p.cost, p.init);
+  if (solver == 0) st.counters["cycles"] = cycles;
   st.SetItemsProcessed(st.iterations() * n);
 }
-BENCHMARK(BM_AlphaExpansion)->Arg(10000)->Arg(100000)->Arg(500000)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_AlphaExpansion)
+    ->ArgNames({"solver", "nodes"})
+    ->Args({0, 10000})->Args({0, 100000})->Args({0, 500000})
+    ->Args({1, 10000})->Args({1, 100000})->Args({1, 500000})
+    ->Args({2, 10000})->Args({2, 100000})
+    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The MRF of a real pipeline: a simulated-scans test scene (tiny ~11k,
+// medium ~145k polygons), LSH (0.8 m) and a knn-codebook trained on one
+// training scene give P^s; the smoother (mrf.alpha-expansion, the paper's
+// parameters) runs on the scene's polygon adjacency. Arg 0: solver (0 bk,
+// 1 cgal), arg 1: 0 tiny, 1 medium. The setup (scan, LSH, codebook) is not timed.
+struct SceneMrf {
+  fb::ScanSplit split;
+  cv::Mat ps;
+};
+const SceneMrf& scene_mrf(int size) {
+  static std::map<int, SceneMrf> cache;
+  auto it = cache.find(size);
+  if (it != cache.end()) return it->second;
+  const auto& reg = fb::builtin_registry();
+  const auto ds = reg.create<fb::ScanDataset>(reg.resolve(
+      fb::json{{"name", "simulated-scans"}, {"params", {{"size", size ? "medium" : "tiny"}, {"train_scenes", 1}, {"test_scenes", 1}}}},
+      "scanset3d", "$"));
+  SceneMrf m;
+  m.split = ds->load(7);
+  const auto desc = reg.create<fb::Descriptor3D>(
+      reg.resolve(fb::json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}, "descriptor3d", "$"));
+  auto describe = [&](const fb::ScanPolygons& p) {
+    fb::Cloud c;
+    c.points = p.centroid;
+    c.normals = p.normal;
+    std::vector<int> all(p.size());
+    for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    fb::Described3D d = desc->compute(c, all, 0.0);
+    fb::ScanFeatures f;
+    f.polygons = &p;
+    f.lsh = d.descriptors;
+    f.valid = d.valid;
+    return f;
+  };
+  const std::vector<fb::ScanFeatures> train{describe(m.split.train[0].polygons)};
+  const auto model = reg.create<fb::PolygonClassifier>(reg.resolve("knn-codebook", "classifier3d", "$"))
+                         ->train(train, fb::kScanClasses, 1);
+  m.ps = model->predict(describe(m.split.test[0].polygons));
+  return cache.emplace(size, std::move(m)).first->second;
+}
+
+void BM_MrfScene(benchmark::State& st) {
+  const SceneMrf& m = scene_mrf(static_cast<int>(st.range(1)));
+  const auto& reg = fb::builtin_registry();
+  const auto sm = reg.create<fb::LabelSmoother>(reg.resolve(
+      fb::json{{"name", "mrf.alpha-expansion"}, {"params", {{"solver", st.range(0) == 0 ? "bk" : "cgal"}}}},
+      "classifier3d", "$"));
+  const fb::ScanPolygons& g = m.split.test[0].polygons;
+  fb::SmoothResult r;
+  for (auto _ : st) {
+    r = sm->smooth(g, m.ps, nullptr);
+    benchmark::DoNotOptimize(r.labels.data());
+  }
+  st.counters["polygons"] = static_cast<double>(g.size());
+  st.counters["edges"] = static_cast<double>(g.edge_count());
+  st.counters["energy"] = r.energy_final;
+  st.counters["energy_initial"] = r.energy_initial;
+  if (!r.cycle_energies.empty()) st.counters["cycles"] = static_cast<double>(r.cycle_energies.size() - 1);
+  st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(g.size()));
+}
+BENCHMARK(BM_MrfScene)
+    ->ArgNames({"solver", "medium"})
+    ->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
