@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -195,27 +196,39 @@ std::string human_summary(const json& report) {
      << report["summary"]["cases"].get<long>() << " cases, " << report["summary"]["failed"].get<long>()
      << " failed, " << std::fixed << std::setprecision(1) << report["provenance"]["wall_s"].get<double>() << " s on "
      << report["provenance"]["threads"].get<int>() << " threads\n";
+  // A row's name: its components by role; the name column fits each task's longest.
+  auto row_name = [](const json& c) {
+    std::string name;
+    for (const char* role : {"detector", "descriptor", "classifier", "objects", "smoother", "peer", "filter"})
+      if (c["components"].contains(role)) name += (name.empty() ? "" : " + ") + c["components"][role]["name"].get<std::string>();
+    return name;
+  };
+  std::map<std::string, size_t> name_width;
+  for (const auto& c : report["components"]) {
+    size_t& w = name_width[c["label"].get<std::string>()];
+    w = std::max({w, size_t{36}, row_name(c).size()});
+  }
   std::string last_label;
   json columns;
+  int width = 36;
   for (const auto& c : report["components"]) {
     const std::string label = c["label"];
+    width = static_cast<int>(name_width[label]);
     if (label != last_label) {
       // Each task declares the metrics and the timing its summary shows
       // (ComponentInfo::extra["summary"]: {"metrics": [[name, header]...], "timing": key}).
       const ComponentInfo* info = builtin_registry().find(c["task"].get<std::string>(), "task");
       columns = info && info->extra.contains("summary") ? info->extra["summary"] : json{{"metrics", json::array()}};
       os << "\n[" << label << "] (" << c["task"].get<std::string>() << ")\n";
-      os << std::left << std::setw(38) << "  components" << std::right << std::setw(7) << "cases" << std::setw(7)
+      os << std::left << std::setw(width + 2) << "  components" << std::right << std::setw(7) << "cases" << std::setw(7)
          << "failed";
       for (const auto& m : columns["metrics"]) os << std::setw(11) << m[1].get<std::string>();
       if (columns.contains("timing")) os << std::setw(11) << "ms";
       os << "\n";
       last_label = label;
     }
-    std::string name;
-    for (const char* role : {"detector", "descriptor", "classifier", "filter"})
-      if (c["components"].contains(role)) name += (name.empty() ? "" : " + ") + c["components"][role]["name"].get<std::string>();
-    os << "  " << std::left << std::setw(36) << name << std::right << std::setw(7) << c["cases"].get<long>()
+    const std::string name = row_name(c);
+    os << "  " << std::left << std::setw(width) << name << std::right << std::setw(7) << c["cases"].get<long>()
        << std::setw(7) << c["failed"].get<long>();
     for (const auto& m : columns["metrics"]) {
       const auto& mm = c["mean_metrics"];
