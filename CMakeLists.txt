@@ -90,6 +90,7 @@ add_library(featbench_core STATIC
   classifiers/scan_classifiers.cpp
   classifiers/object_features.cpp
   classifiers/alpha_expansion_cgal.cpp
+  classifiers/cgal_classification.cpp
   harness/task_classification3d.cpp
   classifiers/hmm.cpp
   classifiers/place_votes.cpp
@@ -120,6 +121,13 @@ set(FB_PCL_SOURCES datasets/io3d_pcl.cpp descriptors/features3d_pcl.cpp detector
 set_source_files_properties(${FB_PCL_SOURCES} PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
 target_link_libraries(featbench_core PRIVATE pcl_common pcl_io pcl_features pcl_keypoints pcl_search pcl_kdtree
   pcl_filters pcl_octree)
+
+# CGAL Classification (header-only, like the other CGAL files: CGAL::CGAL is not
+# linked). Its Point_set_feature_generator needs Eigen (CGAL_EIGEN3_ENABLED);
+# CGAL_LINKED_WITH_TBB turns on its parallel code paths (TBB is linked already).
+# Only this file includes the Classification headers (heavy to compile).
+set_source_files_properties(classifiers/cgal_classification.cpp PROPERTIES
+  COMPILE_DEFINITIONS "CGAL_EIGEN3_ENABLED;CGAL_LINKED_WITH_TBB")
 
 add_executable(featbench harness/main.cpp)
 target_link_libraries(featbench PRIVATE featbench_core CLI11::CLI11)

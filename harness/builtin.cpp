@@ -8,6 +8,7 @@
 #include "harness/transforms3d.hpp"
 #include "classifiers/place_recognition.hpp"
 #include "classifiers/scan_classifier.hpp"
+#include "classifiers/scene_classifier.hpp"
 #include "datasets/range_scan.hpp"
 #include "datasets/places.hpp"
 #include "descriptors/descriptor2d.hpp"
@@ -56,6 +57,7 @@ void register_builtin_components(Registry& r) {
   register_scan_datasets(r);
   register_scan_classifiers(r);
   register_object_features(r);
+  register_cgal_classification(r);
   // tasks
   register_repeatability2d(r);
   register_matching2d(r);

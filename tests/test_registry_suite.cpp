@@ -8,6 +8,7 @@
 #include "datasets/edges2d.hpp"
 #include "classifiers/place_recognition.hpp"
 #include "classifiers/scan_classifier.hpp"
+#include "classifiers/scene_classifier.hpp"
 #include "datasets/images2d.hpp"
 #include "datasets/places.hpp"
 #include "descriptors/descriptor2d.hpp"
@@ -46,7 +47,8 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("edgeset2d"), (std::vector<std::string>{"synthetic-edges"}));
   EXPECT_EQ(r.names("dataset-places"), (std::vector<std::string>{"synthetic-places"}));
   EXPECT_EQ(r.names("classifier"), (std::vector<std::string>{"hmm", "place-votes"}));
-  EXPECT_EQ(r.names("classifier3d"), (std::vector<std::string>{"knn-codebook", "mrf.alpha-expansion", "object-features"}));
+  EXPECT_EQ(r.names("classifier3d"), (std::vector<std::string>{"cgal.random-forest", "knn-codebook", "mrf.alpha-expansion",
+                                                               "object-features"}));
   EXPECT_EQ(r.names("scanset3d"), (std::vector<std::string>{"simulated-scans"}));
 }
 
@@ -77,6 +79,7 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
       if (role == kRolePolygonClassifier) EXPECT_NE(r.create<PolygonClassifier>(ref), nullptr);
       else if (role == kRoleLabelSmoother) EXPECT_NE(r.create<LabelSmoother>(ref), nullptr);
       else if (role == kRoleObjectClassifier) EXPECT_NE(r.create<ObjectClassifier>(ref), nullptr);
+      else if (role == kRoleSceneClassifier) EXPECT_NE(r.create<SceneClassifier>(ref), nullptr);
       else ADD_FAILURE() << c->name << ": classifier3d without a known role";
     }
     if (c->kind == "scanset3d") EXPECT_NE(r.create<ScanDataset>(ref), nullptr);
