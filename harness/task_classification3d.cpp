@@ -5,7 +5,10 @@
 // described by a Descriptor3D (default: lsh, 0.8 m cube as the paper) over
 // the surface of polygon centroids with their sensor-facing normals. The
 // polygon classifier is trained once; one record for the classifier alone
-// (labels: argmax of P^s) and one per label smoother (e.g. + MRF).
+// (labels: argmax of P^s) and one per label smoother (e.g. + MRF). Peers
+// ("peers": scene classifiers with features of their own, e.g.
+// cgal.random-forest) are trained and tested on the same scenes, one record
+// each (variant: the peer's label); a peer that throws fails its own record.
 //
 // Metrics (DESIGN.md, Semantic3D's definitions): the confusion matrix c
 // indexed [truth][predicted] over all test polygons; per class
@@ -20,6 +23,7 @@
 #include <optional>
 
 #include "classifiers/scan_classifier.hpp"
+#include "classifiers/scene_classifier.hpp"
 #include "descriptors/descriptor3d.hpp"
 #include "harness/pairs2d.hpp"
 #include "harness/task.hpp"
@@ -50,6 +54,7 @@ class Plan final : public TaskPlan {
   std::string label;
   ComponentRef dataset_ref, descriptor_ref, classifier_ref;
   std::vector<ComponentRef> smoothers;
+  std::vector<ComponentRef> peers;  // scene classifiers run side by side
   std::optional<ComponentRef> objects_ref;
   std::shared_ptr<ScanDataset> dataset;
   struct Variant {
@@ -68,7 +73,7 @@ class Plan final : public TaskPlan {
   }
   const Registry* reg = nullptr;
 
-  size_t case_count() const override { return variants().size(); }
+  size_t case_count() const override { return variants().size() + peers.size(); }
   void check_data() const override {}
 
   static ScanFeatures describe(const Descriptor3D& d, const ScanPolygons& p, Ms* ms) {
@@ -89,27 +94,86 @@ class Plan final : public TaskPlan {
     return f;
   }
 
-  json base_record(const Variant& v) const {
-    const std::string& variant = v.name;
+  json record_for(const std::string& variant, json components) const {
     json rec = new_record("classification3d", label, label + "/" + variant + "/" + dataset_ref.name);
-    rec["components"] = {{"descriptor", descriptor_ref.to_json()}, {"classifier", classifier_ref.to_json()}};
-    if (v.smoother >= 0) rec["components"]["smoother"] = smoothers[v.smoother].to_json();
-    if (v.objects) rec["components"]["objects"] = objects_ref->to_json();
+    rec["components"] = std::move(components);
     rec["dataset"] = {{"name", dataset_ref.name}, {"params", dataset_ref.params.values()}, {"item", "test"}};
     rec["transform"] = {{"name", "none"}, {"params", json::object()}, {"level", nullptr}};
     rec["variant"] = variant;
     return rec;
   }
+  json base_record(const Variant& v) const {
+    json rec = record_for(v.name, {{"descriptor", descriptor_ref.to_json()}, {"classifier", classifier_ref.to_json()}});
+    if (v.smoother >= 0) rec["components"]["smoother"] = smoothers[v.smoother].to_json();
+    if (v.objects) rec["components"]["objects"] = objects_ref->to_json();
+    return rec;
+  }
+  json peer_record(size_t k) const { return record_for(component_label(peers[k]), {{"classifier", peers[k].to_json()}}); }
+
+  // Confusion, per-class and overall metrics of labels[k] (one per polygon
+  // of split.test[k]), and the scene/polygon counts.
+  static void score(json& rec, const ScanSplit& split, const std::vector<std::vector<int>>& labels) {
+    std::vector<std::vector<double>> conf(kScanClasses, std::vector<double>(kScanClasses, 0));
+    double train_polys = 0, test_polys = 0;
+    for (const auto& sc : split.train) train_polys += static_cast<double>(sc.polygons.size());
+    for (size_t k = 0; k < split.test.size(); ++k) {
+      test_polys += static_cast<double>(split.test[k].polygons.size());
+      for (size_t i = 0; i < labels[k].size(); ++i) conf[split.test[k].polygons.label[i]][labels[k][i]] += 1;
+    }
+    classification_metrics(rec, conf);
+    set_metric(rec, "train_scenes", static_cast<double>(split.train.size()), "");
+    set_metric(rec, "test_scenes", static_cast<double>(split.test.size()), "");
+    set_metric(rec, "train_polygons", train_polys, "");
+    set_metric(rec, "test_polygons", test_polys, "");
+  }
+
+  // Peer k trained on the training scenes and run on every test scene.
+  json run_peer(size_t k, const ScanSplit& split, const Ms& data_ms, std::uint64_t seed) const {
+    json rec = peer_record(k);
+    try {
+      const auto peer = reg->create<SceneClassifier>(peers[k]);
+      std::vector<const ScanPolygons*> train;
+      for (const auto& sc : split.train) train.push_back(&sc.polygons);
+      Clock clk_train;
+      const auto model = peer->train(train, kScanClasses, mix_seed(seed, "classifier3d:" + peers[k].key()));
+      const Ms train_ms = clk_train.read();
+      std::vector<std::vector<int>> labels;
+      Clock clk_pred;
+      for (const auto& sc : split.test) {
+        labels.push_back(model->predict(sc.polygons));
+        if (labels.back().size() != sc.polygons.size())
+          throw std::logic_error(peers[k].name + ": " + std::to_string(labels.back().size()) + " labels for " +
+                                 std::to_string(sc.polygons.size()) + " polygons");
+        for (int l : labels.back())
+          if (l < 0 || l >= kScanClasses) throw std::logic_error(peers[k].name + ": label " + std::to_string(l) + " out of range");
+      }
+      const Ms predict_ms = clk_pred.read();
+      score(rec, split, labels);
+      set_metric(rec, "features", static_cast<double>(model->features()), "");
+      rec["timing"] = {{"scenes", timing_of(data_ms)},
+                       {"train", timing_of(train_ms)},
+                       {"predict", timing_of(predict_ms)},
+                       {"inference", timing_of(predict_ms)}};
+    } catch (const std::exception& e) {
+      fail_record(rec, e.what());
+    }
+    return rec;
+  }
 
   std::vector<json> run(const RunSettings& s, Progress& progress) override {
     const std::vector<Variant> vars = variants();
-    progress.add_total(static_cast<long>(3 + vars.size()));
-    std::vector<json> out;
+    progress.add_total(static_cast<long>(3 + vars.size() + peers.size()));
+    std::vector<json> out, peer_out;
     try {
       Clock clk_data;
       const ScanSplit split = dataset->load(mix_seed(s.seed, "scanset3d:" + dataset_ref.key()));
       const Ms data_ms = clk_data.read();
       progress.tick();
+      // Peers first, on their own: a failure of the MMM pipeline below does not fail them.
+      for (size_t k = 0; k < peers.size(); ++k) {
+        peer_out.push_back(run_peer(k, split, data_ms, s.seed));
+        progress.tick();
+      }
       const auto desc = reg->create<Descriptor3D>(descriptor_ref);
       Ms describe_train_ms{0, 0}, describe_test_ms{0, 0};
       std::vector<ScanFeatures> train, test;
@@ -147,14 +211,7 @@ class Plan final : public TaskPlan {
       }
       progress.tick();
       auto finish = [&](json& rec, const std::vector<std::vector<int>>& labels, Ms extra_ms, const char* extra_key) {
-        std::vector<std::vector<double>> conf(kScanClasses, std::vector<double>(kScanClasses, 0));
-        for (size_t k = 0; k < test.size(); ++k)
-          for (size_t i = 0; i < labels[k].size(); ++i) conf[test[k].polygons->label[i]][labels[k][i]] += 1;
-        classification_metrics(rec, conf);
-        set_metric(rec, "train_scenes", static_cast<double>(train.size()), "");
-        set_metric(rec, "test_scenes", static_cast<double>(test.size()), "");
-        set_metric(rec, "train_polygons", static_cast<double>(train_polys), "");
-        set_metric(rec, "test_polygons", static_cast<double>(test_polys), "");
+        score(rec, split, labels);
         set_metric(rec, "codebook_entries", static_cast<double>(model->entries()), "");
         json t = json::object();
         t["scenes"] = timing_of(data_ms);
@@ -216,7 +273,13 @@ class Plan final : public TaskPlan {
         fail_record(rec, e.what());
         out.push_back(rec);
       }
+      for (size_t k = peer_out.size(); k < peers.size(); ++k) {
+        json rec = peer_record(k);
+        fail_record(rec, e.what());
+        peer_out.push_back(rec);
+      }
     }
+    out.insert(out.end(), peer_out.begin(), peer_out.end());
     return out;
   }
 };
@@ -226,7 +289,7 @@ class Classification3D final : public Task {
   std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet&,
                                  const Registry& reg) const override {
     check_task_keys(spec, path, "classification3d",
-                    {"task", "label", "dataset", "descriptor", "classifier", "smoothers", "objects", "options"});
+                    {"task", "label", "dataset", "descriptor", "classifier", "smoothers", "objects", "peers", "options"});
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("classification3d"));
@@ -246,6 +309,12 @@ class Classification3D final : public Task {
         if (reg.find(plan->smoothers[k].name, "classifier3d")->extra.value("role", "") != kRoleLabelSmoother)
           throw InputError(path + ".smoothers[" + std::to_string(k) + "]",
                            plan->smoothers[k].name + " is not a label smoother");
+    }
+    if (spec.contains("peers")) {
+      plan->peers = parse_component_list(spec, "peers", Kind<SceneClassifier>::name, path, reg, false);
+      for (size_t k = 0; k < plan->peers.size(); ++k)
+        if (reg.find(plan->peers[k].name, "classifier3d")->extra.value("role", "") != kRoleSceneClassifier)
+          throw InputError(path + ".peers[" + std::to_string(k) + "]", plan->peers[k].name + " is not a scene classifier");
     }
     if (spec.contains("objects")) {
       plan->objects_ref = reg.resolve(spec["objects"], Kind<ObjectClassifier>::name, path + ".objects");
@@ -295,12 +364,12 @@ void register_classification3d(Registry& r) {
   ComponentInfo i;
   i.name = "classification3d";
   i.doc = "range-scan polygon classification (MMM seed): confusion, per-class precision/recall/IoU, overall accuracy, "
-          "mean IoU; classifier alone vs with each label smoother";
+          "mean IoU; classifier alone vs with each label smoother, and peer scene classifiers on the same scenes";
   i.origin = "native";
   json m = {{"overall_accuracy", "higher"}, {"mean_iou", "higher"},       {"train_scenes", "none"},
             {"test_scenes", "none"},       {"train_polygons", "none"},   {"test_polygons", "none"},
             {"codebook_entries", "none"},  {"energy_initial", "lower"},  {"energy_final", "lower"},
-            {"object_entries", "none"},    {"test_segments", "none"}};
+            {"object_entries", "none"},    {"test_segments", "none"},   {"features", "none"}};
   for (const auto& c : scan_class_names()) {
     m["precision." + c] = "higher";
     m["recall." + c] = "higher";

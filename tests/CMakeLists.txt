@@ -17,6 +17,7 @@ add_executable(featbench_tests
   test_hmm.cpp
   test_places.cpp
   test_classification3d.cpp
+  test_cgal_classification.cpp
 )
 target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree)
 # The one test file that calls PCL directly (featbench's wrappers against PCL).
