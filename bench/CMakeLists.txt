@@ -4,4 +4,4 @@ target_link_libraries(featbench_bench PRIVATE featbench_core benchmark::benchmar
 # benchmarks compiling and running; the targets themselves are read from a full
 # run (README: Benchmarks), never asserted by a timed test.
 add_test(NAME bench_smoke COMMAND featbench_bench --benchmark_min_time=0.01
-  "--benchmark_filter=^(BM_Detect/.*/320|BM_Describe/.*/1000|BM_Match_.*/1000|BM_Repeatability_featbench/1000|BM_Repeatability_opencv/1000|BM_Calibration.*|BM_Hmm.*/1000|BM_Edges/.*/256|BM_(Normals|Local|Keypoints)/.*/10000|BM_Repeatability3D/10000|BM_ScanSimulateReconstruct/300|BM_CodebookKnn/10000|BM_AlphaExpansion/10000/iterations:1)$")
+  "--benchmark_filter=^(BM_Detect/.*/320|BM_Describe/.*/1000|BM_Match_.*/1000|BM_Repeatability_featbench/1000|BM_Repeatability_opencv/1000|BM_Calibration.*|BM_Hmm.*/1000|BM_Edges/.*/256|BM_(Normals|Local|Keypoints)/.*/10000|BM_Repeatability3D/10000|BM_ScanSimulateReconstruct/300|BM_CodebookKnn/10000|BM_AlphaExpansion/10000/iterations:1|BM_CgalForestPredict/300/0)$")

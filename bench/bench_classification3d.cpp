@@ -3,12 +3,15 @@
 // with 6 labels < 2 s): scan simulation (CGAL AABB ray casting) plus
 // reconstruction, codebook k-NN and CGAL alpha-expansion at 10k, 100k and
 // 500k polygons / nodes. Inputs are seeded random (histograms, costs).
+// The CGAL Classification peer (cgal.random-forest): features + forest
+// (+ graph-cut) on one simulated scan, trained on another.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <random>
 
 #include "classifiers/scan_classifier.hpp"
+#include "classifiers/scene_classifier.hpp"
 #include "datasets/range_scan.hpp"
 
 namespace {
@@ -87,5 +90,24 @@ void BM_AlphaExpansion(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * n);
 }
 BENCHMARK(BM_AlphaExpansion)->Arg(10000)->Arg(100000)->Arg(500000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// cgal.random-forest predict (CGAL's features of the test scan, the forest,
+// regularization none (0) or graphcut (1)) on a scan of range(0) lines x
+// range(0) / 5 beams.
+void BM_CgalForestPredict(benchmark::State& st) {
+  const fb::SceneSpec spec{4, 2, 5, 8, 6, 30};
+  fb::ScannerSpec sp;
+  sp.lines = static_cast<int>(st.range(0));
+  sp.beams = sp.lines / 5;
+  const fb::ScanPolygons train = fb::reconstruct(fb::simulate_scan(fb::make_scene(spec, 3), sp, 1), 1.5);
+  const fb::ScanPolygons test = fb::reconstruct(fb::simulate_scan(fb::make_scene(spec, 4), sp, 2), 1.5);
+  const auto& reg = fb::builtin_registry();
+  const fb::json ref{{"name", "cgal.random-forest"}, {"params", {{"regularization", st.range(1) ? "graphcut" : "none"}}}};
+  const auto model = reg.create<fb::SceneClassifier>(reg.resolve(ref, "classifier3d", "$"))->train({&train}, fb::kScanClasses, 1);
+  for (auto _ : st) benchmark::DoNotOptimize(model->predict(test));
+  st.counters["polygons"] = static_cast<double>(test.size());
+  st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(test.size()));
+}
+BENCHMARK(BM_CgalForestPredict)->Args({300, 0})->Args({300, 1})->Args({600, 0})->Args({600, 1})->Unit(benchmark::kMillisecond);
 
 }  // namespace
