@@ -177,15 +177,8 @@ class Plan final : public TaskPlan {
       const auto desc = reg->create<Descriptor3D>(descriptor_ref);
       Ms describe_train_ms{0, 0}, describe_test_ms{0, 0};
       std::vector<ScanFeatures> train, test;
-      size_t train_polys = 0, test_polys = 0;
-      for (const auto& sc : split.train) {
-        train.push_back(describe(*desc, sc.polygons, &describe_train_ms));
-        train_polys += sc.polygons.size();
-      }
-      for (const auto& sc : split.test) {
-        test.push_back(describe(*desc, sc.polygons, &describe_test_ms));
-        test_polys += sc.polygons.size();
-      }
+      for (const auto& sc : split.train) train.push_back(describe(*desc, sc.polygons, &describe_train_ms));
+      for (const auto& sc : split.test) test.push_back(describe(*desc, sc.polygons, &describe_test_ms));
       progress.tick();
       const auto clf = reg->create<PolygonClassifier>(classifier_ref);
       Clock clk_train;
