@@ -50,10 +50,10 @@ std::vector<std::pair<int, float>> KdTree3::knn(const Eigen::Vector3f& q, int k)
   return out;
 }
 
-std::vector<std::pair<int, float>> KdTree3::radius(const Eigen::Vector3f& q, float r) const {
+std::vector<std::pair<int, float>> KdTree3::radius(const Eigen::Vector3f& q, float r, bool sorted) const {
   std::vector<std::pair<int, float>> m;
   nanoflann::SearchParams params;
-  params.sorted = true;
+  params.sorted = sorted;
   impl_->tree.radiusSearch(q.data(), r * r, m, params);
   return m;
 }

@@ -32,8 +32,9 @@ class KdTree3 {
   KdTree3& operator=(const KdTree3&) = delete;
   // k nearest (index, squared distance), nearest first.
   std::vector<std::pair<int, float>> knn(const Eigen::Vector3f& q, int k) const;
-  // All within radius (index, squared distance), nearest first.
-  std::vector<std::pair<int, float>> radius(const Eigen::Vector3f& q, float r) const;
+  // All within radius (index, squared distance), nearest first; with
+  // sorted = false in the tree's traversal order (deterministic, cheaper).
+  std::vector<std::pair<int, float>> radius(const Eigen::Vector3f& q, float r, bool sorted = true) const;
   size_t size() const;
 
  private:

@@ -19,6 +19,9 @@
 // a non-finite normal, or no neighbour in its cube, gets an invalid
 // descriptor. Computed in double precision so that bin assignment does not
 // depend on rounding of the frame.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <cmath>
 
 #include "descriptors/descriptor3d.hpp"
@@ -42,30 +45,35 @@ class Lsh final : public Descriptor3D {
     KdTree3 tree(surface.points);
     const Eigen::Vector3d u = up_;
     const Eigen::Vector3d ex = std::fabs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-    for (size_t k = 0; k < kps.size(); ++k) {
-      const Eigen::Vector3d n = surface.normals[kps[k]].cast<double>();
-      if (!n.allFinite() || n.norm() < 1e-12) continue;
-      Eigen::Vector3d y = n.normalized().cross(u);
-      if (y.norm() < 1e-6) y = u.cross(ex);
-      y.normalize();
-      const Eigen::Vector3d x = y.cross(u).normalized();  // = (n x u) x u, normalised
-      const Eigen::Vector3d t = surface.points[kps[k]].cast<double>();
-      float* row = out.descriptors.ptr<float>(static_cast<int>(k));
-      int count = 0;
-      for (const auto& [j, d2] : tree.radius(surface.points[kps[k]], static_cast<float>(half * std::sqrt(3.0) * 1.0001))) {
-        const Eigen::Vector3d q = surface.points[j].cast<double>() - t;
-        const double a = q.dot(x) + half, b = q.dot(y) + half, c = q.dot(u) + half;
-        if (a < 0 || b < 0 || c < 0 || a >= s || b >= s || c >= s) continue;
-        const int ia = std::min(d_ - 1, static_cast<int>(a / s * d_));
-        const int ib = std::min(d_ - 1, static_cast<int>(b / s * d_));
-        const int ic = std::min(d_ - 1, static_cast<int>(c / s * d_));
-        row[(ic * d_ + ib) * d_ + ia] += 1.f;
-        ++count;
+    // Keypoints in parallel: each row is written by one task, and a row's bins
+    // are integer counts (exact in float whatever the order), so the result
+    // does not depend on the thread count.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, kps.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+      for (size_t k = range.begin(); k < range.end(); ++k) {
+        const Eigen::Vector3d n = surface.normals[kps[k]].cast<double>();
+        if (!n.allFinite() || n.norm() < 1e-12) continue;
+        Eigen::Vector3d y = n.normalized().cross(u);
+        if (y.norm() < 1e-6) y = u.cross(ex);
+        y.normalize();
+        const Eigen::Vector3d x = y.cross(u).normalized();  // = (n x u) x u, normalised
+        const Eigen::Vector3d t = surface.points[kps[k]].cast<double>();
+        float* row = out.descriptors.ptr<float>(static_cast<int>(k));
+        int count = 0;
+        for (const auto& [j, d2] : tree.radius(surface.points[kps[k]], static_cast<float>(half * std::sqrt(3.0) * 1.0001), false)) {
+          const Eigen::Vector3d q = surface.points[j].cast<double>() - t;
+          const double a = q.dot(x) + half, b = q.dot(y) + half, c = q.dot(u) + half;
+          if (a < 0 || b < 0 || c < 0 || a >= s || b >= s || c >= s) continue;
+          const int ia = std::min(d_ - 1, static_cast<int>(a / s * d_));
+          const int ib = std::min(d_ - 1, static_cast<int>(b / s * d_));
+          const int ic = std::min(d_ - 1, static_cast<int>(c / s * d_));
+          row[(ic * d_ + ib) * d_ + ia] += 1.f;
+          ++count;
+        }
+        if (count == 0) continue;
+        for (int i = 0; i < d_ * d_ * d_; ++i) row[i] /= static_cast<float>(count);
+        out.valid[k] = 1;
       }
-      if (count == 0) continue;
-      for (int i = 0; i < d_ * d_ * d_; ++i) row[i] /= static_cast<float>(count);
-      out.valid[k] = 1;
-    }
+    });
     return out;
   }
 

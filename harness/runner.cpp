@@ -203,15 +203,41 @@ std::string human_summary(const json& report) {
       if (c["components"].contains(role)) name += (name.empty() ? "" : " + ") + c["components"][role]["name"].get<std::string>();
     return name;
   };
+  // Rows of one task with the same names (a component under several
+  // parameter sets) get the parameters that tell them apart.
+  const json& comps = report["components"];
+  std::vector<std::string> names(comps.size());
+  for (size_t i = 0; i < comps.size(); ++i) names[i] = row_name(comps[i]);
+  for (size_t i = 0; i < comps.size(); ++i) {
+    std::vector<size_t> same;
+    for (size_t j = 0; j < comps.size(); ++j)
+      if (row_name(comps[j]) == row_name(comps[i]) && comps[j]["label"] == comps[i]["label"]) same.push_back(j);
+    if (same.size() < 2) continue;
+    std::string extra;
+    for (auto role = comps[i]["components"].begin(); role != comps[i]["components"].end(); ++role) {
+      if (!role->contains("params") || !(*role)["params"].is_object()) continue;
+      for (auto it = (*role)["params"].begin(); it != (*role)["params"].end(); ++it) {
+        bool differs = false;
+        for (size_t j : same) {
+          const json& o = comps[j]["components"];
+          differs |= !o.contains(role.key()) || !o[role.key()].contains("params") ||
+                     o[role.key()]["params"].value(it.key(), json()) != *it;
+        }
+        if (differs) extra += (extra.empty() ? "" : ",") + it.key() + "=" + (it->is_string() ? it->get<std::string>() : it->dump());
+      }
+    }
+    if (!extra.empty()) names[i] += " [" + extra + "]";
+  }
   std::map<std::string, size_t> name_width;
-  for (const auto& c : report["components"]) {
-    size_t& w = name_width[c["label"].get<std::string>()];
-    w = std::max({w, size_t{36}, row_name(c).size()});
+  for (size_t i = 0; i < comps.size(); ++i) {
+    size_t& w = name_width[comps[i]["label"].get<std::string>()];
+    w = std::max({w, size_t{36}, names[i].size()});
   }
   std::string last_label;
   json columns;
   int width = 36;
-  for (const auto& c : report["components"]) {
+  for (size_t ci = 0; ci < comps.size(); ++ci) {
+    const json& c = comps[ci];
     const std::string label = c["label"];
     width = static_cast<int>(name_width[label]);
     if (label != last_label) {
@@ -227,7 +253,7 @@ std::string human_summary(const json& report) {
       os << "\n";
       last_label = label;
     }
-    const std::string name = row_name(c);
+    const std::string& name = names[ci];
     os << "  " << std::left << std::setw(width) << name << std::right << std::setw(7) << c["cases"].get<long>()
        << std::setw(7) << c["failed"].get<long>();
     for (const auto& m : columns["metrics"]) {
