@@ -52,6 +52,29 @@ void BM_ScanSimulateReconstruct(benchmark::State& st) {
 }
 BENCHMARK(BM_ScanSimulateReconstruct)->Arg(300)->Arg(900)->Arg(1800)->Unit(benchmark::kMillisecond);
 
+// LSH (0.8 m cube, the paper's) of every polygon of the scans above (the
+// classification3d task's description stage), on all threads.
+void BM_LshScan(benchmark::State& st) {
+  fb::SceneSpec spec{4, 2, 5, 8, 6, 30};
+  const fb::SceneMesh mesh = fb::make_scene(spec, 3);
+  fb::ScannerSpec sp;
+  sp.lines = static_cast<int>(st.range(0));
+  sp.beams = sp.lines / 5;
+  const fb::ScanPolygons p = fb::reconstruct(fb::simulate_scan(mesh, sp, 1), 1.5);
+  const auto& reg = fb::builtin_registry();
+  const auto desc = reg.create<fb::Descriptor3D>(
+      reg.resolve(fb::json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}, "descriptor3d", "$"));
+  fb::Cloud c;
+  c.points = p.centroid;
+  c.normals = p.normal;
+  std::vector<int> all(p.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  for (auto _ : st) benchmark::DoNotOptimize(desc->compute(c, all, 0.0).descriptors.data);
+  st.counters["polygons"] = static_cast<double>(p.size());
+  st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(p.size()));
+}
+BENCHMARK(BM_LshScan)->Arg(300)->Arg(900)->Arg(1800)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_CodebookKnn(benchmark::State& st) {
   fb::ScanPolygons th, qh;
   std::vector<fb::ScanFeatures> train{random_features(6 * 400, th, 1)};
