@@ -273,6 +273,13 @@ TEST(AlphaExpansion, NegativeCostsAreShiftedAndBadInputThrows) {
   alpha_expansion(q.edges, q.w, q.cost, c);
   EXPECT_LT(potts_energy(q.edges, q.w, q.cost, c), 0.0);
   EXPECT_NEAR(potts_energy(q.edges, q.w, q.cost, c), potts_energy(q.edges, q.w, q.cost, b), 1e-9);
+  // Capacities beyond int (resolution 1e-9: costs up to 3e9) take the long
+  // long graph; the result is the same labelling.
+  ExpansionOptions fine;
+  fine.resolution = 1e-9;
+  std::vector<std::size_t> d = p.init;
+  alpha_expansion_bk(p.edges, p.w, p.cost, d, fine);
+  EXPECT_EQ(d, a);
   auto throws = [](Potts x, std::vector<std::size_t> l) {
     EXPECT_THROW(alpha_expansion_bk(x.edges, x.w, x.cost, l), std::invalid_argument);
   };
