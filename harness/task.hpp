@@ -69,6 +69,11 @@ void set_metric(json& record, const std::string& name, double v, const std::stri
 // Timing entry from per-repetition samples.
 json timing_json(const std::vector<double>& wall_ms, const std::vector<double>& cpu_ms);
 void fail_record(json& record, const std::string& message);
+// Classification metrics of confusion matrix c[truth][predicted] over the
+// range-scan classes (harness/task_classification3d.cpp): per-class
+// precision / recall / IoU / polygons, overall_accuracy, mean_iou, and
+// rec["confusion"]. Returns rec.
+json classification_metrics(json& rec, const std::vector<std::vector<double>>& c);
 
 // Short display name of a component: its name, plus the parameters the suite set.
 std::string component_label(const ComponentRef& ref);

@@ -32,8 +32,6 @@
 
 namespace fb {
 
-json classification_metrics(json& rec, const std::vector<std::vector<double>>& c);
-
 namespace {
 
 // Process CPU time (every thread: the stages run in parallel), ms.

@@ -2,6 +2,7 @@
 // analytic ranges, the scanner and reconstruction, alpha-expansion against a
 // brute-force optimum (factor-2 Potts bound), and the classification3d task
 // (LSH + kNN codebook alone vs + MRF) on seeded tiny scenes.
+#include <CGAL/Classification/Evaluation.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "datasets/range_scan.hpp"
 #include "harness/runner.hpp"
 #include "harness/suite.hpp"
+#include "harness/task.hpp"
 
 using namespace fb;
 
@@ -387,6 +389,39 @@ TEST(Classification3D, MrfBeatsCodebookKnnAloneOnTinyScenes) {
   EXPECT_EQ(rep2["records"][1]["confusion"], recs[1]["confusion"]);
   EXPECT_EQ(rep2["records"][0]["confusion"], recs[0]["confusion"]);
   EXPECT_EQ(rep2["records"][2]["confusion"], recs[2]["confusion"]);
+}
+
+// featbench's metrics against CGAL's Classification::Evaluation on the same
+// labels (random, biased to the truth; class 5 neither true nor predicted, so
+// its IoU is undefined and mean IoU must skip it, as CGAL's does). CGAL's
+// confusion(a, b) counts items of result a and truth b (its arguments are
+// swapped relative to their names: DESIGN.md).
+TEST(Classification3D, MetricsAgreeWithCgalEvaluation) {
+  std::mt19937 rng(9);
+  std::vector<int> truth(5000), result(5000);
+  for (size_t i = 0; i < truth.size(); ++i) {
+    truth[i] = static_cast<int>(rng() % 5);
+    result[i] = rng() % 3 ? truth[i] : static_cast<int>(rng() % 5);
+  }
+  CGAL::Classification::Label_set labels;
+  for (int k = 0; k < kScanClasses; ++k) labels.add(scan_class_name(k));
+  CGAL::Classification::Evaluation ev(labels, truth, result);  // confusion() is not const in CGAL 5.5
+  std::vector<std::vector<double>> conf(kScanClasses, std::vector<double>(kScanClasses, 0));
+  for (size_t i = 0; i < truth.size(); ++i) conf[truth[i]][result[i]] += 1;
+  json rec = json::object();
+  classification_metrics(rec, conf);
+  const json& m = rec["metrics"];
+  EXPECT_NEAR(m["overall_accuracy"].get<double>(), ev.accuracy(), 1e-6);
+  EXPECT_NEAR(m["mean_iou"].get<double>(), ev.mean_intersection_over_union(), 1e-6);
+  for (int k = 0; k < 5; ++k) {
+    const std::string c = scan_class_name(k);
+    EXPECT_NEAR(m["precision." + c].get<double>(), ev.precision(labels[k]), 1e-6) << c;
+    EXPECT_NEAR(m["recall." + c].get<double>(), ev.recall(labels[k]), 1e-6) << c;
+    EXPECT_NEAR(m["iou." + c].get<double>(), ev.intersection_over_union(labels[k]), 1e-6) << c;
+    for (int j = 0; j < 5; ++j)
+      EXPECT_EQ(rec["confusion"]["matrix"][k][j].get<double>(), static_cast<double>(ev.confusion(labels[j], labels[k])));
+  }
+  EXPECT_TRUE(m["iou.person"].is_null());
 }
 
 TEST(Classification3D, BadInputNamesItsPath) {
