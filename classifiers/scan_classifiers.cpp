@@ -217,7 +217,7 @@ void register_scan_classifiers(Registry& r) {
                   "bk: native expansion loop over libmaxflow (integer capacities, per-cycle energies); cgal / cgal-csr: "
                   "CGAL::alpha_expansion_graphcut with Boost's adjacency_list / compressed_sparse_row max-flow")
         .add_double("resolution", 1e-6, 0.0, 1.0,
-                    "costs rounded to multiples of this before the max-flow (bk needs > 0; 0: CGAL on raw doubles)")
+                    "costs rounded to multiples of this before the max-flow (bk needs > 0; 0: CGAL without rounding)")
         .add_int("max_cycles", 100, 1, 100000, "bk: stop after this many expansion cycles (the record says if it converged)");
     i.check = [](const ParamSet& p, const std::string& path) {
       if (!(p.get_double("phi_l") > p.get_double("phi_s")))
