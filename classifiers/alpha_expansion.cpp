@@ -148,15 +148,13 @@ ExpansionStats alpha_expansion_bk(const Edges& edges, const std::vector<double>&
     st.converged = true;
     return st;
   }
-  // Each vertex's smallest cost is subtracted first (a constant per vertex:
-  // the minimiser does not change), so costs may be negative.
+  // Each vertex's smallest cost is subtracted first, so costs may be
+  // negative (a non-finite cost stays non-finite and is refused by quantise).
+  double constant = 0;
+  const std::vector<std::vector<double>> shifted = shift_costs_non_negative(cost, &constant);
   std::vector<std::vector<Cap>> qc(L, std::vector<Cap>(n));
-  for (size_t i = 0; i < n; ++i) {
-    double lo = cost[0][i];
-    for (size_t l = 1; l < L; ++l) lo = std::min(lo, cost[l][i]);
-    if (!std::isfinite(lo)) throw std::invalid_argument("alpha-expansion: a vertex cost is not finite");
-    for (size_t l = 0; l < L; ++l) qc[l][i] = quantise(cost[l][i] - lo, opt.resolution, "a vertex cost");
-  }
+  for (size_t l = 0; l < L; ++l)
+    for (size_t i = 0; i < n; ++i) qc[l][i] = quantise(shifted[l][i], opt.resolution, "a vertex cost");
   std::vector<Cap> qw(w.size());
   for (size_t k = 0; k < w.size(); ++k) qw[k] = quantise(w[k], opt.resolution, "an edge weight");
   for (const auto& e : edges)

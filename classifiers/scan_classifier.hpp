@@ -109,6 +109,10 @@ std::vector<int> argmax_rows(const cv::Mat& p);
 using Edges = std::vector<std::pair<std::size_t, std::size_t>>;
 double potts_energy(const Edges& edges, const std::vector<double>& w, const std::vector<std::vector<double>>& cost,
                     const std::vector<std::size_t>& labels);
+// cost[label][vertex] minus each vertex's smallest cost (a constant per
+// vertex: the minimiser is unchanged), so that every energy is non-negative;
+// *constant receives the sum of the subtracted minima.
+std::vector<std::vector<double>> shift_costs_non_negative(const std::vector<std::vector<double>>& cost, double* constant);
 // Alpha-expansion by CGAL::alpha_expansion_graphcut (classifiers/alpha_expansion_cgal.cpp);
 // `labels` is the initial labelling on input and the result on output.
 // cost[label][vertex]. Returns the final energy as CGAL reports it. The
@@ -124,9 +128,6 @@ enum class MaxFlowGraph { AdjacencyList, CompressedSparseRow };
 double alpha_expansion(const Edges& edges, const std::vector<double>& w, const std::vector<std::vector<double>>& cost,
                        std::vector<std::size_t>& labels, MaxFlowGraph impl = MaxFlowGraph::AdjacencyList,
                        double resolution = 0);
-// The same without the shift: costs go to CGAL as given (tests show the stall).
-double alpha_expansion_shifted(const Edges& edges, const std::vector<double>& w, const std::vector<std::vector<double>>& cost,
-                               std::vector<std::size_t>& labels, MaxFlowGraph impl, double resolution);
 
 // Native alpha-expansion loop over libmaxflow's Boykov-Kolmogorov max-flow
 // on integer capacities (classifiers/alpha_expansion.cpp): labels 0..L-1 in

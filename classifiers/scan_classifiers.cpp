@@ -50,6 +50,19 @@ double potts_energy(const Edges& edges, const std::vector<double>& w, const std:
   return e;
 }
 
+std::vector<std::vector<double>> shift_costs_non_negative(const std::vector<std::vector<double>>& cost, double* constant) {
+  std::vector<std::vector<double>> out = cost;
+  *constant = 0;
+  if (cost.empty()) return out;
+  for (size_t i = 0; i < cost[0].size(); ++i) {
+    double lo = cost[0][i];
+    for (const auto& c : cost) lo = std::min(lo, c[i]);
+    for (auto& c : out) c[i] -= lo;
+    *constant += lo;
+  }
+  return out;
+}
+
 namespace {
 
 class CodebookModel final : public PolygonModel {
