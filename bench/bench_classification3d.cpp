@@ -52,6 +52,13 @@ void BM_ScanSimulateReconstruct(benchmark::State& st) {
 }
 BENCHMARK(BM_ScanSimulateReconstruct)->Arg(300)->Arg(900)->Arg(1800)->Unit(benchmark::kMillisecond);
 
+// The task's default descriptor: LSH with the paper's 0.8 m cube.
+std::unique_ptr<fb::Descriptor3D> lsh_08() {
+  const auto& reg = fb::builtin_registry();
+  return reg.create<fb::Descriptor3D>(
+      reg.resolve(fb::json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}, "descriptor3d", "$"));
+}
+
 // LSH (0.8 m cube, the paper's) of every polygon of the scans above (the
 // classification3d task's description stage), on all threads.
 void BM_LshScan(benchmark::State& st) {
@@ -61,15 +68,8 @@ void BM_LshScan(benchmark::State& st) {
   sp.lines = static_cast<int>(st.range(0));
   sp.beams = sp.lines / 5;
   const fb::ScanPolygons p = fb::reconstruct(fb::simulate_scan(mesh, sp, 1), 1.5);
-  const auto& reg = fb::builtin_registry();
-  const auto desc = reg.create<fb::Descriptor3D>(
-      reg.resolve(fb::json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}, "descriptor3d", "$"));
-  fb::Cloud c;
-  c.points = p.centroid;
-  c.normals = p.normal;
-  std::vector<int> all(p.size());
-  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  for (auto _ : st) benchmark::DoNotOptimize(desc->compute(c, all, 0.0).descriptors.data);
+  const auto desc = lsh_08();
+  for (auto _ : st) benchmark::DoNotOptimize(fb::describe_polygons(*desc, p).lsh.data);
   st.counters["polygons"] = static_cast<double>(p.size());
   st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(p.size()));
 }
@@ -169,25 +169,11 @@ const SceneMrf& scene_mrf(int size) {
       "scanset3d", "$"));
   SceneMrf m;
   m.split = ds->load(7);
-  const auto desc = reg.create<fb::Descriptor3D>(
-      reg.resolve(fb::json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}, "descriptor3d", "$"));
-  auto describe = [&](const fb::ScanPolygons& p) {
-    fb::Cloud c;
-    c.points = p.centroid;
-    c.normals = p.normal;
-    std::vector<int> all(p.size());
-    for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-    fb::Described3D d = desc->compute(c, all, 0.0);
-    fb::ScanFeatures f;
-    f.polygons = &p;
-    f.lsh = d.descriptors;
-    f.valid = d.valid;
-    return f;
-  };
-  const std::vector<fb::ScanFeatures> train{describe(m.split.train[0].polygons)};
+  const auto desc = lsh_08();
+  const std::vector<fb::ScanFeatures> train{fb::describe_polygons(*desc, m.split.train[0].polygons)};
   const auto model = reg.create<fb::PolygonClassifier>(reg.resolve("knn-codebook", "classifier3d", "$"))
                          ->train(train, fb::kScanClasses, 1);
-  m.ps = model->predict(describe(m.split.test[0].polygons));
+  m.ps = model->predict(fb::describe_polygons(*desc, m.split.test[0].polygons));
   return cache.emplace(size, std::move(m)).first->second;
 }
 

@@ -26,6 +26,11 @@ struct ScanFeatures {
   std::vector<char> valid;  // 0: no descriptor (the polygon gets a uniform distribution)
 };
 
+class Descriptor3D;
+// Every polygon of p described by d (e.g. lsh) over the surface of the
+// polygon centroids with their sensor-facing normals.
+ScanFeatures describe_polygons(const Descriptor3D& d, const ScanPolygons& p);
+
 class PolygonModel {
  public:
   virtual ~PolygonModel() = default;

@@ -27,6 +27,7 @@
 #include <stdexcept>
 
 #include "classifiers/scan_classifier.hpp"
+#include "descriptors/descriptor3d.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -48,6 +49,20 @@ double potts_energy(const Edges& edges, const std::vector<double>& w, const std:
   for (size_t k = 0; k < edges.size(); ++k)
     if (labels[edges[k].first] != labels[edges[k].second]) e += w[k];
   return e;
+}
+
+ScanFeatures describe_polygons(const Descriptor3D& d, const ScanPolygons& p) {
+  Cloud c;
+  c.points = p.centroid;
+  c.normals = p.normal;
+  std::vector<int> all(p.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  Described3D out = d.compute(c, all, 0.0);
+  ScanFeatures f;
+  f.polygons = &p;
+  f.lsh = out.descriptors;
+  f.valid = std::move(out.valid);
+  return f;
 }
 
 std::vector<std::vector<double>> shift_costs_non_negative(const std::vector<std::vector<double>>& cost, double* constant) {

@@ -76,20 +76,11 @@ class Plan final : public TaskPlan {
   void check_data() const override {}
 
   static ScanFeatures describe(const Descriptor3D& d, const ScanPolygons& p, Ms* ms) {
-    Cloud c;
-    c.points = p.centroid;
-    c.normals = p.normal;
-    std::vector<int> all(p.size());
-    for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
     Clock clk;
-    Described3D out = d.compute(c, all, 0.0);
+    ScanFeatures f = describe_polygons(d, p);
     const Ms t = clk.read();
     ms->first += t.first;
     ms->second += t.second;
-    ScanFeatures f;
-    f.polygons = &p;
-    f.lsh = out.descriptors;
-    f.valid = out.valid;
     return f;
   }
 
