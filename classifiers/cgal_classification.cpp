@@ -145,17 +145,19 @@ struct SceneFeatures {
   SceneFeatures& operator=(const SceneFeatures&) = delete;
 };
 
-// One column of a row-major matrix of evaluated features.
+// One column of a row-major matrix of evaluated features, its rows read in
+// `order` (item i is matrix row order[i]).
 class Column final : public Cls::Feature_base {
  public:
-  Column(const std::vector<float>* m, size_t stride, size_t col, const std::string& name)
-      : m_(m), stride_(stride), col_(col) {
+  Column(const std::vector<float>* m, const std::vector<size_t>* order, size_t stride, size_t col, const std::string& name)
+      : m_(m), order_(order), stride_(stride), col_(col) {
     set_name(name);
   }
-  float value(std::size_t i) override { return (*m_)[i * stride_ + col_]; }
+  float value(std::size_t i) override { return (*m_)[(*order_)[i] * stride_ + col_]; }
 
  private:
   const std::vector<float>* m_;
+  const std::vector<size_t>* order_;
   size_t stride_, col_;
 };
 
@@ -240,16 +242,10 @@ class CgalRandomForest final : public SceneClassifier {
     std::iota(order.begin(), order.end(), size_t{0});
     std::mt19937_64 rng(seed);
     for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
-    std::vector<float> pm(m.size());
     std::vector<int> pgt(gt.size());
-    for (size_t r = 0; r < order.size(); ++r) {
-      std::copy_n(m.begin() + order[r] * cols, cols, pm.begin() + r * cols);
-      pgt[r] = gt[order[r]];
-    }
-    m.clear();
-    m.shrink_to_fit();
+    for (size_t r = 0; r < order.size(); ++r) pgt[r] = gt[order[r]];
     Cls::Feature_set features;
-    for (size_t c = 0; c < cols; ++c) features.add<Column>(&pm, cols, c, names[c]);
+    for (size_t c = 0; c < cols; ++c) features.add<Column>(&m, &order, cols, c, names[c]);
     const Cls::Label_set labels = make_labels(classes);
     Cls::ETHZ::Random_forest_classifier rf(labels, features);
     rf.train<Tag>(pgt, true, static_cast<std::size_t>(o_.trees), static_cast<std::size_t>(o_.max_depth));

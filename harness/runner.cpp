@@ -206,12 +206,13 @@ std::string human_summary(const json& report) {
   // Rows of one task with the same names (a component under several
   // parameter sets) get the parameters that tell them apart.
   const json& comps = report["components"];
-  std::vector<std::string> names(comps.size());
-  for (size_t i = 0; i < comps.size(); ++i) names[i] = row_name(comps[i]);
+  std::vector<std::string> base(comps.size());
+  for (size_t i = 0; i < comps.size(); ++i) base[i] = row_name(comps[i]);
+  std::vector<std::string> names = base;
   for (size_t i = 0; i < comps.size(); ++i) {
     std::vector<size_t> same;
     for (size_t j = 0; j < comps.size(); ++j)
-      if (row_name(comps[j]) == row_name(comps[i]) && comps[j]["label"] == comps[i]["label"]) same.push_back(j);
+      if (base[j] == base[i] && comps[j]["label"] == comps[i]["label"]) same.push_back(j);
     if (same.size() < 2) continue;
     std::string extra;
     for (auto role = comps[i]["components"].begin(); role != comps[i]["components"].end(); ++role) {
