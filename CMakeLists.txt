@@ -40,6 +40,24 @@ file(READ ${CMAKE_SOURCE_DIR}/suites/default.json FB_DEFAULT_SUITE_JSON)
 configure_file(harness/build_info.cpp.in ${CMAKE_BINARY_DIR}/generated/build_info.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/suites/default.json)
 
+# Sanitizer builds (README: Guarantees; .ci/run builds both in build-asan/ and build-tsan/).
+set(FEATBENCH_SANITIZE "" CACHE STRING "address (ASan + UBSan), thread (TSan), or empty")
+if(FEATBENCH_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g1)
+  add_link_options(-fsanitize=address,undefined)
+  # Eigen turns off its "malloc is already aligned" assumption under
+  # __SANITIZE_ADDRESS__ and then frees with handmade_aligned_free memory that
+  # the uninstrumented libpcl allocated with plain malloc (FPFHEstimation's
+  # destructor: a false heap-buffer-overflow). libpcl was built with the
+  # assumption on (glibc's malloc aligns to 16 on x86-64), so say the same here.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+elseif(FEATBENCH_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -O1 -g1)
+  add_link_options(-fsanitize=thread)
+elseif(NOT FEATBENCH_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "FEATBENCH_SANITIZE must be address, thread or empty, not '${FEATBENCH_SANITIZE}'")
+endif()
+
 set(FB_DATA_DIR "/usr/share/doc/opencv-doc/examples" CACHE PATH "Root of the opencv-doc examples (real data)")
 
 add_library(featbench_core STATIC
@@ -63,6 +81,7 @@ add_library(featbench_core STATIC
   harness/task_places.cpp
   harness/builtin.cpp
   harness/util.cpp
+  harness/input_guard.cpp
   detectors/corner_selection.cpp
   detectors/harris.cpp
   detectors/harris_opencv.cpp
@@ -107,7 +126,10 @@ add_library(featbench_core STATIC
   reports/html.cpp
 )
 target_include_directories(featbench_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_compile_definitions(featbench_core PUBLIC FB_DATA_DIR="${FB_DATA_DIR}" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(featbench_core PUBLIC FB_DATA_DIR="${FB_DATA_DIR}")
+# The source path only where it is used (provenance reads the git state there), so
+# that object files do not depend on where the checkout lies (ccache hits across clones).
+set_property(SOURCE reports/provenance.cpp APPEND PROPERTY COMPILE_DEFINITIONS FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(featbench_core PUBLIC
   ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb PkgConfig::OPENBLAS PkgConfig::MAXFLOW)
 target_compile_options(featbench_core PRIVATE -Wall -Wextra)

@@ -72,6 +72,7 @@ using Vector = Kernel::Vector_3;
 using Items = std::vector<std::size_t>;  // item i: polygon i
 using PointMap = CGAL::Pointer_property_map<Point>::const_type;
 using NormalMap = CGAL::Pointer_property_map<Vector>::const_type;
+using NormalMap = CGAL::Pointer_property_map<Vector>::const_type;
 using Generator = Cls::Point_set_feature_generator<Kernel, Items, PointMap, CGAL::Parallel_if_available_tag>;
 using Tag = CGAL::Parallel_if_available_tag;
 
@@ -118,6 +119,9 @@ struct SceneFeatures {
   std::vector<Vector> normals;
   Items items;
   PointMap point_map;
+  // A member, not a temporary: with parallel additions CGAL's feature adder keeps
+  // a reference to the map and reads it in end_parallel_additions().
+  NormalMap normal_map;
   float voxel;  // the smallest scale's voxel size
   std::unique_ptr<Generator> generator;
   Cls::Feature_set features;
@@ -137,8 +141,8 @@ struct SceneFeatures {
     generator = std::make_unique<Generator>(items, point_map, static_cast<std::size_t>(o.scales), voxel);
     features.begin_parallel_additions();
     generator->generate_point_based_features(features);
-    if (o.normals)
-      generator->generate_normal_based_features(features, CGAL::make_property_map(static_cast<const Vector*>(normals.data())));
+    normal_map = CGAL::make_property_map(static_cast<const Vector*>(normals.data()));
+    if (o.normals) generator->generate_normal_based_features(features, normal_map);
     features.end_parallel_additions();
   }
   SceneFeatures(const SceneFeatures&) = delete;

@@ -248,7 +248,16 @@ int main(int argc, char** argv) {
       rs.seed = seed >= 0 ? static_cast<std::uint64_t>(seed) : s.seed;
       rs.repetitions = repetitions > 0 ? repetitions : s.repetitions;
       rs.threads = threads;
+      // A bad --out fails now, not after the whole run.
+      try {
+        check_output_path(out_path);
+      } catch (const std::exception& e) {
+        std::cerr << "featbench: " << e.what() << "\n";
+        return kExitWriteFailed;
+      }
+      install_interrupt_handlers();
       RunOutcome o = run_suite(s, rs, !quiet);
+      if (const int sig = interrupt_signal()) throw Interrupted(sig);
       sanitise_non_finite(o.report);
       try {
         write_json_atomic(out_path, o.report);
@@ -269,6 +278,9 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::cerr << "featbench: error: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const Interrupted& e) {
+    std::cerr << "\nfeatbench: " << e.what() << "; no report written\n";
+    return kExitInterruptedBase + e.signal();
   } catch (const std::exception& e) {
     std::cerr << "featbench: internal error: " << e.what() << "\n";
     return kExitInternal;

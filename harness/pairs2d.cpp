@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "harness/input_guard.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -193,7 +194,8 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
         } else {
           const TransformSpec& t = src.transforms[p.transform];
           const auto seed = mix_seed(s.seed, "transform:" + it.id + "/" + t.ref.key() + "@" + level_text(p.level));
-          TransformedImage ti = t.impl->apply(it.image, p.level, seed);
+          TransformedImage ti = guarded("transform " + t.ref.name, it.image,
+                                        [&] { return t.impl->apply(it.image, p.level, seed); });
           p.gray_b = to_gray(ti.image);
           p.H = ti.H;
         }
@@ -206,9 +208,10 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
   return set;
 }
 
-Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps) {
+Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const std::string& name) {
   Detection out;
   try {
+    InputGuard guard("detector " + name, gray);
     for (int r = 0; r < reps; ++r) {
       Stopwatch sw;
       auto k = d.detect(gray);
@@ -216,6 +219,7 @@ Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps) {
       out.wall.push_back(sw.wall_ms());
       if (r == 0) out.kps = std::move(k);
     }
+    guard.check();
     canonical_order(out.kps);
   } catch (const std::exception& e) {
     out.error = e.what();
@@ -240,7 +244,7 @@ std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, co
   tbb::parallel_for(size_t(0), out.size(), [&](size_t k) {
     const size_t d = k / n, im = k % n;
     if (!dets[d]) out[k].error = det_error[d];
-    else if (set.image_ok(im)) out[k] = run_detector(*dets[d], set.image(im), reps);
+    else if (set.image_ok(im)) out[k] = run_detector(*dets[d], set.image(im), reps, detectors[d].name);
     progress.tick();
   });
   return out;

@@ -95,7 +95,8 @@ struct Detection {
   std::string error;
 };
 // Runs the detector `reps` times (keypoints of the first run, canonical order).
-Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps);
+// `name` names the detector if it writes into `gray` (InputModified).
+Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const std::string& name);
 // Every detector on every image of the set, in parallel: result[d * n_images + k].
 std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, const Registry& reg,
                                   const PairSet& set, int reps, Progress& progress);

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include "harness/input_guard.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -37,6 +38,7 @@ CloudSource parse_cloud_source(const json& spec, const std::string& path, const 
 void estimate_normals(const Normals3D& n, Cloud& c, double mr, int reps, std::vector<double>& wall,
                       std::vector<double>& cpu) {
   std::vector<Eigen::Vector3f> out;
+  const InputGuard guard("normal estimator", c);
   for (int r = 0; r < reps; ++r) {
     Stopwatch sw;
     auto e = n.estimate(c, mr);
@@ -44,6 +46,7 @@ void estimate_normals(const Normals3D& n, Cloud& c, double mr, int reps, std::ve
     wall.push_back(sw.wall_ms());
     if (r == 0) out = std::move(e);
   }
+  guard.check();
   c.normals = std::move(out);
 }
 
@@ -71,8 +74,10 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
     const CloudItem& it = set.models[p.item].item;
     try {
       const Transform3DSpec& t = src.transforms[p.transform];
-      p.scene = t.impl->apply(it.cloud, p.level, it.mesh_resolution,
-                              mix_seed(s.seed, "transform3d:" + it.id + "/" + t.ref.key() + "@" + level_text(p.level)));
+      p.scene = guarded("transform " + t.ref.name, it.cloud, [&] {
+        return t.impl->apply(it.cloud, p.level, it.mesh_resolution,
+                             mix_seed(s.seed, "transform3d:" + it.id + "/" + t.ref.key() + "@" + level_text(p.level)));
+      });
       p.scene_mr = mesh_resolution(p.scene.cloud);
       const std::vector<Eigen::Vector3f> ref = p.scene.cloud.normals;
       estimate_normals(*src.normals, p.scene.cloud, it.mesh_resolution, s.repetitions, p.normals_wall, p.normals_cpu);
@@ -116,6 +121,7 @@ std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoin
     if (const Cloud* c = set.cloud(im)) {
       Detection3D& o = out[k];
       try {
+        const InputGuard guard("3D detector", *c);
         for (int r = 0; r < reps; ++r) {
           Stopwatch sw;
           auto v = detectors[d]->detect(*c, set.mesh_resolution(im));
@@ -123,6 +129,7 @@ std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoin
           o.wall.push_back(sw.wall_ms());
           if (r == 0) o.kps = std::move(v);
         }
+        guard.check();
       } catch (const std::exception& e) {
         o.error = e.what();
       }

@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,9 +11,11 @@
 #include <iomanip>
 #include <map>
 #include <sstream>
+#include <csignal>
 #include <thread>
 #include <unistd.h>
 
+#include "harness/input_guard.hpp"
 #include "harness/util.hpp"
 #include "reports/calibration.hpp"
 #include "reports/report.hpp"
@@ -94,6 +97,61 @@ std::string component_label(const ComponentRef& ref) {
   return extra.empty() ? out : out + "[" + extra + "]";
 }
 
+// ---- interruption ----
+
+namespace {
+std::atomic<int> g_signal{0};
+
+extern "C" void on_interrupt(int sig) {
+  int expected = 0;
+  if (!g_signal.compare_exchange_strong(expected, sig)) _exit(kExitInterruptedBase + sig);  // second signal
+}
+
+// Cancels the running task's parallel loops on a signal; if they have not
+// returned 2 s later, says so and exits (nothing was written yet).
+class InterruptWatch {
+ public:
+  explicit InterruptWatch(tbb::task_group& tg) : tg_(tg), thread_([this] { watch(); }) {}
+  ~InterruptWatch() {
+    done_ = true;
+    thread_.join();
+  }
+
+ private:
+  void watch() {
+    using namespace std::chrono;
+    while (!done_) {
+      if (const int sig = g_signal.load()) {
+        tg_.cancel();
+        const auto t0 = steady_clock::now();
+        while (!done_ && steady_clock::now() - t0 < seconds(2)) std::this_thread::sleep_for(milliseconds(10));
+        if (!done_) {
+          std::fprintf(stderr, "\nfeatbench: %s; running cases abandoned, no report written\n", Interrupted(sig).what());
+          std::fflush(stderr);
+          _exit(kExitInterruptedBase + sig);
+        }
+        return;
+      }
+      std::this_thread::sleep_for(milliseconds(20));
+    }
+  }
+  tbb::task_group& tg_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+}  // namespace
+
+void install_interrupt_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+int interrupt_signal() { return g_signal.load(); }
+void request_interrupt(int signal) { g_signal = signal; }
+
 // ---- running ----
 
 RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progress) {
@@ -113,12 +171,27 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   for (auto& t : suite.tasks) {
     t.plan->check_data();
   }
+  reset_input_violation();
   for (auto& t : suite.tasks) {
+    if (const int sig = interrupt_signal()) throw Interrupted(sig);
     progress.begin(t.label);
-    for (auto& r : t.plan->run(settings, progress)) records.push_back(std::move(r));
+    std::vector<json> done;
+    {
+      // The task's parallel loops run inside the group, so that a signal can
+      // cancel them (no new case starts).
+      tbb::task_group tg;
+      InterruptWatch watch(tg);
+      tg.run_and_wait([&] { done = t.plan->run(settings, progress); });
+    }
+    if (const int sig = interrupt_signal()) throw Interrupted(sig);
+    for (auto& r : done) records.push_back(std::move(r));
   }
   progress.finish();
   cv::setNumThreads(cv_threads);
+  // A component that wrote into a shared input may have changed cases other
+  // than its own: no report is better than a wrong one.
+  if (const std::string v = input_violation(); !v.empty())
+    throw std::logic_error(v + "; the run's numbers cannot be trusted, no report written");
   for (const auto& r : records) {
     ++out.cases;
     if (r["status"] != "ok") ++out.failed;

@@ -13,7 +13,17 @@ struct RunOutcome {
 };
 
 // Settings with seed/repetitions already overridden from the command line.
+// After SIGINT/SIGTERM (once install_interrupt_handlers() ran) no new case
+// starts; run_suite throws Interrupted as soon as the running ones return, and
+// if they have not within 2 s the process exits with 128 + signal. Nothing is
+// written either way.
 RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool progress);
+
+// SIGINT and SIGTERM set a flag that run_suite watches; a second signal exits at once.
+void install_interrupt_handlers();
+// The signal received (0: none). For tests: request_interrupt(SIGINT).
+int interrupt_signal();
+void request_interrupt(int signal);
 
 // Per-component summaries: for each (task label, component set), the case
 // counts and the mean of every numeric metric over the successful cases.

@@ -19,6 +19,7 @@
 #include "detectors/reconstruction2d.hpp"
 #include "harness/edges_eval.hpp"
 #include "harness/pairs2d.hpp"
+#include "harness/input_guard.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -79,7 +80,7 @@ class Plan final : public TaskPlan {
         const TransformSpec& t = transforms[im.transform];
         try {
           const auto seed = mix_seed(s.seed, "transform:" + it.id + "/" + t.ref.key() + "@" + level_text(im.level));
-          TransformedImage ti = t.impl->apply(it.image, im.level, seed);
+          TransformedImage ti = guarded("transform " + t.ref.name, it.image, [&] { return t.impl->apply(it.image, im.level, seed); });
           if (cv::norm(cv::Mat(ti.H), cv::Mat(cv::Matx33d::eye())) > 1e-12)
             throw std::runtime_error("transform " + t.ref.name + " is not photometric");
           im.bgr = ti.image;
@@ -135,6 +136,7 @@ class Plan final : public TaskPlan {
   void evaluate(json& rec, const Edge2D& det, const Image& im, const EdgeItem& it, int reps) const {
     EdgeMap e;
     std::vector<double> wall, cpu;
+    const InputGuard guard("edge detector " + rec["components"]["detector"]["name"].get<std::string>(), im.bgr);
     for (int r = 0; r < reps; ++r) {
       Stopwatch sw;
       EdgeMap out = det.detect(im.bgr);
@@ -142,6 +144,7 @@ class Plan final : public TaskPlan {
       wall.push_back(sw.wall_ms());
       if (r == 0) e = std::move(out);
     }
+    guard.check();
     if (e.map.size() != it.truth.size() || e.map.type() != CV_8U)
       throw std::runtime_error("edge map of the wrong size or type");
     Stopwatch sw;

@@ -34,6 +34,7 @@
 #include "descriptors/matching.hpp"
 #include "harness/pairs2d.hpp"
 #include "harness/repeatability2d.hpp"
+#include "harness/input_guard.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -146,6 +147,7 @@ class Plan final : public TaskPlan {
         out.error = "detector: " + dk.error;
       } else if (set.image_ok(im)) {
         try {
+          const InputGuard guard("descriptor " + pairs[c].descriptor.name, set.image(im));
           for (int r = 0; r < s.repetitions; ++r) {
             Stopwatch sw;
             Described d = descs[c]->compute(set.image(im), dk.kps);
@@ -153,6 +155,7 @@ class Plan final : public TaskPlan {
             out.wall.push_back(sw.wall_ms());
             if (r == 0) out.d = std::move(d);
           }
+          guard.check();
         } catch (const std::exception& e) {
           out.error = std::string("descriptor: ") + e.what();
         }

@@ -18,6 +18,7 @@
 
 #include "descriptors/matching.hpp"
 #include "harness/pairs3d.hpp"
+#include "harness/input_guard.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -70,6 +71,7 @@ class Plan final : public TaskPlan {
       } else if (cl) {
         try {
           Described3D d;
+          const InputGuard guard("3D descriptor " + pairs[c].descriptor.name, *cl);
           for (int r = 0; r < s.repetitions; ++r) {
             Stopwatch sw;
             Described3D v = descs[c]->compute(*cl, dk.kps, set.mesh_resolution(im));
@@ -77,6 +79,7 @@ class Plan final : public TaskPlan {
             out.wall.push_back(sw.wall_ms());
             if (r == 0) d = std::move(v);
           }
+          guard.check();
           out.detected = static_cast<int>(dk.kps.size());
           std::vector<int> rows;
           for (size_t i = 0; i < dk.kps.size(); ++i) {

@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "harness/pairs3d.hpp"
+#include "harness/input_guard.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -61,7 +62,7 @@ class Plan final : public TaskPlan {
       vw.index = v;
       try {
         const double az = 360.0 * v / views;
-        TransformedCloud tc = partial->apply(it.cloud, az, it.mesh_resolution, 0);
+        TransformedCloud tc = guarded("transform partial-view", it.cloud, [&] { return partial->apply(it.cloud, az, it.mesh_resolution, 0); });
         const Eigen::Vector3f vp = view_point(it.cloud, az, elevation, 3.0);
         Eigen::Vector3f centre = Eigen::Vector3f::Zero();
         for (const auto& p : it.cloud.points) centre += p;
@@ -93,6 +94,7 @@ class Plan final : public TaskPlan {
       tbb::parallel_for(size_t(0), vs.size(), [&](size_t k) {
         if (vs[k].error.empty()) {
           try {
+            const InputGuard guard("global descriptor " + dref.name, clouds[k]);
             for (int r = 0; r < s.repetitions; ++r) {
               Stopwatch sw;
               auto d = g->compute(clouds[k], mrs[k]);
@@ -100,6 +102,7 @@ class Plan final : public TaskPlan {
               vs[k].wall.push_back(sw.wall_ms());
               if (r == 0) vs[k].desc = std::move(d);
             }
+            guard.check();
           } catch (const std::exception& e) {
             vs[k].error = e.what();
           }

@@ -26,13 +26,16 @@ class Geometric final : public Transform2D {
     // Shrinking aliases: smooth first so the smaller image is what a camera
     // would record (sigma for a band limit at the new Nyquist rate).
     const double det = std::fabs(cv::determinant(cv::Matx22d(H(0, 0), H(0, 1), H(1, 0), H(1, 1))));
-    cv::Mat src = img;
+    // The blur goes into a new buffer: `img` is the dataset's shared image
+    // (a shallow `cv::Mat src = img` would blur it in place for every later case).
     if (det < 0.98 && std::fabs(H(2, 0)) + std::fabs(H(2, 1)) < 1e-12) {
       const double s = std::sqrt(det);
       const double sigma = 0.5 * std::sqrt(1.0 / (s * s) - 1.0);
-      cv::GaussianBlur(img, src, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT_101);
+      cv::Mat smoothed;
+      cv::GaussianBlur(img, smoothed, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT_101);
+      return {warp(smoothed, H), H};
     }
-    return {warp(src, H), H};
+    return {warp(img, H), H};
   }
 
  private:

@@ -20,11 +20,22 @@ json provenance(std::uint64_t seed, int threads, int repetitions, const std::str
 size_t sanitise_non_finite(json& j);
 
 // Writes `j` to `path` through a temporary file in the same directory, flushed
-// and then renamed over `path`: readers never see a partial report. Throws
-// std::runtime_error naming the path on failure (and removes the temporary).
+// and then renamed over `path`: readers never see a partial report, and a
+// kill -9 at any point leaves `path` either as it was or complete. The
+// temporary is a hidden `.<name-hash>.featbench-tmp.<pid>` (short, so any valid
+// file name works); stale ones of the same `path` left by a killed run are
+// removed. An existing file keeps its mode. `path` must be absent or a regular
+// file (not a symbolic link, device or directory). Throws std::runtime_error
+// naming the path on failure (and removes the temporary).
 void write_json_atomic(const std::string& path, const json& j);
 // The same for any text (tables, HTML, Markdown).
 void write_text_atomic(const std::string& path, const std::string& text);
+// Checks, before any work, that write_*_atomic(path) can succeed: the folder
+// exists and is writable, and `path` is absent or a regular file. Throws
+// std::runtime_error naming the path.
+void check_output_path(const std::string& path);
+// The temporary write_text_atomic(path) uses in process `pid` (for tests).
+std::string atomic_temp_path(const std::string& path, long pid);
 
 // Reads a report; throws std::runtime_error naming the file for missing,
 // malformed or wrong-schema input.

@@ -8,7 +8,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build_dir=${FEATBENCH_BUILD_DIR:-$root/build}
 
 packages=(
-  g++ cmake make ninja-build pkg-config git
+  g++ cmake make ninja-build pkg-config git ccache
   libopencv-dev opencv-doc
   libpcl-dev libcgal-dev libeigen3-dev
   nlohmann-json3-dev libbenchmark-dev libgtest-dev libgmock-dev libtbb-dev libcli11-dev libopenblas-dev libnanoflann-dev libmaxflow-dev
@@ -32,10 +32,18 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get install -y -q --no-install-recommends "${missing[@]}" >&2
 fi
 
+# ccache, with paths taken relative to the checkout: a second clone on the same
+# machine (CI's, a worktree) reuses the objects of the first.
+export CCACHE_BASEDIR="$root"
+export CCACHE_MAXSIZE=${CCACHE_MAXSIZE:-8G}
 generator=()
 if [ ! -f "$build_dir/CMakeCache.txt" ]; then
   if command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
-  cmake -S "$root" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release >&2
+  extra=()  # FEATBENCH_CMAKE_ARGS: more cache settings, e.g. -DFEATBENCH_SANITIZE=thread
+  if [ -n "${FEATBENCH_CMAKE_ARGS:-}" ]; then read -r -a extra <<<"$FEATBENCH_CMAKE_ARGS"; fi
+  launcher=()
+  if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
+  cmake -S "$root" -B "$build_dir" "${generator[@]}" "${launcher[@]}" -DCMAKE_BUILD_TYPE=Release "${extra[@]}" >&2
 fi
 jobs=${FEATBENCH_JOBS:-$(nproc)}
 if [ $# -gt 0 ]; then

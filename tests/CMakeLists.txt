@@ -18,11 +18,13 @@ add_executable(featbench_tests
   test_places.cpp
   test_classification3d.cpp
   test_cgal_classification.cpp
+  test_determinism.cpp
+  test_output_safety.cpp
 )
 target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree)
 # The one test file that calls PCL directly (featbench's wrappers against PCL).
 set_source_files_properties(test_pcl_direct.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
-target_compile_definitions(featbench_tests PRIVATE FB_CLI_PATH="$<TARGET_FILE:featbench>"
+target_compile_definitions(featbench_tests PRIVATE FB_CLI_PATH="$<TARGET_FILE:featbench>" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   FB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(featbench_tests featbench)
 gtest_discover_tests(featbench_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
