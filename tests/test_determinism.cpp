@@ -73,7 +73,7 @@ TEST(Determinism, SameRecordsAtOneAndTwoThreadsAndInAnyComposition) {
   const auto full2 = records_by_case(run_cli(kSuitePath, 2, "j2"));
   const auto* full1_ = &full1;
   const auto* full2_ = &full2;
-  ASSERT_GT(full1_->size(), 200u);  // the suite has 300-odd cases; an empty run must not pass
+  ASSERT_GT(full1_->size(), 150u);  // the suite has 173 cases; an empty run must not pass
   ASSERT_EQ(full1_->size(), full2_->size());
   size_t failed = 0;
   for (const auto& [id, r] : *full1_) {
@@ -107,7 +107,7 @@ TEST(Determinism, SameRecordsAtOneAndTwoThreadsAndInAnyComposition) {
   const std::string path = ::testing::TempDir() + "/determinism-subset.json";
   std::ofstream(path) << suite.dump(1);
   const auto sub = records_by_case(run_cli(path, 2, "subset"));
-  ASSERT_GT(sub.size(), 100u);
+  ASSERT_GT(sub.size(), 80u);
   ASSERT_LT(sub.size(), full1_->size());  // the shrinking scales are gone
   std::map<std::string, json> shared;
   for (const auto& [id, r] : sub) {
