@@ -15,6 +15,12 @@ packages=(
   gnuplot-nox chromium
 )
 
+# FEATBENCH_EXTRA_PACKAGES: more packages for a special build (scripts/sanitize.sh: clang).
+if [ -n "${FEATBENCH_EXTRA_PACKAGES:-}" ]; then
+  read -r -a extra_packages <<<"$FEATBENCH_EXTRA_PACKAGES"
+  packages+=("${extra_packages[@]}")
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'ok installed'; then
