@@ -120,7 +120,11 @@ void expand(const Edges& edges, const std::vector<double>& w, const std::vector<
       }
     }
     ++st.cycles;
-    st.energies.push_back(potts_energy(edges, w, cost, labels));
+    // Before anything reads through an edge (potts_energy does).
+  for (const auto& e : edges)
+    if (e.first >= n || e.second >= n || e.first == e.second)
+      throw std::invalid_argument("alpha-expansion: an edge names a vertex out of range or a loop");
+  st.energies.push_back(potts_energy(edges, w, cost, labels));
     if (!improved) {
       st.converged = true;
       break;
@@ -143,6 +147,10 @@ ExpansionStats alpha_expansion_bk(const Edges& edges, const std::vector<double>&
   if (!(opt.resolution > 0)) throw std::invalid_argument("alpha-expansion: resolution must be positive");
   if (n > static_cast<size_t>(std::numeric_limits<int>::max() / 2) || edges.size() > static_cast<size_t>(std::numeric_limits<int>::max() / 4))
     throw std::invalid_argument("alpha-expansion: graph too large for libmaxflow's int indices");
+  // Before anything reads through an edge (potts_energy does).
+  for (const auto& e : edges)
+    if (e.first >= n || e.second >= n || e.first == e.second)
+      throw std::invalid_argument("alpha-expansion: an edge names a vertex out of range or a loop");
   st.energies.push_back(potts_energy(edges, w, cost, labels));
   if (n == 0 || L == 0) {
     st.converged = true;
@@ -157,9 +165,6 @@ ExpansionStats alpha_expansion_bk(const Edges& edges, const std::vector<double>&
     for (size_t i = 0; i < n; ++i) qc[l][i] = quantise(shifted[l][i], opt.resolution, "a vertex cost");
   std::vector<Cap> qw(w.size());
   for (size_t k = 0; k < w.size(); ++k) qw[k] = quantise(w[k], opt.resolution, "an edge weight");
-  for (const auto& e : edges)
-    if (e.first >= n || e.second >= n || e.first == e.second)
-      throw std::invalid_argument("alpha-expansion: an edge names a vertex out of range or a loop");
   // A vertex's terminal capacity is at most its largest cost plus the
   // weights of its edges.
   std::vector<Cap> bound(n, 0);

@@ -106,7 +106,11 @@ void add_plane(Cloud& c, std::mt19937_64& rng, int n, Eigen::Vector3f o, Eigen::
   std::uniform_real_distribution<float> U(0, 1);
   const Eigen::Vector3f nrm = u.cross(v).normalized();
   for (int i = 0; i < n; ++i) {
-    c.points.push_back(o + U(rng) * u + U(rng) * v);
+    // One draw per statement (argument and operand order is unspecified in
+    // C++); the order kept is GCC's, so its numbers did not change.
+    const float tv = U(rng);
+    const float tu = U(rng);
+    c.points.push_back(o + tu * u + tv * v);
     c.normals.push_back(nrm);
   }
 }
@@ -114,7 +118,10 @@ void add_plane(Cloud& c, std::mt19937_64& rng, int n, Eigen::Vector3f o, Eigen::
 void add_sphere(Cloud& c, std::mt19937_64& rng, int n, Eigen::Vector3f ctr, float r) {
   std::normal_distribution<float> N(0, 1);
   for (int i = 0; i < n; ++i) {
-    Eigen::Vector3f d(N(rng), N(rng), N(rng));
+    const float dz = N(rng);  // sequenced, in GCC's (former) order: see add_plane
+    const float dy = N(rng);
+    const float dx = N(rng);
+    Eigen::Vector3f d(dx, dy, dz);
     d.normalize();
     c.points.push_back(ctr + r * d);
     c.normals.push_back(d);

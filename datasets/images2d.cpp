@@ -88,7 +88,17 @@ cv::Mat fractal_noise(cv::Size size, cv::RNG& rng, int octaves, double base_cell
   return acc;
 }
 
-cv::Scalar random_colour(cv::RNG& rng) { return cv::Scalar(rng.uniform(0, 256), rng.uniform(0, 256), rng.uniform(0, 256)); }
+// Random draws in this file are one per statement: the order in which a
+// call's arguments are evaluated is unspecified in C++ (GCC goes right to
+// left, clang left to right), so two draws inside one call made the images
+// depend on the compiler. The order kept is the one GCC used (last argument
+// first), so that the numbers of GCC builds did not change.
+cv::Scalar random_colour(cv::RNG& rng) {
+  const int c2 = rng.uniform(0, 256);
+  const int c1 = rng.uniform(0, 256);
+  const int c0 = rng.uniform(0, 256);
+  return cv::Scalar(c0, c1, c2);
+}
 
 cv::Mat to_bgr(const cv::Mat& f01, const cv::Scalar& lo, const cv::Scalar& hi) {
   std::vector<cv::Mat> ch(3);
@@ -106,7 +116,8 @@ cv::Mat synthetic_image(SyntheticKind kind, cv::Size size, std::uint64_t seed) {
   const double diag = std::hypot(size.width, size.height);
   cv::Mat img;
   if (kind == SyntheticKind::Noise) {
-    return to_bgr(fractal_noise(size, rng, 5, diag / 8), random_colour(rng) * 0.3, cv::Scalar(230, 230, 230));
+    const cv::Scalar dark = random_colour(rng) * 0.3;
+    return to_bgr(fractal_noise(size, rng, 5, diag / 8), dark, cv::Scalar(230, 230, 230));
   }
   if (kind == SyntheticKind::Checkerboard) {
     // A rotated checkerboard with random cell size, drawn 4x supersampled so
@@ -114,7 +125,9 @@ cv::Mat synthetic_image(SyntheticKind kind, cv::Size size, std::uint64_t seed) {
     const int ss = 4;
     const double cell = rng.uniform(16.0, 48.0) * ss;
     const double ang = rng.uniform(-0.6, 0.6);
-    const cv::Point2d off(rng.uniform(0.0, cell), rng.uniform(0.0, cell));
+    const double off_y = rng.uniform(0.0, cell);
+    const double off_x = rng.uniform(0.0, cell);
+    const cv::Point2d off(off_x, off_y);
     cv::Mat big(size.height * ss, size.width * ss, CV_8U);
     const double c = std::cos(ang), s = std::sin(ang);
     const int lo = rng.uniform(10, 90), hi = rng.uniform(160, 250);
@@ -133,10 +146,14 @@ cv::Mat synthetic_image(SyntheticKind kind, cv::Size size, std::uint64_t seed) {
   }
   // Shapes: textured background with filled polygons, ellipses, rectangles and
   // striped patches in random colours.
-  img = to_bgr(fractal_noise(size, rng, 4, diag / 6), random_colour(rng) * 0.5, random_colour(rng) * 0.5 + cv::Scalar(100, 100, 100));
+  const cv::Scalar light = random_colour(rng) * 0.5 + cv::Scalar(100, 100, 100);
+  const cv::Scalar dark = random_colour(rng) * 0.5;
+  img = to_bgr(fractal_noise(size, rng, 4, diag / 6), dark, light);
   const int n = 12 + rng.uniform(0, 10);
   for (int k = 0; k < n; ++k) {
-    const cv::Point c(rng.uniform(0, size.width), rng.uniform(0, size.height));
+    const int cy = rng.uniform(0, size.height);
+    const int cx = rng.uniform(0, size.width);
+    const cv::Point c(cx, cy);
     const int r = rng.uniform(static_cast<int>(diag / 40), static_cast<int>(diag / 10));
     const cv::Scalar col = random_colour(rng);
     switch (rng.uniform(0, 4)) {
@@ -151,13 +168,16 @@ cv::Mat synthetic_image(SyntheticKind kind, cv::Size size, std::uint64_t seed) {
         cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, col, cv::LINE_AA);
         break;
       }
-      case 1:
-        cv::ellipse(img, c, cv::Size(r, std::max(3, static_cast<int>(r * rng.uniform(0.3, 1.0)))), rng.uniform(0.0, 180.0), 0,
-                    360, col, cv::FILLED, cv::LINE_AA);
+      case 1: {
+        const double angle = rng.uniform(0.0, 180.0);
+        const int minor = std::max(3, static_cast<int>(r * rng.uniform(0.3, 1.0)));
+        cv::ellipse(img, c, cv::Size(r, minor), angle, 0, 360, col, cv::FILLED, cv::LINE_AA);
         break;
+      }
       case 2: {
-        cv::RotatedRect rr(c, cv::Size2f(static_cast<float>(r * 2), static_cast<float>(r * rng.uniform(0.4, 1.4))),
-                           static_cast<float>(rng.uniform(0.0, 180.0)));
+        const float angle = static_cast<float>(rng.uniform(0.0, 180.0));
+        const float height = static_cast<float>(r * rng.uniform(0.4, 1.4));
+        cv::RotatedRect rr(c, cv::Size2f(static_cast<float>(r * 2), height), angle);
         cv::Point2f v[4];
         rr.points(v);
         std::vector<cv::Point> poly(v, v + 4);

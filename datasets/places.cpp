@@ -295,7 +295,12 @@ class SyntheticPlaces final : public PlaceDataset {
           if (d == 0) view = t.blur->apply(view, uni(kBlur[0], kBlur[1]), sub(5)).image;
           if (d == 1) view = t.noise->apply(view, uni(kNoise[0], kNoise[1]), sub(6)).image;
           if (d == 2) view = t.illumination->apply(view, uni(kGain[0], kGain[1]), sub(7)).image;
-          if (d == 3) view = t.viewpoint->apply(view, (uni(0, 1) < 0.5 ? -1 : 1) * uni(kTilt[0], kTilt[1]), sub(8)).image;
+          if (d == 3) {
+            // Sequenced draws (operand order is unspecified in C++): sign, then size, as GCC did.
+            const double sign = uni(0, 1) < 0.5 ? -1 : 1;
+            const double tilt = uni(kTilt[0], kTilt[1]);
+            view = t.viewpoint->apply(view, sign * tilt, sub(8)).image;
+          }
         }
       }
       PlaceFrame& out = r.frames[k];

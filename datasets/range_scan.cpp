@@ -177,7 +177,11 @@ SceneMesh make_scene(const SceneSpec& spec, std::uint64_t seed) {
     B.label = kBuilding;
     B.inst = ++inst;
     const double z0 = ground_min(x, y, std::hypot(hx, hy));
-    B.box(x, y, hx, hy, z0, z0 + U(4, 12), U(0, M_PI));
+    // One draw per statement (argument order is unspecified in C++); the
+    // order kept is GCC's (last argument first), so its scenes did not change.
+    const double yaw = U(0, M_PI);
+    const double height = U(4, 12);
+    B.box(x, y, hx, hy, z0, z0 + height, yaw);
   }
   for (int i = 0; i < spec.steps; ++i) {
     const int k = 3 + static_cast<int>(U(0, 3));
@@ -202,7 +206,9 @@ SceneMesh make_scene(const SceneSpec& spec, std::uint64_t seed) {
     const double c = std::cos(yaw), s = std::sin(yaw);
     B.box(x, y, L / 2, W / 2, z0 + 0.3, z0 + U(0.95, 1.1), yaw);
     const double cab = U(-0.4, 0.2);
-    B.box(x + c * cab, y + s * cab, U(0.9, 1.2), W / 2 - 0.1, z0 + 1.0, z0 + U(1.4, 1.55), yaw);
+    const double cab_top = U(1.4, 1.55);  // sequenced, in GCC's order (see the buildings)
+    const double cab_half = U(0.9, 1.2);
+    B.box(x + c * cab, y + s * cab, cab_half, W / 2 - 0.1, z0 + 1.0, z0 + cab_top, yaw);
     for (int wx : {-1, 1})
       for (int wy : {-1, 1}) {
         const double ox = wx * (L / 2 - 0.7), oy = wy * (W / 2 - 0.1);

@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a suite (default: the embedded default suite) and write a JSON report");
   std::string suite_path, out_path = "featbench-report.json";
   int threads = 0, repetitions = 0;
+  double case_timeout = -1;
   long long seed = -1;
   bool quiet = false;
   run->add_option("suite", suite_path, "suite file (JSON); omitted: the embedded default suite");
@@ -83,6 +84,10 @@ int main(int argc, char** argv) {
   run->add_option("--threads,-j", threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
   run->add_option("--seed", seed, "override the suite's seed")->check(CLI::Range(0LL, 9223372036854775807LL));
   run->add_option("--repetitions,-r", repetitions, "override the suite's timed repetitions")->check(CLI::Range(1, 1000));
+  run->add_option("--case-timeout", case_timeout,
+                  "budget in seconds of each timed series of component calls; past it the case fails (0: none; "
+                  "default: the suite's case_timeout_s, else 600)")
+      ->check(CLI::Range(0.0, 1e7));
   run->add_flag("--quiet,-q", quiet, "no progress or summary");
 
   auto* validate = app.add_subcommand("validate", "check a suite without running it");
@@ -248,6 +253,7 @@ int main(int argc, char** argv) {
       rs.seed = seed >= 0 ? static_cast<std::uint64_t>(seed) : s.seed;
       rs.repetitions = repetitions > 0 ? repetitions : s.repetitions;
       rs.threads = threads;
+      rs.case_timeout_s = case_timeout >= 0 ? case_timeout : s.case_timeout_s;
       // A bad --out fails now, not after the whole run.
       try {
         check_output_path(out_path);

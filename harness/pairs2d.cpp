@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "harness/input_guard.hpp"
+#include "harness/timed.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -212,13 +213,7 @@ Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const
   Detection out;
   try {
     InputGuard guard("detector " + name, gray);
-    for (int r = 0; r < reps; ++r) {
-      Stopwatch sw;
-      auto k = d.detect(gray);
-      out.cpu.push_back(sw.cpu_ms());
-      out.wall.push_back(sw.wall_ms());
-      if (r == 0) out.kps = std::move(k);
-    }
+    out.kps = timed_repetitions(reps, out.wall, out.cpu, [&] { return d.detect(gray); });
     guard.check();
     canonical_order(out.kps);
   } catch (const std::exception& e) {

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "harness/input_guard.hpp"
+#include "harness/timed.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -37,15 +38,8 @@ CloudSource parse_cloud_source(const json& spec, const std::string& path, const 
 
 void estimate_normals(const Normals3D& n, Cloud& c, double mr, int reps, std::vector<double>& wall,
                       std::vector<double>& cpu) {
-  std::vector<Eigen::Vector3f> out;
   const InputGuard guard("normal estimator", c);
-  for (int r = 0; r < reps; ++r) {
-    Stopwatch sw;
-    auto e = n.estimate(c, mr);
-    cpu.push_back(sw.cpu_ms());
-    wall.push_back(sw.wall_ms());
-    if (r == 0) out = std::move(e);
-  }
+  std::vector<Eigen::Vector3f> out = timed_repetitions(reps, wall, cpu, [&] { return n.estimate(c, mr); });
   guard.check();
   c.normals = std::move(out);
 }
@@ -122,13 +116,7 @@ std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoin
       Detection3D& o = out[k];
       try {
         const InputGuard guard("3D detector", *c);
-        for (int r = 0; r < reps; ++r) {
-          Stopwatch sw;
-          auto v = detectors[d]->detect(*c, set.mesh_resolution(im));
-          o.cpu.push_back(sw.cpu_ms());
-          o.wall.push_back(sw.wall_ms());
-          if (r == 0) o.kps = std::move(v);
-        }
+        o.kps = timed_repetitions(reps, o.wall, o.cpu, [&] { return detectors[d]->detect(*c, set.mesh_resolution(im)); });
         guard.check();
       } catch (const std::exception& e) {
         o.error = e.what();

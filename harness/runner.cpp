@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "harness/input_guard.hpp"
+#include "harness/timed.hpp"
 #include "harness/util.hpp"
 #include "reports/calibration.hpp"
 #include "reports/report.hpp"
@@ -172,6 +173,7 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
     t.plan->check_data();
   }
   reset_input_violation();
+  set_case_budget(settings.case_timeout_s);
   for (auto& t : suite.tasks) {
     if (const int sig = interrupt_signal()) throw Interrupted(sig);
     progress.begin(t.label);
@@ -199,6 +201,7 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   const double wall_s = sw.wall_ms() / 1e3;
   json prov = provenance(settings.seed, threads, settings.repetitions, suite.hash, start, iso8601_utc_now());
   prov["wall_s"] = wall_s;
+  prov["case_timeout_s"] = settings.case_timeout_s;
   // Machine speed for `compare --normalize`, measured after the cases so it
   // sees the machine in the state the cases ran in (about 0.1 s).
   prov["calibration"] = calibrate();

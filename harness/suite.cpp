@@ -38,7 +38,7 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
   }
   const json& j = s.spec;
   if (!j.is_object()) throw InputError("$", "a suite is a JSON object with \"tasks\"");
-  static const std::vector<std::string> keys = {"name", "description", "seed", "repetitions", "tasks"};
+  static const std::vector<std::string> keys = {"name", "description", "seed", "repetitions", "case_timeout_s", "tasks"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
       std::string msg = "unknown key '" + it.key() + "'";
@@ -52,6 +52,12 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
     if (!j["seed"].is_number_unsigned() && !(j["seed"].is_number_integer() && j["seed"].get<long long>() >= 0))
       throw InputError("$.seed", "expected a non-negative integer, got " + j["seed"].dump());
     s.seed = j["seed"].get<std::uint64_t>();
+  }
+  if (j.contains("case_timeout_s")) {
+    const json& v = j["case_timeout_s"];
+    if (!v.is_number() || !(v.get<double>() >= 0) || v.get<double>() > 1e7)
+      throw InputError("$.case_timeout_s", "expected seconds in [0, 1e7] (0: no budget), got " + v.dump());
+    s.case_timeout_s = v.get<double>();
   }
   if (j.contains("repetitions")) {
     if (!j["repetitions"].is_number_integer() || j["repetitions"].get<long long>() < 1 ||

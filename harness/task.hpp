@@ -17,6 +17,9 @@ struct RunSettings {
   std::uint64_t seed = 1;
   int repetitions = 3;  // timed repetitions of every component call
   int threads = 0;      // 0: all cores
+  // Budget of each timed series of component calls (seconds; 0: none): past
+  // it the case fails with the reason and the run goes on (harness/timed.hpp).
+  double case_timeout_s = 600;
 };
 
 // Progress on stderr for anything that takes more than a few seconds.

@@ -20,6 +20,7 @@
 #include "harness/edges_eval.hpp"
 #include "harness/pairs2d.hpp"
 #include "harness/input_guard.hpp"
+#include "harness/timed.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -134,16 +135,9 @@ class Plan final : public TaskPlan {
   }
 
   void evaluate(json& rec, const Edge2D& det, const Image& im, const EdgeItem& it, int reps) const {
-    EdgeMap e;
     std::vector<double> wall, cpu;
     const InputGuard guard("edge detector " + rec["components"]["detector"]["name"].get<std::string>(), im.bgr);
-    for (int r = 0; r < reps; ++r) {
-      Stopwatch sw;
-      EdgeMap out = det.detect(im.bgr);
-      cpu.push_back(sw.cpu_ms());
-      wall.push_back(sw.wall_ms());
-      if (r == 0) e = std::move(out);
-    }
+    EdgeMap e = timed_repetitions(reps, wall, cpu, [&] { return det.detect(im.bgr); });
     guard.check();
     if (e.map.size() != it.truth.size() || e.map.type() != CV_8U)
       throw std::runtime_error("edge map of the wrong size or type");

@@ -35,6 +35,7 @@
 #include "harness/pairs2d.hpp"
 #include "harness/repeatability2d.hpp"
 #include "harness/input_guard.hpp"
+#include "harness/timed.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -148,13 +149,7 @@ class Plan final : public TaskPlan {
       } else if (set.image_ok(im)) {
         try {
           const InputGuard guard("descriptor " + pairs[c].descriptor.name, set.image(im));
-          for (int r = 0; r < s.repetitions; ++r) {
-            Stopwatch sw;
-            Described d = descs[c]->compute(set.image(im), dk.kps);
-            out.cpu.push_back(sw.cpu_ms());
-            out.wall.push_back(sw.wall_ms());
-            if (r == 0) out.d = std::move(d);
-          }
+          out.d = timed_repetitions(s.repetitions, out.wall, out.cpu, [&] { return descs[c]->compute(set.image(im), dk.kps); });
           guard.check();
         } catch (const std::exception& e) {
           out.error = std::string("descriptor: ") + e.what();
@@ -207,13 +202,10 @@ class Plan final : public TaskPlan {
     // Nearest neighbours, timed over the repetitions.
     Knn2 ab, ba;
     std::vector<double> mw, mc;
-    for (int r = 0; r < reps; ++r) {
-      Stopwatch sw;
+    timed_repetitions(reps, mw, mc, [&] {
       ab = knn2(qa, tb, dt);
       if (opt.strategy == Strategy::Mutual) ba = knn2(tb, qa, dt);
-      mc.push_back(sw.cpu_ms());
-      mw.push_back(sw.wall_ms());
-    }
+    });
     // Correct nearest-neighbour matches, each B region credited once.
     int nn_correct = 0;
     {

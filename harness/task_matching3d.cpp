@@ -19,6 +19,7 @@
 #include "descriptors/matching.hpp"
 #include "harness/pairs3d.hpp"
 #include "harness/input_guard.hpp"
+#include "harness/timed.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -70,15 +71,9 @@ class Plan final : public TaskPlan {
         out.error = "detector: " + dk.error;
       } else if (cl) {
         try {
-          Described3D d;
           const InputGuard guard("3D descriptor " + pairs[c].descriptor.name, *cl);
-          for (int r = 0; r < s.repetitions; ++r) {
-            Stopwatch sw;
-            Described3D v = descs[c]->compute(*cl, dk.kps, set.mesh_resolution(im));
-            out.cpu.push_back(sw.cpu_ms());
-            out.wall.push_back(sw.wall_ms());
-            if (r == 0) d = std::move(v);
-          }
+          Described3D d = timed_repetitions(s.repetitions, out.wall, out.cpu,
+                                            [&] { return descs[c]->compute(*cl, dk.kps, set.mesh_resolution(im)); });
           guard.check();
           out.detected = static_cast<int>(dk.kps.size());
           std::vector<int> rows;
@@ -146,12 +141,7 @@ class Plan final : public TaskPlan {
     }
     Knn2 knn;
     std::vector<double> mw, mc;
-    for (int r = 0; r < reps; ++r) {
-      Stopwatch sw;
-      knn = knn2(db.desc, da.desc, DistanceType::L2);
-      mc.push_back(sw.cpu_ms());
-      mw.push_back(sw.wall_ms());
-    }
+    timed_repetitions(reps, mw, mc, [&] { knn = knn2(db.desc, da.desc, DistanceType::L2); });
     struct M {
       float ratio;
       int j;

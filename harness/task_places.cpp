@@ -24,6 +24,7 @@
 #include "classifiers/place_recognition.hpp"
 #include "datasets/places.hpp"
 #include "harness/pairs2d.hpp"
+#include "harness/timed.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -101,13 +102,9 @@ class Plan final : public TaskPlan {
       const auto [ri, k] = frames[q % frames.size()];
       if (index[r]) {
         try {
-          for (int rep = 0; rep < s.repetitions; ++rep) {
-            Stopwatch sw;
-            auto c = index[r]->scores(routes[ri]->frames[k].gray);
-            scored[q].cpu.push_back(sw.cpu_ms());
-            scored[q].wall.push_back(sw.wall_ms());
-            if (rep == 0) scored[q].c = std::move(c);
-          }
+          const cv::Mat& gray = routes[ri]->frames[k].gray;  // (a structured binding cannot be captured in C++17)
+          scored[q].c = timed_repetitions(s.repetitions, scored[q].wall, scored[q].cpu,
+                                          [&] { return index[r]->scores(gray); });
         } catch (const std::exception& e) {
           static std::mutex mu;
           std::lock_guard<std::mutex> lock(mu);

@@ -17,6 +17,7 @@
 
 #include "harness/pairs3d.hpp"
 #include "harness/input_guard.hpp"
+#include "harness/timed.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -95,13 +96,7 @@ class Plan final : public TaskPlan {
         if (vs[k].error.empty()) {
           try {
             const InputGuard guard("global descriptor " + dref.name, clouds[k]);
-            for (int r = 0; r < s.repetitions; ++r) {
-              Stopwatch sw;
-              auto d = g->compute(clouds[k], mrs[k]);
-              vs[k].cpu.push_back(sw.cpu_ms());
-              vs[k].wall.push_back(sw.wall_ms());
-              if (r == 0) vs[k].desc = std::move(d);
-            }
+            vs[k].desc = timed_repetitions(s.repetitions, vs[k].wall, vs[k].cpu, [&] { return g->compute(clouds[k], mrs[k]); });
             guard.check();
           } catch (const std::exception& e) {
             vs[k].error = e.what();

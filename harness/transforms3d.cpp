@@ -74,9 +74,18 @@ Eigen::Vector3f view_point(const Cloud& c, double azimuth_deg, double elevation_
 Eigen::Matrix4f random_rigid(const Cloud& c, double degrees, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<float> N(0, 1);
-  Eigen::Vector3f axis(N(rng), N(rng), N(rng));
+  // One draw per statement: argument order is unspecified in C++ (GCC right
+  // to left, clang left to right); the order kept is GCC's, so its numbers
+  // did not change.
+  auto draw3 = [&] {
+    const float z = N(rng);
+    const float y = N(rng);
+    const float x = N(rng);
+    return Eigen::Vector3f(x, y, z);
+  };
+  Eigen::Vector3f axis = draw3();
   axis.normalize();
-  Eigen::Vector3f shift(N(rng), N(rng), N(rng));
+  Eigen::Vector3f shift = draw3();
   // The shift grows with the angle (1/10 of the extent at 180 deg), so level 0 is the exact identity.
   shift = shift.normalized() * 0.1f * extent(c) * static_cast<float>(degrees / 180.0);
   const Eigen::Matrix3f R = Eigen::AngleAxisf(static_cast<float>(degrees * kPi / 180.0), axis).toRotationMatrix();
@@ -113,7 +122,12 @@ void register_transforms3d(Registry& r) {
             for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
             return all;
           }());
-          for (auto& p : out.cloud.points) p += Eigen::Vector3f(N(rng), N(rng), N(rng));
+          for (auto& p : out.cloud.points) {
+            const float z = N(rng);  // sequenced, in GCC's order (see random_rigid)
+            const float y = N(rng);
+            const float x = N(rng);
+            p += Eigen::Vector3f(x, y, z);
+          }
           return out;
         };
       });
@@ -171,7 +185,10 @@ void register_transforms3d(Registry& r) {
           std::uniform_real_distribution<float> U(0, 1);
           const size_t n = static_cast<size_t>(std::lround(level * c.size()));
           for (size_t k = 0; k < n; ++k) {
-            out.cloud.points.push_back(lo + Eigen::Vector3f(U(rng), U(rng), U(rng)).cwiseProduct(hi - lo));
+            const float z = U(rng);  // sequenced, in GCC's order (see random_rigid)
+            const float y = U(rng);
+            const float x = U(rng);
+            out.cloud.points.push_back(lo + Eigen::Vector3f(x, y, z).cwiseProduct(hi - lo));
             if (c.has_normals()) out.cloud.normals.push_back(Eigen::Vector3f::Constant(std::nanf("")));
             out.source.push_back(-1);
           }

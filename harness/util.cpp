@@ -1,5 +1,9 @@
 #include "harness/util.hpp"
 
+#include <atomic>
+
+#include "harness/timed.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <sstream>
@@ -69,6 +73,22 @@ std::vector<std::string> split_list(const std::string& s) {
     if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
   }
   return out;
+}
+
+namespace {
+std::atomic<double> g_case_budget_s{0.0};
+}
+
+void set_case_budget(double seconds) { g_case_budget_s = seconds; }
+double case_budget() { return g_case_budget_s.load(); }
+
+void check_case_budget(double elapsed_s, int done, int reps) {
+  const double b = case_budget();
+  if (b <= 0 || elapsed_s <= b) return;
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "over the case time budget: %d of %d timed calls took %.1f s (budget %g s: --case-timeout or the suite's case_timeout_s)",
+                done, reps, elapsed_s, b);
+  throw CaseTimeout(buf);
 }
 
 }  // namespace fb

@@ -65,11 +65,20 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
   return pid;
 }
 
-// Waits for the child; returns its exit code, or 128 + signal if it was killed.
+// Waits for the child; returns its exit code, or 1000 + signal if a signal killed it.
 int wait_exit(pid_t pid) {
   int st = 0;
   ::waitpid(pid, &st, 0);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 1000 + WTERMSIG(st);
+}
+
+// Whether process `pid` catches signal `sig` (its SigCgt mask in /proc).
+bool catches(pid_t pid, int sig) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("SigCgt:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) >> (sig - 1)) & 1;
+  return false;
 }
 
 bool is_complete_report(const std::string& path) {
@@ -162,7 +171,7 @@ TEST(OutputSafety, KillNineNeverLeavesAPartialOrDamagedReport) {
     const pid_t pid = spawn({"run", suite, "--quiet", "--out", out}, d + "/log.txt");
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
     ::kill(pid, SIGKILL);
-    killed += wait_exit(pid) == 128 + SIGKILL;
+    killed += wait_exit(pid) == 1000 + SIGKILL;
     // Either untouched or a complete new report: never partial.
     const std::string after = slurp(out);
     EXPECT_TRUE(after == before || is_complete_report(out)) << "try " << k << ": " << after.size() << " bytes";
@@ -185,12 +194,15 @@ TEST_P(Signals, StopTheRunQuicklyAndWriteNothing) {
   const std::string out = d + "/r.json";
   std::ofstream(out) << "previous";
   const pid_t pid = spawn({"run", suite, "--out", out, "--threads", "2"}, d + "/log.txt");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // into the cases
+  // Once the run has installed its handlers (a sanitizer build starts slowly), and into the cases.
+  for (int i = 0; i < 400 && !catches(pid, sig); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(catches(pid, sig)) << slurp(d + "/log.txt");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const auto t0 = std::chrono::steady_clock::now();
   ::kill(pid, sig);
   const int rc = wait_exit(pid);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_EQ(rc, 128 + sig) << slurp(d + "/log.txt");
+  EXPECT_EQ(rc, 128 + sig) << "exit code (1000 + n: killed by signal n) " << slurp(d + "/log.txt");
   // The documented bound is 2 s after the signal; 10 s leaves room for a loaded machine
   // (the suite itself runs for much longer than that).
   EXPECT_LT(s, 10.0);

@@ -3,7 +3,9 @@
 // fails its own cases only.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
+#include <thread>
 #include <limits>
 #include <sys/stat.h>
 
@@ -147,6 +149,59 @@ TEST(Runner, AThrowingComponentFailsItsCasesOnly) {
     } else {
       EXPECT_EQ(r["status"], "ok");
     }
+  }
+}
+
+// Sleeps on every call: a component slower than the case budget.
+class Slow final : public Detector2D {
+ public:
+  std::vector<cv::KeyPoint> detect(const cv::Mat&) const override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    return {};
+  }
+  bool provides_scale() const override { return false; }
+  bool provides_orientation() const override { return false; }
+};
+
+TEST(Runner, ACaseOverItsTimeBudgetFailsWithTheReasonAndTheRunGoesOn) {
+  Registry reg;
+  register_builtin_components(reg);
+  ComponentInfo info;
+  info.name = "slow";
+  info.doc = "test detector that sleeps";
+  reg.add<Detector2D>(info, [](const ParamSet&) { return std::make_unique<Slow>(); });
+  const std::string text = R"({"case_timeout_s": 0.25, "repetitions": 5, "tasks": [{"task": "repeatability2d",
+    "detectors": ["harris", "slow"], "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
+    "transforms": [{"name": "rotation", "levels": [10]}]}]})";
+  Suite s = parse_suite(text, "t.json", reg);
+  EXPECT_EQ(s.case_timeout_s, 0.25);
+  RunSettings rs;
+  rs.repetitions = s.repetitions;
+  rs.case_timeout_s = s.case_timeout_s;
+  const RunOutcome o = run_suite(s, rs, false);
+  ASSERT_EQ(o.cases, 2u);
+  EXPECT_EQ(o.failed, 1u);
+  for (const auto& r : o.report["records"]) {
+    if (r["components"]["detector"]["name"] == "slow") {
+      EXPECT_EQ(r["status"], "failed");
+      // Two calls of 150 ms pass the 0.25 s budget: it stops there, not after five.
+      EXPECT_NE(r["error"].get<std::string>().find("over the case time budget: 2 of 5 timed calls"), std::string::npos)
+          << r["error"];
+    } else {
+      EXPECT_EQ(r["status"], "ok");
+    }
+  }
+  EXPECT_EQ(o.report["provenance"]["case_timeout_s"], 0.25);
+  // 0 means no budget; a negative budget is refused with its JSON path.
+  std::string none = text, negative = text;
+  none.replace(none.find("0.25"), 4, "0");
+  negative.replace(negative.find("0.25"), 4, "-1");
+  EXPECT_EQ(parse_suite(none, "t.json", reg).case_timeout_s, 0.0);
+  try {
+    parse_suite(negative, "t.json", reg);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("$.case_timeout_s"), std::string::npos) << e.what();
   }
 }
 
