@@ -2,7 +2,8 @@
 # Sanitizer and fuzz checks (README: Guarantees), run by .ci/run after the tests.
 # Usage: scripts/sanitize.sh [address] [thread] [fuzz]     (no argument: all three)
 #   address  clang ASan + UBSan build in build-asan/ (with libFuzzer coverage, so the
-#            fuzz targets come from the same objects): the whole ctest, then the CI suite.
+#            fuzz targets come from the same objects): the whole ctest, then the CI suite,
+#            whose records must equal the (GCC-built) baseline's: any-change gate.
 #   thread   clang TSan build of the CLI in build-tsan/: the determinism suite at
 #            --threads 2 (suppressions: tests/tsan.supp, each one explained).
 #   fuzz     each fuzz target for FEATBENCH_FUZZ_SECONDS (default 30) on a copy of its
@@ -29,6 +30,10 @@ for step in "$@"; do
       asan
       (cd build-asan && ctest --output-on-failure -j "$(nproc)")
       build-asan/featbench run suites/ci.json --out build-asan/ci-report.json --quiet --threads 2
+      # Another compiler (clang, -O1, instrumented) must give the baseline's numbers exactly.
+      build-asan/featbench compare suites/ci-baseline.json build-asan/ci-report.json --rules suites/ci-rules.json \
+        --timing warn --md-out build-asan/ci-compare.md >/dev/null ||
+        { cat build-asan/ci-compare.md >&2; exit 1; }
       ;;
     thread)
       echo "== sanitize: TSan: determinism suite at --threads 2" >&2
