@@ -155,6 +155,21 @@ void request_interrupt(int signal) { g_signal = signal; }
 
 // ---- running ----
 
+namespace {
+// The one record of a task that could not run at all: failed, with the task's
+// dataset named as the suite gave it.
+json task_failure_record(const PlannedTask& t, const json& spec, const std::string& message) {
+  json rec = new_record(t.task, t.label, t.label + "/task-failed");
+  rec["components"] = json::object();
+  json ds = spec.is_object() ? spec.value("dataset", json()) : json();
+  const std::string name = ds.is_string() ? ds.get<std::string>() : ds.is_object() && ds.contains("name") && ds["name"].is_string() ? ds["name"].get<std::string>() : "";
+  rec["dataset"] = {{"name", name}, {"params", ds.is_object() ? ds.value("params", json::object()) : json::object()}, {"item", ""}};
+  rec["transform"] = {{"name", "none"}, {"params", json::object()}, {"level", nullptr}};
+  fail_record(rec, "the task could not run (its other cases are missing): " + message);
+  return rec;
+}
+}  // namespace
+
 RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progress) {
   const int threads = settings.threads > 0 ? settings.threads : static_cast<int>(tbb::info::default_concurrency());
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
@@ -174,16 +189,23 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   }
   reset_input_violation();
   set_case_budget(settings.case_timeout_s);
-  for (auto& t : suite.tasks) {
+  for (size_t ti = 0; ti < suite.tasks.size(); ++ti) {
+    auto& t = suite.tasks[ti];
     if (const int sig = interrupt_signal()) throw Interrupted(sig);
     progress.begin(t.label);
     std::vector<json> done;
-    {
+    try {
       // The task's parallel loops run inside the group, so that a signal can
       // cancel them (no new case starts).
       tbb::task_group tg;
       InterruptWatch watch(tg);
       tg.run_and_wait([&] { done = t.plan->run(settings, progress); });
+    } catch (const std::exception& e) {
+      if (const int sig = interrupt_signal()) throw Interrupted(sig);
+      // A task that fails as a whole (its data cannot be read after all, a
+      // bug) fails its own block: the other tasks' cases are kept.
+      const bool data = dynamic_cast<const InputError*>(&e) != nullptr;
+      done = {task_failure_record(t, suite.spec["tasks"][ti], (data ? "" : "internal error: ") + std::string(e.what()))};
     }
     if (const int sig = interrupt_signal()) throw Interrupted(sig);
     for (auto& r : done) records.push_back(std::move(r));

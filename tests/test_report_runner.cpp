@@ -9,6 +9,7 @@
 #include <limits>
 #include <sys/stat.h>
 
+#include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/runner.hpp"
 #include "reports/report.hpp"
@@ -202,6 +203,49 @@ TEST(Runner, ACaseOverItsTimeBudgetFailsWithTheReasonAndTheRunGoesOn) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("$.case_timeout_s"), std::string::npos) << e.what();
+  }
+}
+
+// A dataset whose files pass the check but cannot be read when the task runs.
+class VanishingData final : public ImageDataset {
+ public:
+  std::vector<ImageItem> load(std::uint64_t) const override {
+    throw InputError("/data/img1.ppm", "cannot read image (removed after validation)");
+  }
+  size_t count() const override { return 1; }
+};
+
+TEST(Runner, ADataFailureMidRunKeepsTheCasesAlreadyDone) {
+  Registry reg;
+  register_builtin_components(reg);
+  ComponentInfo info;
+  info.name = "vanishing";
+  info.doc = "test dataset that fails when loaded";
+  reg.add<ImageDataset>(info, [](const ParamSet&) { return std::make_unique<VanishingData>(); });
+  const std::string text = R"({"tasks": [
+    {"task": "repeatability2d", "label": "first", "detectors": ["harris"],
+     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
+     "transforms": [{"name": "rotation", "levels": [10, 20]}]},
+    {"task": "repeatability2d", "label": "broken", "detectors": ["harris"], "dataset": "vanishing",
+     "transforms": [{"name": "rotation", "levels": [10]}]},
+    {"task": "repeatability2d", "label": "last", "detectors": ["harris"],
+     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
+     "transforms": [{"name": "rotation", "levels": [30]}]}]})";
+  Suite s = parse_suite(text, "t.json", reg);
+  RunSettings rs;
+  rs.repetitions = 1;
+  const RunOutcome o = run_suite(s, rs, false);
+  EXPECT_EQ(o.cases, 4u);  // 2 + the broken task's one record + 1
+  EXPECT_EQ(o.failed, 1u);
+  for (const auto& r : o.report["records"]) {
+    if (r["label"] == "broken") {
+      EXPECT_EQ(r["status"], "failed");
+      EXPECT_EQ(r["case_id"], "broken/task-failed");
+      EXPECT_EQ(r["dataset"]["name"], "vanishing");
+      EXPECT_NE(r["error"].get<std::string>().find("/data/img1.ppm: cannot read image"), std::string::npos) << r["error"];
+    } else {
+      EXPECT_EQ(r["status"], "ok") << r["case_id"];
+    }
   }
 }
 
