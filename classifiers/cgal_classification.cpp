@@ -61,6 +61,7 @@
 #include <stdexcept>
 
 #include "classifiers/scene_classifier.hpp"
+#include "harness/parallel.hpp"
 
 namespace fb {
 namespace {
@@ -99,7 +100,7 @@ float mean_range(const Items& items, PointMap pm) {
   const Generator::Neighborhood nb(items, pm, Tag());
   const auto query = nb.k_neighbor_query(12);
   std::vector<float> r(items.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, items.size()), [&](const tbb::blocked_range<size_t>& b) {
+  fb::parallel_for(tbb::blocked_range<size_t>(0, items.size()), [&](const tbb::blocked_range<size_t>& b) {
     std::vector<std::size_t> nn;
     for (size_t i = b.begin(); i != b.end(); ++i) {
       nn.clear();

@@ -27,6 +27,7 @@
 #include <stdexcept>
 
 #include "classifiers/scan_classifier.hpp"
+#include "harness/parallel.hpp"
 #include "descriptors/descriptor3d.hpp"
 #include "harness/util.hpp"
 
@@ -100,7 +101,7 @@ class CodebookModel final : public PolygonModel {
     const int nn = std::min(n_, m);
     constexpr int kBlock = 512;
     const cv::Mat q = f.lsh.isContinuous() ? f.lsh : f.lsh.clone();
-    tbb::parallel_for(0, (n + kBlock - 1) / kBlock, [&](int b) {
+    fb::parallel_for(0, (n + kBlock - 1) / kBlock, [&](int b) {
       const int i0 = b * kBlock, rows = std::min(kBlock, n - i0);
       std::vector<float> dist(static_cast<size_t>(rows) * m);
       cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, m, d, -2.0f, q.ptr<float>(i0), static_cast<int>(q.step1()),
@@ -135,7 +136,7 @@ class KnnCodebook final : public PolygonClassifier {
     // Classes in parallel; each seeds cv::theRNG() of the thread that runs it
     // right before its kmeans, so the codebook does not depend on threading.
     std::vector<cv::Mat> per_class(classes);
-    tbb::parallel_for(0, classes, [&](int c) {
+    fb::parallel_for(0, classes, [&](int c) {
       cv::Mat data(0, d, CV_32F);
       for (const auto& s : scenes)
         for (int i = 0; i < s.lsh.rows; ++i)

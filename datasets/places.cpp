@@ -44,6 +44,7 @@
 #include <sstream>
 #include <sys/stat.h>
 
+#include "harness/parallel.hpp"
 #include "datasets/images2d.hpp"
 #include "harness/transforms2d.hpp"
 #include "harness/util.hpp"
@@ -188,7 +189,7 @@ class SyntheticPlaces final : public PlaceDataset {
         scenes[p] = gray;
       }
     } else {
-      tbb::parallel_for(0, o_.places, [&](int p) {
+      fb::parallel_for(0, o_.places, [&](int p) {
         cv::Mat img = synthetic_image(SyntheticKind::Shapes, ss, mix_seed(seed, "scene/" + std::to_string(p)));
         cv::Mat gray;
         if (img.channels() == 3) cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
@@ -251,7 +252,7 @@ class SyntheticPlaces final : public PlaceDataset {
     r.id = id;
     r.frames.resize(plan.size());
     const int W = o_.frame.width;
-    tbb::parallel_for(size_t(0), plan.size(), [&](size_t k) {
+    fb::parallel_for(size_t(0), plan.size(), [&](size_t k) {
       const FramePlan& f = plan[k];
       const cv::Mat& sc = scenes[f.place];
       const int x0 = static_cast<int>(std::lround(f.pos * (sc.cols - W)));

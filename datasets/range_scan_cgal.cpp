@@ -12,6 +12,7 @@
 #include <random>
 
 #include "datasets/range_scan.hpp"
+#include "harness/parallel.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -89,7 +90,7 @@ RangeScan simulate_scan(const SceneMesh& scene, const ScannerSpec& spec, std::ui
   s.label.assign(n, -1);
   s.instance.assign(n, -1);
   const double deg = M_PI / 180.0;
-  tbb::parallel_for(0, spec.lines, [&](int l) {
+  fb::parallel_for(0, spec.lines, [&](int l) {
     // One generator per scan line: the result does not depend on threading.
     std::mt19937_64 rng(mix_seed(seed, "scanline:" + std::to_string(l)));
     std::normal_distribution<double> noise(0.0, spec.noise);

@@ -25,6 +25,7 @@
 #include <cmath>
 
 #include "descriptors/descriptor3d.hpp"
+#include "harness/parallel.hpp"
 #include "harness/errors.hpp"
 
 namespace fb {
@@ -48,7 +49,7 @@ class Lsh final : public Descriptor3D {
     // Keypoints in parallel: each row is written by one task, and a row's bins
     // are integer counts (exact in float whatever the order), so the result
     // does not depend on the thread count.
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, kps.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+    fb::parallel_for(tbb::blocked_range<size_t>(0, kps.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
       for (size_t k = range.begin(); k < range.end(); ++k) {
         const Eigen::Vector3d n = surface.normals[kps[k]].cast<double>();
         if (!n.allFinite() || n.norm() < 1e-12) continue;

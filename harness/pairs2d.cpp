@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "harness/parallel.hpp"
 #include "harness/input_guard.hpp"
 #include "harness/timed.hpp"
 #include "harness/util.hpp"
@@ -182,7 +183,7 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
       }
   }
   progress.add_total(static_cast<long>(set.n_images()));
-  tbb::parallel_for(size_t(0), set.n_images(), [&](size_t k) {
+  fb::parallel_for(size_t(0), set.n_images(), [&](size_t k) {
     if (k < set.items.size()) {
       set.gray_a[k] = to_gray(set.items[k].image);
     } else {
@@ -236,7 +237,7 @@ std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, co
   const size_t n = set.n_images();
   std::vector<Detection> out(detectors.size() * n);
   progress.add_total(static_cast<long>(out.size()));
-  tbb::parallel_for(size_t(0), out.size(), [&](size_t k) {
+  fb::parallel_for(size_t(0), out.size(), [&](size_t k) {
     const size_t d = k / n, im = k % n;
     if (!dets[d]) out[k].error = det_error[d];
     else if (set.image_ok(im)) out[k] = run_detector(*dets[d], set.image(im), reps, detectors[d].name);

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include "harness/parallel.hpp"
 #include "harness/input_guard.hpp"
 #include "harness/timed.hpp"
 #include "harness/util.hpp"
@@ -63,7 +64,7 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
   progress.add_total(static_cast<long>(set.models.size() + set.pairs.size()));
   // Stage 1: the scenes from the dataset's clouds (with their reference
   // normals carried through the transform), then normals on every cloud.
-  tbb::parallel_for(size_t(0), set.pairs.size(), [&](size_t k) {
+  fb::parallel_for(size_t(0), set.pairs.size(), [&](size_t k) {
     CloudPair& p = set.pairs[k];
     const CloudItem& it = set.models[p.item].item;
     try {
@@ -81,7 +82,7 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
     }
     progress.tick();
   });
-  tbb::parallel_for(size_t(0), set.models.size(), [&](size_t k) {
+  fb::parallel_for(size_t(0), set.models.size(), [&](size_t k) {
     ModelCloud& m = set.models[k];
     try {
       if (m.item.cloud.has_normals()) m.reference = m.item.cloud.normals;
@@ -110,7 +111,7 @@ std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoin
   const size_t n = set.n_clouds();
   std::vector<Detection3D> out(detectors.size() * n);
   progress.add_total(static_cast<long>(out.size()));
-  tbb::parallel_for(size_t(0), out.size(), [&](size_t k) {
+  fb::parallel_for(size_t(0), out.size(), [&](size_t k) {
     const size_t d = k / n, im = k % n;
     if (const Cloud* c = set.cloud(im)) {
       Detection3D& o = out[k];

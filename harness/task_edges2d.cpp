@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "datasets/edges2d.hpp"
+#include "harness/parallel.hpp"
 #include "detectors/edge2d.hpp"
 #include "detectors/reconstruction2d.hpp"
 #include "harness/edges_eval.hpp"
@@ -72,7 +73,7 @@ class Plan final : public TaskPlan {
           images.push_back({static_cast<int>(i), static_cast<int>(t), l, {}, transforms[t].ref.name + "@" + level_text(l), ""});
     }
     progress.add_total(static_cast<long>(images.size()));
-    tbb::parallel_for(size_t(0), images.size(), [&](size_t k) {
+    fb::parallel_for(size_t(0), images.size(), [&](size_t k) {
       Image& im = images[k];
       const EdgeItem& it = items[im.item];
       if (im.transform < 0) {
@@ -103,7 +104,7 @@ class Plan final : public TaskPlan {
     const size_t n = images.size();
     std::vector<json> records(detectors.size() * n);
     progress.add_total(static_cast<long>(records.size()));
-    tbb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+    fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
       const size_t d = k / n, ii = k % n;
       const Image& im = images[ii];
       const EdgeItem& it = items[im.item];

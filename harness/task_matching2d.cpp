@@ -31,6 +31,7 @@
 #include <unordered_set>
 
 #include "descriptors/descriptor2d.hpp"
+#include "harness/parallel.hpp"
 #include "descriptors/matching.hpp"
 #include "harness/pairs2d.hpp"
 #include "harness/repeatability2d.hpp"
@@ -138,7 +139,7 @@ class Plan final : public TaskPlan {
     }
     std::vector<Description> described(pairs.size() * n_img);
     progress.add_total(static_cast<long>(described.size()));
-    tbb::parallel_for(size_t(0), described.size(), [&](size_t k) {
+    fb::parallel_for(size_t(0), described.size(), [&](size_t k) {
       const size_t c = k / n_img, im = k % n_img;
       Description& out = described[k];
       const Detection& dk = det[pairs[c].detector * n_img + im];
@@ -160,7 +161,7 @@ class Plan final : public TaskPlan {
 
     std::vector<json> records(pairs.size() * set.pairs.size());
     progress.add_total(static_cast<long>(records.size()));
-    tbb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+    fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
       const size_t c = k / set.pairs.size(), pi = k % set.pairs.size();
       const ImagePair& p = set.pairs[pi];
       const ImageItem& it = set.items[p.item];

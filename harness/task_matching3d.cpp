@@ -17,6 +17,7 @@
 #include <set>
 
 #include "descriptors/matching.hpp"
+#include "harness/parallel.hpp"
 #include "harness/pairs3d.hpp"
 #include "harness/input_guard.hpp"
 #include "harness/timed.hpp"
@@ -62,7 +63,7 @@ class Plan final : public TaskPlan {
     const std::vector<Detection3D> det = detect_all_3d(dets, set, s.repetitions, progress);
     progress.add_total(static_cast<long>(pairs.size() * n_img));
     std::vector<Described> described(pairs.size() * n_img);
-    tbb::parallel_for(size_t(0), described.size(), [&](size_t k) {
+    fb::parallel_for(size_t(0), described.size(), [&](size_t k) {
       const size_t c = k / n_img, im = k % n_img;
       Described& out = described[k];
       const Detection3D& dk = det[pairs[c].detector * n_img + im];
@@ -98,7 +99,7 @@ class Plan final : public TaskPlan {
 
     std::vector<json> records(pairs.size() * set.pairs.size());
     progress.add_total(static_cast<long>(records.size()));
-    tbb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+    fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
       const size_t c = k / set.pairs.size(), pi = k % set.pairs.size();
       const CloudPair& p = set.pairs[pi];
       const ModelCloud& m = set.models[p.item];

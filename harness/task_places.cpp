@@ -22,6 +22,7 @@
 #include <set>
 
 #include "classifiers/place_recognition.hpp"
+#include "harness/parallel.hpp"
 #include "datasets/places.hpp"
 #include "harness/pairs2d.hpp"
 #include "harness/timed.hpp"
@@ -84,7 +85,7 @@ class Plan final : public TaskPlan {
     std::vector<std::unique_ptr<PlaceIndex>> index(R);
     std::vector<std::string> error(R);
     std::vector<double> build_wall(R), build_cpu(R);
-    tbb::parallel_for(size_t(0), R, [&](size_t r) {
+    fb::parallel_for(size_t(0), R, [&](size_t r) {
       try {
         const auto rec = reg->create<PlaceRecognizer>(recognizers[r]);
         Stopwatch sw;
@@ -97,7 +98,7 @@ class Plan final : public TaskPlan {
     });
     std::vector<Scored> scored(R * frames.size());
     progress.add_total(static_cast<long>(scored.size()));
-    tbb::parallel_for(size_t(0), scored.size(), [&](size_t q) {
+    fb::parallel_for(size_t(0), scored.size(), [&](size_t q) {
       const size_t r = q / frames.size();
       const auto [ri, k] = frames[q % frames.size()];
       if (index[r]) {
@@ -116,7 +117,7 @@ class Plan final : public TaskPlan {
 
     const size_t F = filters.size(), T = w.test.size();
     std::vector<json> records(R * F * T);
-    tbb::parallel_for(size_t(0), R * F, [&](size_t rf) {
+    fb::parallel_for(size_t(0), R * F, [&](size_t rf) {
       const size_t r = rf / F, f = rf % F;
       // Scores per route.
       std::vector<PlaceScores> route_scores(routes.size());

@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "harness/pairs3d.hpp"
+#include "harness/parallel.hpp"
 #include "harness/input_guard.hpp"
 #include "harness/timed.hpp"
 #include "harness/util.hpp"
@@ -54,7 +55,7 @@ class Plan final : public TaskPlan {
     std::vector<double> mrs(clouds.size());
     std::vector<View> base(clouds.size());
     progress.add_total(static_cast<long>(clouds.size() * (1 + descriptors.size())));
-    tbb::parallel_for(size_t(0), clouds.size(), [&](size_t k) {
+    fb::parallel_for(size_t(0), clouds.size(), [&](size_t k) {
       const size_t o = k / views;
       const int v = static_cast<int>(k % views);
       const CloudItem& it = items[o];
@@ -92,7 +93,7 @@ class Plan final : public TaskPlan {
     for (const auto& dref : descriptors) {
       const auto g = reg->create<Global3D>(dref);
       std::vector<View> vs = base;
-      tbb::parallel_for(size_t(0), vs.size(), [&](size_t k) {
+      fb::parallel_for(size_t(0), vs.size(), [&](size_t k) {
         if (vs[k].error.empty()) {
           try {
             const InputGuard guard("global descriptor " + dref.name, clouds[k]);

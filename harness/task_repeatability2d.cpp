@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "harness/pairs2d.hpp"
+#include "harness/parallel.hpp"
 #include "harness/repeatability2d.hpp"
 #include "harness/util.hpp"
 
@@ -33,7 +34,7 @@ class Plan final : public TaskPlan {
     const size_t n_img = set.n_images(), n_items = set.items.size();
     std::vector<json> records(detectors.size() * set.pairs.size());
     progress.add_total(static_cast<long>(records.size()));
-    tbb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+    fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
       const size_t d = k / set.pairs.size(), pi = k % set.pairs.size();
       const ImagePair& p = set.pairs[pi];
       const ImageItem& it = set.items[p.item];

@@ -13,6 +13,7 @@
 #include <set>
 
 #include "harness/pairs3d.hpp"
+#include "harness/parallel.hpp"
 #include "harness/util.hpp"
 
 namespace fb {
@@ -75,7 +76,7 @@ class Plan final : public TaskPlan {
     const std::vector<Detection3D> det = detect_all_3d(dets, set, s.repetitions, progress);
     std::vector<json> records(detectors.size() * set.pairs.size());
     progress.add_total(static_cast<long>(records.size()));
-    tbb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+    fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
       const size_t d = k / set.pairs.size(), pi = k % set.pairs.size();
       const CloudPair& p = set.pairs[pi];
       const ModelCloud& m = set.models[p.item];
