@@ -27,6 +27,12 @@ extern "C" void __tsan_release(void* addr);
 namespace fb {
 
 namespace detail {
+// One pair of addresses for every loop: a worker must acquire before it reads
+// anything of the loop (even the body's captures), so the address cannot live
+// in the body. The price: loops running at the same time (nested ones) are
+// also ordered with each other in TSan's eyes, which can hide a race between
+// two such loops' bodies.
+inline char fork_token = 0, join_token = 0;
 #ifdef FB_TSAN
 inline void hb_release(void* a) { __tsan_release(a); }
 inline void hb_acquire(void* a) { __tsan_acquire(a); }
@@ -39,27 +45,25 @@ inline void hb_acquire(void*) {}
 // body(i) for every i in [begin, end), in parallel.
 template <class Index, class F>
 void parallel_for(Index begin, Index end, F&& body) {
-  char fork = 0, join = 0;
-  detail::hb_release(&fork);
+  detail::hb_release(&detail::fork_token);
   tbb::parallel_for(begin, end, [&](Index i) {
-    detail::hb_acquire(&fork);
+    detail::hb_acquire(&detail::fork_token);  // before the closure's captures are read
     body(i);
-    detail::hb_release(&join);
+    detail::hb_release(&detail::join_token);
   });
-  detail::hb_acquire(&join);
+  detail::hb_acquire(&detail::join_token);
 }
 
 // body(sub-range) over a blocked range (its grain size decides the chunks).
 template <class Index, class F>
 void parallel_for(const tbb::blocked_range<Index>& range, F&& body) {
-  char fork = 0, join = 0;
-  detail::hb_release(&fork);
+  detail::hb_release(&detail::fork_token);
   tbb::parallel_for(range, [&](const tbb::blocked_range<Index>& r) {
-    detail::hb_acquire(&fork);
+    detail::hb_acquire(&detail::fork_token);
     body(r);
-    detail::hb_release(&join);
+    detail::hb_release(&detail::join_token);
   });
-  detail::hb_acquire(&join);
+  detail::hb_acquire(&detail::join_token);
 }
 
 }  // namespace fb

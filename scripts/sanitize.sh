@@ -41,6 +41,13 @@ for step in "$@"; do
         FEATBENCH_CMAKE_ARGS="-DFEATBENCH_SANITIZE=thread -DFEATBENCH_BENCH=OFF" "$root/scripts/setup.sh" featbench
       TSAN_OPTIONS="suppressions=$root/tests/tsan.supp:halt_on_error=1:report_signal_unsafe=0" \
         build-tsan/featbench run suites/determinism.json --out build-tsan/determinism.json --quiet --threads 2
+      # The check can fail: a planted race in a loop of fb::parallel_for must be reported.
+      clang++ -std=c++17 -O1 -g -fsanitize=thread -I"$root" tests/tsan_selfcheck.cpp -o build-tsan/tsan_selfcheck -ltbb
+      if TSAN_OPTIONS="suppressions=$root/tests/tsan.supp" build-tsan/tsan_selfcheck >/dev/null 2>build-tsan/selfcheck.log ||
+        ! grep -q "data race" build-tsan/selfcheck.log; then
+        echo "sanitize: TSan did not report the planted race of tests/tsan_selfcheck.cpp" >&2
+        exit 1
+      fi
       ;;
     fuzz)
       seconds=${FEATBENCH_FUZZ_SECONDS:-30}
