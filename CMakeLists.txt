@@ -39,6 +39,12 @@ string(STRIP "${FB_CXX_FLAGS}" FB_CXX_FLAGS)
 file(READ ${CMAKE_SOURCE_DIR}/suites/default.json FB_DEFAULT_SUITE_JSON)
 configure_file(harness/build_info.cpp.in ${CMAKE_BINARY_DIR}/generated/build_info.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/suites/default.json)
+# The report schema, embedded too: every report read is checked against it (reports/report_check.hpp).
+file(READ ${CMAKE_SOURCE_DIR}/reports/report.schema.json FB_REPORT_SCHEMA_JSON)
+configure_file(reports/report_schema.cpp.in ${CMAKE_BINARY_DIR}/generated/report_schema.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/reports/report.schema.json)
+# valijson (libvalijson-dev) is header-only, in /usr/include.
+find_path(FB_VALIJSON_DIR valijson/validator.hpp REQUIRED)
 
 # Sanitizer builds (README: Guarantees; .ci/run builds both in build-asan/ and build-tsan/).
 set(FEATBENCH_SANITIZE "" CACHE STRING "address (ASan + UBSan), thread (TSan), or empty")
@@ -117,6 +123,8 @@ add_library(featbench_core STATIC
   classifiers/hmm.cpp
   classifiers/place_votes.cpp
   reports/report.cpp
+  reports/report_check.cpp
+  ${CMAKE_BINARY_DIR}/generated/report_schema.cpp
   reports/provenance.cpp
   reports/calibration.cpp
   reports/mann_whitney.cpp

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "harness/errors.hpp"
+#include "reports/report_check.hpp"
 
 namespace fb {
 
@@ -133,18 +134,12 @@ void write_text_atomic(const std::string& path, const std::string& text) {
 }
 
 json read_report(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot read report");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, std::string("malformed JSON: ") + e.what());
-  }
+  json j = parse_json_file(path, "report");
   if (!j.is_object() || !j.contains("schema_version")) throw InputError(path, "not a featbench report (no schema_version)");
-  if (!j["schema_version"].is_number_integer() || j["schema_version"].get<int>() != kReportSchemaVersion)
-    throw InputError(path, "schema_version " + j["schema_version"].dump() + " is not supported (expected " +
+  if (!j["schema_version"].is_number_integer() || j["schema_version"].get<long long>() != kReportSchemaVersion)
+    throw InputError(path, "$.schema_version: " + describe_value(j["schema_version"]) + " is not supported (expected " +
                                std::to_string(kReportSchemaVersion) + ")");
+  validate_report(j, path);
   return j;
 }
 

@@ -37,8 +37,11 @@ void check_output_path(const std::string& path);
 // The temporary write_text_atomic(path) uses in process `pid` (for tests).
 std::string atomic_temp_path(const std::string& path, long pid);
 
-// Reads a report; throws std::runtime_error naming the file for missing,
-// malformed or wrong-schema input.
+// Reads a report and checks it against reports/report.schema.json
+// (reports/report_check.hpp) before any reader sees it; throws InputError
+// naming the file and the JSON path for missing, malformed, wrong-version or
+// wrongly typed input ("FILE: $.records[3].metrics.repeatability: expected a
+// number or null, got \"x\"").
 json read_report(const std::string& path);
 
 }  // namespace fb

@@ -11,7 +11,7 @@ packages=(
   g++ cmake make ninja-build pkg-config git ccache
   libopencv-dev opencv-doc
   libpcl-dev libcgal-dev libeigen3-dev
-  nlohmann-json3-dev libbenchmark-dev libgtest-dev libgmock-dev libtbb-dev libcli11-dev libopenblas-dev libnanoflann-dev libmaxflow-dev
+  nlohmann-json3-dev libbenchmark-dev libgtest-dev libgmock-dev libtbb-dev libcli11-dev libopenblas-dev libnanoflann-dev libmaxflow-dev libvalijson-dev
   gnuplot-nox chromium
 )
 

@@ -10,6 +10,7 @@
 #include "detectors/detector2d.hpp"
 #include "harness/runner.hpp"
 #include "reports/report.hpp"
+#include "reports/report_check.hpp"
 
 using namespace fb;
 
@@ -42,9 +43,9 @@ TEST(Report, AtomicWriteLeavesNoTemporaryAndFailsCleanly) {
   ::mkdir(dir.c_str(), 0755);
   const std::string path = dir + "r.json";
   write_json_atomic(path, json{{"schema_version", 1}, {"x", 1}});
-  EXPECT_EQ(read_report(path)["x"], 1);
+  EXPECT_EQ(parse_json_file(path)["x"], 1);  // not a whole report: read_report would refuse it
   write_json_atomic(path, json{{"schema_version", 1}, {"x", 2}});  // replaces
-  EXPECT_EQ(read_report(path)["x"], 2);
+  EXPECT_EQ(parse_json_file(path)["x"], 2);
   int files = 0;
   for (const char* probe : {"r.json"}) files += std::ifstream(dir + probe).good();
   EXPECT_EQ(files, 1);
