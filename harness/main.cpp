@@ -189,10 +189,7 @@ int main(int argc, char** argv) {
         tb.check();
         const auto cms = confusions(rep, tb.where);
         if (cms.empty()) throw InputError(tb_report, "no record has a \"confusion\" matrix (after --where filters)");
-        for (size_t i = 0; i < cms.size(); ++i) {
-          if (cms.size() > 1 && tb.format != "csv") text += (i ? "\n" : "") + std::string(tb.format == "latex" ? "% " : tb.format == "html" ? "<!-- " : "") + cms[i].name + (tb.format == "html" ? " -->" : "") + "\n";
-          text += render_confusion(cms[i], tb.format, tb.precision);
-        }
+        text = render_confusions(cms, tb.format, tb.precision);
       } else {
         if (tb.metric.empty()) {
           for (const auto& r : rep["records"]) {

@@ -15,6 +15,8 @@
 #include "reports/calibration.hpp"
 #include "reports/mann_whitney.hpp"
 #include "reports/report.hpp"
+#include "reports/report_check.hpp"
+#include "reports/table.hpp"
 
 namespace fb {
 namespace {
@@ -67,7 +69,7 @@ Side read_featbench(const json& j, const std::string& path) {
   if (j.contains("suite") && j["suite"].contains("tasks") && j["suite"]["tasks"].is_array())
     for (const auto& t : j["suite"]["tasks"])
       if (t.contains("metrics") && t["metrics"].is_object()) s.directions[str_or(t, "label")] = t["metrics"];
-  const json prov = j.value("provenance", json::object());
+  const json& prov = member(j, "provenance");
   if (prov.contains("calibration") && prov["calibration"].is_object() && prov["calibration"].contains("median_ms") &&
       prov["calibration"]["median_ms"].is_number()) {
     s.calibration_ms = prov["calibration"]["median_ms"].get<double>();
@@ -81,43 +83,47 @@ Side read_featbench(const json& j, const std::string& path) {
   const json& recs = j["records"];
   for (size_t i = 0; i < recs.size(); ++i) {
     const json& r = recs[i];
-    const std::string at = "$.records[" + std::to_string(i) + "]";
-    if (!r.is_object()) throw InputError(path, at + ": expected an object");
+    const std::string at = json_path_index("$.records", i);
+    if (!r.is_object()) throw InputError(path, at + ": expected an object, got " + describe_value(r));
     for (const char* k : {"task", "label", "status"})
-      if (!r.contains(k) || !r[k].is_string()) throw InputError(path, at + "." + k + ": missing or not a string");
+      if (!r.contains(k) || !r[k].is_string())
+        throw InputError(path, at + "." + k + ": " + (r.contains(k) ? "expected a string, got " + describe_value(r[k]) : std::string("missing")));
     Case c;
     c.label = r["label"];
     c.name = str_or(r, "case_id", at);
     c.failed = r["status"] != "ok";
     c.error = str_or(r, "error");
     // The pairing key: every field that defines the case, not the display id.
-    const json ds = r.value("dataset", json::object()), tr = r.value("transform", json::object());
+    const json& ds = member(r, "dataset");
+    const json& tr = member(r, "transform");
+    const json& comps = member(r, "components");
     json key = {{"task", r["task"]},
                 {"label", r["label"]},
-                {"components", r.value("components", json::object())},
-                {"dataset", {{"name", ds.value("name", json())}, {"params", ds.value("params", json())},
-                             {"item", ds.value("item", json())}}},
-                {"transform", {{"name", tr.value("name", json())}, {"params", tr.value("params", json())},
-                               {"level", tr.value("level", json())}, {"target", tr.value("target", json())}}}};
-    c.key = key.dump();
-    if (!seen.insert(c.key).second) throw InputError(path, at + ": duplicate case '" + c.name + "'");
+                {"components", comps.is_null() ? json::object() : comps},
+                {"dataset", {{"name", member(ds, "name")}, {"params", member(ds, "params")}, {"item", member(ds, "item")}}},
+                {"transform", {{"name", member(tr, "name")}, {"params", member(tr, "params")},
+                               {"level", member(tr, "level")}, {"target", member(tr, "target")}}}};
+    c.key = key.dump(-1, ' ', false, json::error_handler_t::replace);
+    if (!seen.insert(c.key).second) throw InputError(path, at + ": duplicate case " + describe_value(json(c.name)));
     if (r.contains("metrics")) {
-      if (!r["metrics"].is_object()) throw InputError(path, at + ".metrics: expected an object");
+      if (!r["metrics"].is_object()) throw InputError(path, at + ".metrics: expected an object, got " + describe_value(r["metrics"]));
       for (auto it = r["metrics"].begin(); it != r["metrics"].end(); ++it) {
         if (it->is_number()) c.metrics[it.key()] = it->get<double>();
         else if (it->is_null()) c.metrics[it.key()] = std::nullopt;
-        else throw InputError(path, at + ".metrics." + it.key() + ": expected a number or null");
+        else
+          throw InputError(path, json_path_member(at + ".metrics", it.key()) + ": expected a number or null, got " +
+                                     describe_value(*it));
       }
     }
     if (r.contains("null_reasons") && r["null_reasons"].is_object())
       for (auto it = r["null_reasons"].begin(); it != r["null_reasons"].end(); ++it)
         if (it->is_string()) c.null_reasons[it.key()] = it->get<std::string>();
     if (r.contains("timing")) {
-      if (!r["timing"].is_object()) throw InputError(path, at + ".timing: expected an object");
+      if (!r["timing"].is_object()) throw InputError(path, at + ".timing: expected an object, got " + describe_value(r["timing"]));
       for (auto it = r["timing"].begin(); it != r["timing"].end(); ++it) {
         Timing t;
-        t.wall = samples_of(it->value("wall_ms", json()));
-        t.cpu = samples_of(it->value("cpu_ms", json()));
+        t.wall = samples_of(member(*it, "wall_ms"));
+        t.cpu = samples_of(member(*it, "cpu_ms"));
         if (!t.wall.empty() || !t.cpu.empty()) c.timing[it.key()] = t;
       }
     }
@@ -131,7 +137,7 @@ double unit_to_ms(const std::string& unit, const std::string& path, const std::s
   if (unit == "us") return 1e-3;
   if (unit == "ms") return 1.0;
   if (unit == "s") return 1e3;
-  throw InputError(path, at + ".time_unit: unknown unit '" + unit + "'");
+  throw InputError(path, at + ".time_unit: unknown unit " + describe_value(json(unit)));
 }
 
 // Google Benchmark JSON (--benchmark_format=json / --benchmark_out): one case
@@ -141,14 +147,14 @@ Side read_gbench(const json& j, const std::string& path) {
   Side s;
   s.path = path;
   s.format = "gbench";
-  if (!j["benchmarks"].is_array()) throw InputError(path, "$.benchmarks: expected an array");
-  const json ctx = j.value("context", json::object());
+  if (!member(j, "benchmarks").is_array()) throw InputError(path, "$.benchmarks: expected an array");
+  const json& ctx = member(j, "context");
   s.suite_name = str_or(ctx, "executable");
   std::map<std::string, size_t> index;
   const json& bs = j["benchmarks"];
   for (size_t i = 0; i < bs.size(); ++i) {
     const json& b = bs[i];
-    const std::string at = "$.benchmarks[" + std::to_string(i) + "]";
+    const std::string at = json_path_index("$.benchmarks", i);
     if (!b.is_object() || !b.contains("name") || !b["name"].is_string())
       throw InputError(path, at + ".name: missing or not a string");
     if (str_or(b, "run_type", "iteration") == "aggregate") continue;
@@ -161,7 +167,7 @@ Side read_gbench(const json& j, const std::string& path) {
       s.cases.push_back(c);
     }
     Case& c = s.cases[it->second];
-    if (b.value("error_occurred", false)) {
+    if (member(b, "error_occurred") == true) {
       c.failed = true;
       c.error = str_or(b, "error_message", "error_occurred");
       continue;
@@ -307,33 +313,20 @@ GateRules GateRules::from_json(const json& j, const std::string& file) {
   return g;
 }
 
-GateRules GateRules::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot read rules file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, std::string("malformed JSON: ") + e.what());
-  }
-  return from_json(j, path);
-}
+GateRules GateRules::load(const std::string& path) { return from_json(parse_json_file(path, "rules file"), path); }
 
 json load_comparable(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot read file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, std::string("malformed JSON: ") + e.what());
+  json j = parse_json_file(path);
+  if (j.is_object() && j.contains("benchmarks") && !j.contains("schema_version")) {  // Google Benchmark
+    validate_gbench(j, path);
+    return j;
   }
-  if (j.is_object() && j.contains("benchmarks") && !j.contains("schema_version")) return j;  // Google Benchmark
   if (!j.is_object() || !j.contains("schema_version"))
     throw InputError(path, "neither a featbench report (no schema_version) nor Google Benchmark JSON (no benchmarks)");
-  if (!j["schema_version"].is_number_integer() || j["schema_version"].get<int>() != kReportSchemaVersion)
-    throw InputError(path, "$.schema_version: " + j["schema_version"].dump() + " is not supported (expected " +
+  if (!j["schema_version"].is_number_integer() || j["schema_version"].get<long long>() != kReportSchemaVersion)
+    throw InputError(path, "$.schema_version: " + describe_value(j["schema_version"]) + " is not supported (expected " +
                                std::to_string(kReportSchemaVersion) + ")");
+  validate_report(j, path);
   return j;
 }
 
@@ -609,15 +602,9 @@ json CompareResult::to_json() const {
 
 namespace {
 
-std::string md_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '|') o += "\\|";
-    else if (c == '\n') o += ' ';
-    else o += c;
-  }
-  return o;
-}
+// Every text from the reports (case ids, metric names, notes quoting errors
+// and suite names, paths, provenance) goes through this: README, "Untrusted reports".
+std::string md_escape(const std::string& s) { return markdown_escape(s); }
 
 std::string change_text(const Finding& f) {
   if (!f.base || !f.now) return "";
@@ -641,12 +628,14 @@ std::string CompareResult::to_markdown() const {
   const long failing = std::count_if(findings.begin(), findings.end(), [](const Finding& f) { return f.fails; });
   os << "## featbench compare: " << (passed() ? "PASS" : "FAIL") << "\n\n";
   auto side = [&](const char* what, const std::string& p, const json& info) {
-    os << "- " << what << ": `" << p << "`";
+    os << "- " << what << ": " << md_escape(p);
     if (format == "featbench")
-      os << " — suite '" << info.value("suite", "") << "' (" << info.value("suite_hash", "") << "), commit "
-         << info.value("git_commit", "").substr(0, 12) << ", " << info.value("start_time", "");
+      os << " — suite '" << md_escape(string_member(info, "suite")) << "' (" << md_escape(string_member(info, "suite_hash"))
+         << "), commit " << md_escape(string_member(info, "git_commit").substr(0, 12)) << ", "
+         << md_escape(string_member(info, "start_time"));
     else
-      os << " — Google Benchmark, " << info.value("executable", "") << ", " << info.value("date", "");
+      os << " — Google Benchmark, " << md_escape(string_member(info, "executable")) << ", "
+         << md_escape(string_member(info, "date"));
     os << "\n";
   };
   side("base", base_path, base_info);

@@ -1,6 +1,7 @@
 // Self-contained HTML report (see html.hpp).
 #include "reports/html.hpp"
 
+#include <dirent.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include <sstream>
 
 #include "harness/errors.hpp"
+#include "reports/report_check.hpp"
 #include "reports/table.hpp"
 
 namespace fb {
@@ -21,7 +23,19 @@ std::string esc(const std::string& s) { return html_escape(s); }
 
 std::string val(const json& j) {
   if (j.is_string()) return j.get<std::string>();
-  return j.dump();
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+// Removes the figures' scratch folder (flat: gnuplot scripts, data, SVGs).
+void remove_scratch(const std::string& dir) {
+  if (DIR* d = ::opendir(dir.c_str())) {
+    while (const dirent* e = ::readdir(d)) {
+      const std::string n = e->d_name;
+      if (n != "." && n != "..") ::unlink((dir + "/" + n).c_str());
+    }
+    ::closedir(d);
+  }
+  ::rmdir(dir.c_str());
 }
 
 // Gives the ids of one inline SVG a prefix, so several gnuplot figures (which
@@ -58,15 +72,16 @@ figure.fb-figure{margin:1em 0}figure.fb-figure svg{max-width:100%;height:auto}
 }  // namespace
 
 std::string html_report(const json& report, const std::string& source, const HtmlOptions& opt) {
-  if (!report.contains("records") || !report["records"].is_array()) throw InputError(source, "$.records: missing");
+  if (!member(report, "records").is_array()) throw InputError(source, "$.records: missing or not an array");
   std::ostringstream os;
-  const std::string suite = report.contains("suite") ? report["suite"].value("name", std::string()) : "";
+  const std::string suite = string_member(member(report, "suite"), "name");
   os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>featbench report: "
      << esc(suite) << "</title>\n<style>\n" << kCss << "\n</style>\n</head>\n<body>\n";
-  const json summary = report.value("summary", json::object());
-  os << "<h1>featbench report: suite '" << esc(suite) << "'</h1>\n<p>" << esc(source) << ": "
-     << summary.value("cases", 0) << " cases, <span class=\"" << (summary.value("failed", 0) ? "fb-failed" : "") << "\">"
-     << summary.value("failed", 0) << " failed</span>.</p>\n";
+  const json& summary = member(report, "summary");
+  auto count = [](const json& v) { return v.is_number_integer() ? v.dump() : std::string("?"); };
+  const std::string cases = count(member(summary, "cases")), failed_n = count(member(summary, "failed"));
+  os << "<h1>featbench report: suite '" << esc(suite) << "'</h1>\n<p>" << esc(source) << ": " << cases
+     << " cases, <span class=\"" << (failed_n != "0" ? "fb-failed" : "") << "\">" << failed_n << " failed</span>.</p>\n";
 
   // Provenance, flattened.
   os << "<h2 id=\"provenance\">Provenance</h2>\n<table class=\"fb-table fb-provenance\">\n<tbody>\n";
@@ -78,14 +93,14 @@ std::string html_report(const json& report, const std::string& source, const Htm
       os << "<tr><th>" << esc(k) << "</th><td>" << esc(val(v)) << "</td></tr>\n";
     }
   };
-  flat("", report.value("provenance", json::object()));
-  if (report.contains("suite")) os << "<tr><th>suite.hash</th><td>" << esc(report["suite"].value("hash", std::string())) << "</td></tr>\n";
+  flat("", member(report, "provenance"));
+  if (report.contains("suite")) os << "<tr><th>suite.hash</th><td>" << esc(string_member(report["suite"], "hash")) << "</td></tr>\n";
   os << "</tbody>\n</table>\n";
 
   // Summary per task label: components x headline metrics (mean) and median times.
   std::vector<std::string> labels;
   for (const auto& r : report["records"]) {
-    const std::string l = r.value("label", std::string());
+    const std::string l = string_member(r, "label");
     if (std::find(labels.begin(), labels.end(), l) == labels.end()) labels.push_back(l);
   }
   os << "<h2 id=\"summary\">Summary</h2>\n";
@@ -106,7 +121,7 @@ std::string html_report(const json& report, const std::string& source, const Htm
     }
     std::set<std::string> keys;
     for (const auto& r : report["records"])
-      if (r.value("label", std::string()) == l && r.contains("timing") && r["timing"].is_object())
+      if (string_member(r, "label") == l && member(r, "timing").is_object())
         for (auto it = r["timing"].begin(); it != r["timing"].end(); ++it) keys.insert(it.key());
     if (!keys.empty()) {
       TableOptions t;
@@ -131,17 +146,17 @@ std::string html_report(const json& report, const std::string& source, const Htm
 
   if (opt.plots) {
     os << "<h2 id=\"figures\">Figures</h2>\n";
-    char tmpl[] = "/tmp/featbench-html-XXXXXX";
-    if (!::mkdtemp(tmpl)) throw std::runtime_error("cannot create a temporary folder");
-    const std::string dir = tmpl;
     PlotOptions po = opt.plot;
     po.svg = true;
     po.png = false;
     const auto figs = make_figures(report, po);
+    char tmpl[] = "/tmp/featbench-html-XXXXXX";
+    if (!::mkdtemp(tmpl)) throw std::runtime_error("cannot create a temporary folder");
+    const std::string dir = tmpl;
     try {
       render_figures(figs, dir, po);
     } catch (...) {
-      std::system(("rm -rf '" + dir + "'").c_str());
+      remove_scratch(dir);
       throw;
     }
     int k = 0;
@@ -154,14 +169,13 @@ std::string html_report(const json& report, const std::string& source, const Htm
          << "</figcaption>\n</figure>\n";
     }
     if (figs.empty()) os << "<p>No figure: no transform levels, curves or input sizes in this report.</p>\n";
-    std::system(("rm -rf '" + dir + "'").c_str());
+    remove_scratch(dir);
   }
 
   os << "<h2 id=\"failed\">Failed cases</h2>\n";
   std::vector<std::pair<std::string, std::vector<std::string>>> failed;
   for (const auto& r : report["records"])
-    if (r.value("status", std::string()) != "ok")
-      failed.push_back({r.value("case_id", std::string()), {r["error"].is_string() ? r["error"].get<std::string>() : ""}});
+    if (string_member(r, "status") != "ok") failed.push_back({string_member(r, "case_id"), {string_member(r, "error")}});
   if (failed.empty()) {
     os << "<p>None: every case ran.</p>\n";
   } else {

@@ -3,7 +3,9 @@
 // which the tests count.
 #include "reports/plot.hpp"
 
+#include <dirent.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,22 +17,64 @@
 
 #include "harness/errors.hpp"
 #include "reports/report.hpp"
+#include "reports/report_check.hpp"
 #include "reports/table.hpp"
 
 namespace fb {
 namespace {
 
+// A figure's file stem from report text: [A-Za-z0-9._-] only (no "/", so no
+// path leaves the output folder), never starting with "." or "-" (no hidden
+// file, no gnuplot option), at most kMaxStem bytes (a 16-hex-digit hash of the
+// full text stands for the rest).
+constexpr size_t kMaxStem = 120;
+
 std::string safe_name(const std::string& s) {
   std::string o;
   for (char c : s) o += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_') ? c : '_';
+  if (o.empty() || o[0] == '.' || o[0] == '-') o = "_" + o;
+  if (o.size() > kMaxStem) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    char buf[24];
+    std::snprintf(buf, sizeof buf, "-%016llx", static_cast<unsigned long long>(h));
+    o = o.substr(0, kMaxStem - 17) + buf;
+  }
   return o;
 }
 
-std::string gq(const std::string& s) {  // gnuplot single-quoted string
-  std::string o = "'";
-  for (char c : s) o += c == '\'' ? std::string("''") : std::string(1, c);
-  return o + "'";
+// Report text on one line: a newline would end the gnuplot command (and what
+// follows would run as a command) or add a data line; every control character
+// becomes a space.
+std::string one_line(const std::string& s) {
+  std::string o = s;
+  for (char& c : o)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  return o;
 }
+
+// Report text as a gnuplot string: double-quoted, with every character that
+// gnuplot could act on written as an octal escape, so the script line holds no
+// backquote (command substitution), "@" (macro), quote, backslash, "$", "!" or
+// "#"; one line (one_line). Single quotes with '' for ' are not enough: gnuplot
+// 5.4 ends 'a''''b' after its second quote.
+std::string gq(const std::string& s) {
+  static const std::string special = "\"\\`@'$!#";
+  std::string o = "\"";
+  for (char c : one_line(s)) {
+    if (special.find(c) != std::string::npos) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\%03o", static_cast<unsigned char>(c));
+      o += b;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+
+// featbench's own constants (file stems, colours): single-quoted as they are.
+std::string sq(const std::string& s) { return "'" + s + "'"; }
 
 double aggregate(std::vector<double> v, const std::string& agg) {
   if (agg == "median") {
@@ -58,7 +102,7 @@ const std::vector<std::string>& plot_palette() {
 }
 
 std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
-  if (!report.contains("records") || !report["records"].is_array()) throw InputError("$.records", "missing");
+  if (!member(report, "records").is_array()) throw InputError("$.records", "missing or not an array");
   const json& recs = report["records"];
   const std::vector<std::string> labels = component_labels(recs);
   // One style per component label, over the whole report.
@@ -84,7 +128,7 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
   };
   std::vector<std::string> task_labels;
   for (const auto& r : recs) {
-    const std::string l = r.value("label", std::string());
+    const std::string l = string_member(r, "label");
     if (std::find(task_labels.begin(), task_labels.end(), l) == task_labels.end()) task_labels.push_back(l);
   }
   std::vector<Figure> figs;
@@ -93,10 +137,10 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
     std::vector<std::string> transforms;
     std::map<std::string, std::string> units;
     for (const auto& r : recs)
-      if (r.value("label", std::string()) == tl && r.contains("transform") && r["transform"].value("level", json()).is_number()) {
-        const std::string t = r["transform"].value("name", std::string());
+      if (string_member(r, "label") == tl && member(member(r, "transform"), "level").is_number()) {
+        const std::string t = string_member(r["transform"], "name");
         if (std::find(transforms.begin(), transforms.end(), t) == transforms.end()) transforms.push_back(t);
-        units[t] = r["transform"].value("unit", std::string());
+        units[t] = string_member(r["transform"], "unit");
       }
     std::sort(transforms.begin(), transforms.end());
     const std::vector<std::string> metrics = opt.metrics.empty() ? headline_metrics(report, tl) : opt.metrics;
@@ -105,11 +149,13 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
         std::map<std::string, std::map<double, std::vector<double>>> acc;
         for (size_t i = 0; i < recs.size(); ++i) {
           const json& r = recs[i];
-          if (r.value("label", std::string()) != tl || r.value("status", std::string()) != "ok" ||
-              r["transform"].value("name", std::string()) != t || !r["transform"]["level"].is_number())
+          const json& tr = member(r, "transform");
+          if (string_member(r, "label") != tl || string_member(r, "status") != "ok" || string_member(tr, "name") != t ||
+              !member(tr, "level").is_number())
             continue;
-          if (!r["metrics"].contains(m) || !r["metrics"][m].is_number()) continue;
-          acc[labels[i]][r["transform"]["level"].get<double>()].push_back(r["metrics"][m].get<double>());
+          const json& v = member(member(r, "metrics"), m);
+          if (!v.is_number()) continue;
+          acc[labels[i]][tr["level"].get<double>()].push_back(v.get<double>());
         }
         Figure f;
         f.name = safe_name(tl + "--" + m + "-vs-" + t);
@@ -126,13 +172,12 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
     std::vector<std::string> curve_order;
     for (size_t i = 0; i < recs.size(); ++i) {
       const json& r = recs[i];
-      if (r.value("label", std::string()) != tl || r.value("status", std::string()) != "ok" || !r.contains("curves") ||
-          !r["curves"].is_object())
+      if (string_member(r, "label") != tl || string_member(r, "status") != "ok" || !member(r, "curves").is_object())
         continue;
       const std::string where = dimension_value(r, "item", labels[i]) + "--" + dimension_value(r, "transform@level", labels[i]);
       for (auto it = r["curves"].begin(); it != r["curves"].end(); ++it) {
         const json& c = *it;
-        const std::string at = "$.records[" + std::to_string(i) + "].curves." + it.key();
+        const std::string at = json_path_member(json_path_index("$.records", i) + ".curves", it.key());
         if (!c.is_object() || !c.contains("x") || !c.contains("y") || !c["x"].is_array() || !c["y"].is_array() ||
             c["x"].size() != c["y"].size())
           throw InputError(at, "expected {\"x\": [...], \"y\": [...]} of equal length");
@@ -142,8 +187,8 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
           f.name = safe_name(tl + "--" + it.key() + "--" + where);
           f.title = tl + ": " + it.key() + ", " + dimension_value(r, "item", labels[i]) + ", " +
                     dimension_value(r, "transform@level", labels[i]);
-          f.xlabel = c.value("x_label", std::string("x"));
-          f.ylabel = c.value("y_label", std::string("y"));
+          f.xlabel = string_member(c, "x_label", "x");
+          f.ylabel = string_member(c, "y_label", "y");
           f.y_unit_interval = true;
           curve_figs[key] = f;
           curve_order.push_back(key);
@@ -167,23 +212,23 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
     // 3. timing versus input size
     std::set<std::string> keys;
     for (const auto& r : recs)
-      if (r.value("label", std::string()) == tl && r.contains("timing") && r["timing"].is_object())
+      if (string_member(r, "label") == tl && member(r, "timing").is_object())
         for (auto it = r["timing"].begin(); it != r["timing"].end(); ++it)
-          if (it->contains("input_size")) keys.insert(it.key());
+          if (member(*it, "input_size").is_number()) keys.insert(it.key());
     for (const auto& key : keys) {
       std::map<std::string, std::map<double, std::vector<double>>> acc;
       std::set<double> sizes;
       std::string unit;
       for (size_t i = 0; i < recs.size(); ++i) {
         const json& r = recs[i];
-        if (r.value("label", std::string()) != tl || r.value("status", std::string()) != "ok" || !r["timing"].contains(key))
-          continue;
-        const json& t = r["timing"][key];
-        if (!t.contains("input_size") || !t["input_size"].is_number() || !t["wall_ms"].is_object()) continue;
+        if (string_member(r, "label") != tl || string_member(r, "status") != "ok") continue;
+        const json& t = member(member(r, "timing"), key);
+        const json& median = member(member(t, "wall_ms"), "median");
+        if (!member(t, "input_size").is_number() || !median.is_number()) continue;
         const double x = t["input_size"].get<double>();
         sizes.insert(x);
-        unit = t.value("input_unit", std::string());
-        acc[labels[i]][x].push_back(t["wall_ms"]["median"].get<double>());
+        unit = string_member(t, "input_unit");
+        acc[labels[i]][x].push_back(median.get<double>());
       }
       if (sizes.size() < 2) continue;  // one size: nothing to plot against
       Figure f;
@@ -203,6 +248,14 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
       figs.push_back(f);
     }
   }
+  // Distinct report texts can share a stem ("a/b" and "a_b"): later ones get
+  // "-2", "-3", ... so no figure overwrites another.
+  std::set<std::string> used;
+  for (auto& f : figs) {
+    std::string n = f.name;
+    for (int k = 2; !used.insert(n).second; ++k) n = f.name + "-" + std::to_string(k);
+    f.name = n;
+  }
   return figs;
 }
 
@@ -221,16 +274,16 @@ std::string gnuplot_script(const Figure& f, bool svg, bool png) {
   plot << "plot ";
   for (size_t i = 0; i < f.series.size(); ++i) {
     const Series& s = f.series[i];
-    plot << (i ? ", \\\n     " : "") << gq(f.name + ".dat") << " index " << i << " using 1:2 with linespoints lw 2 pt "
-         << s.point_type << " ps 1 lc rgb " << gq(s.colour) << " title " << gq(s.label) << " noenhanced";
+    plot << (i ? ", \\\n     " : "") << sq(f.name + ".dat") << " index " << i << " using 1:2 with linespoints lw 2 pt "
+         << s.point_type << " ps 1 lc rgb " << sq(s.colour) << " title " << gq(s.label) << " noenhanced";
   }
   plot << "\n";
   if (svg)
     os << "set terminal svg size 800,480 dynamic enhanced font 'Sans,13' background '#ffffff'\nset output "
-       << gq(f.name + ".svg") << "\n" << plot.str() << "set output\n";
+       << sq(f.name + ".svg") << "\n" << plot.str() << "set output\n";
   if (png)
     os << "set terminal pngcairo size 1000,600 enhanced font 'Sans,12' background '#ffffff'\nset output "
-       << gq(f.name + ".png") << "\n" << plot.str() << "set output\n";
+       << sq(f.name + ".png") << "\n" << plot.str() << "set output\n";
   return os.str();
 }
 
@@ -238,7 +291,7 @@ std::string gnuplot_data(const Figure& f) {
   std::ostringstream os;
   for (size_t i = 0; i < f.series.size(); ++i) {
     if (i) os << "\n\n";
-    os << "# " << f.series[i].label << "\n";
+    os << "# " << one_line(f.series[i].label) << "\n";
     for (const auto& [x, y] : f.series[i].points) {
       char b[96];
       std::snprintf(b, sizeof b, "%.10g %.10g\n", x, y);
@@ -262,15 +315,16 @@ std::vector<std::string> render_figures(const std::vector<Figure>& figs, const s
   for (const auto& f : figs) {
     write_text_atomic(dir + "/" + f.name + ".dat", gnuplot_data(f));
     write_text_atomic(dir + "/" + f.name + ".gp", gnuplot_script(f, opt.svg, opt.png));
+    // "./": a stem is never an option, but say so to gnuplot anyway.
     const std::string cmd = "cd " + shell_quote(dir) + " && " + shell_quote(opt.gnuplot) + " " +
-                            shell_quote(f.name + ".gp") + " 2>&1";
+                            shell_quote("./" + f.name + ".gp") + " 2>&1";
     std::string log;
     FILE* p = ::popen(cmd.c_str(), "r");
     if (!p) throw std::runtime_error("cannot run gnuplot");
     char buf[512];
     while (std::fgets(buf, sizeof buf, p)) log += buf;
     const int rc = ::pclose(p);
-    if (rc != 0) throw std::runtime_error(dir + "/" + f.name + ".gp: gnuplot failed: " + log);
+    if (rc != 0) throw std::runtime_error(dir + "/" + f.name + ".gp: gnuplot failed: " + one_line(log));
     if (opt.svg) out.push_back(dir + "/" + f.name + ".svg");
     if (opt.png) out.push_back(dir + "/" + f.name + ".png");
   }

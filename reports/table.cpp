@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "harness/errors.hpp"
+#include "reports/report_check.hpp"
 
 namespace fb {
 namespace {
@@ -48,6 +49,10 @@ bool is_number(const std::string& s, double* v) {
   return true;
 }
 
+// Control characters (a newline would end a Markdown row, a LaTeX paragraph
+// or a CSV record) become spaces in every format.
+bool is_control(char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }
+
 std::string latex_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -56,24 +61,72 @@ std::string latex_escape(const std::string& s) {
       case '~': o += "\\textasciitilde{}"; break;
       case '^': o += "\\textasciicircum{}"; break;
       case '\\': o += "\\textbackslash{}"; break;
-      default: o += c;
+      case '<': o += "\\textless{}"; break;
+      case '>': o += "\\textgreater{}"; break;
+      case '|': o += "\\textbar{}"; break;
+      // braced: a "[" right after "\\" would be read as the row's optional length
+      case '[': o += "{[}"; break;
+      case ']': o += "{]}"; break;
+      default: o += is_control(c) ? ' ' : c;
     }
   }
   return o;
 }
 
-std::string csv_escape(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+// A plain decimal number ("-5", "0.25", "1e-3"): not a formula, left as is in CSV.
+bool plain_number(const std::string& s) {
+  size_t i = 0, digits = 0;
+  if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
+  while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++digits;
+  if (i < s.size() && s[i] == '.') {
+    ++i;
+    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++digits;
+  }
+  if (digits == 0) return false;
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
+    size_t e = 0;
+    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++e;
+    if (e == 0) return false;
+  }
+  return i == s.size();
+}
+
+}  // namespace
+
+std::string csv_escape(const std::string& text) {
+  // OWASP "CSV Injection": a cell a spreadsheet would read as a formula (= + - @,
+  // or a leading tab / CR) gets a leading single quote; plain numbers stay numbers.
+  std::string s = text;
+  if (!s.empty() && std::string("=+-@\t\r").find(s[0]) != std::string::npos && !plain_number(s)) s = "'" + s;
+  // RFC 4180: a field with a comma, quote, CR or LF is quoted, quotes doubled.
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
   std::string o = "\"";
   for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
   return o + "\"";
 }
 
-std::string md_escape(const std::string& s) {
+std::string markdown_escape(const std::string& s) {
+  // HTML is live in GitHub comments and job summaries: <, >, & as entities.
+  // Markdown: "|" would split a table cell, "[" / "]" open links and images,
+  // "`" code spans, "\" escapes; a newline would end the table row.
   std::string o;
-  for (char c : s) o += c == '|' ? std::string("\\|") : std::string(1, c);
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '|': case '[': case ']': case '`': case '\\': o += '\\'; o += c; break;
+      default: o += is_control(c) ? ' ' : c;
+    }
+  }
   return o;
 }
+
+namespace {
+
+std::string md_escape(const std::string& s) { return markdown_escape(s); }
 
 // A generic grid renderer: header row, body rows with a leading header cell.
 std::string render_grid(const std::string& corner, const std::vector<std::string>& head,
@@ -146,6 +199,7 @@ std::string html_escape(const std::string& s) {
       case '>': o += "&gt;"; break;
       case '&': o += "&amp;"; break;
       case '"': o += "&quot;"; break;
+      case '\'': o += "&#39;"; break;
       default: o += c;
     }
   }
@@ -163,24 +217,28 @@ void TableOptions::check() const {
 std::vector<std::string> component_labels(const json& records) {
   // (role, name) -> key -> distinct values
   std::map<std::pair<std::string, std::string>, std::map<std::string, std::set<std::string>>> seen;
+  auto params_of = [](const json& c) {
+    const json& p = member(c, "params");
+    return p.is_object() ? p : json::object();
+  };
   for (const auto& r : records)
-    if (r.contains("components") && r["components"].is_object())
+    if (member(r, "components").is_object())
       for (auto it = r["components"].begin(); it != r["components"].end(); ++it) {
-        auto& m = seen[{it.key(), it->value("name", std::string())}];
-        const json p = it->value("params", json::object());
-        for (auto pi = p.begin(); pi != p.end(); ++pi) m[pi.key()].insert(pi->dump());
+        auto& m = seen[{it.key(), string_member(*it, "name")}];
+        const json p = params_of(*it);
+        for (auto pi = p.begin(); pi != p.end(); ++pi) m[pi.key()].insert(pi->dump(-1, ' ', false, json::error_handler_t::replace));
       }
   std::vector<std::string> out;
   for (const auto& r : records) {
     std::string label;
-    if (r.contains("components") && r["components"].is_object())
+    if (member(r, "components").is_object())
       for (auto it = r["components"].begin(); it != r["components"].end(); ++it) {
-        const std::string name = it->value("name", std::string());
+        const std::string name = string_member(*it, "name");
         std::string extra;
-        const json p = it->value("params", json::object());
+        const json p = params_of(*it);
         for (const auto& [k, vals] : seen[{it.key(), name}])
           if (vals.size() > 1 && p.contains(k))
-            extra += (extra.empty() ? "" : ",") + k + "=" + (p[k].is_string() ? p[k].get<std::string>() : p[k].dump());
+            extra += (extra.empty() ? "" : ",") + k + "=" + (p[k].is_string() ? p[k].get<std::string>() : p[k].dump(-1, ' ', false, json::error_handler_t::replace));
         label += (label.empty() ? "" : " + ") + name + (extra.empty() ? "" : "[" + extra + "]");
       }
     out.push_back(label);
@@ -189,31 +247,35 @@ std::vector<std::string> component_labels(const json& records) {
 }
 
 std::string dimension_value(const json& r, const std::string& dim, const std::string& component_label) {
-  const json tr = r.value("transform", json::object()), ds = r.value("dataset", json::object());
+  const json& tr = member(r, "transform");
+  const json& ds = member(r, "dataset");
   if (dim == "component") return component_label;
-  if (dim == "transform") return tr.value("name", std::string());
-  if (dim == "level") return level_text(tr.value("level", json()));
+  if (dim == "transform") return string_member(tr, "name");
+  if (dim == "level") return level_text(member(tr, "level"));
   if (dim == "transform@level") {
-    const std::string n = tr.value("name", std::string());
-    return tr.value("level", json()).is_number() ? n + "@" + level_text(tr["level"]) : n;
+    const std::string n = string_member(tr, "name");
+    return member(tr, "level").is_number() ? n + "@" + level_text(tr["level"]) : n;
   }
-  if (dim == "item") return ds.value("item", std::string());
-  if (dim == "dataset") return ds.value("name", std::string());
-  if (dim == "label" || dim == "task") return r.value(dim, std::string());
-  if (r.contains("components") && r["components"].contains(dim)) {
-    // one role: its part of the component label
-    std::stringstream ss(component_label);
-    std::string part;
-    size_t i = 0;
-    const auto& c = r["components"];
-    for (auto it = c.begin(); it != c.end(); ++it, ++i) {
-      std::getline(ss, part, '+');
-      if (it.key() == dim) {
-        part.erase(0, part.find_first_not_of(' '));
-        part.erase(part.find_last_not_of(' ') + 1);
-        return part;
-      }
+  if (dim == "item") return string_member(ds, "item");
+  if (dim == "dataset") return string_member(ds, "name");
+  if (dim == "label" || dim == "task") return string_member(r, dim);
+  if (member(r, "components").is_object() && r["components"].contains(dim)) {
+    // One role: its part of the component label (component_labels joins the
+    // roles' parts with " + "; each part starts with its component's name, and
+    // a name may itself hold "+").
+    const json& c = r["components"];
+    std::vector<std::string> names;
+    for (auto it = c.begin(); it != c.end(); ++it) names.push_back(string_member(*it, "name"));
+    const std::string& l = component_label;
+    size_t pos = 0, i = 0;
+    for (auto it = c.begin(); it != c.end() && pos <= l.size(); ++it, ++i) {
+      size_t end = std::string::npos;
+      if (i + 1 < names.size()) end = l.find(" + " + names[i + 1], std::min(l.size(), pos + names[i].size()));
+      if (it.key() == dim) return l.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
+      if (end == std::string::npos) break;
+      pos = end + 3;
     }
+    return "";
   }
   throw InputError("dimension '" + dim + "'",
                    "unknown (one of: component, a role such as detector, transform, level, transform@level, item, "
@@ -245,7 +307,7 @@ void sort_values(std::vector<std::string>& v) {
 
 Pivot make_pivot(const json& report, const TableOptions& opt) {
   opt.check();
-  if (!report.contains("records") || !report["records"].is_array()) throw InputError("$.records", "missing");
+  if (!member(report, "records").is_array()) throw InputError("$.records", "missing or not an array");
   const json& recs = report["records"];
   const std::vector<std::string> labels = component_labels(recs);
   Pivot p;
@@ -258,15 +320,13 @@ Pivot make_pivot(const json& report, const TableOptions& opt) {
   std::set<std::string> rs, cs;
   for (size_t i = 0; i < recs.size(); ++i) {
     const json& r = recs[i];
-    if (r.value("status", std::string()) != "ok" || !passes(r, labels[i], opt.where)) continue;
+    if (string_member(r, "status") != "ok" || !passes(r, labels[i], opt.where)) continue;
     std::optional<double> v;
     if (timing) {
-      const std::string k = opt.metric.substr(7);
-      if (r.contains("timing") && r["timing"].contains(k) && r["timing"][k].contains("wall_ms") &&
-          r["timing"][k]["wall_ms"].is_object() && r["timing"][k]["wall_ms"]["median"].is_number())
-        v = r["timing"][k]["wall_ms"]["median"].get<double>();
-    } else if (r.contains("metrics") && r["metrics"].contains(opt.metric) && r["metrics"][opt.metric].is_number()) {
-      v = r["metrics"][opt.metric].get<double>();
+      const json& m = member(member(member(member(r, "timing"), opt.metric.substr(7)), "wall_ms"), "median");
+      if (m.is_number()) v = m.get<double>();
+    } else if (const json& m = member(member(r, "metrics"), opt.metric); m.is_number()) {
+      v = m.get<double>();
     }
     if (!v) continue;
     const std::string rv = dimension_value(r, opt.rows, labels[i]), cv = dimension_value(r, opt.cols, labels[i]);
@@ -321,19 +381,20 @@ std::string render_pivot(const Pivot& p, const std::string& format, int precisio
 
 std::vector<Confusion> confusions(const json& report, const std::vector<std::pair<std::string, std::string>>& where) {
   std::vector<Confusion> out;
-  const json& recs = report.at("records");
+  if (!member(report, "records").is_array()) throw InputError("$.records", "missing or not an array");
+  const json& recs = report["records"];
   const std::vector<std::string> labels = component_labels(recs);
   for (size_t i = 0; i < recs.size(); ++i) {
     const json& r = recs[i];
-    if (!r.contains("confusion") || !passes(r, labels[i], where)) continue;
+    if (member(r, "confusion").is_null() || !passes(r, labels[i], where)) continue;
     const std::string at = "$.records[" + std::to_string(i) + "].confusion";
     const json& c = r["confusion"];
     if (!c.is_object() || !c.contains("classes") || !c["classes"].is_array() || !c.contains("matrix") ||
         !c["matrix"].is_array())
       throw InputError(at, "expected {\"classes\": [...], \"matrix\": [[...]]}");
     Confusion m;
-    m.name = r.value("case_id", at);
-    for (const auto& k : c["classes"]) m.classes.push_back(k.is_string() ? k.get<std::string>() : k.dump());
+    m.name = string_member(r, "case_id", at);
+    for (const auto& k : c["classes"]) m.classes.push_back(k.is_string() ? k.get<std::string>() : describe_value(k));
     if (c["matrix"].size() != m.classes.size()) throw InputError(at + ".matrix", "expected one row per class");
     for (size_t a = 0; a < c["matrix"].size(); ++a) {
       const json& row = c["matrix"][a];
@@ -378,16 +439,37 @@ std::string render_confusion(const Confusion& c, const std::string& format, int 
   return render_grid("actual \\ detected", head, body, format, 1);
 }
 
+std::string render_confusions(const std::vector<Confusion>& cms, const std::string& format, int precision) {
+  std::string text;
+  for (size_t i = 0; i < cms.size(); ++i) {
+    // Several matrices: each after a comment line with its case id (escaped: a
+    // case id is text from the report).
+    if (cms.size() > 1 && format != "csv") {
+      std::string name = cms[i].name;
+      for (char& c : name)
+        if (is_control(c)) c = ' ';
+      if (format == "latex") name = "% " + latex_escape(name);
+      else if (format == "html") name = "<!-- " + html_escape(name) + " -->";  // "--" cannot close it: ">" is escaped
+      else name = markdown_escape(name);
+      text += (i ? "\n" : "") + name + "\n";
+    }
+    text += render_confusion(cms[i], format, precision);
+  }
+  return text;
+}
+
 std::vector<std::string> headline_metrics(const json& report, const std::string& label) {
   std::vector<std::string> out;
-  if (report.contains("suite") && report["suite"].contains("tasks"))
-    for (const auto& t : report["suite"]["tasks"]) {
-      if (t.value("label", std::string()) != label) continue;
-      if (t.contains("headline_metrics") && t["headline_metrics"].is_array() && !t["headline_metrics"].empty()) {
-        for (const auto& m : t["headline_metrics"]) out.push_back(m);
+  const json& tasks = member(member(report, "suite"), "tasks");
+  if (tasks.is_array())
+    for (const auto& t : tasks) {
+      if (string_member(t, "label") != label) continue;
+      if (member(t, "headline_metrics").is_array() && !t["headline_metrics"].empty()) {
+        for (const auto& m : t["headline_metrics"])
+          if (m.is_string()) out.push_back(m);
         return out;
       }
-      if (t.contains("metrics") && t["metrics"].is_object())
+      if (member(t, "metrics").is_object())
         for (auto it = t["metrics"].begin(); it != t["metrics"].end(); ++it)
           if (*it == "higher") out.push_back(it.key());
     }

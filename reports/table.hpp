@@ -60,11 +60,19 @@ struct Confusion {
 // Every record with a "confusion" entry ({classes, matrix}), filtered by `where`.
 std::vector<Confusion> confusions(const json& report, const std::vector<std::pair<std::string, std::string>>& where);
 std::string render_confusion(const Confusion& c, const std::string& format, int precision);
+// Every matrix of `cms` (`table --confusion`): several are each preceded by
+// their case id, as a comment (LaTeX, HTML) or a line (Markdown); CSV has none.
+std::string render_confusions(const std::vector<Confusion>& cms, const std::string& format, int precision);
 
 // The headline metrics of a task label (suite.tasks[].headline_metrics), else
 // every metric whose direction is "higher".
 std::vector<std::string> headline_metrics(const json& report, const std::string& label);
 
-std::string html_escape(const std::string& s);
+// Escaping of text taken from a report (labels, case ids, component and
+// metric names) for each output format. Reports are untrusted: none of these
+// lets the text add markup, a link, a table row or a formula.
+std::string html_escape(const std::string& s);      // < > & " '
+std::string markdown_escape(const std::string& s);  // HTML-escaped; | [ ] ` \ backslash-escaped; control characters -> space
+std::string csv_escape(const std::string& s);       // RFC 4180 quoting; = + - @ tab CR first -> ' prefix (not plain numbers)
 
 }  // namespace fb
