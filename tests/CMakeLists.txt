@@ -20,6 +20,7 @@ add_executable(featbench_tests
   test_cgal_classification.cpp
   test_determinism.cpp
   test_output_safety.cpp
+  test_untrusted_reports.cpp
 )
 target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree)
 # The one test file that calls PCL directly (featbench's wrappers against PCL).
