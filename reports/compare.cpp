@@ -235,7 +235,7 @@ GateRules GateRules::from_json(const json& j, const std::string& file) {
     if (!o.is_object()) throw bad(at, "expected an object");
     for (auto it = o.begin(); it != o.end(); ++it)
       if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; }))
-        throw bad(at + "." + it.key(), "unknown field");
+        throw bad(json_path_member(at, it.key()), "unknown field");
   };
   auto number = [&](const json& o, const char* k, const std::string& at, double& out) {
     if (!o.contains(k)) return;
