@@ -99,6 +99,8 @@ std::string csv_escape(const std::string& text) {
   // OWASP "CSV Injection": a cell a spreadsheet would read as a formula (= + - @,
   // or a leading tab / CR) gets a leading single quote; plain numbers stay numbers.
   std::string s = text;
+  for (char& c : s)  // control characters but tab, CR, LF (ESC: terminal sequences) -> space
+    if (is_control(c) && c != '\n' && c != '\t' && c != '\r') c = ' ';
   if (!s.empty() && std::string("=+-@\t\r").find(s[0]) != std::string::npos && !plain_number(s)) s = "'" + s;
   // RFC 4180: a field with a comma, quote, CR or LF is quoted, quotes doubled.
   if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
@@ -200,7 +202,8 @@ std::string html_escape(const std::string& s) {
       case '&': o += "&amp;"; break;
       case '"': o += "&quot;"; break;
       case '\'': o += "&#39;"; break;
-      default: o += c;
+      // other control characters (ESC: terminal sequences when printed) -> space
+      default: o += is_control(c) && c != '\n' && c != '\t' && c != '\r' ? ' ' : c;
     }
   }
   return o;

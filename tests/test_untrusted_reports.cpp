@@ -535,6 +535,11 @@ TEST(UntrustedReports, CsvCellsAreNeverFormulas) {
   EXPECT_EQ(csv_escape("-inf"), "'-inf");
   EXPECT_EQ(csv_escape("=1"), "'=1");
   EXPECT_EQ(csv_escape("\r=1"), "\"'\r=1\"");
+  // ESC (terminal sequences when a table is printed) and the other control
+  // characters become spaces in every format; CSV keeps tab, CR and LF (quoted).
+  EXPECT_EQ(csv_escape("a\x1b[2J"), "a [2J");
+  EXPECT_EQ(html_escape("a\x1b[2J<"), "a [2J&lt;");
+  EXPECT_EQ(markdown_escape("a\x1b[2J"), "a \\[2J");
 }
 
 TEST(UntrustedReports, LatexHasNoLiveCommand) {
