@@ -209,12 +209,13 @@ json parse_json_file(const std::string& path, const std::string& what) {
   if (!in) throw InputError(path, "cannot read " + what);
   try {
     return json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, or out_of_range for a number past double's range ("1e999"):
     // nlohmann's text without its "[json.exception.parse_error.101] parse error" prefix.
     std::string m = e.what();
     if (const auto b = m.find("] "); m.rfind("[json.exception.", 0) == 0 && b != std::string::npos) m = m.substr(b + 2);
     if (m.rfind("parse error ", 0) == 0) m = m.substr(12);
-    throw InputError(path, "malformed JSON " + cut_utf8(m, 300));
+    throw InputError(path, (m.rfind("at ", 0) == 0 ? "malformed JSON " : "malformed JSON: ") + cut_utf8(m, 300));
   }
 }
 

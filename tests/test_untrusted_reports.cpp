@@ -295,6 +295,13 @@ TEST(UntrustedReports, GoogleBenchmarkFilesAreCheckedToo) {
   EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " compare " + good + " " + dir + "/trunc.json", &out), 2) << out;
   EXPECT_EQ(out.find("json.exception"), std::string::npos) << out;
   EXPECT_NE(out.find("trunc.json: malformed JSON at line 1, column 17"), std::string::npos) << out;
+  // A number past double's range: nlohmann throws out_of_range, not parse_error.
+  std::ofstream(dir + "/big.json") << "{\"benchmarks\": [], \"x\": 1e999}";
+  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " compare " + good + " " + dir + "/big.json", &out), 2) << out;
+  EXPECT_EQ(out, "featbench: error: " + dir + "/big.json: malformed JSON: number overflow parsing '1e999'\n");
+  std::ofstream(dir + "/big-report.json") << "{\"schema_version\": 1e999}";
+  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " table " + dir + "/big-report.json", &out), 2) << out;
+  EXPECT_NE(out.find("number overflow parsing '1e999'"), std::string::npos) << out;
 }
 
 // ---------------------------------------------------------------------------
