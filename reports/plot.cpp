@@ -3,9 +3,7 @@
 // which the tests count.
 #include "reports/plot.hpp"
 
-#include <dirent.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
