@@ -65,6 +65,7 @@ std::vector<ParsedTransform> parse_transform_list(const json& spec, const std::s
   std::vector<ParsedTransform> out;
   const json ts = spec.value("transforms", json::array());
   if (!ts.is_array()) throw InputError(path + ".transforms", "expected an array of transforms");
+  std::set<std::string> seen_transforms;
   for (size_t i = 0; i < ts.size(); ++i) {
     const std::string p = path + ".transforms[" + std::to_string(i) + "]";
     const json& t = ts[i];
@@ -81,6 +82,12 @@ std::vector<ParsedTransform> parse_transform_list(const json& spec, const std::s
     if (!t.contains("levels")) throw InputError(p, "missing \"levels\"");
     const json& lv = t["levels"];
     if (!lv.is_array() || lv.empty()) throw InputError(p + ".levels", "expected a non-empty array of numbers");
+    // Every level multiplies the cases; more than this is a generated list gone wrong.
+    constexpr size_t kMaxLevels = 1000;
+    if (lv.size() > kMaxLevels)
+      throw InputError(p + ".levels", std::to_string(lv.size()) + " levels; at most " + std::to_string(kMaxLevels) +
+                                          " per transform");
+    std::set<double> seen_levels;  // -0 and 0 count as the same level, as == has it
     for (size_t k = 0; k < lv.size(); ++k) {
       const std::string lp = p + ".levels[" + std::to_string(k) + "]";
       if (!lv[k].is_number()) throw InputError(lp, "expected a number, got " + lv[k].dump());
@@ -88,13 +95,11 @@ std::vector<ParsedTransform> parse_transform_list(const json& spec, const std::s
       if (v < pt.level.min || v > pt.level.max)
         throw InputError(lp, "level " + lv[k].dump() + " out of range [" + level_text(pt.level.min) + ", " +
                                  level_text(pt.level.max) + "] " + pt.level.unit + " of " + pt.ref.name);
-      if (std::find(pt.levels.begin(), pt.levels.end(), v) != pt.levels.end())
-        throw InputError(lp, "level " + lv[k].dump() + " is listed twice");
+      if (!seen_levels.insert(v).second) throw InputError(lp, "level " + lv[k].dump() + " is listed twice");
       pt.levels.push_back(v);
     }
-    for (const auto& other : out)
-      if (other.ref.key() == pt.ref.key())
-        throw InputError(p, "transform " + component_label(pt.ref) + " is listed twice (merge the levels)");
+    if (!seen_transforms.insert(pt.ref.key()).second)
+      throw InputError(p, "transform " + component_label(pt.ref) + " is listed twice (merge the levels)");
     out.push_back(std::move(pt));
   }
   return out;

@@ -15,27 +15,90 @@ size_t Suite::case_count() const {
   return n;
 }
 
+namespace {
+
+// Line and column (1-based) of the character at 0-based byte offset `at`.
+std::string text_location(const std::string& text, size_t at) {
+  size_t line = 1, col = 1;
+  for (size_t i = 0; i < at && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+// Rejects nesting deeper than kMaxSuiteDepth before anything recursive (the
+// parser's DOM, dump(), the checks) sees the document: a plain scan of the
+// brackets outside strings.
+void check_nesting(const std::string& text) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxSuiteDepth)
+        throw InputError(text_location(text, i), "JSON nested deeper than " + std::to_string(kMaxSuiteDepth) + " levels");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
+// nlohmann's DOM builder, keeping where a parse failed: its own exception for
+// a number beyond double range (out_of_range 406) carries no position.
+struct LocatingDomParser : nlohmann::detail::json_sax_dom_parser<json> {
+  explicit LocatingDomParser(json& j) : nlohmann::detail::json_sax_dom_parser<json>(j, false) {}
+  bool parse_error(std::size_t position, const std::string& token, const nlohmann::detail::exception& ex) {
+    failed = true;
+    this->position = position;
+    this->token = token;
+    id = ex.id;
+    what = ex.what();
+    return false;
+  }
+  bool failed = false;
+  std::size_t position = 0;
+  std::string token, what;
+  int id = 0;
+};
+
+json parse_suite_json(const std::string& text) {
+  check_nesting(text);
+  json j;
+  LocatingDomParser sax(j);
+  const bool ok = json::sax_parse(text, &sax);
+  if (ok && !sax.failed) return j;
+  // position counts the characters read, the offending one included (a
+  // number's, its last character: report where the number starts).
+  if (sax.id == 406)
+    throw InputError(text_location(text, sax.position >= sax.token.size() ? sax.position - sax.token.size() : 0),
+                     "number " + sax.token + " is out of range (beyond +-1.8e308)");
+  const std::string where = text_location(text, sax.position > 0 ? sax.position - 1 : 0);
+  // nlohmann's "[json.exception.parse_error.101] parse error at line L, column C: <what>": keep <what>.
+  std::string what = sax.what;
+  const auto pe = what.find("parse error");
+  const auto colon = pe == std::string::npos ? std::string::npos : what.find(": ", pe);
+  if (colon != std::string::npos) what = what.substr(colon + 2);
+  throw InputError(where, "malformed JSON: " + what);
+}
+
+}  // namespace
+
 static Suite parse_inner(const std::string& text, const std::string& source, const Registry& reg) {
   Suite s;
   s.source = source;
-  try {
-    s.spec = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // e.byte is the offset of the error; report line and column.
-    size_t line = 1, col = 1;
-    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
-    std::string what = e.what();
-    const auto pos = what.find("parse error");
-    throw InputError("line " + std::to_string(line) + ", column " + std::to_string(col),
-                     "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
-  }
+  s.spec = parse_suite_json(text);
   const json& j = s.spec;
   if (!j.is_object()) throw InputError("$", "a suite is a JSON object with \"tasks\"");
   static const std::vector<std::string> keys = {"name", "description", "seed", "repetitions", "tasks"};
@@ -46,8 +109,10 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
       if (!near.empty()) msg += " (closest: " + near[0] + ")";
       throw InputError("$." + it.key(), msg);
     }
+  if (j.contains("name") && !j["name"].is_string()) throw InputError("$.name", "expected a string, got " + j["name"].dump());
   s.name = j.value("name", std::string("unnamed"));
-  if (j.contains("name") && !j["name"].is_string()) throw InputError("$.name", "expected a string");
+  if (j.contains("description") && !j["description"].is_string())
+    throw InputError("$.description", "expected a string, got " + j["description"].dump());
   if (j.contains("seed")) {
     if (!j["seed"].is_number_unsigned() && !(j["seed"].is_number_integer() && j["seed"].get<long long>() >= 0))
       throw InputError("$.seed", "expected a non-negative integer, got " + j["seed"].dump());

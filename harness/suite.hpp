@@ -34,8 +34,13 @@ struct Suite {
   size_t case_count() const;
 };
 
-// Throws InputError "<source>: <json path>: <message>" for malformed JSON or
-// any invalid entry.
+// Deepest nesting of arrays and objects a suite may have (the documents are
+// a few levels deep; the cap keeps recursive code from overflowing the stack).
+constexpr int kMaxSuiteDepth = 64;
+
+// Throws InputError "<source>: <json path>: <message>" for any invalid entry,
+// "<source>: line L, column C: <message>" for malformed JSON, a number beyond
+// double range or nesting deeper than kMaxSuiteDepth.
 Suite parse_suite(const std::string& text, const std::string& source, const Registry& reg);
 Suite load_suite_file(const std::string& path, const Registry& reg);
 Suite default_suite(const Registry& reg);
