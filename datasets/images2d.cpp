@@ -18,16 +18,163 @@ std::string opencv_doc_dir() {
   return env && *env ? std::string(env) : std::string(FB_DATA_DIR);
 }
 
+std::string data_path(const std::string& under, const std::string& file) {
+  return !file.empty() && file[0] == '/' ? file : opencv_doc_dir() + "/" + under + file;
+}
+
 static bool file_exists(const std::string& p) {
   struct stat st;
   return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
-cv::Mat read_image(const std::string& path) {
+namespace {
+
+bool read_bytes(const std::string& path, std::vector<unsigned char>& out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  in.seekg(0, std::ios::end);
+  const std::streamoff n = in.tellg();
+  if (n < 0) return false;
+  in.seekg(0);
+  out.resize(static_cast<size_t>(n));
+  return n == 0 || static_cast<bool>(in.read(reinterpret_cast<char*>(out.data()), n));
+}
+
+unsigned be16(const unsigned char* p) { return (unsigned(p[0]) << 8) | p[1]; }
+std::uint32_t be32(const unsigned char* p) {
+  return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) | p[3];
+}
+
+// Walks a JPEG's markers from SOI to EOI (skipping each segment by its length
+// and the entropy-coded data after each SOS up to the next marker): libjpeg
+// decodes a truncated file with only a warning, padding the missing rows grey.
+ImageHeader check_jpeg(const std::string& path, const std::vector<unsigned char>& b) {
+  const std::string bad = "corrupt JPEG: ";
+  ImageHeader h;
+  h.format = "JPEG";
+  size_t i = 2;
+  bool sof = false;
+  const size_t n = b.size();
+  while (i < n) {
+    if (b[i] != 0xFF) throw InputError(path, bad + "expected a marker at byte " + std::to_string(i));
+    while (i < n && b[i] == 0xFF) ++i;  // fill bytes
+    if (i >= n) break;
+    const unsigned m = b[i++];
+    if (m == 0xD9) {
+      if (!sof) throw InputError(path, bad + "no frame header (SOF) before the end-of-image marker");
+      return h;
+    }
+    if (m == 0x01 || (m >= 0xD0 && m <= 0xD7)) continue;  // TEM, RSTn: no length
+    if (i + 2 > n) break;
+    const size_t len = be16(&b[i]);
+    if (len < 2) throw InputError(path, bad + "segment length " + std::to_string(len) + " at byte " + std::to_string(i));
+    if (i + len > n) break;
+    if (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC) {
+      if (len < 8) throw InputError(path, bad + "short frame header");
+      h.height = static_cast<int>(be16(&b[i + 3]));
+      h.width = static_cast<int>(be16(&b[i + 5]));
+      sof = true;
+    }
+    i += len;
+    if (m == 0xDA) {
+      if (!sof) throw InputError(path, bad + "scan data before the frame header (SOF)");
+      // Entropy-coded data: FF is followed by 00 (a stuffed byte), FF (fill) or
+      // RSTn inside it; any other byte after FF is the next marker.
+      while (i + 1 < n && !(b[i] == 0xFF && b[i + 1] != 0x00 && b[i + 1] != 0xFF && !(b[i + 1] >= 0xD0 && b[i + 1] <= 0xD7)))
+        ++i;
+      if (i + 1 >= n) break;
+    }
+  }
+  throw InputError(path, "truncated JPEG: the file ends before the end-of-image marker (FF D9)");
+}
+
+// Walks a PNG's chunks from the signature to IEND.
+ImageHeader check_png(const std::string& path, const std::vector<unsigned char>& b) {
+  ImageHeader h;
+  h.format = "PNG";
+  size_t i = 8;
+  bool ihdr = false, idat = false;
+  const size_t n = b.size();
+  while (i + 12 <= n) {
+    const std::uint32_t len = be32(&b[i]);
+    const std::string type(reinterpret_cast<const char*>(&b[i + 4]), 4);
+    if (len > 0x7FFFFFFFu || i + 12 + len > n) break;
+    if (!ihdr) {
+      if (type != "IHDR" || len != 13) throw InputError(path, "corrupt PNG: the first chunk is not IHDR");
+      h.width = static_cast<int>(std::min<std::uint32_t>(be32(&b[i + 8]), 0x7FFFFFFF));
+      h.height = static_cast<int>(std::min<std::uint32_t>(be32(&b[i + 12]), 0x7FFFFFFF));
+      ihdr = true;
+    }
+    if (type == "IDAT") idat = true;
+    if (type == "IEND") {
+      if (!idat) throw InputError(path, "corrupt PNG: no image data (IDAT) before IEND");
+      return h;
+    }
+    i += 12 + len;
+  }
+  throw InputError(path, "truncated PNG: the file ends before the IEND chunk");
+}
+
+}  // namespace
+
+ImageHeader check_image_file(const std::string& path) {
   if (!file_exists(path))
     throw InputError(path, "image file not found (install Debian's opencv-doc or set FEATBENCH_DATA_DIR)");
-  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  std::vector<unsigned char> b;
+  if (!read_bytes(path, b)) throw InputError(path, "cannot read image file");
+  static const unsigned char png_sig[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
+  ImageHeader h;
+  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) {
+    h = check_jpeg(path, b);
+  } else if (b.size() >= 8 && std::equal(png_sig, png_sig + 8, b.begin())) {
+    h = check_png(path, b);
+  } else {
+    // Other formats (BMP, PPM, TIFF, WebP, ...): OpenCV's decoder is the check.
+    cv::Mat img;
+    try {
+      img = cv::imdecode(b, cv::IMREAD_COLOR);
+    } catch (const cv::Exception&) {
+    }
+    if (img.empty()) throw InputError(path, "cannot decode image (truncated or not an image)");
+    h.width = img.cols;
+    h.height = img.rows;
+    h.format = "image";
+  }
+  if (h.width <= 0 || h.height <= 0)
+    throw InputError(path, h.format + " header gives a size of " + std::to_string(h.width) + "x" + std::to_string(h.height));
+  return h;
+}
+
+void check_image_size(const std::string& path, cv::Size size, int max_side) {
+  const cv::Size s = scaled_size(size, max_side);
+  if (std::min(s.width, s.height) < kMinImageSide) {
+    std::string msg = "image is " + std::to_string(size.width) + "x" + std::to_string(size.height);
+    if (s != size) msg += ", " + std::to_string(s.width) + "x" + std::to_string(s.height) + " after max_side " + std::to_string(max_side);
+    throw InputError(path, msg + "; images must be at least " + std::to_string(kMinImageSide) + "x" +
+                               std::to_string(kMinImageSide) + " px");
+  }
+}
+
+cv::Size scaled_size(cv::Size size, int max_side) {
+  const int side = std::max(size.width, size.height);
+  if (max_side <= 0 || side <= max_side) return size;
+  const double s = static_cast<double>(max_side) / side;
+  // As cv::resize computes the size from the scale factors.
+  return cv::Size(cv::saturate_cast<int>(size.width * s), cv::saturate_cast<int>(size.height * s));
+}
+
+cv::Mat read_image(const std::string& path) {
+  const ImageHeader h = check_image_file(path);
+  cv::Mat img;
+  try {
+    img = cv::imread(path, cv::IMREAD_COLOR);
+  } catch (const cv::Exception&) {
+  }
   if (img.empty()) throw InputError(path, "cannot decode image (truncated or not an image)");
+  // EXIF orientation may swap the sides.
+  if (!((img.cols == h.width && img.rows == h.height) || (img.cols == h.height && img.rows == h.width)))
+    throw InputError(path, "decoded size " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+                               " differs from the header's " + std::to_string(h.width) + "x" + std::to_string(h.height));
   return img;
 }
 
@@ -226,15 +373,18 @@ class OpenCvDocImages final : public ImageDataset {
   OpenCvDocImages(std::vector<std::string> files, int max_side) : files_(std::move(files)), max_side_(max_side) {}
   void check() const override {
     for (const auto& f : files_) {
-      const std::string p = opencv_doc_dir() + "/data/" + f;
-      if (!file_exists(p)) throw InputError(p, "image file not found (install Debian's opencv-doc or set FEATBENCH_DATA_DIR)");
+      const std::string p = data_path("data/", f);
+      const ImageHeader h = check_image_file(p);
+      check_image_size(p, cv::Size(h.width, h.height), max_side_);
     }
   }
   size_t count() const override { return files_.size(); }
   std::vector<ImageItem> load(std::uint64_t) const override {
     std::vector<ImageItem> out;
     for (const auto& f : files_) {
-      cv::Mat img = read_image(opencv_doc_dir() + "/data/" + f);
+      const std::string p = data_path("data/", f);
+      cv::Mat img = read_image(p);
+      check_image_size(p, img.size(), max_side_);
       const int side = std::max(img.cols, img.rows);
       if (max_side_ > 0 && side > max_side_) {
         const double s = static_cast<double>(max_side_) / side;
@@ -253,10 +403,12 @@ class OpenCvDocImages final : public ImageDataset {
 class Graffiti final : public ImageDataset {
  public:
   void check() const override {
-    for (const char* f : {"graf1.png", "graf3.png", "H1to3p.xml"}) {
+    for (const char* f : {"graf1.png", "graf3.png"}) {
       const std::string p = opencv_doc_dir() + "/data/" + f;
-      if (!file_exists(p)) throw InputError(p, "file not found (install Debian's opencv-doc or set FEATBENCH_DATA_DIR)");
+      const ImageHeader h = check_image_file(p);
+      check_image_size(p, cv::Size(h.width, h.height), 0);
     }
+    read_homography(opencv_doc_dir() + "/data/H1to3p.xml");
   }
   size_t count() const override { return 1; }
   bool has_pairs() const override { return true; }
@@ -264,6 +416,8 @@ class Graffiti final : public ImageDataset {
     const std::string d = opencv_doc_dir() + "/data/";
     ImageItem item{"graf1", read_image(d + "graf1.png"), ImagePairGT{"graf3", read_image(d + "graf3.png"),
                                                                       read_homography(d + "H1to3p.xml")}};
+    check_image_size(d + "graf1.png", item.image.size(), 0);
+    check_image_size(d + "graf3.png", item.pair->image.size(), 0);
     return {item};
   }
 };
@@ -291,7 +445,7 @@ void register_datasets2d(Registry& r) {
     i.doc = "natural images shipped by Debian's opencv-doc (examples/data), optionally downscaled";
     i.origin = "opencv-doc";
     i.params.add_string("images", "leuvenA.jpg,graf1.png,building.jpg",
-                        "comma-separated file names under examples/data/")
+                        "comma-separated file names under examples/data/ (or absolute paths)")
         .add_int("max_side", 800, 0, 16384, "downscale (INTER_AREA) so the longer side is at most this (0: never)");
     i.check = [](const ParamSet& p, const std::string& path) {
       if (split_list(p.get_string("images")).empty()) throw InputError(path + ".images", "no image named");

@@ -28,8 +28,9 @@ struct ImageItem {
 class ImageDataset {
  public:
   virtual ~ImageDataset() = default;
-  // Cheap check that the data is there (files exist); throws InputError naming
-  // the file. Called by `validate` and before a run starts.
+  // Check that the data is there and readable (every file's header or
+  // structure, image sizes) without the work of load(); throws InputError
+  // naming the file. Called by `validate` and before a run starts.
   virtual void check() const {}
   // Loads or generates the items; throws InputError for unreadable files.
   virtual std::vector<ImageItem> load(std::uint64_t seed) const = 0;
@@ -45,7 +46,31 @@ struct Kind<ImageDataset> {
 
 // Directory of the opencv-doc examples: $FEATBENCH_DATA_DIR or the build default.
 std::string opencv_doc_dir();
-// Reads an image; throws InputError("<path>: ...") when missing or undecodable.
+// `file` under opencv_doc_dir()/<under> ("data/"), or `file` itself when absolute.
+std::string data_path(const std::string& under, const std::string& file);
+
+// Smallest width and height (px) an image dataset's image may have, after any
+// max_side downscaling: the synthetic images' minimum, and enough for every
+// detector's border and the transforms' warps (smaller images fail whole
+// groups of cases inside OpenCV).
+constexpr int kMinImageSide = 32;
+
+struct ImageHeader {
+  int width = 0, height = 0;
+  std::string format;  // "JPEG", "PNG", or "image" (decoded to find the size)
+};
+// Checks an image file without decoding it where it can: a JPEG's markers must
+// run from SOI to EOI and a PNG's chunks from IHDR to IEND (libjpeg decodes a
+// truncated JPEG with only a warning on stderr); other formats are decoded.
+// Throws InputError naming the file for a missing, truncated or corrupt file.
+ImageHeader check_image_file(const std::string& path);
+// The size load() gives an image of `size` with the dataset's max_side (0: never scaled).
+cv::Size scaled_size(cv::Size size, int max_side);
+// Throws InputError naming the file when the image, after max_side scaling, is
+// smaller than kMinImageSide on a side.
+void check_image_size(const std::string& path, cv::Size size, int max_side);
+// Reads an image (check_image_file, then OpenCV's decoder); throws
+// InputError("<path>: ...") when missing, truncated or undecodable.
 cv::Mat read_image(const std::string& path);
 // Reads a 3x3 homography from an OpenCV XML/YAML file or a plain text file of 9 numbers.
 cv::Matx33d read_homography(const std::string& path);
