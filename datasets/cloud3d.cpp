@@ -2,6 +2,7 @@
 
 #include <nanoflann.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -67,6 +68,40 @@ double mesh_resolution(const Cloud& c) {
     s += std::sqrt(nn.back().second);
   }
   return s / c.size();
+}
+
+double check_cloud(const Cloud& c, const std::string& where) {
+  std::vector<Eigen::Vector3f> pts = c.points;
+  auto less = [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    return a.x() != b.x() ? a.x() < b.x() : a.y() != b.y() ? a.y() < b.y() : a.z() < b.z();
+  };
+  std::sort(pts.begin(), pts.end(), less);
+  bool all_duplicated = true;  // every point has an exact copy
+  for (size_t i = 0, j = 0; i < pts.size(); i = j) {
+    for (j = i + 1; j < pts.size() && pts[j] == pts[i];) ++j;
+    if (j - i == 1) all_duplicated = false;
+  }
+  const size_t distinct = static_cast<size_t>(std::unique(pts.begin(), pts.end()) - pts.begin());
+  if (distinct < kMinDistinctPoints)
+    throw InputError(where, "fewer than " + std::to_string(kMinDistinctPoints) + " distinct points (" + std::to_string(c.size()) +
+                                " point(s), " + std::to_string(distinct) + " distinct)" +
+                                (distinct == 1 && c.size() > 1 ? ": all points coincide" : ""));
+  for (size_t i = 0; i < c.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (!(std::fabs(c.points[i][k]) <= kMaxCloudCoordinate)) {
+        std::ostringstream os;
+        os << "point " << i + 1 << ": coordinate " << c.points[i][k] << " is beyond +-" << kMaxCloudCoordinate;
+        throw InputError(where, os.str());
+      }
+  const double mr = mesh_resolution(c);
+  if (!std::isfinite(mr) || mr < kMinMeshResolution) {
+    std::ostringstream os;
+    os << "mesh resolution (mean distance to the nearest other point) is " << mr;
+    if (mr == 0 && all_duplicated) os << ": every point has an exact duplicate";
+    else os << "; it must be finite and at least " << kMinMeshResolution << " (points too close together for float precision)";
+    throw InputError(where, os.str());
+  }
+  return mr;
 }
 
 size_t drop_non_finite(Cloud& c) {
@@ -222,20 +257,26 @@ class OpenCvDocScans final : public CloudDataset {
  public:
   OpenCvDocScans(std::vector<std::string> files, int max_points) : files_(std::move(files)), max_points_(max_points) {}
   size_t count() const override { return files_.size(); }
+  // Reads every file in full (the header, every value, the cloud's limits):
+  // the scans are small, and a bad value found here fails `validate`, not a
+  // task minutes into the run.
   void check() const override {
     for (const auto& f : files_) {
-      const std::string p = opencv_doc_dir() + "/" + f;
+      const std::string p = path(f);
       struct stat st;
       if (::stat(p.c_str(), &st) != 0) throw InputError(p, "point cloud not found (install Debian's opencv-doc)");
+      size_t dropped = 0;
+      load_cloud_file(p, &dropped);
     }
   }
   std::vector<CloudItem> load(std::uint64_t seed) const override {
     std::vector<CloudItem> out;
     for (size_t i = 0; i < files_.size(); ++i) {
       CloudItem it;
-      const std::string p = opencv_doc_dir() + "/" + files_[i];
+      const std::string p = path(files_[i]);
       it.cloud = load_cloud_file(p, &it.dropped);
-      if (max_points_ > 0 && static_cast<int>(it.cloud.size()) > max_points_) {
+      const bool decimated = max_points_ > 0 && static_cast<int>(it.cloud.size()) > max_points_;
+      if (decimated) {
         // Seeded random decimation to max_points.
         std::mt19937_64 rng(seed + i);
         std::vector<int> idx(it.cloud.size());
@@ -254,13 +295,15 @@ class OpenCvDocScans final : public CloudDataset {
       std::string base = slash == std::string::npos ? files_[i] : files_[i].substr(slash + 1);
       it.id = base.substr(0, base.find_last_of('.'));
       it.object = 100 + static_cast<int>(i);
-      it.mesh_resolution = mesh_resolution(it.cloud);
+      it.mesh_resolution =
+          check_cloud(it.cloud, decimated ? p + " (decimated to " + std::to_string(it.cloud.size()) + " points)" : p);
       out.push_back(std::move(it));
     }
     return out;
   }
 
  private:
+  static std::string path(const std::string& f) { return !f.empty() && f[0] == '/' ? f : opencv_doc_dir() + "/" + f; }
   std::vector<std::string> files_;
   int max_points_;
 };
@@ -296,10 +339,14 @@ void register_datasets3d(Registry& r) {
     i.doc = "real scans shipped by Debian's opencv-doc: the Stanford bunny and the surface_matching PLY files";
     i.origin = "opencv-doc";
     i.params.add_string("files", "viz/data/bunny.ply,surface_matching/data/parasaurolophus_6700.ply",
-                        "comma-separated paths under examples/")
+                        "comma-separated paths under examples/ (or absolute paths)")
         .add_int("max_points", 20000, 0, 10000000, "seeded random decimation to at most this many points (0: all)");
     i.check = [](const ParamSet& p, const std::string& path) {
       if (split_list(p.get_string("files")).empty()) throw InputError(path + ".files", "no file named");
+      const int m = p.get_int("max_points");
+      if (m > 0 && m < static_cast<int>(kMinDistinctPoints))
+        throw InputError(path + ".max_points", "max_points " + std::to_string(m) + ": 0 (all points) or at least " +
+                                                   std::to_string(kMinDistinctPoints));
     };
     r.add<CloudDataset>(i, [](const ParamSet& p) {
       return std::make_unique<OpenCvDocScans>(split_list(p.get_string("files")), p.get_int("max_points"));

@@ -49,10 +49,39 @@ double mesh_resolution(const Cloud& c);
 // Drops points with a non-finite coordinate (and their normals); returns how many.
 size_t drop_non_finite(Cloud& c);
 
-// Reads a PLY or PCD file through PCL's I/O (datasets/io3d_pcl.cpp): normals
-// when the file has nx, ny, nz. Throws InputError naming the file for a
-// missing, truncated or malformed file; non-finite points are dropped and
-// counted in *dropped.
+// Limits on a cloud read from a file (check_cloud): the 3D pipeline scales
+// every radius by the mesh resolution and computes in float, so coordinates
+// beyond +-kMaxCloudCoordinate (squared sums overflow) and a mesh resolution
+// below kMinMeshResolution (squared distances underflow), zero (every point
+// has a duplicate) or not finite are refused, as are clouds with fewer than
+// kMinDistinctPoints distinct points.
+constexpr double kMaxCloudCoordinate = 1e15;
+constexpr double kMinMeshResolution = 1e-15;
+constexpr size_t kMinDistinctPoints = 3;
+
+// Checks a cloud against those limits; returns its mesh resolution. Throws
+// InputError naming `where` (the file) otherwise.
+double check_cloud(const Cloud& c, const std::string& where);
+
+// What a point cloud file's header declares.
+struct CloudFileInfo {
+  std::string format;  // "PLY ascii", "PCD binary_compressed", ...
+  size_t points = 0;
+  bool has_normals = false;
+};
+// Reads and checks a PLY or PCD header (datasets/io3d_pcl.cpp): x, y and z
+// present as single numbers of a known type, normals complete or absent,
+// counts that the file's size can hold. Throws InputError naming the file and
+// header line.
+CloudFileInfo check_cloud_file(const std::string& path);
+
+// Reads a PLY (ascii, binary little/big endian) or PCD (ascii, binary,
+// binary_compressed) file: x, y, z of any numeric type (double and integer
+// coordinates convert to float), normals when the file has nx, ny, nz
+// (normal_x, ...). Throws InputError naming the file and line or point for a
+// missing, truncated or malformed file, a token that is not a number of the
+// declared type, data beyond what the header declares, or a cloud that fails
+// check_cloud; non-finite points are dropped and counted in *dropped.
 Cloud load_cloud_file(const std::string& path, size_t* dropped);
 
 // Synthetic shapes with analytic normals, sampled uniformly by area, seeded.
@@ -71,6 +100,8 @@ struct CloudItem {
 class CloudDataset {
  public:
   virtual ~CloudDataset() = default;
+  // Checks every file load() will read (throws InputError naming the file);
+  // called by `validate` and before a run starts.
   virtual void check() const {}
   virtual std::vector<CloudItem> load(std::uint64_t seed) const = 0;
   virtual size_t count() const = 0;

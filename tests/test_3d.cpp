@@ -96,10 +96,10 @@ TEST(Loaders, ReadRealScansAndRejectBadFiles) {
   EXPECT_FALSE(message(temp("truncated.ply", truncated)).empty());
   // Non-finite coordinates are dropped and counted, never passed on.
   const std::string with_nan =
-      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
-      "0 0 0\nnan 1 1\n1 inf 0\n2 2 2\n";
+      "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+      "0 0 0\nnan 1 1\n1 inf 0\n2 2 2\n0 1 3\n";
   const Cloud c = load_cloud_file(temp("nan.ply", with_nan), &dropped);
-  EXPECT_EQ(c.size(), 2u);
+  EXPECT_EQ(c.size(), 3u);
   EXPECT_EQ(dropped, 2u);
 }
 
