@@ -20,10 +20,11 @@ add_executable(featbench_tests
   test_cgal_classification.cpp
   test_determinism.cpp
   test_output_safety.cpp
+  test_bad_input.cpp
 )
-target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree)
-# The one test file that calls PCL directly (featbench's wrappers against PCL).
-set_source_files_properties(test_pcl_direct.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree pcl_io)
+# The test files that call PCL directly (featbench's wrappers and its cloud reader against PCL).
+set_source_files_properties(test_pcl_direct.cpp test_bad_input.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
 target_compile_definitions(featbench_tests PRIVATE FB_CLI_PATH="$<TARGET_FILE:featbench>" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   FB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(featbench_tests featbench)
