@@ -165,6 +165,12 @@ class HeaderLines {
   size_t pos_ = 0, line_ = 0;
 };
 
+bool looks_numeric(const std::string& t) {
+  double d;
+  const char* s = t.c_str() + (!t.empty() && t[0] == '+');
+  return std::from_chars(s, t.c_str() + t.size(), d).ptr == t.c_str() + t.size();
+}
+
 void find_coordinates(const std::string& path, Layout& L) {
   const Element& v = L.elements[L.vertex];
   auto idx = [&](std::initializer_list<const char*> names) {
@@ -247,7 +253,8 @@ Layout parse_ply_header(const std::string& path, const std::string& bytes) {
       p.offset = e.props.empty() ? 0 : e.props.back().offset + num_size(e.props.back().type) * e.props.back().count;
       e.props.push_back(std::move(p));
     } else {
-      throw InputError(h.where(), "unexpected PLY header line '" + line.substr(0, 40) + "'");
+      throw InputError(h.where(), "unexpected PLY header line '" + line.substr(0, 40) + "'" +
+                                      (looks_numeric(t[0]) ? " (data before end_header?)" : ""));
     }
   }
   if (!format) throw InputError(path, "PLY header has no format line");
@@ -303,7 +310,8 @@ Layout parse_pcd_header(const std::string& path, const std::string& bytes) {
       has_data = true;
       break;
     } else {
-      throw InputError(h.where(), "unexpected PCD header line '" + line.substr(0, 40) + "'");
+      throw InputError(h.where(), "unexpected PCD header line '" + line.substr(0, 40) + "'" +
+                                      (looks_numeric(t[0]) ? " (data before a DATA line?)" : ""));
     }
   }
   if (!has_data) throw InputError(path, "PCD header has no DATA line");

@@ -31,10 +31,10 @@ std::string text_location(const std::string& text, size_t at) {
   return "line " + std::to_string(line) + ", column " + std::to_string(col);
 }
 
-// Rejects nesting deeper than kMaxSuiteDepth before anything recursive (the
+// Rejects nesting deeper than max_depth before anything recursive (the
 // parser's DOM, dump(), the checks) sees the document: a plain scan of the
 // brackets outside strings.
-void check_nesting(const std::string& text) {
+void check_nesting(const std::string& text, int max_depth) {
   int depth = 0;
   bool in_string = false;
   for (size_t i = 0; i < text.size(); ++i) {
@@ -47,8 +47,8 @@ void check_nesting(const std::string& text) {
     if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {
-      if (++depth > kMaxSuiteDepth)
-        throw InputError(text_location(text, i), "JSON nested deeper than " + std::to_string(kMaxSuiteDepth) + " levels");
+      if (++depth > max_depth)
+        throw InputError(text_location(text, i), "JSON nested deeper than " + std::to_string(max_depth) + " levels");
     } else if (c == ']' || c == '}') {
       --depth;
     }
@@ -73,8 +73,10 @@ struct LocatingDomParser : nlohmann::detail::json_sax_dom_parser<json> {
   int id = 0;
 };
 
-json parse_suite_json(const std::string& text) {
-  check_nesting(text);
+}  // namespace
+
+json parse_json_document(const std::string& text, int max_depth) {
+  check_nesting(text, max_depth);
   json j;
   LocatingDomParser sax(j);
   const bool ok = json::sax_parse(text, &sax);
@@ -93,12 +95,10 @@ json parse_suite_json(const std::string& text) {
   throw InputError(where, "malformed JSON: " + what);
 }
 
-}  // namespace
-
 static Suite parse_inner(const std::string& text, const std::string& source, const Registry& reg) {
   Suite s;
   s.source = source;
-  s.spec = parse_suite_json(text);
+  s.spec = parse_json_document(text, kMaxSuiteDepth);
   const json& j = s.spec;
   if (!j.is_object()) throw InputError("$", "a suite is a JSON object with \"tasks\"");
   static const std::vector<std::string> keys = {"name", "description", "seed", "repetitions", "tasks"};

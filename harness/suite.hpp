@@ -38,6 +38,12 @@ struct Suite {
 // a few levels deep; the cap keeps recursive code from overflowing the stack).
 constexpr int kMaxSuiteDepth = 64;
 
+// Parses untrusted JSON text: InputError "line L, column C: <message>" for
+// malformed JSON, a number beyond double range, or arrays/objects nested
+// deeper than max_depth (checked before anything recursive sees the text).
+// For other readers of user files (reports, rules) too.
+json parse_json_document(const std::string& text, int max_depth);
+
 // Throws InputError "<source>: <json path>: <message>" for any invalid entry,
 // "<source>: line L, column C: <message>" for malformed JSON, a number beyond
 // double range or nesting deeper than kMaxSuiteDepth.
