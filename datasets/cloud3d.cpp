@@ -242,6 +242,12 @@ class Shapes3D final : public CloudDataset {
  public:
   Shapes3D(std::vector<Shape3D> shapes, int n) : shapes_(std::move(shapes)), n_(n) {}
   size_t count() const override { return shapes_.size(); }
+  Footprint footprint() const override {
+    Footprint f;
+    f.cloud_points = n_;
+    f.bytes = static_cast<double>(shapes_.size()) * n_ * 2 * sizeof(float) * 3;  // points and normals
+    return f;
+  }
   std::vector<CloudItem> load(std::uint64_t seed) const override {
     std::vector<CloudItem> out;
     for (size_t i = 0; i < shapes_.size(); ++i) {
@@ -264,6 +270,12 @@ class OpenCvDocScans final : public CloudDataset {
  public:
   OpenCvDocScans(std::vector<std::string> files, int max_points) : files_(std::move(files)), max_points_(max_points) {}
   size_t count() const override { return files_.size(); }
+  Footprint footprint() const override {
+    Footprint f;
+    f.cloud_points = max_points_;  // 0: every point of the scans opencv-doc ships (at most 200k)
+    f.bytes = static_cast<double>(files_.size()) * f.cloud_points * 24;
+    return f;
+  }
   // Reads every file in full (the header, every value, the cloud's limits):
   // the scans are small, and a bad value found here fails `validate`, not a
   // task minutes into the run.

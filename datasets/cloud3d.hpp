@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "harness/registry.hpp"
+#include "harness/footprint.hpp"
 
 namespace fb {
 
@@ -105,6 +106,8 @@ class CloudDataset {
   virtual void check() const {}
   virtual std::vector<CloudItem> load(std::uint64_t seed) const = 0;
   virtual size_t count() const = 0;
+  // The largest cloud and the memory of the items (harness/footprint.hpp).
+  virtual Footprint footprint() const { return {}; }
 };
 
 template <>

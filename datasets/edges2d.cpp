@@ -188,6 +188,12 @@ class SyntheticEdges final : public EdgeDataset {
  public:
   SyntheticEdges(int count, EdgeSynthOptions o) : count_(count), o_(o) {}
   size_t count() const override { return static_cast<size_t>(count_); }
+  Footprint footprint() const override {
+    Footprint f;
+    f.image_pixels = static_cast<double>(o_.size.area());
+    f.bytes = count_ * f.image_pixels * 5;  // colour image, truth, footprint
+    return f;
+  }
   std::vector<EdgeItem> load(std::uint64_t seed) const override {
     std::vector<EdgeItem> out;
     for (int i = 0; i < count_; ++i) {

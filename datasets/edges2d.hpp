@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "harness/registry.hpp"
+#include "harness/footprint.hpp"
 
 namespace fb {
 
@@ -68,6 +69,7 @@ class EdgeDataset {
   virtual ~EdgeDataset() = default;
   virtual std::vector<EdgeItem> load(std::uint64_t seed) const = 0;
   virtual size_t count() const = 0;
+  virtual Footprint footprint() const { return {}; }  // harness/footprint.hpp
 };
 
 template <>

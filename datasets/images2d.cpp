@@ -360,6 +360,12 @@ class Synthetic final : public ImageDataset {
  public:
   Synthetic(int count, cv::Size size, std::string kind) : count_(count), size_(size), kind_(std::move(kind)) {}
   size_t count() const override { return static_cast<size_t>(count_); }
+  Footprint footprint() const override {
+    Footprint f;
+    f.image_pixels = static_cast<double>(size_.area());
+    f.bytes = count_ * f.image_pixels * 3;
+    return f;
+  }
   std::vector<ImageItem> load(std::uint64_t seed) const override {
     std::vector<ImageItem> out;
     static const char* names[] = {"shapes", "checkerboard", "noise"};
@@ -399,6 +405,13 @@ class OpenCvDocImages final : public ImageDataset {
     }
   }
   size_t count() const override { return files_.size(); }
+  // Bounded by max_side (0: the files' own sizes, known once read).
+  Footprint footprint() const override {
+    Footprint f;
+    if (max_side_ > 0) f.image_pixels = static_cast<double>(max_side_) * max_side_;
+    f.bytes = static_cast<double>(files_.size()) * f.image_pixels * 3;
+    return f;
+  }
   std::vector<ImageItem> load(std::uint64_t) const override {
     std::vector<ImageItem> out;
     for (const auto& f : files_) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "harness/registry.hpp"
+#include "harness/footprint.hpp"
 
 namespace fb {
 
@@ -37,6 +38,8 @@ class ImageDataset {
   // Number of items load() returns, and whether they carry real pairs.
   virtual size_t count() const = 0;
   virtual bool has_pairs() const { return false; }
+  // The largest image and the memory of the items (harness/footprint.hpp).
+  virtual Footprint footprint() const { return {}; }
 };
 
 template <>

@@ -112,6 +112,14 @@ class SyntheticPlaces final : public PlaceDataset {
     }
   }
   size_t test_routes() const override { return static_cast<size_t>(o_.test_routes); }
+  Footprint footprint() const override {
+    Footprint f;
+    f.frames = static_cast<double>(o_.training_routes + o_.test_routes) * o_.route_length +
+               static_cast<double>(o_.places) * o_.exploration_frames;
+    f.image_pixels = 2.0 * o_.frame.area();  // a place's scene is twice a frame's width
+    f.bytes = f.frames * o_.frame.area() * 4 + o_.places * f.image_pixels * 3;  // frames (colour, gray), scenes
+    return f;
+  }
 
   PlaceWorld load(std::uint64_t seed) const override {
     PlaceWorld w;

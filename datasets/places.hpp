@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "harness/registry.hpp"
+#include "harness/footprint.hpp"
 
 namespace fb {
 
@@ -44,6 +45,7 @@ class PlaceDataset {
   virtual void check() const {}  // data files exist (throws InputError naming the file)
   virtual PlaceWorld load(std::uint64_t seed) const = 0;
   virtual size_t test_routes() const = 0;
+  virtual Footprint footprint() const { return {}; }  // harness/footprint.hpp
 };
 
 template <>

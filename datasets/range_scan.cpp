@@ -305,6 +305,15 @@ class SimulatedScans final : public ScanDataset {
   int train = 2, test = 2;
   double max_edge = 1.5;
 
+  // At most 2 (lines - 1) (beams - 1) polygons a scene; about 200 bytes each
+  // with adjacency, features and labels.
+  Footprint footprint() const override {
+    Footprint f;
+    f.polygons = 2.0 * (scanner.lines - 1) * (scanner.beams - 1) * (train + test);
+    f.bytes = f.polygons * 200;
+    return f;
+  }
+
   ScanSplit load(std::uint64_t seed) const override {
     ScanSplit s;
     auto make = [&](const std::string& id) {

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "harness/registry.hpp"
+#include "harness/footprint.hpp"
 
 namespace fb {
 
@@ -103,6 +104,7 @@ class ScanDataset {
  public:
   virtual ~ScanDataset() = default;
   virtual ScanSplit load(std::uint64_t seed) const = 0;
+  virtual Footprint footprint() const { return {}; }  // harness/footprint.hpp
 };
 template <>
 struct Kind<ScanDataset> {

@@ -1,5 +1,6 @@
 #include "harness/suite.hpp"
 
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -8,6 +9,31 @@
 #include "harness/util.hpp"
 
 namespace fb {
+
+std::vector<std::string> over_limits(const Footprint& f) {
+  using L = FootprintLimits;
+  std::vector<std::string> out;
+  auto num = [](double v, const char* unit) {
+    char b[64];
+    if (v >= 1e6) std::snprintf(b, sizeof b, "%.1f M %s", v / 1e6, unit);
+    else std::snprintf(b, sizeof b, "%.0f %s", v, unit);
+    return std::string(b);
+  };
+  if (f.image_pixels > L::image_pixels)
+    out.push_back("its largest image has " + num(f.image_pixels, "pixels") + ", over the limit of 16.8 M pixels (4096 x 4096)");
+  if (f.cloud_points > L::cloud_points)
+    out.push_back("its largest cloud has " + num(f.cloud_points, "points") + ", over the limit of 2.0 M points");
+  if (f.frames > L::frames) out.push_back("its world has " + num(f.frames, "frames") + ", over the limit of 20000 frames");
+  if (f.polygons > L::polygons)
+    out.push_back("its scenes have up to " + num(f.polygons, "polygons") + ", over the limit of 3.0 M polygons");
+  if (f.bytes > L::bytes) {
+    char b[96];
+    std::snprintf(b, sizeof b, "it would hold about %.1f GiB at once, over the limit of 8 GiB", f.bytes / (1024.0 * 1024 * 1024));
+    out.push_back(b);
+  }
+  if (f.cases > L::cases) out.push_back("it has " + num(f.cases, "cases") + ", over the limit of 100000 cases");
+  return out;
+}
 
 size_t Suite::case_count() const {
   size_t n = 0;
@@ -101,7 +127,8 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
   s.spec = parse_json_document(text, kMaxSuiteDepth);
   const json& j = s.spec;
   if (!j.is_object()) throw InputError("$", "a suite is a JSON object with \"tasks\"");
-  static const std::vector<std::string> keys = {"name", "description", "seed", "repetitions", "case_timeout_s", "tasks"};
+  static const std::vector<std::string> keys = {"name",           "description", "seed",        "repetitions",
+                                                "case_timeout_s", "allow_large", "tasks"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
       std::string msg = "unknown key '" + it.key() + "'";
@@ -129,6 +156,11 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
         j["repetitions"].get<long long>() > 1000)
       throw InputError("$.repetitions", "expected an integer in [1, 1000], got " + j["repetitions"].dump());
     s.repetitions = j["repetitions"].get<int>();
+  }
+  bool allow_large = false;
+  if (j.contains("allow_large")) {
+    if (!j["allow_large"].is_boolean()) throw InputError("$.allow_large", "expected true or false, got " + j["allow_large"].dump());
+    allow_large = j["allow_large"].get<bool>();
   }
   if (!j.contains("tasks")) throw InputError("$", "missing \"tasks\"");
   const json& ts = j["tasks"];
@@ -165,6 +197,9 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
     json spec = t;
     spec["label"] = pt.label;
     pt.plan = reg.create<Task>(pt.options)->plan(spec, p, pt.options.params, reg);
+    if (!allow_large)
+      for (const auto& m : over_limits(pt.plan->footprint()))
+        throw InputError(p, m + " (set \"allow_large\": true in the suite to run it anyway)");
     if (const ComponentInfo* info = reg.find(pt.task, "task")) {
       if (info->extra.contains("metrics")) pt.metrics = info->extra["metrics"];
       if (info->extra.contains("headline_metrics")) pt.headline = info->extra["headline_metrics"];

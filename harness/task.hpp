@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "harness/footprint.hpp"
 #include "harness/registry.hpp"
 
 namespace fb {
@@ -47,6 +48,8 @@ class TaskPlan {
   virtual size_t case_count() const = 0;
   // Checks that the data the plan needs is there (files exist), without loading it.
   virtual void check_data() const = 0;
+  // Its size before anything runs, for the suite's limits (harness/footprint.hpp).
+  virtual Footprint footprint() const { return {}; }
   // Runs every case. A component that throws fails its cases only.
   virtual std::vector<json> run(const RunSettings& s, Progress& progress) = 0;
 };

@@ -74,6 +74,11 @@ class Plan final : public TaskPlan {
 
   size_t case_count() const override { return variants().size() + peers.size(); }
   void check_data() const override {}
+  Footprint footprint() const override {
+    Footprint f = dataset->footprint();
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
 
   static ScanFeatures describe(const Descriptor3D& d, const ScanPolygons& p, Ms* ms) {
     Clock clk;

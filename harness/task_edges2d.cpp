@@ -62,6 +62,13 @@ class Plan final : public TaskPlan {
   }
   size_t case_count() const override { return detectors.size() * dataset->count() * per_item(); }
   void check_data() const override {}
+  // The items and every transformed copy.
+  Footprint footprint() const override {
+    Footprint f = dataset->footprint();
+    f.bytes *= static_cast<double>(per_item());
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
 
   std::vector<json> run(const RunSettings& s, Progress& progress) override {
     const std::vector<EdgeItem> items = dataset->load(mix_seed(s.seed, "edgeset:" + dataset_ref.key()));

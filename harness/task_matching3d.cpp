@@ -51,6 +51,13 @@ class Plan final : public TaskPlan {
 
   size_t case_count() const override { return pairs.size() * src.dataset->count() * src.pairs_per_item(); }
   void check_data() const override { src.dataset->check(); }
+  // The models and every scene (each a transformed copy of its model).
+  Footprint footprint() const override {
+    Footprint f = src.dataset->footprint();
+    f.bytes *= 1.0 + static_cast<double>(src.pairs_per_item());
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
 
   std::vector<json> run(const RunSettings& s, Progress& progress) override {
     const CloudSet set = build_cloud_pairs(src, s, progress);

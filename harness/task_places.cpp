@@ -69,6 +69,11 @@ class Plan final : public TaskPlan {
 
   size_t case_count() const override { return recognizers.size() * filters.size() * dataset->test_routes(); }
   void check_data() const override { dataset->check(); }
+  Footprint footprint() const override {
+    Footprint f = dataset->footprint();
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
 
   std::vector<json> run(const RunSettings& s, Progress& progress) override {
     const PlaceWorld w = dataset->load(mix_seed(s.seed, "dataset:" + dataset_ref.key()));

@@ -45,6 +45,11 @@ class Plan final : public TaskPlan {
 
   size_t case_count() const override { return descriptors.size(); }
   void check_data() const override { dataset->check(); }
+  Footprint footprint() const override {
+    Footprint f = dataset->footprint();
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
 
   std::vector<json> run(const RunSettings& s, Progress& progress) override {
     const std::vector<CloudItem> items = dataset->load(mix_seed(s.seed, "dataset3d:" + dataset_ref.key()));

@@ -27,6 +27,13 @@ class Plan final : public TaskPlan {
 
   size_t case_count() const override { return detectors.size() * src.item_count() * src.pairs_per_item(); }
   void check_data() const override { src.dataset->check(); }
+  // The items in colour, their gray images and every pair's second image.
+  Footprint footprint() const override {
+    Footprint f = src.dataset->footprint();
+    f.bytes *= (4.0 + static_cast<double>(src.pairs_per_item())) / 3.0;
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
 
   std::vector<json> run(const RunSettings& s, Progress& progress) override {
     const PairSet set = build_pairs(src, s, progress);

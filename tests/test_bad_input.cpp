@@ -463,6 +463,37 @@ TEST(BadSuites, LevelListsAreCheckedInNLogNAndCapped) {
 
 // ---- the command line: validate finds bad data before a run ----
 
+// Suites that validate must finish in bounded memory and time: what is over
+// the documented limits (harness/footprint.hpp) is refused unless the suite
+// says "allow_large": true; the shipped suites are all within them.
+TEST(BadSuites, WorkBeyondTheLimitsNeedsAllowLarge) {
+  struct Case {
+    std::string task, expect;
+  };
+  const std::vector<Case> cases = {
+      {R"({"task": "repeatability2d", "detectors": ["harris"], "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 8192, "height": 8192}}, "transforms": [{"name": "rotation", "levels": [10]}]})",
+       "s.json: $.tasks[0]: its largest image has 67.1 M pixels, over the limit of 16.8 M pixels (4096 x 4096)"},
+      {R"({"task": "repeatability3d", "detectors": ["iss3d.pcl"], "dataset": {"name": "shapes3d", "params": {"shapes": "box", "points": 5000000}}, "transforms": [{"name": "rigid", "levels": [30]}]})",
+       "s.json: $.tasks[0]: its largest cloud has 5.0 M points, over the limit of 2.0 M points"},
+      {R"({"task": "places", "recognizers": ["place-votes"], "filters": ["hmm"], "dataset": {"name": "synthetic-places", "params": {"route_length": 1000000, "test_routes": 1, "training_routes": 0}}})",
+       "s.json: $.tasks[0]: its world has 1.0 M frames, over the limit of 20000 frames"},
+      {R"({"task": "classification3d", "dataset": {"name": "simulated-scans", "params": {"size": "large", "train_scenes": 4, "test_scenes": 4}}})",
+       "s.json: $.tasks[0]: its scenes have up to 9.2 M polygons, over the limit of 3.0 M polygons"},
+      {R"({"task": "repeatability2d", "detectors": ["harris"], "dataset": {"name": "synthetic2d", "params": {"count": 1000, "width": 4096, "height": 4096}}, "transforms": [{"name": "rotation", "levels": [10]}]})",
+       "s.json: $.tasks[0]: it would hold about 78.1 GiB at once, over the limit of 8 GiB"},
+  };
+  for (const auto& c : cases) {
+    const std::string suite = R"({"tasks": [)" + c.task + "]}";
+    EXPECT_EQ(suite_error(suite), c.expect + " (set \"allow_large\": true in the suite to run it anyway)");
+    EXPECT_NO_THROW(parse_suite(R"({"allow_large": true, "tasks": [)" + c.task + "]}", "s.json", builtin_registry()))
+        << c.task;
+  }
+  EXPECT_EQ(suite_error(R"({"allow_large": 1, "tasks": [)" + cases[0].task + "]}"),
+            "s.json: $.allow_large: expected true or false, got 1");
+  for (const char* f : {"default.json", "ci.json", "determinism.json", "3d-large.json", "classification3d.json"})
+    EXPECT_NO_THROW(load_suite_file(std::string(FB_SOURCE_DIR) + "/suites/" + f, builtin_registry())) << f;
+}
+
 TEST(BadInputCli, ValidateAndRunRefuseBadDataFilesBeforeAnyCase) {
   const auto pts = sphere_points();
   const std::string cloud = temp_file("cli-dup.ply", ply_ascii(std::vector<Eigen::Vector3d>(20, pts[3])));
