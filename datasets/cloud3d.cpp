@@ -322,7 +322,7 @@ class OpenCvDocScans final : public CloudDataset {
   }
 
  private:
-  static std::string path(const std::string& f) { return !f.empty() && f[0] == '/' ? f : opencv_doc_dir() + "/" + f; }
+  static std::string path(const std::string& f) { return data_path("", f); }
   std::vector<std::string> files_;
   int max_points_;
 };

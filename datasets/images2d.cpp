@@ -18,8 +18,18 @@ std::string opencv_doc_dir() {
   return env && *env ? std::string(env) : std::string(FB_DATA_DIR);
 }
 
+// A relative data path stays under the data root: a ".." component is
+// refused; reading elsewhere takes an absolute path, written as such.
 std::string data_path(const std::string& under, const std::string& file) {
-  return !file.empty() && file[0] == '/' ? file : opencv_doc_dir() + "/" + under + file;
+  if (!file.empty() && file[0] == '/') return file;
+  for (size_t b = 0; b <= file.size();) {
+    const size_t e = std::min(file.find('/', b), file.size());
+    if (file.compare(b, e - b, "..") == 0)
+      throw InputError(file, "a relative data path must stay under " + opencv_doc_dir() + "/" + under +
+                                 " ('..' is not allowed; give an absolute path to read a file elsewhere)");
+    b = e + 1;
+  }
+  return opencv_doc_dir() + "/" + under + file;
 }
 
 static bool file_exists(const std::string& p) {

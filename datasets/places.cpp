@@ -104,12 +104,8 @@ class SyntheticPlaces final : public PlaceDataset {
 
   void check() const override {
     if (o_.texture != "natural") return;
-    for (const auto& f : o_.images) {
-      const std::string p = opencv_doc_dir() + "/data/" + f;
-      struct stat st;
-      if (stat(p.c_str(), &st) != 0)
-        throw InputError(p, "image file not found (install Debian's opencv-doc or set FEATBENCH_DATA_DIR)");
-    }
+    // Structure and size of every texture image (truncated files refused), as the 2D datasets do.
+    for (const auto& f : o_.images) check_image_file(data_path("data/", f));
   }
   size_t test_routes() const override { return static_cast<size_t>(o_.test_routes); }
   Footprint footprint() const override {
@@ -181,7 +177,7 @@ class SyntheticPlaces final : public PlaceDataset {
     std::vector<cv::Mat> scenes(o_.places);
     if (o_.texture == "natural") {
       std::vector<cv::Mat> imgs;
-      for (const auto& f : o_.images) imgs.push_back(read_image(opencv_doc_dir() + "/data/" + f));
+      for (const auto& f : o_.images) imgs.push_back(read_image(data_path("data/", f)));
       for (int p = 0; p < o_.places; ++p) {
         // Place p: image p mod k; further uses of an image take other crops.
         const cv::Mat& img = imgs[p % imgs.size()];

@@ -494,6 +494,28 @@ TEST(BadSuites, WorkBeyondTheLimitsNeedsAllowLarge) {
     EXPECT_NO_THROW(load_suite_file(std::string(FB_SOURCE_DIR) + "/suites/" + f, builtin_registry())) << f;
 }
 
+// "../" in a relative data path would read outside the data root: refused;
+// an absolute path is the explicit way to read elsewhere.
+TEST(BadSuites, RelativeDataPathsStayUnderTheDataRoot) {
+  for (const char* ds : {R"({"name": "opencv-doc", "params": {"images": "../../../../etc/passwd"}})",
+                         R"({"name": "opencv-doc", "params": {"images": "graf1.png, sub/../../x.png"}})"}) {
+    const std::string suite = std::string(R"({"tasks": [{"task": "repeatability2d", "detectors": ["harris"], "dataset": )") +
+                              ds + R"(, "transforms": [{"name": "rotation", "levels": [10]}]}]})";
+    const std::string m = input_error([&] {
+      Suite s = parse_suite(suite, "s.json", builtin_registry());
+      for (auto& t : s.tasks) t.plan->check_data();
+    });
+    EXPECT_NE(m.find("a relative data path must stay under"), std::string::npos) << m;
+  }
+  const std::string cloud = input_error([&] {
+    Suite s = parse_suite(R"({"tasks": [{"task": "repeatability3d", "detectors": ["iss3d.pcl"],
+      "dataset": {"name": "opencv-doc-3d", "params": {"files": "viz/../../../x.ply"}}, "transforms": [{"name": "rigid", "levels": [10]}]}]})",
+                          "s.json", builtin_registry());
+    for (auto& t : s.tasks) t.plan->check_data();
+  });
+  EXPECT_NE(cloud.find("a relative data path must stay under"), std::string::npos) << cloud;
+}
+
 TEST(BadInputCli, ValidateAndRunRefuseBadDataFilesBeforeAnyCase) {
   const auto pts = sphere_points();
   const std::string cloud = temp_file("cli-dup.ply", ply_ascii(std::vector<Eigen::Vector3d>(20, pts[3])));
