@@ -26,10 +26,7 @@ std::string temp_dir(const std::string& name) {
   return d;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using fbtest::slurp;
 
 // A suite of a few seconds (many small cases), so signals land mid-run.
 const char* kSlowSuite = R"({"name": "slow", "repetitions": 2, "tasks": [{"task": "repeatability2d",

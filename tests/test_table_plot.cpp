@@ -26,12 +26,7 @@ namespace {
 
 std::string data(const std::string& name) { return std::string(FB_TEST_DATA) + "/" + name; }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using fbtest::slurp;
 
 const json& small() {
   static const json r = read_report(data("small-report.json"));

@@ -35,12 +35,7 @@ namespace {
 
 std::string data(const std::string& name) { return std::string(FB_TEST_DATA) + "/" + name; }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using fbtest::slurp;
 
 bool exists(const std::string& p) {
   struct stat st {};

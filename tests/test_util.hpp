@@ -3,6 +3,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -50,6 +52,14 @@ inline std::string param_name(std::string n) {
 }
 
 inline std::string cli() { return FB_CLI_PATH; }
+
+// A file's whole content ("" if it cannot be read).
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 // Runs a shell command, returns its exit status; stdout+stderr into *out.
 inline int run_shell(const std::string& cmd, std::string* out = nullptr) {
