@@ -11,7 +11,6 @@
 #include <cstdint>
 #include <functional>
 #include <stdexcept>
-#include <type_traits>
 #include <string>
 
 namespace fb {
@@ -32,7 +31,8 @@ class InputGuard {
  public:
   // `who` names the caller in the error, e.g. "transform scale".
   template <class T>
-  InputGuard(std::string who, const T& input) : who_(std::move(who)), hash_(content_hash(input)), check_([&input] { return content_hash(input); }) {}
+  InputGuard(std::string who, const T& input)
+      : who_(std::move(who)), hash_(content_hash(input)), check_([&input] { return content_hash(input); }) {}
   // Throws InputModified if the input's bytes changed since construction.
   void check() const;
 
@@ -42,18 +42,13 @@ class InputGuard {
   std::function<std::uint64_t()> check_;
 };
 
-// Runs f() and checks that it left `input` unchanged.
+// Returns f() after checking that it left `input` unchanged.
 template <class T, class F>
 auto guarded(const std::string& who, const T& input, F&& f) {
   InputGuard g(who, input);
-  if constexpr (std::is_void_v<decltype(f())>) {
-    f();
-    g.check();
-  } else {
-    auto r = f();
-    g.check();
-    return r;
-  }
+  auto r = f();
+  g.check();
+  return r;
 }
 
 // The first violation seen in this process ("" if none): run_suite fails the

@@ -151,7 +151,6 @@ void install_interrupt_handlers() {
 }
 
 int interrupt_signal() { return g_signal.load(); }
-void request_interrupt(int signal) { g_signal = signal; }
 
 // ---- running ----
 

@@ -21,9 +21,8 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool progress);
 
 // SIGINT and SIGTERM set a flag that run_suite watches; a second signal exits at once.
 void install_interrupt_handlers();
-// The signal received (0: none). For tests: request_interrupt(SIGINT).
+// The signal received (0: none).
 int interrupt_signal();
-void request_interrupt(int signal);
 
 // Per-component summaries: for each (task label, component set), the case
 // counts and the mean of every numeric metric over the successful cases.
