@@ -58,7 +58,7 @@ for step in "$@"; do
         cp fuzz/corpus/$t/* "$work/"
         # Findings are written to build-asan/fuzz-findings/ (add them to the corpus as regression tests).
         mkdir -p build-asan/fuzz-findings
-        build-asan/fuzz_$t -max_total_time="$seconds" -timeout=20 -rss_limit_mb=3072 -max_len=65536 \
+        build-asan/fuzz/fuzz_$t -max_total_time="$seconds" -timeout=20 -rss_limit_mb=3072 -max_len=65536 \
           -artifact_prefix=build-asan/fuzz-findings/$t- -print_final_stats=1 "$work" 2>build-asan/fuzz_$t.log ||
           { tail -60 build-asan/fuzz_$t.log >&2; rm -rf "$work"; exit 1; }
         tail -12 build-asan/fuzz_$t.log >&2
