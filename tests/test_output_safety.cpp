@@ -38,6 +38,11 @@ const char* kQuickSuite = R"({"name": "quick", "repetitions": 1, "tasks": [{"tas
   "detectors": ["harris"], "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
   "transforms": [{"name": "rotation", "levels": [10]}]}]})";
 
+// About half a second: long enough that the seeded kill times below land mid-run.
+const char* kKillSuite = R"({"name": "kill", "repetitions": 1, "tasks": [{"task": "repeatability2d",
+  "detectors": ["harris", "sift.opencv"], "dataset": {"name": "synthetic2d", "params": {"count": 2, "width": 320, "height": 240}},
+  "transforms": [{"name": "rotation", "levels": [10, 20, 30]}]}]})";
+
 std::string write_suite(const std::string& dir, const char* text) {
   const std::string p = dir + "/suite.json";
   std::ofstream(p) << text;
@@ -156,12 +161,12 @@ TEST(OutputSafety, StaleTemporariesOfAKilledRunAreRemoved) {
 
 TEST(OutputSafety, KillNineNeverLeavesAPartialOrDamagedReport) {
   const std::string d = temp_dir("kill9");
-  const std::string suite = write_suite(d, kQuickSuite);
+  const std::string suite = write_suite(d, kKillSuite);
   const std::string out = d + "/r.json";
   std::string log;
   ASSERT_EQ(fbtest::run_shell(fbtest::cli() + " run " + suite + " --quiet --out " + out, &log), 0) << log;
   std::mt19937 rng(12345);  // seeded: the same kill times each run
-  std::uniform_int_distribution<int> delay_ms(0, 300);  // the run takes about 0.3 s
+  std::uniform_int_distribution<int> delay_ms(0, 400);  // the run takes about 0.5 s
   int killed = 0;
   for (int k = 0; k < 16; ++k) {
     const std::string before = slurp(out);
