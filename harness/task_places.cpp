@@ -24,6 +24,7 @@
 #include "classifiers/place_recognition.hpp"
 #include "harness/parallel.hpp"
 #include "datasets/places.hpp"
+#include "harness/input_guard.hpp"
 #include "harness/pairs2d.hpp"
 #include "harness/timed.hpp"
 #include "harness/util.hpp"
@@ -109,8 +110,10 @@ class Plan final : public TaskPlan {
       if (index[r]) {
         try {
           const cv::Mat& gray = routes[ri]->frames[k].gray;  // (a structured binding cannot be captured in C++17)
+          const InputGuard guard("place recognizer " + recognizers[r].name, gray);
           scored[q].c = timed_repetitions(s.repetitions, scored[q].wall, scored[q].cpu,
                                           [&] { return index[r]->scores(gray); });
+          guard.check();
         } catch (const std::exception& e) {
           static std::mutex mu;
           std::lock_guard<std::mutex> lock(mu);
