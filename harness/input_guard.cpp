@@ -8,10 +8,13 @@
 namespace fb {
 namespace {
 
-// A 64-bit multiply-xorshift over 8-byte words (about 10 GB/s): enough to
-// notice any change, not meant to resist an adversary.
+// A 64-bit multiply-rotate hash over 8-byte words in four independent lanes
+// (so the multiplies overlap: about 4x the speed of one chain; bench
+// BM_ContentHash). Enough to notice any change, not meant to resist an adversary.
 struct Hasher {
   std::uint64_t h = 0x9E3779B97F4A7C15ull;
+  static std::uint64_t rotl(std::uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
+  static std::uint64_t lane(std::uint64_t x, std::uint64_t w) { return rotl((x ^ w) * 0x9E3779B97F4A7C15ull, 31); }
   void word(std::uint64_t w) {
     h ^= w + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
     h *= 0xFF51AFD7ED558CCDull;
@@ -19,7 +22,14 @@ struct Hasher {
   }
   void bytes(const void* p, size_t n) {
     const auto* c = static_cast<const unsigned char*>(p);
+    std::uint64_t l[4] = {h, h ^ 0xC2B2AE3D27D4EB4Full, h ^ 0x165667B19E3779F9ull, h ^ 0x27D4EB2F165667C5ull};
     size_t i = 0;
+    for (; i + 32 <= n; i += 32) {
+      std::uint64_t w[4];
+      std::memcpy(w, c + i, 32);
+      for (int k = 0; k < 4; ++k) l[k] = lane(l[k], w[k]);
+    }
+    for (int k = 0; k < 4; ++k) word(l[k]);
     for (; i + 8 <= n; i += 8) {
       std::uint64_t w;
       std::memcpy(&w, c + i, 8);
