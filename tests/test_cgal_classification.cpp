@@ -13,6 +13,7 @@
 #include "datasets/range_scan.hpp"
 #include "harness/runner.hpp"
 #include "harness/suite.hpp"
+#include "test_registry.hpp"
 
 using namespace fb;
 
@@ -169,14 +170,8 @@ class Throwing final : public SceneClassifier {
 }  // namespace
 
 TEST(Classification3D, PeersGetRecordsOfTheirOwn) {
-  Registry reg;
-  register_builtin_components(reg);
-  ComponentInfo i;
-  i.name = "throwing";
-  i.doc = "test peer that throws";
-  i.origin = "native";
-  i.extra["role"] = kRoleSceneClassifier;
-  reg.add<SceneClassifier>(i, [](const ParamSet&) { return std::make_unique<Throwing>(); });
+  const Registry reg = fbtest::builtin_plus<SceneClassifier, Throwing>("throwing", "test peer that throws",
+                                                                     json{{"role", kRoleSceneClassifier}});
   const char* text = R"({"name": "peers", "seed": 1, "repetitions": 1, "tasks": [{"task": "classification3d",
     "dataset": {"name": "simulated-scans", "params": {"size": "tiny", "train_scenes": 1, "test_scenes": 1}},
     "peers": [{"name": "cgal.random-forest", "params": {"trees": 10}}, "throwing"]}]})";

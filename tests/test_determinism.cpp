@@ -19,6 +19,7 @@
 #include "harness/transforms2d.hpp"
 #include "datasets/cloud3d.hpp"
 #include "test_util.hpp"
+#include "test_registry.hpp"
 
 using namespace fb;
 
@@ -165,13 +166,9 @@ class InPlace final : public Transform2D {
 };
 
 TEST(InputGuard, AComponentThatWritesIntoItsInputFailsTheRun) {
-  Registry reg;
-  register_builtin_components(reg);
-  ComponentInfo info;
-  info.name = "in-place-blur";
-  info.doc = "test transform that writes into its input";
-  info.extra["level"] = json{{"unit", "x"}, {"min", 0}, {"max", 1}, {"identity", 0}};
-  reg.add<Transform2D>(info, [](const ParamSet&) { return std::make_unique<InPlace>(); });
+  const Registry reg = fbtest::builtin_plus<Transform2D, InPlace>(
+      "in-place-blur", "test transform that writes into its input",
+      json{{"level", {{"unit", "x"}, {"min", 0}, {"max", 1}, {"identity", 0}}}});
   const std::string text = R"({"tasks": [{"task": "repeatability2d", "detectors": ["harris"],
     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
     "transforms": [{"name": "rotation", "levels": [10]}, {"name": "in-place-blur", "levels": [1]}]}]})";

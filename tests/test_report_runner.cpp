@@ -14,6 +14,7 @@
 #include "harness/runner.hpp"
 #include "reports/report.hpp"
 #include "reports/report_check.hpp"
+#include "test_registry.hpp"
 
 using namespace fb;
 
@@ -121,12 +122,7 @@ class Throwing final : public Detector2D {
 };
 
 TEST(Runner, AThrowingComponentFailsItsCasesOnly) {
-  Registry reg;
-  register_builtin_components(reg);
-  ComponentInfo info;
-  info.name = "throws";
-  info.doc = "test detector that throws";
-  reg.add<Detector2D>(info, [](const ParamSet&) { return std::make_unique<Throwing>(); });
+  const Registry reg = fbtest::builtin_plus<Detector2D, Throwing>("throws", "test detector that throws");
   const std::string text = R"({"tasks": [{"task": "repeatability2d", "detectors": ["harris", "throws"],
     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 240, "height": 180}},
     "transforms": [{"name": "scale", "levels": [1.2]}]}]})";
@@ -166,12 +162,7 @@ class Slow final : public Detector2D {
 };
 
 TEST(Runner, ACaseOverItsTimeBudgetFailsWithTheReasonAndTheRunGoesOn) {
-  Registry reg;
-  register_builtin_components(reg);
-  ComponentInfo info;
-  info.name = "slow";
-  info.doc = "test detector that sleeps";
-  reg.add<Detector2D>(info, [](const ParamSet&) { return std::make_unique<Slow>(); });
+  const Registry reg = fbtest::builtin_plus<Detector2D, Slow>("slow", "test detector that sleeps");
   const std::string text = R"({"case_timeout_s": 0.25, "repetitions": 5, "tasks": [{"task": "repeatability2d",
     "detectors": ["harris", "slow"], "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
     "transforms": [{"name": "rotation", "levels": [10]}]}]})";
@@ -217,12 +208,7 @@ class VanishingData final : public ImageDataset {
 };
 
 TEST(Runner, ADataFailureMidRunKeepsTheCasesAlreadyDone) {
-  Registry reg;
-  register_builtin_components(reg);
-  ComponentInfo info;
-  info.name = "vanishing";
-  info.doc = "test dataset that fails when loaded";
-  reg.add<ImageDataset>(info, [](const ParamSet&) { return std::make_unique<VanishingData>(); });
+  const Registry reg = fbtest::builtin_plus<ImageDataset, VanishingData>("vanishing", "test dataset that fails when loaded");
   const std::string text = R"({"tasks": [
     {"task": "repeatability2d", "label": "first", "detectors": ["harris"],
      "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
