@@ -37,7 +37,7 @@ string(STRIP "${FB_CXX_FLAGS}" FB_CXX_FLAGS)
 
 # The default suite is a JSON file embedded into the binary.
 file(READ ${CMAKE_SOURCE_DIR}/suites/default.json FB_DEFAULT_SUITE_JSON)
-configure_file(harness/build_info.cpp.in ${CMAKE_BINARY_DIR}/generated/build_info.cpp @ONLY)
+configure_file(harness/core/build_info.cpp.in ${CMAKE_BINARY_DIR}/generated/build_info.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/suites/default.json)
 # The report schema, embedded too: every report read is checked against it (reports/report_check.hpp).
 file(READ ${CMAKE_SOURCE_DIR}/reports/report.schema.json FB_REPORT_SCHEMA_JSON)
@@ -77,26 +77,26 @@ set(FB_DATA_DIR "/usr/share/doc/opencv-doc/examples" CACHE PATH "Root of the ope
 
 add_library(featbench_core STATIC
   ${CMAKE_BINARY_DIR}/generated/build_info.cpp
-  harness/params.cpp
-  harness/registry.cpp
-  harness/suite.cpp
-  harness/runner.cpp
-  harness/transforms2d.cpp
-  harness/geometry2d.cpp
-  harness/repeatability2d.cpp
-  harness/pairs2d.cpp
-  harness/task_repeatability2d.cpp
-  harness/task_matching2d.cpp
-  harness/pairs3d.cpp
-  harness/task_repeatability3d.cpp
-  harness/task_matching3d.cpp
-  harness/task_recognition3d.cpp
-  harness/task_edges2d.cpp
-  harness/edges_eval.cpp
-  harness/task_places.cpp
-  harness/builtin.cpp
-  harness/util.cpp
-  harness/input_guard.cpp
+  harness/core/params.cpp
+  harness/core/registry.cpp
+  harness/app/suite.cpp
+  harness/app/runner.cpp
+  datasets/transforms2d.cpp
+  harness/geometry/geometry2d.cpp
+  harness/metrics/repeatability2d.cpp
+  harness/tasks/pairs2d.cpp
+  harness/tasks/repeatability2d.cpp
+  harness/tasks/matching2d.cpp
+  harness/tasks/pairs3d.cpp
+  harness/tasks/repeatability3d.cpp
+  harness/tasks/matching3d.cpp
+  harness/tasks/recognition3d.cpp
+  harness/tasks/edges2d.cpp
+  harness/metrics/edges_eval.cpp
+  harness/tasks/places.cpp
+  harness/app/builtin.cpp
+  harness/core/util.cpp
+  harness/tasks/input_guard.cpp
   detectors/corner_selection.cpp
   detectors/harris.cpp
   detectors/harris_opencv.cpp
@@ -118,7 +118,7 @@ add_library(featbench_core STATIC
   detectors/keypoints3d_pcl.cpp
   descriptors/lsh.cpp
   descriptors/normal_error.cpp
-  harness/transforms3d.cpp
+  datasets/transforms3d.cpp
   datasets/edges2d.cpp
   datasets/places.cpp
   datasets/range_scan.cpp
@@ -128,7 +128,7 @@ add_library(featbench_core STATIC
   classifiers/alpha_expansion_cgal.cpp
   classifiers/alpha_expansion.cpp
   classifiers/cgal_classification.cpp
-  harness/task_classification3d.cpp
+  harness/tasks/classification3d.cpp
   classifiers/hmm.cpp
   classifiers/place_votes.cpp
   reports/report.cpp
@@ -171,7 +171,7 @@ target_link_libraries(featbench_core PRIVATE pcl_common pcl_io pcl_features pcl_
 set_source_files_properties(classifiers/cgal_classification.cpp PROPERTIES
   COMPILE_DEFINITIONS "CGAL_EIGEN3_ENABLED;CGAL_LINKED_WITH_TBB")
 
-add_executable(featbench harness/main.cpp)
+add_executable(featbench harness/app/main.cpp)
 target_link_libraries(featbench PRIVATE featbench_core CLI11::CLI11)
 target_compile_options(featbench PRIVATE -Wall -Wextra)
 

@@ -9,7 +9,7 @@
 
 #include "datasets/cloud3d.hpp"
 #include "descriptors/descriptor3d.hpp"
-#include "harness/pairs3d.hpp"
+#include "harness/tasks/pairs3d.hpp"
 
 using namespace fb;
 

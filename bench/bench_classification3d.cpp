@@ -15,7 +15,7 @@
 #include "classifiers/scene_classifier.hpp"
 #include "datasets/range_scan.hpp"
 #include "descriptors/descriptor3d.hpp"
-#include "harness/registry.hpp"
+#include "harness/core/registry.hpp"
 
 namespace {
 

@@ -1,9 +1,9 @@
-// The read-only-input check (harness/input_guard.hpp) runs around every
+// The read-only-input check (harness/tasks/input_guard.hpp) runs around every
 // component call: its cost per image, beside what it guards (README: Guarantees).
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
-#include "harness/input_guard.hpp"
+#include "harness/tasks/input_guard.hpp"
 
 namespace {
 

@@ -12,8 +12,8 @@
 #include <map>
 #include <random>
 
-#include "harness/geometry2d.hpp"
-#include "harness/repeatability2d.hpp"
+#include "harness/geometry/geometry2d.hpp"
+#include "harness/metrics/repeatability2d.hpp"
 
 using namespace fb;
 

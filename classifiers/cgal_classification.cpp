@@ -61,7 +61,7 @@
 #include <stdexcept>
 
 #include "classifiers/scene_classifier.hpp"
-#include "harness/parallel.hpp"
+#include "harness/core/parallel.hpp"
 
 namespace fb {
 namespace {

@@ -17,7 +17,7 @@
 
 #include "classifiers/hmm.hpp"
 #include "datasets/places.hpp"
-#include "harness/registry.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "datasets/range_scan.hpp"
-#include "harness/registry.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 

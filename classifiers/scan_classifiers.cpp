@@ -27,9 +27,9 @@
 #include <stdexcept>
 
 #include "classifiers/scan_classifier.hpp"
-#include "harness/parallel.hpp"
+#include "harness/core/parallel.hpp"
 #include "descriptors/descriptor3d.hpp"
-#include "harness/util.hpp"
+#include "harness/core/util.hpp"
 
 namespace fb {
 

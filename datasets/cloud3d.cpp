@@ -9,8 +9,8 @@
 #include <sys/stat.h>
 
 #include "datasets/images2d.hpp"
-#include "harness/errors.hpp"
-#include "harness/util.hpp"
+#include "harness/core/errors.hpp"
+#include "harness/core/util.hpp"
 
 namespace fb {
 

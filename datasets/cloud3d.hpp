@@ -12,8 +12,8 @@
 #include <utility>
 #include <vector>
 
-#include "harness/registry.hpp"
-#include "harness/footprint.hpp"
+#include "harness/core/registry.hpp"
+#include "harness/core/footprint.hpp"
 
 namespace fb {
 
@@ -106,7 +106,7 @@ class CloudDataset {
   virtual void check() const {}
   virtual std::vector<CloudItem> load(std::uint64_t seed) const = 0;
   virtual size_t count() const = 0;
-  // The largest cloud and the memory of the items (harness/footprint.hpp).
+  // The largest cloud and the memory of the items (harness/core/footprint.hpp).
   virtual Footprint footprint() const { return {}; }
 };
 

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "harness/errors.hpp"
-#include "harness/util.hpp"
+#include "harness/core/errors.hpp"
+#include "harness/core/util.hpp"
 
 namespace fb {
 

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "harness/registry.hpp"
-#include "harness/footprint.hpp"
+#include "harness/core/registry.hpp"
+#include "harness/core/footprint.hpp"
 
 namespace fb {
 
@@ -69,7 +69,7 @@ class EdgeDataset {
   virtual ~EdgeDataset() = default;
   virtual std::vector<EdgeItem> load(std::uint64_t seed) const = 0;
   virtual size_t count() const = 0;
-  virtual Footprint footprint() const { return {}; }  // harness/footprint.hpp
+  virtual Footprint footprint() const { return {}; }  // harness/core/footprint.hpp
 };
 
 template <>

@@ -8,8 +8,8 @@
 #include <sstream>
 #include <sys/stat.h>
 
-#include "harness/errors.hpp"
-#include "harness/util.hpp"
+#include "harness/core/errors.hpp"
+#include "harness/core/util.hpp"
 
 namespace fb {
 

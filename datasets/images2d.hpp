@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "harness/registry.hpp"
-#include "harness/footprint.hpp"
+#include "harness/core/registry.hpp"
+#include "harness/core/footprint.hpp"
 
 namespace fb {
 
@@ -38,7 +38,7 @@ class ImageDataset {
   // Number of items load() returns, and whether they carry real pairs.
   virtual size_t count() const = 0;
   virtual bool has_pairs() const { return false; }
-  // The largest image and the memory of the items (harness/footprint.hpp).
+  // The largest image and the memory of the items (harness/core/footprint.hpp).
   virtual Footprint footprint() const { return {}; }
 };
 

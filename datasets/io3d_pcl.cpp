@@ -17,7 +17,7 @@
 #include <sys/stat.h>
 
 #include "datasets/cloud3d.hpp"
-#include "harness/errors.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 

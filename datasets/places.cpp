@@ -44,10 +44,10 @@
 #include <sstream>
 #include <sys/stat.h>
 
-#include "harness/parallel.hpp"
+#include "harness/core/parallel.hpp"
 #include "datasets/images2d.hpp"
-#include "harness/transforms2d.hpp"
-#include "harness/util.hpp"
+#include "datasets/transforms2d.hpp"
+#include "harness/core/util.hpp"
 
 namespace fb {
 namespace {

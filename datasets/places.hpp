@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "harness/registry.hpp"
-#include "harness/footprint.hpp"
+#include "harness/core/registry.hpp"
+#include "harness/core/footprint.hpp"
 
 namespace fb {
 
@@ -45,7 +45,7 @@ class PlaceDataset {
   virtual void check() const {}  // data files exist (throws InputError naming the file)
   virtual PlaceWorld load(std::uint64_t seed) const = 0;
   virtual size_t test_routes() const = 0;
-  virtual Footprint footprint() const { return {}; }  // harness/footprint.hpp
+  virtual Footprint footprint() const { return {}; }  // harness/core/footprint.hpp
 };
 
 template <>

@@ -10,8 +10,8 @@
 #include <random>
 #include <unordered_map>
 
-#include "harness/errors.hpp"
-#include "harness/util.hpp"
+#include "harness/core/errors.hpp"
+#include "harness/core/util.hpp"
 
 namespace fb {
 

@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "harness/registry.hpp"
-#include "harness/footprint.hpp"
+#include "harness/core/registry.hpp"
+#include "harness/core/footprint.hpp"
 
 namespace fb {
 
@@ -104,7 +104,7 @@ class ScanDataset {
  public:
   virtual ~ScanDataset() = default;
   virtual ScanSplit load(std::uint64_t seed) const = 0;
-  virtual Footprint footprint() const { return {}; }  // harness/footprint.hpp
+  virtual Footprint footprint() const { return {}; }  // harness/core/footprint.hpp
 };
 template <>
 struct Kind<ScanDataset> {

@@ -12,8 +12,8 @@
 #include <random>
 
 #include "datasets/range_scan.hpp"
-#include "harness/parallel.hpp"
-#include "harness/util.hpp"
+#include "harness/core/parallel.hpp"
+#include "harness/core/util.hpp"
 
 namespace fb {
 namespace {

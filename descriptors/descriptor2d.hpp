@@ -11,7 +11,7 @@
 
 #include <vector>
 
-#include "harness/registry.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 

@@ -26,7 +26,7 @@
 #include <cmath>
 
 #include "descriptors/descriptor3d.hpp"
-#include "harness/errors.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 namespace {

@@ -25,8 +25,8 @@
 #include <cmath>
 
 #include "descriptors/descriptor3d.hpp"
-#include "harness/parallel.hpp"
-#include "harness/errors.hpp"
+#include "harness/core/parallel.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 namespace {

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "harness/errors.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 

@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "harness/params.hpp"
+#include "harness/core/params.hpp"
 
 namespace fb {
 

@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include "harness/errors.hpp"
+#include "harness/core/errors.hpp"
 #include "reports/compare.hpp"
 #include "reports/html.hpp"
 #include "reports/plot.hpp"

@@ -10,8 +10,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "harness/errors.hpp"
-#include "harness/suite.hpp"
+#include "harness/core/errors.hpp"
+#include "harness/app/suite.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

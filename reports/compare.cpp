@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-#include "harness/errors.hpp"
+#include "harness/core/errors.hpp"
 #include "reports/calibration.hpp"
 #include "reports/mann_whitney.hpp"
 #include "reports/report.hpp"

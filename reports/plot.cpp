@@ -13,7 +13,7 @@
 #include <set>
 #include <sstream>
 
-#include "harness/errors.hpp"
+#include "harness/core/errors.hpp"
 #include "reports/report.hpp"
 #include "reports/report_check.hpp"
 #include "reports/table.hpp"

@@ -12,7 +12,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "harness/build_info.hpp"
+#include "harness/core/build_info.hpp"
 #include "reports/report.hpp"
 
 namespace fb {

@@ -13,7 +13,7 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "harness/errors.hpp"
+#include "harness/core/errors.hpp"
 #include "reports/report_check.hpp"
 
 namespace fb {

@@ -19,7 +19,7 @@
 #include <valijson/validation_results.hpp>
 #include <valijson/validator.hpp>
 
-#include "harness/errors.hpp"
+#include "harness/core/errors.hpp"
 #include "reports/report.hpp"
 
 namespace fb {

@@ -10,7 +10,7 @@
 #include <set>
 #include <sstream>
 
-#include "harness/errors.hpp"
+#include "harness/core/errors.hpp"
 #include "reports/report_check.hpp"
 
 namespace fb {

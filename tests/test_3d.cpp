@@ -10,9 +10,9 @@
 #include "datasets/cloud3d.hpp"
 #include "datasets/images2d.hpp"
 #include "descriptors/descriptor3d.hpp"
-#include "harness/pairs3d.hpp"
-#include "harness/runner.hpp"
-#include "harness/transforms3d.hpp"
+#include "harness/tasks/pairs3d.hpp"
+#include "harness/app/runner.hpp"
+#include "datasets/transforms3d.hpp"
 #include "test_util.hpp"
 
 using namespace fb;

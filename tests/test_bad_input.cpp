@@ -17,7 +17,7 @@
 
 #include "datasets/cloud3d.hpp"
 #include "datasets/images2d.hpp"
-#include "harness/suite.hpp"
+#include "harness/app/suite.hpp"
 #include "test_util.hpp"
 
 using namespace fb;
@@ -464,7 +464,7 @@ TEST(BadSuites, LevelListsAreCheckedInNLogNAndCapped) {
 // ---- the command line: validate finds bad data before a run ----
 
 // Suites that validate must finish in bounded memory and time: what is over
-// the documented limits (harness/footprint.hpp) is refused unless the suite
+// the documented limits (harness/core/footprint.hpp) is refused unless the suite
 // says "allow_large": true; the shipped suites are all within them.
 TEST(BadSuites, WorkBeyondTheLimitsNeedsAllowLarge) {
   struct Case {

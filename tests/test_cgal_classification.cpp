@@ -11,8 +11,8 @@
 
 #include "classifiers/scene_classifier.hpp"
 #include "datasets/range_scan.hpp"
-#include "harness/runner.hpp"
-#include "harness/suite.hpp"
+#include "harness/app/runner.hpp"
+#include "harness/app/suite.hpp"
 #include "test_registry.hpp"
 
 using namespace fb;

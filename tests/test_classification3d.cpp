@@ -11,9 +11,9 @@
 
 #include "classifiers/scan_classifier.hpp"
 #include "datasets/range_scan.hpp"
-#include "harness/runner.hpp"
-#include "harness/suite.hpp"
-#include "harness/task.hpp"
+#include "harness/app/runner.hpp"
+#include "harness/app/suite.hpp"
+#include "harness/tasks/task.hpp"
 
 using namespace fb;
 

@@ -6,8 +6,8 @@
 
 #include <fstream>
 
-#include "harness/errors.hpp"
-#include "harness/runner.hpp"
+#include "harness/core/errors.hpp"
+#include "harness/app/runner.hpp"
 #include "reports/compare.hpp"
 #include "reports/mann_whitney.hpp"
 #include "reports/report.hpp"

@@ -13,7 +13,7 @@
 #include "descriptors/descriptor2d.hpp"
 #include "descriptors/matching.hpp"
 #include "detectors/detector2d.hpp"
-#include "harness/runner.hpp"
+#include "harness/app/runner.hpp"
 #include "test_util.hpp"
 
 using namespace fb;

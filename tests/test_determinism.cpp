@@ -13,10 +13,10 @@
 #include <fstream>
 #include <map>
 
-#include "harness/input_guard.hpp"
-#include "harness/runner.hpp"
-#include "harness/suite.hpp"
-#include "harness/transforms2d.hpp"
+#include "harness/tasks/input_guard.hpp"
+#include "harness/app/runner.hpp"
+#include "harness/app/suite.hpp"
+#include "datasets/transforms2d.hpp"
 #include "datasets/cloud3d.hpp"
 #include "test_util.hpp"
 #include "test_registry.hpp"

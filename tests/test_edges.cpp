@@ -12,8 +12,8 @@
 #include "datasets/edges2d.hpp"
 #include "detectors/edge2d.hpp"
 #include "detectors/reconstruction2d.hpp"
-#include "harness/edges_eval.hpp"
-#include "harness/suite.hpp"
+#include "harness/metrics/edges_eval.hpp"
+#include "harness/app/suite.hpp"
 
 using namespace fb;
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "harness/geometry2d.hpp"
+#include "harness/geometry/geometry2d.hpp"
 
 using namespace fb;
 

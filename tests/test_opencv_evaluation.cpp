@@ -20,7 +20,7 @@
 
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
-#include "harness/repeatability2d.hpp"
+#include "harness/metrics/repeatability2d.hpp"
 
 #include "test_util.hpp"
 

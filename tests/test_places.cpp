@@ -7,8 +7,8 @@
 
 #include "classifiers/place_recognition.hpp"
 #include "datasets/places.hpp"
-#include "harness/runner.hpp"
-#include "harness/suite.hpp"
+#include "harness/app/runner.hpp"
+#include "harness/app/suite.hpp"
 
 using namespace fb;
 

@@ -4,7 +4,7 @@
 #include <memory>
 #include <string>
 
-#include "harness/registry.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fbtest {
 

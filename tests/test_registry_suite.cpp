@@ -14,8 +14,8 @@
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "detectors/edge2d.hpp"
-#include "harness/suite.hpp"
-#include "harness/transforms2d.hpp"
+#include "harness/app/suite.hpp"
+#include "datasets/transforms2d.hpp"
 #include "test_util.hpp"
 
 using namespace fb;

@@ -9,9 +9,9 @@
 
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
-#include "harness/geometry2d.hpp"
-#include "harness/repeatability2d.hpp"
-#include "harness/transforms2d.hpp"
+#include "harness/geometry/geometry2d.hpp"
+#include "harness/metrics/repeatability2d.hpp"
+#include "datasets/transforms2d.hpp"
 #include "test_util.hpp"
 
 using namespace fb;

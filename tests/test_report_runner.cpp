@@ -11,7 +11,7 @@
 
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
-#include "harness/runner.hpp"
+#include "harness/app/runner.hpp"
 #include "reports/report.hpp"
 #include "reports/report_check.hpp"
 #include "test_registry.hpp"

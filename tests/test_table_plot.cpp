@@ -14,7 +14,7 @@
 #include <regex>
 #include <sstream>
 
-#include "harness/errors.hpp"
+#include "harness/core/errors.hpp"
 #include "reports/plot.hpp"
 #include "reports/report.hpp"
 #include "reports/table.hpp"

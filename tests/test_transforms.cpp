@@ -5,8 +5,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "harness/geometry2d.hpp"
-#include "harness/transforms2d.hpp"
+#include "harness/geometry/geometry2d.hpp"
+#include "datasets/transforms2d.hpp"
 
 using namespace fb;
 

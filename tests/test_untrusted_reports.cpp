@@ -20,8 +20,8 @@
 #include <set>
 #include <sstream>
 
-#include "harness/errors.hpp"
-#include "harness/runner.hpp"
+#include "harness/core/errors.hpp"
+#include "harness/app/runner.hpp"
 #include "reports/compare.hpp"
 #include "reports/plot.hpp"
 #include "reports/report.hpp"

@@ -1,6 +1,6 @@
 // scripts/sanitize.sh thread builds this with TSan and requires one race report at
 // the marked line: the annotations and tests/tsan.supp must not hide real races.
-#include "harness/parallel.hpp"
+#include "harness/core/parallel.hpp"
 #include <cstdio>
 #include <vector>
 int main() {

@@ -1,0 +1,377 @@
+#include "harness/app/runner.hpp"
+
+#include <opencv2/core.hpp>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/task_group.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <map>
+#include <sstream>
+#include <csignal>
+#include <thread>
+#include <unistd.h>
+
+#include "harness/tasks/input_guard.hpp"
+#include "harness/core/timed.hpp"
+#include "harness/core/util.hpp"
+#include "reports/calibration.hpp"
+#include "reports/report.hpp"
+
+namespace fb {
+
+// ---- helpers for tasks (declared in task.hpp) ----
+
+void Progress::tick(long n) {
+  const long done = done_ += n;
+  if (!enabled_) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  if (start_ < 0) start_ = now;
+  // Stay quiet for short runs; then print at most twice a second.
+  // Stay quiet for short runs; then print twice a second on a terminal (one
+  // line redrawn) and every 5 s into a log.
+  const bool tty = ::isatty(2);
+  if (now - start_ < 2.0 || now - last_print_ < (tty ? 0.5 : 5.0)) return;
+  last_print_ = now;
+  const long total = std::max(total_.load(), done);
+  std::fprintf(stderr, "%s[featbench] %s: %ld/%ld steps (%3.0f%%), %.0f s%s", tty ? "\r" : "", label_.c_str(), done,
+               total, 100.0 * done / std::max(1L, total), now - start_, tty ? "" : "\n");
+  std::fflush(stderr);
+  printed_ = tty;
+}
+
+void Progress::begin(const std::string& label) {
+  std::lock_guard<std::mutex> lock(mu_);
+  label_ = label;
+  total_ = 0;
+  done_ = 0;
+}
+
+void Progress::finish() {
+  if (printed_) std::fprintf(stderr, "\n");
+}
+
+json new_record(const std::string& task, const std::string& label, const std::string& case_id) {
+  return json{{"case_id", case_id},       {"task", task},  {"label", label},       {"status", "ok"},
+              {"error", nullptr},         {"metrics", json::object()}, {"null_reasons", json::object()},
+              {"timing", json::object()}};
+}
+
+void set_metric(json& record, const std::string& name, double v, const std::string& reason) {
+  if (std::isfinite(v)) {
+    record["metrics"][name] = v;
+  } else {
+    record["metrics"][name] = nullptr;
+    record["null_reasons"][name] = reason.empty() ? std::string("not finite") : reason;
+  }
+}
+
+json timing_json(const std::vector<double>& wall, const std::vector<double>& cpu) {
+  auto stats = [](const std::vector<double>& v) {
+    if (v.empty()) return json(nullptr);
+    return json{{"median", median(v)},
+                {"min", *std::min_element(v.begin(), v.end())},
+                {"max", *std::max_element(v.begin(), v.end())},
+                {"samples", v}};
+  };
+  return json{{"repetitions", wall.size()}, {"wall_ms", stats(wall)}, {"cpu_ms", stats(cpu)}};
+}
+
+void fail_record(json& record, const std::string& message) {
+  record["status"] = "failed";
+  record["error"] = message;
+  record["metrics"] = json::object();
+  record["timing"] = json::object();
+}
+
+std::string component_label(const ComponentRef& ref) {
+  std::string out = ref.name;
+  std::string extra;
+  for (auto it = ref.params.values().begin(); it != ref.params.values().end(); ++it) {
+    if (!ref.params.given(it.key())) continue;
+    extra += (extra.empty() ? "" : ",") + it.key() + "=" + (it->is_string() ? it->get<std::string>() : it->dump());
+  }
+  return extra.empty() ? out : out + "[" + extra + "]";
+}
+
+// ---- interruption ----
+
+namespace {
+std::atomic<int> g_signal{0};
+
+extern "C" void on_interrupt(int sig) {
+  int expected = 0;
+  if (!g_signal.compare_exchange_strong(expected, sig)) _exit(kExitInterruptedBase + sig);  // second signal
+}
+
+// Cancels the running task's parallel loops on a signal; if they have not
+// returned 2 s later, says so and exits (nothing was written yet).
+class InterruptWatch {
+ public:
+  explicit InterruptWatch(tbb::task_group& tg) : tg_(tg), thread_([this] { watch(); }) {}
+  ~InterruptWatch() {
+    done_ = true;
+    thread_.join();
+  }
+
+ private:
+  void watch() {
+    using namespace std::chrono;
+    while (!done_) {
+      if (const int sig = g_signal.load()) {
+        tg_.cancel();
+        const auto t0 = steady_clock::now();
+        while (!done_ && steady_clock::now() - t0 < seconds(2)) std::this_thread::sleep_for(milliseconds(10));
+        if (!done_) {
+          std::fprintf(stderr, "\nfeatbench: %s; running cases abandoned, no report written\n", Interrupted(sig).what());
+          std::fflush(stderr);
+          _exit(kExitInterruptedBase + sig);
+        }
+        return;
+      }
+      std::this_thread::sleep_for(milliseconds(20));
+    }
+  }
+  tbb::task_group& tg_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+}  // namespace
+
+void install_interrupt_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+int interrupt_signal() { return g_signal.load(); }
+
+// ---- running ----
+
+namespace {
+// The one record of a task that could not run at all: failed, with the task's
+// dataset named as the suite gave it.
+json task_failure_record(const PlannedTask& t, const json& spec, const std::string& message) {
+  json rec = new_record(t.task, t.label, t.label + "/task-failed");
+  rec["components"] = json::object();
+  json ds = spec.is_object() ? spec.value("dataset", json()) : json();
+  const std::string name = ds.is_string() ? ds.get<std::string>() : ds.is_object() && ds.contains("name") && ds["name"].is_string() ? ds["name"].get<std::string>() : "";
+  rec["dataset"] = {{"name", name}, {"params", ds.is_object() ? ds.value("params", json::object()) : json::object()}, {"item", ""}};
+  rec["transform"] = {{"name", "none"}, {"params", json::object()}, {"level", nullptr}};
+  fail_record(rec, "the task could not run (its other cases are missing): " + message);
+  return rec;
+}
+}  // namespace
+
+RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progress) {
+  const int threads = settings.threads > 0 ? settings.threads : static_cast<int>(tbb::info::default_concurrency());
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+  // Cases run in parallel; each component call runs single-threaded so that
+  // timings are per core and library results cannot depend on scheduling.
+  const int cv_threads = cv::getNumThreads();
+  cv::setNumThreads(0);
+
+  RunOutcome out;
+  const std::string start = iso8601_utc_now();
+  const Stopwatch sw;
+  Progress progress(show_progress);
+  json records = json::array();
+  json metric_info = json::object();
+  for (auto& t : suite.tasks) {
+    t.plan->check_data();
+  }
+  reset_input_violation();
+  set_case_budget(settings.case_timeout_s);
+  for (size_t ti = 0; ti < suite.tasks.size(); ++ti) {
+    auto& t = suite.tasks[ti];
+    if (const int sig = interrupt_signal()) throw Interrupted(sig);
+    progress.begin(t.label);
+    std::vector<json> done;
+    try {
+      // The task's parallel loops run inside the group, so that a signal can
+      // cancel them (no new case starts).
+      tbb::task_group tg;
+      InterruptWatch watch(tg);
+      tg.run_and_wait([&] { done = t.plan->run(settings, progress); });
+    } catch (const std::exception& e) {
+      if (const int sig = interrupt_signal()) throw Interrupted(sig);
+      // A task that fails as a whole (its data cannot be read after all, a
+      // bug) fails its own block: the other tasks' cases are kept.
+      const bool data = dynamic_cast<const InputError*>(&e) != nullptr;
+      done = {task_failure_record(t, suite.spec["tasks"][ti], (data ? "" : "internal error: ") + std::string(e.what()))};
+    }
+    if (const int sig = interrupt_signal()) throw Interrupted(sig);
+    for (auto& r : done) records.push_back(std::move(r));
+  }
+  progress.finish();
+  cv::setNumThreads(cv_threads);
+  // A component that wrote into a shared input may have changed cases other
+  // than its own: no report is better than a wrong one.
+  if (const std::string v = input_violation(); !v.empty())
+    throw std::logic_error(v + "; the run's numbers cannot be trusted, no report written");
+  for (const auto& r : records) {
+    ++out.cases;
+    if (r["status"] != "ok") ++out.failed;
+  }
+  const double wall_s = sw.wall_ms() / 1e3;
+  json prov = provenance(settings.seed, threads, settings.repetitions, suite.hash, start, iso8601_utc_now());
+  prov["wall_s"] = wall_s;
+  prov["case_timeout_s"] = settings.case_timeout_s;
+  // Machine speed for `compare --normalize`, measured after the cases so it
+  // sees the machine in the state the cases ran in (about 0.1 s).
+  prov["calibration"] = calibrate();
+  json tasks = json::array();
+  for (const auto& t : suite.tasks)
+    tasks.push_back({{"task", t.task},
+                     {"label", t.label},
+                     {"options", t.options.params.values()},
+                     {"metrics", t.metrics},
+                     {"headline_metrics", t.headline}});
+  out.report = json{{"schema_version", kReportSchemaVersion},
+                    {"tool", "featbench"},
+                    {"suite", {{"name", suite.name}, {"source", suite.source}, {"hash", suite.hash}, {"tasks", tasks},
+                               {"spec", suite.spec}}},
+                    {"provenance", prov},
+                    {"summary", {{"cases", out.cases}, {"failed", out.failed}}},
+                    {"records", records},
+                    {"components", summarise(records)}};
+  return out;
+}
+
+json summarise(const json& records) {
+  struct Acc {
+    json head;
+    long cases = 0, failed = 0;
+    std::map<std::string, std::pair<double, long>> sums;  // metric -> (sum, n)
+    std::map<std::string, std::vector<double>> times;     // timing key -> medians
+  };
+  std::map<std::string, Acc> acc;
+  for (const auto& r : records) {
+    const std::string key = r["label"].get<std::string>() + "|" + r["components"].dump();
+    Acc& a = acc[key];
+    if (a.cases == 0) a.head = {{"task", r["task"]}, {"label", r["label"]}, {"components", r["components"]}};
+    ++a.cases;
+    if (r["status"] != "ok") {
+      ++a.failed;
+      continue;
+    }
+    for (auto it = r["metrics"].begin(); it != r["metrics"].end(); ++it)
+      if (it->is_number()) {
+        auto& s = a.sums[it.key()];
+        s.first += it->get<double>();
+        ++s.second;
+      }
+    for (auto it = r["timing"].begin(); it != r["timing"].end(); ++it)
+      if (it->contains("wall_ms") && (*it)["wall_ms"].is_object())
+        a.times[it.key()].push_back((*it)["wall_ms"]["median"].get<double>());
+  }
+  json out = json::array();
+  for (auto& [k, a] : acc) {
+    json s = a.head;
+    s["cases"] = a.cases;
+    s["failed"] = a.failed;
+    json means = json::object();
+    for (const auto& [m, sn] : a.sums) means[m] = sn.first / sn.second;
+    s["mean_metrics"] = means;
+    json t = json::object();
+    for (const auto& [m, v] : a.times) t[m] = {{"median_of_medians_ms", median(v)}};
+    s["timing"] = t;
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::string human_summary(const json& report) {
+  std::ostringstream os;
+  os << "featbench: suite '" << report["suite"]["name"].get<std::string>() << "', "
+     << report["summary"]["cases"].get<long>() << " cases, " << report["summary"]["failed"].get<long>()
+     << " failed, " << std::fixed << std::setprecision(1) << report["provenance"]["wall_s"].get<double>() << " s on "
+     << report["provenance"]["threads"].get<int>() << " threads\n";
+  // A row's name: its components by role; the name column fits each task's longest.
+  auto row_name = [](const json& c) {
+    std::string name;
+    for (const char* role : {"detector", "descriptor", "classifier", "objects", "smoother", "peer", "filter"})
+      if (c["components"].contains(role)) name += (name.empty() ? "" : " + ") + c["components"][role]["name"].get<std::string>();
+    return name;
+  };
+  // Rows of one task with the same names (a component under several
+  // parameter sets) get the parameters that tell them apart.
+  const json& comps = report["components"];
+  std::vector<std::string> base(comps.size());
+  for (size_t i = 0; i < comps.size(); ++i) base[i] = row_name(comps[i]);
+  std::vector<std::string> names = base;
+  for (size_t i = 0; i < comps.size(); ++i) {
+    std::vector<size_t> same;
+    for (size_t j = 0; j < comps.size(); ++j)
+      if (base[j] == base[i] && comps[j]["label"] == comps[i]["label"]) same.push_back(j);
+    if (same.size() < 2) continue;
+    std::string extra;
+    for (auto role = comps[i]["components"].begin(); role != comps[i]["components"].end(); ++role) {
+      if (!role->contains("params") || !(*role)["params"].is_object()) continue;
+      for (auto it = (*role)["params"].begin(); it != (*role)["params"].end(); ++it) {
+        bool differs = false;
+        for (size_t j : same) {
+          const json& o = comps[j]["components"];
+          differs |= !o.contains(role.key()) || !o[role.key()].contains("params") ||
+                     o[role.key()]["params"].value(it.key(), json()) != *it;
+        }
+        if (differs) extra += (extra.empty() ? "" : ",") + it.key() + "=" + (it->is_string() ? it->get<std::string>() : it->dump());
+      }
+    }
+    if (!extra.empty()) names[i] += " [" + extra + "]";
+  }
+  std::map<std::string, size_t> name_width;
+  for (size_t i = 0; i < comps.size(); ++i) {
+    size_t& w = name_width[comps[i]["label"].get<std::string>()];
+    w = std::max({w, size_t{36}, names[i].size()});
+  }
+  std::string last_label;
+  json columns;
+  int width = 36;
+  for (size_t ci = 0; ci < comps.size(); ++ci) {
+    const json& c = comps[ci];
+    const std::string label = c["label"];
+    width = static_cast<int>(name_width[label]);
+    if (label != last_label) {
+      // Each task declares the metrics and the timing its summary shows
+      // (ComponentInfo::extra["summary"]: {"metrics": [[name, header]...], "timing": key}).
+      const ComponentInfo* info = builtin_registry().find(c["task"].get<std::string>(), "task");
+      columns = info && info->extra.contains("summary") ? info->extra["summary"] : json{{"metrics", json::array()}};
+      os << "\n[" << label << "] (" << c["task"].get<std::string>() << ")\n";
+      os << std::left << std::setw(width + 2) << "  components" << std::right << std::setw(7) << "cases" << std::setw(7)
+         << "failed";
+      for (const auto& m : columns["metrics"]) os << std::setw(11) << m[1].get<std::string>();
+      if (columns.contains("timing")) os << std::setw(11) << "ms";
+      os << "\n";
+      last_label = label;
+    }
+    const std::string& name = names[ci];
+    os << "  " << std::left << std::setw(width) << name << std::right << std::setw(7) << c["cases"].get<long>()
+       << std::setw(7) << c["failed"].get<long>();
+    for (const auto& m : columns["metrics"]) {
+      const auto& mm = c["mean_metrics"];
+      const std::string key = m[0];
+      std::ostringstream v;
+      if (!mm.contains(key)) v << "-";
+      else v << std::fixed << std::setprecision(key.rfind("n_", 0) == 0 ? 0 : 3) << mm[key].get<double>();
+      os << std::setw(11) << v.str();
+    }
+    if (columns.contains("timing")) {
+      const std::string tk = columns["timing"];
+      std::ostringstream v;
+      if (c["timing"].contains(tk)) v << std::fixed << std::setprecision(2) << c["timing"][tk]["median_of_medians_ms"].get<double>();
+      else v << "-";
+      os << std::setw(11) << v.str();
+    }
+    os << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace fb

@@ -1,0 +1,231 @@
+#include "harness/app/suite.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "harness/core/build_info.hpp"
+#include "harness/core/util.hpp"
+
+namespace fb {
+
+std::vector<std::string> over_limits(const Footprint& f) {
+  using L = FootprintLimits;
+  std::vector<std::string> out;
+  auto num = [](double v, const char* unit) {
+    char b[64];
+    if (v >= 1e6) std::snprintf(b, sizeof b, "%.1f M %s", v / 1e6, unit);
+    else std::snprintf(b, sizeof b, "%.0f %s", v, unit);
+    return std::string(b);
+  };
+  if (f.image_pixels > L::image_pixels)
+    out.push_back("its largest image has " + num(f.image_pixels, "pixels") + ", over the limit of 16.8 M pixels (4096 x 4096)");
+  if (f.cloud_points > L::cloud_points)
+    out.push_back("its largest cloud has " + num(f.cloud_points, "points") + ", over the limit of 2.0 M points");
+  if (f.frames > L::frames) out.push_back("its world has " + num(f.frames, "frames") + ", over the limit of 20000 frames");
+  if (f.polygons > L::polygons)
+    out.push_back("its scenes have up to " + num(f.polygons, "polygons") + ", over the limit of 3.0 M polygons");
+  if (f.bytes > L::bytes) {
+    char b[96];
+    std::snprintf(b, sizeof b, "it would hold about %.1f GiB at once, over the limit of 8 GiB", f.bytes / (1024.0 * 1024 * 1024));
+    out.push_back(b);
+  }
+  if (f.cases > L::cases) out.push_back("it has " + num(f.cases, "cases") + ", over the limit of 100000 cases");
+  return out;
+}
+
+size_t Suite::case_count() const {
+  size_t n = 0;
+  for (const auto& t : tasks) n += t.plan->case_count();
+  return n;
+}
+
+namespace {
+
+// Line and column (1-based) of the character at 0-based byte offset `at`.
+std::string text_location(const std::string& text, size_t at) {
+  size_t line = 1, col = 1;
+  for (size_t i = 0; i < at && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+// Rejects nesting deeper than max_depth before anything recursive (the
+// parser's DOM, dump(), the checks) sees the document: a plain scan of the
+// brackets outside strings.
+void check_nesting(const std::string& text, int max_depth) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth)
+        throw InputError(text_location(text, i), "JSON nested deeper than " + std::to_string(max_depth) + " levels");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
+// nlohmann's DOM builder, keeping where a parse failed: its own exception for
+// a number beyond double range (out_of_range 406) carries no position.
+struct LocatingDomParser : nlohmann::detail::json_sax_dom_parser<json> {
+  explicit LocatingDomParser(json& j) : nlohmann::detail::json_sax_dom_parser<json>(j, false) {}
+  bool parse_error(std::size_t position, const std::string& token, const nlohmann::detail::exception& ex) {
+    failed = true;
+    this->position = position;
+    this->token = token;
+    id = ex.id;
+    what = ex.what();
+    return false;
+  }
+  bool failed = false;
+  std::size_t position = 0;
+  std::string token, what;
+  int id = 0;
+};
+
+}  // namespace
+
+json parse_json_document(const std::string& text, int max_depth) {
+  check_nesting(text, max_depth);
+  json j;
+  LocatingDomParser sax(j);
+  const bool ok = json::sax_parse(text, &sax);
+  if (ok && !sax.failed) return j;
+  // position counts the characters read, the offending one included (a
+  // number's, its last character: report where the number starts).
+  if (sax.id == 406)
+    throw InputError(text_location(text, sax.position >= sax.token.size() ? sax.position - sax.token.size() : 0),
+                     "number " + sax.token + " is out of range (beyond +-1.8e308)");
+  const std::string where = text_location(text, sax.position > 0 ? sax.position - 1 : 0);
+  // nlohmann's "[json.exception.parse_error.101] parse error at line L, column C: <what>": keep <what>.
+  std::string what = sax.what;
+  const auto pe = what.find("parse error");
+  const auto colon = pe == std::string::npos ? std::string::npos : what.find(": ", pe);
+  if (colon != std::string::npos) what = what.substr(colon + 2);
+  throw InputError(where, "malformed JSON: " + what);
+}
+
+static Suite parse_inner(const std::string& text, const std::string& source, const Registry& reg) {
+  Suite s;
+  s.source = source;
+  s.spec = parse_json_document(text, kMaxSuiteDepth);
+  const json& j = s.spec;
+  if (!j.is_object()) throw InputError("$", "a suite is a JSON object with \"tasks\"");
+  static const std::vector<std::string> keys = {"name",           "description", "seed",        "repetitions",
+                                                "case_timeout_s", "allow_large", "tasks"};
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
+      std::string msg = "unknown key '" + it.key() + "'";
+      auto near = closest_names(it.key(), keys);
+      if (!near.empty()) msg += " (closest: " + near[0] + ")";
+      throw InputError("$." + it.key(), msg);
+    }
+  if (j.contains("name") && !j["name"].is_string()) throw InputError("$.name", "expected a string, got " + j["name"].dump());
+  s.name = j.value("name", std::string("unnamed"));
+  if (j.contains("description") && !j["description"].is_string())
+    throw InputError("$.description", "expected a string, got " + j["description"].dump());
+  if (j.contains("seed")) {
+    if (!j["seed"].is_number_unsigned() && !(j["seed"].is_number_integer() && j["seed"].get<long long>() >= 0))
+      throw InputError("$.seed", "expected a non-negative integer, got " + j["seed"].dump());
+    s.seed = j["seed"].get<std::uint64_t>();
+  }
+  if (j.contains("case_timeout_s")) {
+    const json& v = j["case_timeout_s"];
+    if (!v.is_number() || !(v.get<double>() >= 0) || v.get<double>() > 1e7)
+      throw InputError("$.case_timeout_s", "expected seconds in [0, 1e7] (0: no budget), got " + v.dump());
+    s.case_timeout_s = v.get<double>();
+  }
+  if (j.contains("repetitions")) {
+    if (!j["repetitions"].is_number_integer() || j["repetitions"].get<long long>() < 1 ||
+        j["repetitions"].get<long long>() > 1000)
+      throw InputError("$.repetitions", "expected an integer in [1, 1000], got " + j["repetitions"].dump());
+    s.repetitions = j["repetitions"].get<int>();
+  }
+  bool allow_large = false;
+  if (j.contains("allow_large")) {
+    if (!j["allow_large"].is_boolean()) throw InputError("$.allow_large", "expected true or false, got " + j["allow_large"].dump());
+    allow_large = j["allow_large"].get<bool>();
+  }
+  if (!j.contains("tasks")) throw InputError("$", "missing \"tasks\"");
+  const json& ts = j["tasks"];
+  if (!ts.is_array() || ts.empty()) throw InputError("$.tasks", "expected a non-empty array of tasks");
+  std::set<std::string> labels;
+  for (size_t i = 0; i < ts.size(); ++i) {
+    const std::string p = "$.tasks[" + std::to_string(i) + "]";
+    const json& t = ts[i];
+    if (!t.is_object()) throw InputError(p, "expected a task object with \"task\"");
+    if (!t.contains("task")) throw InputError(p, "missing \"task\" (one of: " + [&] {
+      std::string a;
+      for (const auto& n : reg.names("task")) a += (a.empty() ? "" : ", ") + n;
+      return a;
+    }() + ")");
+    json ref = {{"name", t["task"]}};
+    if (t.contains("options")) ref["params"] = t["options"];
+    PlannedTask pt;
+    // Errors about the task name point at .task, about options at .options.
+    try {
+      pt.options = reg.resolve(ref, "task", p);
+    } catch (const InputError& e) {
+      std::string m = e.what();
+      const std::string from = p + ".name", to = p + ".task";
+      if (m.rfind(from, 0) == 0) m = to + m.substr(from.size());
+      const std::string pfrom = p + ".params", pto = p + ".options";
+      if (m.rfind(pfrom, 0) == 0) m = pto + m.substr(pfrom.size());
+      throw InputError(m);
+    }
+    pt.task = pt.options.name;
+    if (t.contains("label") && !t["label"].is_string()) throw InputError(p + ".label", "expected a string");
+    pt.label = t.value("label", pt.task);
+    if (!labels.insert(pt.label).second)
+      throw InputError(p + ".label", "duplicate task label '" + pt.label + "'; give each task a distinct \"label\"");
+    json spec = t;
+    spec["label"] = pt.label;
+    pt.plan = reg.create<Task>(pt.options)->plan(spec, p, pt.options.params, reg);
+    if (!allow_large)
+      for (const auto& m : over_limits(pt.plan->footprint()))
+        throw InputError(p, m + " (set \"allow_large\": true in the suite to run it anyway)");
+    if (const ComponentInfo* info = reg.find(pt.task, "task")) {
+      if (info->extra.contains("metrics")) pt.metrics = info->extra["metrics"];
+      if (info->extra.contains("headline_metrics")) pt.headline = info->extra["headline_metrics"];
+    }
+    s.tasks.push_back(std::move(pt));
+  }
+  s.hash = "fnv1a64:" + hex64(fnv1a64(j.dump()));
+  return s;
+}
+
+Suite parse_suite(const std::string& text, const std::string& source, const Registry& reg) {
+  try {
+    return parse_inner(text, source, reg);
+  } catch (const InputError& e) {
+    throw InputError(source, e.what());
+  }
+}
+
+Suite load_suite_file(const std::string& path, const Registry& reg) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot read suite file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_suite(ss.str(), path, reg);
+}
+
+Suite default_suite(const Registry& reg) { return parse_suite(default_suite_json(), "<default suite>", reg); }
+
+}  // namespace fb

@@ -1,0 +1,40 @@
+#pragma once
+// Error types and the process exit codes they map to (documented in README.md).
+#include <stdexcept>
+#include <string>
+
+namespace fb {
+
+enum ExitCode : int {
+  kExitOk = 0,            // run finished, every case succeeded
+  kExitInternal = 1,      // unexpected internal error (a bug)
+  kExitBadInput = 2,      // bad command line, suite, data file or report: nothing ran
+  kExitCasesFailed = 3,   // run finished and the report is written, but some cases failed
+  kExitWriteFailed = 4,   // results could not be written (no report left behind)
+  // Interrupted by SIGINT / SIGTERM: 128 + the signal (130, 143), as shells report
+  // it; no report is written and an existing one at --out is left as it was.
+  kExitInterruptedBase = 128,
+};
+
+// Bad input from the user: a suite, a parameter, a file. The message names the
+// JSON path, file or field and the offending value; it is printed as one line.
+class InputError : public std::runtime_error {
+ public:
+  explicit InputError(const std::string& msg) : std::runtime_error(msg) {}
+  InputError(const std::string& where, const std::string& msg)
+      : std::runtime_error(where.empty() ? msg : where + ": " + msg) {}
+};
+
+// A run stopped by SIGINT or SIGTERM (harness/app/runner.hpp: install_interrupt_handlers).
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(int signal)
+      : std::runtime_error(std::string("interrupted by ") + (signal == 2 ? "SIGINT" : signal == 15 ? "SIGTERM" : "a signal")),
+        signal_(signal) {}
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
+}  // namespace fb

@@ -1,0 +1,99 @@
+#include "harness/core/registry.hpp"
+
+namespace fb {
+
+json ComponentInfo::to_json() const {
+  json j{{"name", name}, {"kind", kind}, {"doc", doc}, {"origin", origin}, {"params", params.to_json()}};
+  for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
+  return j;
+}
+
+std::string ComponentRef::key() const { return name + params.values().dump(); }
+
+void Registry::add_entry(ComponentInfo info, std::any factory) {
+  auto key = std::make_pair(info.kind, info.name);
+  if (entries_.count(key)) throw std::logic_error("component registered twice: " + info.kind + " " + info.name);
+  entries_.emplace(std::move(key), Entry{std::move(info), std::move(factory)});
+}
+
+const Registry::Entry& Registry::entry(const std::string& name, const std::string& kind) const {
+  auto it = entries_.find({kind, name});
+  if (it == entries_.end()) throw std::logic_error("no registered " + kind + " named '" + name + "'");
+  return it->second;
+}
+
+const ComponentInfo* Registry::find(const std::string& name, const std::string& kind) const {
+  auto it = entries_.find({kind, name});
+  return it == entries_.end() ? nullptr : &it->second.info;
+}
+
+std::vector<std::string> Registry::kinds_of(const std::string& name) const {
+  std::vector<std::string> out;
+  for (const auto& [k, e] : entries_)
+    if (k.second == name) out.push_back(k.first);
+  return out;
+}
+
+std::vector<const ComponentInfo*> Registry::list(const std::string& kind) const {
+  std::vector<const ComponentInfo*> out;
+  for (const auto& [n, e] : entries_)
+    if (kind.empty() || e.info.kind == kind) out.push_back(&e.info);
+  return out;
+}
+
+std::vector<std::string> Registry::names(const std::string& kind) const {
+  std::vector<std::string> out;
+  for (const auto* i : list(kind)) out.push_back(i->name);
+  return out;
+}
+
+ComponentRef Registry::resolve(const json& j, const std::string& kind, const std::string& path) const {
+  std::string name;
+  json params = json::object();
+  std::string params_path = path + ".params";
+  if (j.is_string()) {
+    name = j.get<std::string>();
+  } else if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (it.key() != "name" && it.key() != "params")
+        throw InputError(path + "." + it.key(), "unknown key '" + it.key() + "' (a component takes \"name\" and \"params\")");
+    if (!j.contains("name")) throw InputError(path, "missing \"name\"");
+    if (!j["name"].is_string()) throw InputError(path + ".name", "expected a string, got " + j["name"].dump());
+    name = j["name"].get<std::string>();
+    if (j.contains("params")) params = j["params"];
+  } else {
+    throw InputError(path, "expected a " + kind + " name or {\"name\": ..., \"params\": {...}}, got " + j.dump());
+  }
+  const std::string name_path = j.is_object() ? path + ".name" : path;
+  const ComponentInfo* info = find(name, kind);
+  if (!info) {
+    std::string msg = "unknown " + kind + " '" + name + "'";
+    const auto other = kinds_of(name);
+    if (!other.empty()) msg += " ('" + name + "' is a " + other.front() + ")";
+    auto near = closest_names(name, names(kind));
+    if (!near.empty()) {
+      msg += " (closest: ";
+      for (size_t i = 0; i < near.size(); ++i) msg += (i ? ", " : "") + near[i];
+      msg += ")";
+    } else {
+      msg += "; registered: ";
+      auto all = names(kind);
+      for (size_t i = 0; i < all.size(); ++i) msg += (i ? ", " : "") + all[i];
+    }
+    throw InputError(name_path, msg);
+  }
+  ComponentRef ref{name, info->params.resolve(params, params_path)};
+  if (info->check) info->check(ref.params, params_path);
+  return ref;
+}
+
+const Registry& builtin_registry() {
+  static const Registry r = [] {
+    Registry reg;
+    register_builtin_components(reg);
+    return reg;
+  }();
+  return r;
+}
+
+}  // namespace fb

@@ -1,0 +1,286 @@
+#include "harness/geometry/geometry2d.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+namespace fb {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+
+double wrap(double t) {
+  t = std::fmod(t, kTwoPi);
+  return t < 0 ? t + kTwoPi : t;
+}
+}  // namespace
+
+Ellipse circle(cv::Point2d c, double r) {
+  const double f = 1.0 / (r * r);
+  return {c, cv::Matx22d(f, 0, 0, f)};
+}
+
+Ellipse keypoint_region(const cv::KeyPoint& kp, double magnification) {
+  return circle(cv::Point2d(kp.pt.x, kp.pt.y), magnification * kp.size / 2.0);
+}
+
+cv::Point2d apply_homography(const cv::Matx33d& H, cv::Point2d p) {
+  const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
+  return {(H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w};
+}
+
+cv::Matx22d homography_jacobian(const cv::Matx33d& H, cv::Point2d p) {
+  const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
+  const cv::Point2d q = apply_homography(H, p);
+  return cv::Matx22d((H(0, 0) - q.x * H(2, 0)) / w, (H(0, 1) - q.x * H(2, 1)) / w,
+                     (H(1, 0) - q.y * H(2, 0)) / w, (H(1, 1) - q.y * H(2, 1)) / w);
+}
+
+Ellipse map_ellipse(const Ellipse& e, const cv::Matx33d& H) {
+  const cv::Matx22d A = homography_jacobian(H, e.c);
+  const cv::Matx22d S = A * e.M.inv() * A.t();
+  cv::Matx22d M = S.inv();
+  M(0, 1) = M(1, 0) = 0.5 * (M(0, 1) + M(1, 0));
+  return {apply_homography(H, e.c), M};
+}
+
+double ellipse_area(const Ellipse& e) { return kPi / std::sqrt(cv::determinant(e.M)); }
+
+cv::Vec2d ellipse_half_extent(const Ellipse& e) {
+  const cv::Matx22d S = e.M.inv();
+  return {std::sqrt(S(0, 0)), std::sqrt(S(1, 1))};
+}
+
+double ellipse_equivalent_radius(const Ellipse& e) { return std::pow(cv::determinant(e.M), -0.25); }
+
+Ellipse scale_shape(const Ellipse& e, double s) { return {e.c, e.M * (1.0 / (s * s))}; }
+
+namespace {
+
+// Ellipse (q - c)^T N (q - c) <= 1 in a frame where the other region is the
+// unit circle at the origin; parametrised as c + a cos t e1 + b sin t e2 with
+// (e1, e2) a right-handed orthonormal basis.
+struct Param {
+  cv::Point2d c, e1, e2;
+  double a, b;
+  cv::Matx22d N;
+  cv::Point2d at(double t) const { return c + a * std::cos(t) * e1 + b * std::sin(t) * e2; }
+  double f(cv::Point2d q) const {  // < 0 inside
+    const cv::Point2d d = q - c;
+    return N(0, 0) * d.x * d.x + 2 * N(0, 1) * d.x * d.y + N(1, 1) * d.y * d.y - 1.0;
+  }
+  double param_of(cv::Point2d q) const {
+    const cv::Point2d d = q - c;
+    return wrap(std::atan2(d.dot(e2) / b, d.dot(e1) / a));
+  }
+};
+
+Param make_param(cv::Point2d c, const cv::Matx22d& N) {
+  // Eigen-decomposition of the symmetric 2x2 matrix.
+  const double p = N(0, 0), q = N(0, 1), r = N(1, 1);
+  const double mean = 0.5 * (p + r), diff = 0.5 * (p - r);
+  const double rad = std::sqrt(diff * diff + q * q);
+  const double l1 = mean - rad, l2 = mean + rad;  // l1 <= l2 -> a >= b
+  const double phi = 0.5 * std::atan2(2 * q, p - r) + kPi / 2;  // direction of the smaller eigenvalue
+  Param e;
+  e.c = c;
+  e.N = N;
+  e.e1 = {std::cos(phi), std::sin(phi)};
+  e.e2 = {-std::sin(phi), std::cos(phi)};
+  e.a = 1.0 / std::sqrt(l1);
+  e.b = 1.0 / std::sqrt(l2);
+  return e;
+}
+
+// A point is inside (or on) a curve when its implicit value is below this:
+// coincident boundaries (the identity transform's region pairs) then count as
+// containment instead of producing crossings from rounding noise.
+constexpr double kOnCurve = 1e-9;
+inline bool in(double g) { return g <= kOnCurve; }
+
+// Root of g - kOnCurve in [lo, hi], where the sign differs at the ends: the
+// Illinois variant of regula falsi (superlinear, ~6 evaluations to 1e-13),
+// falling back to bisection steps when it stalls.
+template <class F>
+double bracketed_root(F g, double lo, double hi, double glo) {
+  double ghi = g(hi) - kOnCurve;
+  glo -= kOnCurve;
+  int side = 0;
+  for (int i = 0; i < 60 && hi - lo > 1e-13; ++i) {
+    double t = (lo * ghi - hi * glo) / (ghi - glo);
+    if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+    const double gt = g(t) - kOnCurve;
+    if (gt == 0) return t;
+    if ((gt < 0) == (glo < 0)) {
+      lo = t;
+      glo = gt;
+      if (side == -1) ghi *= 0.5;
+      side = -1;
+    } else {
+      hi = t;
+      ghi = gt;
+      if (side == 1) glo *= 0.5;
+      side = 1;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Unit-circle samples shared by both curves (no trigonometry per pair).
+constexpr int kSamples = 64;
+const std::array<cv::Point2d, kSamples + 1>& unit_samples() {
+  static const auto table = [] {
+    std::array<cv::Point2d, kSamples + 1> t{};
+    for (int k = 0; k <= kSamples; ++k) t[k] = {std::cos(kTwoPi * k / kSamples), std::sin(kTwoPi * k / kSamples)};
+    t[kSamples] = t[0];
+    return t;
+  }();
+  return table;
+}
+
+// Crossings of the unit circle and the ellipse, sampled on one of the curves.
+std::vector<cv::Point2d> crossings_on_circle(const Param& e) {
+  std::vector<cv::Point2d> out;
+  const auto& u = unit_samples();
+  auto g = [&](double t) { return e.f({std::cos(t), std::sin(t)}); };
+  double g0 = e.f(u[0]);
+  for (int k = 1; k <= kSamples; ++k) {
+    const double g1 = e.f(u[k]);
+    if (in(g0) != in(g1)) {
+      const double t = bracketed_root(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0);
+      out.emplace_back(std::cos(t), std::sin(t));
+    }
+    g0 = g1;
+  }
+  return out;
+}
+
+std::vector<cv::Point2d> crossings_on_ellipse(const Param& e) {
+  std::vector<cv::Point2d> out;
+  const auto& u = unit_samples();
+  auto at = [&](const cv::Point2d& cs) { return e.c + e.a * cs.x * e.e1 + e.b * cs.y * e.e2; };
+  auto g = [&](double t) { const cv::Point2d p = e.at(t); return p.dot(p) - 1.0; };
+  cv::Point2d p0 = at(u[0]);
+  double g0 = p0.dot(p0) - 1.0;
+  for (int k = 1; k <= kSamples; ++k) {
+    const cv::Point2d p1 = at(u[k]);
+    const double g1 = p1.dot(p1) - 1.0;
+    if (in(g0) != in(g1)) out.push_back(e.at(bracketed_root(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0)));
+    g0 = g1;
+  }
+  return out;
+}
+
+// Intersection area of convex polygons (Sutherland-Hodgman); fallback for
+// tangencies, where the crossing count is odd.
+double polygon_area(const std::vector<cv::Point2d>& p) {
+  double s = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const auto& u = p[i];
+    const auto& v = p[(i + 1) % p.size()];
+    s += u.x * v.y - u.y * v.x;
+  }
+  return 0.5 * std::fabs(s);
+}
+
+double polygon_intersection_fallback(const Param& e) {
+  const int n = 1024;
+  std::vector<cv::Point2d> subject, clip;
+  for (int k = 0; k < n; ++k) {
+    const double t = kTwoPi * k / n;
+    subject.push_back(e.at(t));
+    clip.emplace_back(std::cos(t), std::sin(t));
+  }
+  for (int k = 0; k < n && !subject.empty(); ++k) {
+    const cv::Point2d a = clip[k], b = clip[(k + 1) % n];
+    auto side = [&](cv::Point2d p) { return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x); };
+    std::vector<cv::Point2d> next;
+    for (size_t i = 0; i < subject.size(); ++i) {
+      const cv::Point2d p = subject[i], q = subject[(i + 1) % subject.size()];
+      const double sp = side(p), sq = side(q);
+      if (sp >= 0) next.push_back(p);
+      if ((sp >= 0) != (sq >= 0)) next.push_back(p + (q - p) * (sp / (sp - sq)));
+    }
+    subject.swap(next);
+  }
+  return subject.size() < 3 ? 0.0 : polygon_area(subject);
+}
+
+}  // namespace
+
+double intersection_area(const Ellipse& A, const Ellipse& B) {
+  // Map A to the unit circle: M_A = U^T U (Cholesky), q = U (x - c_A).
+  const double m00 = A.M(0, 0), m01 = A.M(0, 1), m11 = A.M(1, 1);
+  const double u00 = std::sqrt(m00), u01 = m01 / u00, u11 = std::sqrt(m11 - u01 * u01);
+  const cv::Matx22d U(u00, u01, 0, u11);
+  const cv::Matx22d Ui = U.inv();
+  const double jac = u00 * u11;  // area scale of the map
+  const cv::Vec2d d = U * cv::Vec2d(B.c.x - A.c.x, B.c.y - A.c.y);
+  const cv::Matx22d N = Ui.t() * B.M * Ui;
+  const Param e = make_param({d[0], d[1]}, N);
+
+  const double dist = std::hypot(e.c.x, e.c.y);
+  double area_q;
+  if (dist >= 1.0 + e.a) {
+    area_q = 0;
+  } else {
+    // Sample the curve that shows the crossings best and keep the larger set:
+    // a missed crossing pair only ever lowers the count.
+    auto pts = crossings_on_circle(e);
+    // A thin ellipse can cross the circle twice between two circle samples;
+    // sampled along the ellipse, those crossings are far apart. (A pair of
+    // crossings missed otherwise bounds a sliver of relative area < 1e-4.)
+    if (e.b < 0.25 || e.a < 0.25) {
+      auto pts_e = crossings_on_ellipse(e);
+      if (pts_e.size() > pts.size()) pts.swap(pts_e);
+    }
+    if (pts.empty()) {
+      if (in(e.f({1.0, 0.0}))) {
+        area_q = kPi;  // circle inside the ellipse
+      } else if (in(e.at(0).dot(e.at(0)) - 1.0)) {
+        area_q = kPi * e.a * e.b;  // ellipse inside the circle
+      } else {
+        area_q = 0;
+      }
+    } else if (pts.size() % 2 == 1) {
+      area_q = polygon_intersection_fallback(e);
+    } else {
+      double twice = 0;
+      std::vector<double> th, tt;
+      for (const auto& p : pts) {
+        th.push_back(wrap(std::atan2(p.y, p.x)));
+        tt.push_back(e.param_of(p));
+      }
+      std::sort(th.begin(), th.end());
+      std::sort(tt.begin(), tt.end());
+      const size_t n = th.size();
+      for (size_t i = 0; i < n; ++i) {
+        double t0 = th[i], t1 = th[(i + 1) % n];
+        if (t1 <= t0) t1 += kTwoPi;
+        const double tm = 0.5 * (t0 + t1);
+        if (in(e.f({std::cos(tm), std::sin(tm)}))) twice += t1 - t0;  // circle arc inside the ellipse
+      }
+      for (size_t i = 0; i < n; ++i) {
+        double t0 = tt[i], t1 = tt[(i + 1) % n];
+        if (t1 <= t0) t1 += kTwoPi;
+        const cv::Point2d pm = e.at(0.5 * (t0 + t1));
+        if (in(pm.dot(pm) - 1.0)) {  // ellipse arc inside the circle
+          const cv::Point2d p0 = e.at(t0), p1 = e.at(t1);
+          twice += e.a * e.b * (t1 - t0) + e.c.x * (p1.y - p0.y) - e.c.y * (p1.x - p0.x);
+        }
+      }
+      area_q = 0.5 * twice;
+    }
+  }
+  return area_q / jac;
+}
+
+double overlap_error(const Ellipse& a, const Ellipse& b) {
+  const double inter = intersection_area(a, b);
+  const double uni = ellipse_area(a) + ellipse_area(b) - inter;
+  return uni > 0 ? 1.0 - inter / uni : 1.0;
+}
+
+}  // namespace fb

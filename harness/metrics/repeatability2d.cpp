@@ -1,0 +1,202 @@
+#include "harness/metrics/repeatability2d.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <tuple>
+
+#include "harness/geometry/geometry2d.hpp"
+
+namespace fb {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool bbox_inside(const Ellipse& e, cv::Size s) {
+  const cv::Vec2d h = ellipse_half_extent(e);
+  return e.c.x - h[0] > 0 && e.c.x + h[0] < s.width && e.c.y - h[1] > 0 && e.c.y + h[1] < s.height;
+}
+
+// Uniform grid over points for radius queries (the spatial index that keeps
+// the candidate search near-linear instead of nA x nB).
+class Grid {
+ public:
+  Grid(const std::vector<cv::Point2d>& pts, double cell) : pts_(pts), cell_(cell) {
+    if (pts.empty()) return;
+    double x0 = pts[0].x, y0 = pts[0].y, x1 = x0, y1 = y0;
+    for (const auto& p : pts) {
+      x0 = std::min(x0, p.x); y0 = std::min(y0, p.y);
+      x1 = std::max(x1, p.x); y1 = std::max(y1, p.y);
+    }
+    ox_ = x0; oy_ = y0;
+    nx_ = static_cast<int>((x1 - x0) / cell_) + 1;
+    ny_ = static_cast<int>((y1 - y0) / cell_) + 1;
+    start_.assign(static_cast<size_t>(nx_) * ny_ + 1, 0);
+    std::vector<int> cell_of(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) {
+      cell_of[i] = index(pts[i]);
+      ++start_[cell_of[i] + 1];
+    }
+    for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    items_.resize(pts.size());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (size_t i = 0; i < pts.size(); ++i) items_[fill[cell_of[i]]++] = static_cast<int>(i);
+  }
+  // Calls f(j) for every point j with |p_j - q| < r, in increasing j within a cell.
+  template <class F>
+  void query(cv::Point2d q, double r, F f) const {
+    if (pts_.empty()) return;
+    const int cx0 = std::max(0, static_cast<int>(std::floor((q.x - r - ox_) / cell_)));
+    const int cy0 = std::max(0, static_cast<int>(std::floor((q.y - r - oy_) / cell_)));
+    const int cx1 = std::min(nx_ - 1, static_cast<int>(std::floor((q.x + r - ox_) / cell_)));
+    const int cy1 = std::min(ny_ - 1, static_cast<int>(std::floor((q.y + r - oy_) / cell_)));
+    const double r2 = r * r;
+    for (int cy = cy0; cy <= cy1; ++cy)
+      for (int cx = cx0; cx <= cx1; ++cx) {
+        const int c = cy * nx_ + cx;
+        for (int k = start_[c]; k < start_[c + 1]; ++k) {
+          const int j = items_[k];
+          const cv::Point2d d = pts_[j] - q;
+          if (d.dot(d) < r2) f(j);
+        }
+      }
+  }
+
+ private:
+  int index(cv::Point2d p) const {
+    const int cx = std::min(nx_ - 1, static_cast<int>((p.x - ox_) / cell_));
+    const int cy = std::min(ny_ - 1, static_cast<int>((p.y - oy_) / cell_));
+    return cy * nx_ + cx;
+  }
+  const std::vector<cv::Point2d>& pts_;
+  double cell_, ox_ = 0, oy_ = 0;
+  int nx_ = 0, ny_ = 0;
+  std::vector<int> start_, items_;
+};
+
+struct Pair {
+  double err;
+  int i, j;
+  bool operator<(const Pair& o) const { return std::tie(err, i, j) < std::tie(o.err, o.i, o.j); }
+};
+
+// Greedy one-to-one assignment by increasing error (ties by index: deterministic).
+std::vector<Pair> greedy_one_to_one(std::vector<Pair> pairs, size_t na, size_t nb) {
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<char> used_a(na, 0), used_b(nb, 0);
+  std::vector<Pair> out;
+  for (const auto& p : pairs) {
+    if (used_a[p.i] || used_b[p.j]) continue;
+    used_a[p.i] = used_b[p.j] = 1;
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace
+
+RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b, const cv::Matx33d& H,
+                         cv::Size size_a, cv::Size size_b, const RepeatabilityOptions& opt) {
+  RegionPairs out;
+  const cv::Matx33d Hinv = H.inv();
+  std::vector<Ellipse> ra, rb_in_a;  // common-part regions, in the frame of image A
+  for (size_t i = 0; i < a.size(); ++i) {
+    const Ellipse e = keypoint_region(a[i], opt.magnification);
+    if (!bbox_inside(e, size_a)) continue;
+    if (opt.common_part == RepeatabilityOptions::CommonPart::Vgg && !bbox_inside(map_ellipse(e, H), size_b)) continue;
+    ra.push_back(e);
+    out.ia.push_back(static_cast<int>(i));
+  }
+  for (size_t j = 0; j < b.size(); ++j) {
+    const Ellipse e = keypoint_region(b[j], opt.magnification);
+    if (opt.common_part == RepeatabilityOptions::CommonPart::Vgg && !bbox_inside(e, size_b)) continue;
+    const Ellipse p = map_ellipse(e, Hinv);
+    if (!bbox_inside(p, size_a)) continue;
+    rb_in_a.push_back(p);
+    out.ib.push_back(static_cast<int>(j));
+  }
+  std::vector<cv::Point2d> centres_b;
+  std::vector<double> area_b;
+  centres_b.reserve(rb_in_a.size());
+  for (const auto& e : rb_in_a) {
+    centres_b.push_back(e.c);
+    area_b.push_back(ellipse_area(e));
+  }
+  Grid grid(centres_b, 32.0);
+  const double min_ratio = 1.0 - opt.overlap_threshold;  // IoU <= min(area)/max(area)
+  for (size_t i = 0; i < ra.size(); ++i) {
+    const double r_eq = ellipse_equivalent_radius(ra[i]);
+    const double fac = opt.normalised_radius > 0 ? opt.normalised_radius / r_eq : 1.0;
+    const Ellipse na = scale_shape(ra[i], fac);
+    const double area_a = ellipse_area(ra[i]);
+    grid.query(ra[i].c, opt.candidate_radius * r_eq, [&](int j) {
+      const double ratio = std::min(area_a, area_b[j]) / std::max(area_a, area_b[j]);
+      if (ratio <= min_ratio) return;
+      ++out.candidate_pairs;
+      const double err = overlap_error(na, scale_shape(rb_in_a[j], fac));
+      if (err < opt.overlap_threshold) out.pairs.push_back({err, static_cast<int>(i), j});
+    });
+  }
+  return out;
+}
+
+std::vector<std::pair<int, int>> one_to_one(const RegionPairs& rp) {
+  std::vector<Pair> cand;
+  for (const auto& p : rp.pairs) cand.push_back({p.error, p.i, p.j});
+  std::vector<std::pair<int, int>> out;
+  for (const auto& m : greedy_one_to_one(std::move(cand), rp.ia.size(), rp.ib.size())) out.emplace_back(m.i, m.j);
+  return out;
+}
+
+RepeatabilityResult evaluate_repeatability(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b,
+                                           const cv::Matx33d& H, cv::Size size_a, cv::Size size_b,
+                                           const RepeatabilityOptions& opt) {
+  RepeatabilityResult res;
+  res.n_a = static_cast<int>(a.size());
+  res.n_b = static_cast<int>(b.size());
+  RegionPairs rp = region_pairs(a, b, H, size_a, size_b, opt);
+  const std::vector<int>& ia = rp.ia;
+  const std::vector<int>& ib = rp.ib;
+  res.n_a_common = static_cast<int>(ia.size());
+  res.n_b_common = static_cast<int>(ib.size());
+  res.candidate_pairs = rp.candidate_pairs;
+  std::vector<Pair> cand;
+  for (const auto& p : rp.pairs) cand.push_back({p.error, p.i, p.j});
+  const auto matched = greedy_one_to_one(std::move(cand), ia.size(), ib.size());
+  res.correspondences = static_cast<int>(matched.size());
+  const int min_n = std::min(res.n_a_common, res.n_b_common);
+  res.repeatability = min_n > 0 ? static_cast<double>(res.correspondences) / min_n : kNaN;
+  double sum_err = 0, sum_loc = 0;
+  for (const auto& m : matched) {
+    const int ka = ia[m.i], kb = ib[m.j];
+    res.matches.emplace_back(ka, kb);
+    sum_err += m.err;
+    const cv::Point2d pa = apply_homography(H, cv::Point2d(a[ka].pt.x, a[ka].pt.y));
+    sum_loc += std::hypot(pa.x - b[kb].pt.x, pa.y - b[kb].pt.y);
+  }
+  res.mean_overlap_error = matched.empty() ? kNaN : sum_err / matched.size();
+  res.localisation_error = matched.empty() ? kNaN : sum_loc / matched.size();
+
+  // ---- point version, in the frame of image B, over the same common part ----
+  std::vector<cv::Point2d> pa_in_b, pb;
+  for (int k : ia) pa_in_b.push_back(apply_homography(H, cv::Point2d(a[k].pt.x, a[k].pt.y)));
+  for (int k : ib) pb.emplace_back(b[k].pt.x, b[k].pt.y);
+  res.point_n_a = static_cast<int>(pa_in_b.size());
+  res.point_n_b = static_cast<int>(pb.size());
+  Grid pgrid(pb, std::max(4.0, 4 * opt.point_tolerance));
+  std::vector<Pair> pc;
+  for (size_t i = 0; i < pa_in_b.size(); ++i)
+    pgrid.query(pa_in_b[i], opt.point_tolerance, [&](int j) {
+      pc.push_back({std::hypot(pa_in_b[i].x - pb[j].x, pa_in_b[i].y - pb[j].y), static_cast<int>(i), j});
+    });
+  const auto pm = greedy_one_to_one(std::move(pc), pa_in_b.size(), pb.size());
+  res.point_correspondences = static_cast<int>(pm.size());
+  const int pmin = std::min(res.point_n_a, res.point_n_b);
+  res.point_repeatability = pmin > 0 ? static_cast<double>(pm.size()) / pmin : kNaN;
+  double sd = 0;
+  for (const auto& m : pm) sd += m.err;
+  res.point_localisation_error = pm.empty() ? kNaN : sd / pm.size();
+  return res;
+}
+
+}  // namespace fb

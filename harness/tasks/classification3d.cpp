@@ -1,0 +1,384 @@
+// The classification3d task: label every polygon of simulated range scans as
+// ground, tree, building, step, car or person, after the MMM seed (Agrawal,
+// Nakazawa, Takemura, ICRA 2009, seed 004). Training scenes and test scenes
+// come from a scanset3d dataset (split by scene seed). Every polygon is
+// described by a Descriptor3D (default: lsh, 0.8 m cube as the paper) over
+// the surface of polygon centroids with their sensor-facing normals. The
+// polygon classifier is trained once; one record for the classifier alone
+// (labels: argmax of P^s) and one per label smoother (e.g. + MRF). Peers
+// ("peers": scene classifiers with features of their own, e.g.
+// cgal.random-forest) are trained and tested on the same scenes, one record
+// each (variant: the peer's label); a peer that throws fails its own record.
+//
+// Metrics (DESIGN.md, Semantic3D's definitions): the confusion matrix c
+// indexed [truth][predicted] over all test polygons; per class
+// precision = c_ii / col_i, recall = c_ii / row_i, IoU = c_ii / (row_i +
+// col_i - c_ii) (null where the denominator is 0); overall accuracy =
+// trace / total; mean IoU over the classes present in the truth or the
+// predictions.
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <optional>
+
+#include "classifiers/scan_classifier.hpp"
+#include "classifiers/scene_classifier.hpp"
+#include "descriptors/descriptor3d.hpp"
+#include "harness/tasks/pairs2d.hpp"
+#include "harness/tasks/task.hpp"
+#include "harness/core/util.hpp"
+
+namespace fb {
+
+namespace {
+
+// Process CPU time (every thread: the stages run in parallel), ms.
+double process_cpu_ms() {
+  std::timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
+}
+struct Clock {
+  Stopwatch sw;
+  double cpu0 = process_cpu_ms();
+  std::pair<double, double> read() const { return {sw.wall_ms(), process_cpu_ms() - cpu0}; }
+};
+using Ms = std::pair<double, double>;  // (wall, cpu)
+json timing_of(const Ms& m) { return timing_json({m.first}, {m.second}); }
+
+class Plan final : public TaskPlan {
+ public:
+  std::string label;
+  ComponentRef dataset_ref, descriptor_ref, classifier_ref;
+  std::vector<ComponentRef> smoothers;
+  std::vector<ComponentRef> peers;  // scene classifiers run side by side
+  std::optional<ComponentRef> objects_ref;
+  std::shared_ptr<ScanDataset> dataset;
+  struct Variant {
+    std::string name;
+    int smoother = -1;  // index into smoothers, -1: argmax of P^s
+    bool objects = false;
+  };
+  std::vector<Variant> variants() const {
+    const std::string base = component_label(descriptor_ref) + "+" + component_label(classifier_ref);
+    std::vector<Variant> v{{base, -1, false}};
+    for (size_t k = 0; k < smoothers.size(); ++k) v.push_back({base + "+" + component_label(smoothers[k]), int(k), false});
+    if (objects_ref)
+      for (size_t k = 0; k < smoothers.size(); ++k)
+        v.push_back({base + "+" + component_label(*objects_ref) + "+" + component_label(smoothers[k]), int(k), true});
+    return v;
+  }
+  const Registry* reg = nullptr;
+
+  size_t case_count() const override { return variants().size() + peers.size(); }
+  void check_data() const override {}
+  Footprint footprint() const override {
+    Footprint f = dataset->footprint();
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
+
+  static ScanFeatures describe(const Descriptor3D& d, const ScanPolygons& p, Ms* ms) {
+    Clock clk;
+    ScanFeatures f = describe_polygons(d, p);
+    const Ms t = clk.read();
+    ms->first += t.first;
+    ms->second += t.second;
+    return f;
+  }
+
+  json record_for(const std::string& variant, json components) const {
+    json rec = new_record("classification3d", label, label + "/" + variant + "/" + dataset_ref.name);
+    rec["components"] = std::move(components);
+    rec["dataset"] = {{"name", dataset_ref.name}, {"params", dataset_ref.params.values()}, {"item", "test"}};
+    rec["transform"] = {{"name", "none"}, {"params", json::object()}, {"level", nullptr}};
+    rec["variant"] = variant;
+    return rec;
+  }
+  json base_record(const Variant& v) const {
+    json rec = record_for(v.name, {{"descriptor", descriptor_ref.to_json()}, {"classifier", classifier_ref.to_json()}});
+    if (v.smoother >= 0) rec["components"]["smoother"] = smoothers[v.smoother].to_json();
+    if (v.objects) rec["components"]["objects"] = objects_ref->to_json();
+    return rec;
+  }
+  json peer_record(size_t k) const { return record_for(component_label(peers[k]), {{"classifier", peers[k].to_json()}}); }
+
+  // Confusion, per-class and overall metrics of labels[k] (one per polygon
+  // of split.test[k]), and the scene/polygon counts.
+  static void score(json& rec, const ScanSplit& split, const std::vector<std::vector<int>>& labels) {
+    std::vector<std::vector<double>> conf(kScanClasses, std::vector<double>(kScanClasses, 0));
+    double train_polys = 0, test_polys = 0;
+    for (const auto& sc : split.train) train_polys += static_cast<double>(sc.polygons.size());
+    for (size_t k = 0; k < split.test.size(); ++k) {
+      test_polys += static_cast<double>(split.test[k].polygons.size());
+      for (size_t i = 0; i < labels[k].size(); ++i) conf[split.test[k].polygons.label[i]][labels[k][i]] += 1;
+    }
+    classification_metrics(rec, conf);
+    set_metric(rec, "train_scenes", static_cast<double>(split.train.size()), "");
+    set_metric(rec, "test_scenes", static_cast<double>(split.test.size()), "");
+    set_metric(rec, "train_polygons", train_polys, "");
+    set_metric(rec, "test_polygons", test_polys, "");
+  }
+
+  // Peer k trained on the training scenes and run on every test scene.
+  json run_peer(size_t k, const ScanSplit& split, const Ms& data_ms, std::uint64_t seed) const {
+    json rec = peer_record(k);
+    try {
+      const auto peer = reg->create<SceneClassifier>(peers[k]);
+      std::vector<const ScanPolygons*> train;
+      for (const auto& sc : split.train) train.push_back(&sc.polygons);
+      Clock clk_train;
+      const auto model = peer->train(train, kScanClasses, mix_seed(seed, "classifier3d:" + peers[k].key()));
+      const Ms train_ms = clk_train.read();
+      std::vector<std::vector<int>> labels;
+      Clock clk_pred;
+      for (const auto& sc : split.test) {
+        labels.push_back(model->predict(sc.polygons));
+        if (labels.back().size() != sc.polygons.size())
+          throw std::logic_error(peers[k].name + ": " + std::to_string(labels.back().size()) + " labels for " +
+                                 std::to_string(sc.polygons.size()) + " polygons");
+        for (int l : labels.back())
+          if (l < 0 || l >= kScanClasses) throw std::logic_error(peers[k].name + ": label " + std::to_string(l) + " out of range");
+      }
+      const Ms predict_ms = clk_pred.read();
+      score(rec, split, labels);
+      set_metric(rec, "features", static_cast<double>(model->features()), "");
+      rec["timing"] = {{"scenes", timing_of(data_ms)},
+                       {"train", timing_of(train_ms)},
+                       {"predict", timing_of(predict_ms)},
+                       {"inference", timing_of(predict_ms)}};
+    } catch (const std::exception& e) {
+      fail_record(rec, e.what());
+    }
+    return rec;
+  }
+
+  std::vector<json> run(const RunSettings& s, Progress& progress) override {
+    const std::vector<Variant> vars = variants();
+    progress.add_total(static_cast<long>(3 + vars.size() + peers.size()));
+    std::vector<json> out, peer_out;
+    try {
+      Clock clk_data;
+      const ScanSplit split = dataset->load(mix_seed(s.seed, "scanset3d:" + dataset_ref.key()));
+      const Ms data_ms = clk_data.read();
+      progress.tick();
+      // Peers first, on their own: a failure of the MMM pipeline below does not fail them.
+      for (size_t k = 0; k < peers.size(); ++k) {
+        peer_out.push_back(run_peer(k, split, data_ms, s.seed));
+        progress.tick();
+      }
+      const auto desc = reg->create<Descriptor3D>(descriptor_ref);
+      Ms describe_train_ms{0, 0}, describe_test_ms{0, 0};
+      std::vector<ScanFeatures> train, test;
+      for (const auto& sc : split.train) train.push_back(describe(*desc, sc.polygons, &describe_train_ms));
+      for (const auto& sc : split.test) test.push_back(describe(*desc, sc.polygons, &describe_test_ms));
+      progress.tick();
+      const auto clf = reg->create<PolygonClassifier>(classifier_ref);
+      Clock clk_train;
+      const auto model = clf->train(train, kScanClasses, mix_seed(s.seed, "classifier3d:" + classifier_ref.key()));
+      const Ms train_ms = clk_train.read();
+      std::vector<cv::Mat> P;
+      Clock clk_pred;
+      for (const auto& f : test) P.push_back(model->predict(f));
+      const Ms predict_ms = clk_pred.read();
+      // Object features (MMM's macro stage), when the task names them.
+      std::unique_ptr<ObjectModel> objects;
+      std::vector<cv::Mat> PO;
+      Ms objects_train{0, 0}, objects_predict{0, 0};
+      size_t segments = 0;
+      if (objects_ref) {
+        Clock ct;
+        objects = reg->create<ObjectClassifier>(*objects_ref)->train(train, kScanClasses);
+        objects_train = ct.read();
+        Clock cp;
+        for (size_t t = 0; t < test.size(); ++t) PO.push_back(objects->predict(test[t], P[t]));
+        objects_predict = cp.read();
+        for (size_t t = 0; t < test.size(); ++t) segments += objects->segments(test[t], P[t]);
+      }
+      progress.tick();
+      auto finish = [&](json& rec, const std::vector<std::vector<int>>& labels, Ms extra_ms, const char* extra_key) {
+        score(rec, split, labels);
+        set_metric(rec, "codebook_entries", static_cast<double>(model->entries()), "");
+        json t = json::object();
+        t["scenes"] = timing_of(data_ms);
+        t["describe_train"] = timing_of(describe_train_ms);
+        t["describe_test"] = timing_of(describe_test_ms);
+        t["train"] = timing_of(train_ms);
+        t["predict"] = timing_of(predict_ms);
+        Ms inference{describe_test_ms.first + predict_ms.first, describe_test_ms.second + predict_ms.second};
+        if (extra_key) {
+          t[extra_key] = timing_of(extra_ms);
+          inference.first += extra_ms.first;
+          inference.second += extra_ms.second;
+        }
+        t["inference"] = timing_of(inference);
+        rec["timing"] = t;
+      };
+      for (const Variant& v : vars) {
+        json rec = base_record(v);
+        if (v.smoother < 0) {
+          std::vector<std::vector<int>> labels;
+          for (const auto& p : P) labels.push_back(argmax_rows(p));
+          finish(rec, labels, Ms{0, 0}, nullptr);
+          out.push_back(rec);
+          progress.tick();
+          continue;
+        }
+        try {
+          const auto sm = reg->create<LabelSmoother>(smoothers[v.smoother]);
+          std::vector<std::vector<int>> labels;
+          double e0 = 0, e1 = 0;
+          size_t unconverged = 0, max_cycles = 0;
+          json energies = json::array();
+          Clock clk;
+          for (size_t t = 0; t < test.size(); ++t) {
+            SmoothResult r = sm->smooth(*test[t].polygons, P[t], v.objects ? &PO[t] : nullptr);
+            e0 += r.energy_initial;
+            e1 += r.energy_final;
+            unconverged += r.converged ? 0 : 1;
+            if (!r.cycle_energies.empty()) max_cycles = std::max(max_cycles, r.cycle_energies.size() - 1);
+            energies.push_back({{"scene", split.test[t].id}, {"cycles", r.cycle_energies}, {"converged", r.converged}});
+            labels.push_back(std::move(r.labels));
+          }
+          finish(rec, labels, clk.read(), "smooth");
+          set_metric(rec, "energy_initial", e0, "");
+          set_metric(rec, "energy_final", e1, "");
+          set_metric(rec, "expansion_cycles", static_cast<double>(max_cycles), "");
+          set_metric(rec, "unconverged_scenes", static_cast<double>(unconverged), "");
+          rec["energies"] = energies;
+          if (v.objects) {
+            rec["timing"]["objects_train"] = timing_of(objects_train);
+            rec["timing"]["objects_predict"] = timing_of(objects_predict);
+            rec["timing"]["inference"] = timing_of({rec["timing"]["inference"]["wall_ms"]["median"].get<double>() + objects_predict.first,
+                                                    rec["timing"]["inference"]["cpu_ms"]["median"].get<double>() + objects_predict.second});
+            set_metric(rec, "object_entries", static_cast<double>(objects->entries()), "");
+            set_metric(rec, "test_segments", static_cast<double>(segments), "");
+          }
+        } catch (const std::exception& e) {
+          fail_record(rec, e.what());
+        }
+        out.push_back(rec);
+        progress.tick();
+      }
+    } catch (const std::exception& e) {
+      out.clear();
+      for (const Variant& v : vars) {
+        json rec = base_record(v);
+        fail_record(rec, e.what());
+        out.push_back(rec);
+      }
+      for (size_t k = peer_out.size(); k < peers.size(); ++k) {
+        json rec = peer_record(k);
+        fail_record(rec, e.what());
+        peer_out.push_back(rec);
+      }
+    }
+    out.insert(out.end(), peer_out.begin(), peer_out.end());
+    return out;
+  }
+};
+
+class Classification3D final : public Task {
+ public:
+  std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet&,
+                                 const Registry& reg) const override {
+    check_task_keys(spec, path, "classification3d",
+                    {"task", "label", "dataset", "descriptor", "classifier", "smoothers", "objects", "peers", "options"});
+    auto plan = std::make_unique<Plan>();
+    plan->reg = &reg;
+    plan->label = spec.value("label", std::string("classification3d"));
+    if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
+    plan->dataset_ref = reg.resolve(spec["dataset"], Kind<ScanDataset>::name, path + ".dataset");
+    plan->dataset = reg.create<ScanDataset>(plan->dataset_ref);
+    plan->descriptor_ref = reg.resolve(
+        spec.value("descriptor", json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}),
+        Kind<Descriptor3D>::name, path + ".descriptor");
+    plan->classifier_ref = reg.resolve(spec.value("classifier", json("knn-codebook")), Kind<PolygonClassifier>::name,
+                                       path + ".classifier");
+    if (reg.find(plan->classifier_ref.name, "classifier3d")->extra.value("role", "") != kRolePolygonClassifier)
+      throw InputError(path + ".classifier", plan->classifier_ref.name + " is not a polygon classifier");
+    if (spec.contains("smoothers")) {
+      plan->smoothers = parse_component_list(spec, "smoothers", Kind<LabelSmoother>::name, path, reg, false);
+      for (size_t k = 0; k < plan->smoothers.size(); ++k)
+        if (reg.find(plan->smoothers[k].name, "classifier3d")->extra.value("role", "") != kRoleLabelSmoother)
+          throw InputError(path + ".smoothers[" + std::to_string(k) + "]",
+                           plan->smoothers[k].name + " is not a label smoother");
+    }
+    if (spec.contains("peers")) {
+      plan->peers = parse_component_list(spec, "peers", Kind<SceneClassifier>::name, path, reg, false);
+      for (size_t k = 0; k < plan->peers.size(); ++k)
+        if (reg.find(plan->peers[k].name, "classifier3d")->extra.value("role", "") != kRoleSceneClassifier)
+          throw InputError(path + ".peers[" + std::to_string(k) + "]", plan->peers[k].name + " is not a scene classifier");
+    }
+    if (spec.contains("objects")) {
+      plan->objects_ref = reg.resolve(spec["objects"], Kind<ObjectClassifier>::name, path + ".objects");
+      if (reg.find(plan->objects_ref->name, "classifier3d")->extra.value("role", "") != kRoleObjectClassifier)
+        throw InputError(path + ".objects", plan->objects_ref->name + " is not an object classifier");
+      if (plan->smoothers.empty()) throw InputError(path + ".objects", "object features need a smoother (\"smoothers\")");
+    }
+    return plan;
+  }
+};
+
+}  // namespace
+
+json classification_metrics(json& rec, const std::vector<std::vector<double>>& c) {
+  const size_t n = c.size();
+  std::vector<double> row(n, 0), col(n, 0);
+  double total = 0, diag = 0;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < n; ++j) {
+      row[i] += c[i][j];
+      col[j] += c[i][j];
+      total += c[i][j];
+      if (i == j) diag += c[i][j];
+    }
+  const double nan = std::nan("");
+  double iou_sum = 0;
+  int iou_n = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const std::string name = scan_class_name(static_cast<int>(i));
+    set_metric(rec, "precision." + name, col[i] > 0 ? c[i][i] / col[i] : nan, "no polygon predicted as " + name);
+    set_metric(rec, "recall." + name, row[i] > 0 ? c[i][i] / row[i] : nan, "no test polygon of class " + name);
+    const double u = row[i] + col[i] - c[i][i];
+    set_metric(rec, "iou." + name, u > 0 ? c[i][i] / u : nan, "class " + name + " neither present nor predicted");
+    set_metric(rec, "polygons." + name, row[i], "");
+    if (u > 0) {
+      iou_sum += c[i][i] / u;
+      ++iou_n;
+    }
+  }
+  set_metric(rec, "overall_accuracy", total > 0 ? diag / total : nan, "no test polygon");
+  set_metric(rec, "mean_iou", iou_n > 0 ? iou_sum / iou_n : nan, "no test polygon");
+  rec["confusion"] = {{"classes", scan_class_names()}, {"matrix", c}};
+  return rec;
+}
+
+void register_classification3d(Registry& r) {
+  ComponentInfo i;
+  i.name = "classification3d";
+  i.doc = "range-scan polygon classification (MMM seed): confusion, per-class precision/recall/IoU, overall accuracy, "
+          "mean IoU; classifier alone vs with each label smoother, and peer scene classifiers on the same scenes";
+  i.origin = "native";
+  json m = {{"overall_accuracy", "higher"}, {"mean_iou", "higher"},       {"train_scenes", "none"},
+            {"test_scenes", "none"},       {"train_polygons", "none"},   {"test_polygons", "none"},
+            {"codebook_entries", "none"},  {"energy_initial", "lower"},  {"energy_final", "lower"},
+            {"expansion_cycles", "none"}, {"unconverged_scenes", "lower"},
+            {"object_entries", "none"},    {"test_segments", "none"},   {"features", "none"}};
+  for (const auto& c : scan_class_names()) {
+    m["precision." + c] = "higher";
+    m["recall." + c] = "higher";
+    m["iou." + c] = "higher";
+    m["polygons." + c] = "none";
+  }
+  i.extra["metrics"] = m;
+  i.extra["summary"] = {{"metrics", json::array({json::array({"overall_accuracy", "OA"}), json::array({"mean_iou", "mIoU"}),
+                                                 json::array({"recall.car", "car rec."})})},
+                        {"timing", "inference"}};
+  i.extra["headline_metrics"] = {"overall_accuracy", "mean_iou"};
+  r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Classification3D>(); });
+}
+
+}  // namespace fb

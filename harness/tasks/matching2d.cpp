@@ -1,0 +1,435 @@
+// The matching2d task: every (detector, descriptor) pair on every image pair,
+// scored as in K. Mikolajczyk and C. Schmid, "A performance evaluation of
+// local descriptors", PAMI 27(10), 2005 (VGG descperf.m):
+//  - ground truth from the homography: region pairs (common part, as in
+//    repeatability2d) with overlap error < 0.5 are correct matches; the
+//    largest one-to-one set of them (a maximum bipartite matching, which the
+//    greedy assignment of repeatability2d approaches from below) is the
+//    number of correspondences, the recall denominator;
+//  - a matching strategy (nearest neighbour, NN distance ratio, distance
+//    threshold, mutual NN) ranks candidate matches; sweeping its threshold
+//    gives recall = #correct / #correspondences against 1 - precision =
+//    #false / #matches, stored as sampled curve points, and its area
+//    (average precision, non-interpolated: the mean precision at each correct
+//    match, over #correspondences);
+//  - matching score = #correct nearest-neighbour matches / min(nA, nB);
+//  - at the strategy's operating point (ratio 0.8, ...) the matches feed
+//    cv::findHomography (RANSAC); the estimate is scored by the mean distance
+//    of the image-A corners mapped by it and by the true homography, and by
+//    success at 1, 3 and 5 px (as HPatches' homography estimation).
+// Recall credits each region of A and of B once (the first correct match in
+// the ranking), so duplicates and the many-to-many distance-threshold strategy
+// cannot count one correspondence twice; precision counts every correct match.
+// The threshold strategy's curve spans distances up to twice its operating
+// threshold (the pairs beyond are never collected).
+#include <opencv2/calib3d.hpp>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <unordered_set>
+
+#include "descriptors/descriptor2d.hpp"
+#include "harness/core/parallel.hpp"
+#include "descriptors/matching.hpp"
+#include "harness/tasks/pairs2d.hpp"
+#include "harness/metrics/repeatability2d.hpp"
+#include "harness/tasks/input_guard.hpp"
+#include "harness/core/timed.hpp"
+#include "harness/core/util.hpp"
+
+namespace fb {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+enum class Strategy { NN, Ratio, Threshold, Mutual };
+
+struct MatchOptions {
+  Strategy strategy = Strategy::Ratio;
+  double ratio = 0.8;
+  double distance_threshold = 0;  // 0: the descriptor's default
+  RepeatabilityOptions gt;        // overlap_threshold 0.5
+  double ransac_threshold = 2.0;
+  int curve_points = 25;
+};
+
+struct ComponentPair {
+  int detector;  // index into Plan::detectors
+  ComponentRef descriptor;
+};
+
+struct Description {
+  Described d;
+  std::vector<double> wall, cpu;
+  std::string error;
+};
+
+struct Candidate {
+  float score;  // lower is better: distance or ratio
+  int i, j;
+  bool correct;
+};
+
+// Size of a maximum one-to-one matching in the bipartite graph of correct
+// region pairs (Kuhn's augmenting paths, started from the greedy assignment).
+// Any set of correct matches that credits each region once is such a
+// matching, so recall = credited / this size never exceeds 1.
+int max_matching(int na, int nb, const RegionPairs& rp) {
+  std::vector<std::vector<int>> adj(na);
+  for (const auto& q : rp.pairs) adj[q.i].push_back(q.j);
+  std::vector<int> match_b(nb, -1), match_a(na, -1);
+  for (const auto& [i, j] : one_to_one(rp)) {
+    match_a[i] = j;
+    match_b[j] = i;
+  }
+  std::vector<int> seen(nb, -1);
+  std::function<bool(int, int)> augment = [&](int i, int stamp) {
+    for (int j : adj[i]) {
+      if (seen[j] == stamp) continue;
+      seen[j] = stamp;
+      if (match_b[j] < 0 || augment(match_b[j], stamp)) {
+        match_b[j] = i;
+        match_a[i] = j;
+        return true;
+      }
+    }
+    return false;
+  };
+  for (int i = 0; i < na; ++i)
+    if (match_a[i] < 0 && !adj[i].empty()) augment(i, i);
+  int n = 0;
+  for (int j = 0; j < nb; ++j) n += match_b[j] >= 0;
+  return n;
+}
+
+cv::Mat rows_of(const cv::Mat& m, const std::vector<int>& idx) {
+  cv::Mat out(static_cast<int>(idx.size()), m.cols, m.type());
+  for (size_t k = 0; k < idx.size(); ++k) m.row(idx[k]).copyTo(out.row(static_cast<int>(k)));
+  return out;
+}
+
+class Plan final : public TaskPlan {
+ public:
+  std::string label;
+  PairSource src;
+  std::vector<ComponentRef> detectors;
+  std::vector<ComponentPair> pairs;
+  MatchOptions opt;
+  const Registry* reg = nullptr;
+
+  size_t case_count() const override { return pairs.size() * src.item_count() * src.pairs_per_item(); }
+  void check_data() const override { src.dataset->check(); }
+  // The items in colour, their gray images and every pair's second image.
+  Footprint footprint() const override {
+    Footprint f = src.dataset->footprint();
+    f.bytes *= (4.0 + static_cast<double>(src.pairs_per_item())) / 3.0;
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
+
+  std::vector<json> run(const RunSettings& s, Progress& progress) override {
+    const PairSet set = build_pairs(src, s, progress);
+    const std::vector<Detection> det = detect_all(detectors, *reg, set, s.repetitions, progress);
+    const size_t n_img = set.n_images(), n_items = set.items.size();
+
+    // Descriptions: one per (component pair, image).
+    std::vector<std::unique_ptr<Descriptor2D>> descs(pairs.size());
+    std::vector<std::string> desc_error(pairs.size());
+    for (size_t c = 0; c < pairs.size(); ++c) {
+      try {
+        descs[c] = reg->create<Descriptor2D>(pairs[c].descriptor);
+      } catch (const std::exception& e) {
+        desc_error[c] = std::string("cannot create descriptor: ") + e.what();
+      }
+    }
+    std::vector<Description> described(pairs.size() * n_img);
+    progress.add_total(static_cast<long>(described.size()));
+    fb::parallel_for(size_t(0), described.size(), [&](size_t k) {
+      const size_t c = k / n_img, im = k % n_img;
+      Description& out = described[k];
+      const Detection& dk = det[pairs[c].detector * n_img + im];
+      if (!descs[c]) {
+        out.error = desc_error[c];
+      } else if (!dk.error.empty()) {
+        out.error = "detector: " + dk.error;
+      } else if (set.image_ok(im)) {
+        try {
+          const InputGuard guard("descriptor " + pairs[c].descriptor.name, set.image(im));
+          out.d = timed_repetitions(s.repetitions, out.wall, out.cpu, [&] { return descs[c]->compute(set.image(im), dk.kps); });
+          guard.check();
+        } catch (const std::exception& e) {
+          out.error = std::string("descriptor: ") + e.what();
+        }
+      }
+      progress.tick();
+    });
+
+    std::vector<json> records(pairs.size() * set.pairs.size());
+    progress.add_total(static_cast<long>(records.size()));
+    fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+      const size_t c = k / set.pairs.size(), pi = k % set.pairs.size();
+      const ImagePair& p = set.pairs[pi];
+      const ImageItem& it = set.items[p.item];
+      const ComponentRef& dref = detectors[pairs[c].detector];
+      const std::string cl = component_label(dref) + "+" + component_label(pairs[c].descriptor);
+      json rec = new_record("matching2d", label, label + "/" + cl + "/" + it.id + "/" + p.id);
+      rec["components"] = {{"detector", dref.to_json()}, {"descriptor", pairs[c].descriptor.to_json()}};
+      describe_pair(rec, src, set, p);
+      const Description& da = described[c * n_img + p.item];
+      const Description& db = described[c * n_img + n_items + pi];
+      if (!p.error.empty()) {
+        fail_record(rec, p.error);
+      } else if (!da.error.empty() || !db.error.empty()) {
+        fail_record(rec, cl + " on " + it.id + (da.error.empty() ? "/" + p.id + ": " + db.error : ": " + da.error));
+      } else {
+        try {
+          evaluate(rec, *descs[c], da, db, set.gray_a[p.item].size(), p.gray_b.size(), p.H, s.repetitions);
+        } catch (const std::exception& e) {
+          fail_record(rec, std::string("evaluation failed: ") + e.what());
+        }
+      }
+      records[k] = std::move(rec);
+      progress.tick();
+    });
+    return records;
+  }
+
+  void evaluate(json& rec, const Descriptor2D& desc, const Description& da, const Description& db, cv::Size sa,
+                cv::Size sb, const cv::Matx33d& H, int reps) const {
+    const DistanceType dt = desc.distance();
+    const RegionPairs rp = region_pairs(da.d.keypoints, db.d.keypoints, H, sa, sb, opt.gt);
+    const int na = static_cast<int>(rp.ia.size()), nb = static_cast<int>(rp.ib.size());
+    const int n_gt = max_matching(na, nb, rp);
+    std::unordered_set<long long> correct;
+    for (const auto& q : rp.pairs) correct.insert(static_cast<long long>(q.i) * nb + q.j);
+    auto is_correct = [&](int i, int j) { return correct.count(static_cast<long long>(i) * nb + j) != 0; };
+    const cv::Mat qa = rows_of(da.d.descriptors, rp.ia), tb = rows_of(db.d.descriptors, rp.ib);
+
+    // Nearest neighbours, timed over the repetitions.
+    Knn2 ab, ba;
+    std::vector<double> mw, mc;
+    timed_repetitions(reps, mw, mc, [&] {
+      ab = knn2(qa, tb, dt);
+      if (opt.strategy == Strategy::Mutual) ba = knn2(tb, qa, dt);
+    });
+    // Correct nearest-neighbour matches, each B region credited once.
+    int nn_correct = 0;
+    {
+      std::vector<char> used(nb, 0);
+      for (int i = 0; i < na; ++i) {
+        const int j = ab.nn1[i];
+        if (j >= 0 && !used[j] && is_correct(i, j)) {
+          used[j] = 1;
+          ++nn_correct;
+        }
+      }
+    }
+
+    // Candidates ranked by the strategy's swept value; the operating point.
+    std::vector<Candidate> cand;
+    double op = 0;  // operating threshold on score (accept score < op, or all for nn/mutual)
+    const double thr = opt.distance_threshold > 0 ? opt.distance_threshold : desc.default_threshold();
+    switch (opt.strategy) {
+      case Strategy::NN:
+      case Strategy::Mutual:
+        for (int i = 0; i < na; ++i) {
+          const int j = ab.nn1[i];
+          if (j < 0) continue;
+          if (opt.strategy == Strategy::Mutual && ba.nn1[j] != i) continue;
+          cand.push_back({ab.d1[i], i, j, is_correct(i, j)});
+        }
+        op = std::numeric_limits<double>::infinity();
+        break;
+      case Strategy::Ratio:
+        for (int i = 0; i < na; ++i) {
+          const int j = ab.nn1[i];
+          if (j < 0) continue;
+          const float r = std::isinf(ab.d2[i]) ? 0.f : (ab.d2[i] > 0 ? ab.d1[i] / ab.d2[i] : 1.f);
+          cand.push_back({r, i, j, is_correct(i, j)});
+        }
+        op = opt.ratio;
+        break;
+      case Strategy::Threshold:
+        for_pairs_below(qa, tb, dt, static_cast<float>(2 * thr),
+                        [&](int i, int j, float d) { cand.push_back({d, i, j, is_correct(i, j)}); });
+        op = thr;
+        break;
+    }
+    std::sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) {
+      return std::tie(x.score, x.i, x.j) < std::tie(y.score, y.i, y.j);
+    });
+
+    // Curve and average precision over the ranking. Precision counts every
+    // correct match; recall credits each region (of A and of B) once, so
+    // duplicate keypoints (SIFT's several orientations at one point) cannot
+    // push it past the one-to-one correspondences.
+    const int K = static_cast<int>(cand.size());
+    std::vector<int> correct_at(K + 1, 0), credit_at(K + 1, 0);
+    {
+      std::vector<char> used_a(na, 0), used_b(nb, 0);
+      for (int k = 0; k < K; ++k) {
+        const Candidate& m = cand[k];
+        const bool credit = m.correct && !used_a[m.i] && !used_b[m.j];
+        if (credit) used_a[m.i] = used_b[m.j] = 1;
+        correct_at[k + 1] = correct_at[k] + (m.correct ? 1 : 0);
+        credit_at[k + 1] = credit_at[k] + (credit ? 1 : 0);
+      }
+    }
+    double ap = 0;
+    for (int k = 1; k <= K; ++k)
+      if (credit_at[k] > credit_at[k - 1]) ap += static_cast<double>(correct_at[k]) / k;
+    std::vector<double> rec_v, fp_v, thr_v;
+    if (K > 0 && n_gt > 0) {
+      const int P = std::max(2, opt.curve_points);
+      for (int s = 1; s <= P; ++s) {
+        const int k = std::max(1, static_cast<int>(std::lround(static_cast<double>(K) * s / P)));
+        rec_v.push_back(static_cast<double>(credit_at[k]) / n_gt);
+        fp_v.push_back(1.0 - static_cast<double>(correct_at[k]) / k);
+        thr_v.push_back(cand[k - 1].score);
+      }
+    }
+    // Operating point.
+    std::vector<cv::Point2f> pa, pb;
+    int op_matches = 0;
+    for (const auto& m : cand) {
+      if (!(m.score < op)) break;
+      ++op_matches;
+      pa.push_back(da.d.keypoints[rp.ia[m.i]].pt);
+      pb.push_back(db.d.keypoints[rp.ib[m.j]].pt);
+    }
+    const int op_correct = correct_at[op_matches], op_credit = credit_at[op_matches];
+
+    const char* no_gt = "no ground-truth correspondence";
+    set_metric(rec, "n_a", static_cast<double>(da.d.keypoints.size()), "");
+    set_metric(rec, "n_b", static_cast<double>(db.d.keypoints.size()), "");
+    set_metric(rec, "rejected_a", da.d.rejected_border + da.d.rejected_flat, "");
+    set_metric(rec, "rejected_flat_a", da.d.rejected_flat, "");
+    set_metric(rec, "n_a_common", na, "");
+    set_metric(rec, "n_b_common", nb, "");
+    set_metric(rec, "correspondences", n_gt, "");
+    set_metric(rec, "matching_score", std::min(na, nb) > 0 ? static_cast<double>(nn_correct) / std::min(na, nb) : kNaN,
+               "no region in the common part of one image");
+    set_metric(rec, "average_precision", n_gt > 0 ? ap / n_gt : kNaN, no_gt);
+    set_metric(rec, "matches", op_matches, "");
+    set_metric(rec, "correct_matches", op_correct, "");
+    set_metric(rec, "precision", op_matches > 0 ? static_cast<double>(op_correct) / op_matches : kNaN, "no match");
+    set_metric(rec, "recall", n_gt > 0 ? static_cast<double>(op_credit) / n_gt : kNaN, no_gt);
+
+    // Homography from the operating-point matches.
+    double inlier_ratio = kNaN, corner_err = kNaN;
+    std::string why = "fewer than 4 matches";
+    if (pa.size() >= 4) {
+      cv::Mat mask;
+      const cv::Mat He = cv::findHomography(pa, pb, cv::RANSAC, opt.ransac_threshold, mask, 2000, 0.995);
+      if (He.empty()) {
+        why = "findHomography found no model";
+      } else {
+        inlier_ratio = static_cast<double>(cv::countNonZero(mask)) / pa.size();
+        cv::Matx33d E;
+        He.convertTo(cv::Mat(3, 3, CV_64F, E.val), CV_64F);
+        double sum = 0;
+        for (const cv::Point2d q : {cv::Point2d(0, 0), cv::Point2d(sa.width - 1, 0),
+                                    cv::Point2d(sa.width - 1, sa.height - 1), cv::Point2d(0, sa.height - 1)}) {
+          const cv::Vec3d t = H * cv::Vec3d(q.x, q.y, 1), e = E * cv::Vec3d(q.x, q.y, 1);
+          sum += std::hypot(t[0] / t[2] - e[0] / e[2], t[1] / t[2] - e[1] / e[2]);
+        }
+        corner_err = sum / 4;
+        if (!std::isfinite(corner_err)) why = "estimated homography maps a corner to infinity";
+      }
+    }
+    set_metric(rec, "homography_inlier_ratio", inlier_ratio, why);
+    set_metric(rec, "homography_corner_error_px", corner_err, why);
+    for (double px : {1.0, 3.0, 5.0})
+      set_metric(rec, "homography_success_" + std::to_string(static_cast<int>(px)) + "px",
+                 std::isfinite(corner_err) && corner_err <= px ? 1.0 : 0.0, "");
+
+    rec["curves"] = {{"recall_vs_1-precision",
+                      {{"x", fp_v}, {"y", rec_v}, {"threshold", thr_v}, {"x_label", "1 - precision"},
+                       {"y_label", "recall"}}}};
+    json timing = json::object();
+    timing["describe_a"] = timing_json(da.wall, da.cpu);
+    if (!da.d.keypoints.empty()) timing["describe_a"]["us_per_keypoint"] = 1e3 * median(da.wall) / da.d.keypoints.size();
+    timing["describe_b"] = timing_json(db.wall, db.cpu);
+    if (!db.d.keypoints.empty()) timing["describe_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.d.keypoints.size();
+    timing["match"] = timing_json(mw, mc);
+    // Input sizes for timing-versus-size plots (REPORT_FORMAT.md: timing).
+    timing["describe_a"]["input_size"] = da.d.keypoints.size();
+    timing["describe_b"]["input_size"] = db.d.keypoints.size();
+    timing["describe_a"]["input_unit"] = timing["describe_b"]["input_unit"] = "keypoints";
+    timing["match"]["input_size"] = static_cast<double>(na) * nb;
+    timing["match"]["input_unit"] = "descriptor pairs";
+    rec["timing"] = timing;
+  }
+};
+
+class Matching2D final : public Task {
+ public:
+  std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet& o,
+                                 const Registry& reg) const override {
+    check_task_keys(spec, path, "matching2d",
+                    {"task", "label", "detectors", "descriptors", "pairs", "dataset", "transforms", "options"});
+    auto plan = std::make_unique<Plan>();
+    plan->reg = &reg;
+    plan->label = spec.value("label", std::string("matching2d"));
+    const std::string st = o.get_string("strategy");
+    plan->opt.strategy = st == "nn" ? Strategy::NN : st == "ratio" ? Strategy::Ratio
+                         : st == "threshold" ? Strategy::Threshold : Strategy::Mutual;
+    plan->opt.ratio = o.get_double("ratio");
+    plan->opt.distance_threshold = o.get_double("distance_threshold");
+    plan->opt.gt.overlap_threshold = o.get_double("overlap_threshold");
+    plan->opt.gt.magnification = o.get_double("magnification");
+    plan->opt.ransac_threshold = o.get_double("ransac_threshold");
+    plan->opt.curve_points = o.get_int("curve_points");
+
+    DetectorDescriptorPairs dp =
+        parse_detector_descriptor_pairs(spec, path, Kind<Detector2D>::name, Kind<Descriptor2D>::name, reg);
+    plan->detectors = std::move(dp.detectors);
+    for (auto& q : dp.pairs) plan->pairs.push_back({q.detector, std::move(q.descriptor)});
+    plan->src = parse_pair_source(spec, path, reg);
+    return plan;
+  }
+};
+
+}  // namespace
+
+void register_matching2d(Registry& r) {
+  ComponentInfo i;
+  i.name = "matching2d";
+  i.doc = "descriptor matching under homographies: recall vs 1-precision, AP, matching score, RANSAC homography";
+  i.origin = "native";
+  i.params.add_enum("strategy", "ratio", {"nn", "ratio", "threshold", "mutual"},
+                    "nn: nearest neighbour; ratio: NN distance ratio; threshold: every pair below a distance; "
+                    "mutual: mutual nearest neighbours")
+      .add_double("ratio", 0.8, 0.05, 1.0, "operating point of the ratio strategy (d1/d2 below this)")
+      .add_double("distance_threshold", 0.0, 0.0, std::nullopt,
+                  "operating point of the threshold strategy (0: the descriptor's declared default)")
+      .add_double("overlap_threshold", 0.5, 0.01, 1.0, "ground truth: region pairs with overlap error below this")
+      .add_double("magnification", 1.0, 0.05, 20.0, "ground-truth region radius = magnification * size / 2")
+      .add_double("ransac_threshold", 2.0, 0.1, 50.0, "cv::findHomography RANSAC reprojection threshold (px)")
+      .add_int("curve_points", 25, 2, 1000, "points stored per recall / 1-precision curve");
+  i.check = [](const ParamSet& p, const std::string& path) {
+    const std::string s = p.get_string("strategy");
+    if (s != "ratio" && p.given("ratio")) throw InputError(path + ".ratio", "'ratio' only applies with strategy \"ratio\"");
+    if (s != "threshold" && p.given("distance_threshold"))
+      throw InputError(path + ".distance_threshold", "'distance_threshold' only applies with strategy \"threshold\"");
+  };
+  i.extra["metrics"] = {{"matching_score", "higher"}, {"average_precision", "higher"}, {"precision", "higher"},
+                        {"recall", "higher"}, {"correct_matches", "higher"}, {"homography_inlier_ratio", "higher"},
+                        {"homography_corner_error_px", "lower"}, {"homography_success_1px", "higher"},
+                        {"homography_success_3px", "higher"}, {"homography_success_5px", "higher"},
+                        {"correspondences", "none"}, {"matches", "none"}, {"n_a", "none"}, {"n_b", "none"},
+                        {"n_a_common", "none"}, {"n_b_common", "none"}, {"rejected_a", "none"},
+                        {"rejected_flat_a", "none"}};
+  // Summary columns (metric, header), in order; an array of arrays, not an object.
+  i.extra["summary"] = {{"metrics", json::array({json::array({"matching_score", "m.score"}),
+                                                 json::array({"average_precision", "AP"}),
+                                                 json::array({"recall", "recall"}), json::array({"precision", "precision"}),
+                                                 json::array({"homography_success_3px", "H@3px"})})},
+                        {"timing", "describe_b"}};
+  i.extra["headline_metrics"] = {"matching_score", "average_precision"};
+  r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Matching2D>(); });
+}
+
+}  // namespace fb

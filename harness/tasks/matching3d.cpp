@@ -1,0 +1,257 @@
+// The matching3d task: local 3D descriptors at keypoints, computed with the
+// whole cloud as search surface (PCL features tutorial, seed 000). For every
+// valid scene keypoint, the nearest valid model descriptor is its match; the
+// match is correct when the ground-truth motion puts the two keypoints within
+// epsilon mesh resolutions. Sweeping the nearest-neighbour distance ratio gives
+// precision and recall (recall over the scene keypoints that have a model
+// keypoint within epsilon) and the area under that curve; the feature-match
+// recall of 3DMatch (A. Zeng et al., CVPR 2017; Deng et al., PPFNet, CVPR 2018)
+// counts a pair as registered when the inlier ratio of all nearest-neighbour
+// matches exceeds tau2 = 5% (tau1 = epsilon); its mean over cases is the FMR.
+// Invalid descriptors (NaN normals, empty neighbourhoods) are excluded and
+// counted.
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "descriptors/matching.hpp"
+#include "harness/core/parallel.hpp"
+#include "harness/tasks/pairs3d.hpp"
+#include "harness/tasks/input_guard.hpp"
+#include "harness/core/timed.hpp"
+#include "harness/core/util.hpp"
+
+namespace fb {
+namespace {
+
+struct Described {
+  std::vector<int> kps;  // keypoint indices (into the cloud) with a valid descriptor
+  cv::Mat desc;          // their descriptors
+  int invalid = 0, detected = 0;
+  std::vector<double> det_wall, det_cpu, wall, cpu;
+  std::string error;
+};
+
+struct Pair3 {
+  int detector;
+  ComponentRef descriptor;
+};
+
+class Plan final : public TaskPlan {
+ public:
+  std::string label;
+  CloudSource src;
+  std::vector<ComponentRef> detectors;
+  std::vector<Pair3> pairs;
+  double epsilon = 2.0, tau2 = 0.05;
+  int curve_points = 25;
+  const Registry* reg = nullptr;
+
+  size_t case_count() const override { return pairs.size() * src.dataset->count() * src.pairs_per_item(); }
+  void check_data() const override { src.dataset->check(); }
+  // The models and every scene (each a transformed copy of its model).
+  Footprint footprint() const override {
+    Footprint f = src.dataset->footprint();
+    f.bytes *= 1.0 + static_cast<double>(src.pairs_per_item());
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
+
+  std::vector<json> run(const RunSettings& s, Progress& progress) override {
+    const CloudSet set = build_cloud_pairs(src, s, progress);
+    const size_t nm = set.models.size(), n_img = nm + set.pairs.size();
+    std::vector<std::unique_ptr<Keypoint3D>> dets;
+    for (const auto& d : detectors) dets.push_back(reg->create<Keypoint3D>(d));
+    std::vector<std::unique_ptr<Descriptor3D>> descs;
+    for (const auto& p : pairs) descs.push_back(reg->create<Descriptor3D>(p.descriptor));
+    // Detection once per (detector, cloud); description per (pair, cloud).
+    const std::vector<Detection3D> det = detect_all_3d(dets, set, s.repetitions, progress);
+    progress.add_total(static_cast<long>(pairs.size() * n_img));
+    std::vector<Described> described(pairs.size() * n_img);
+    fb::parallel_for(size_t(0), described.size(), [&](size_t k) {
+      const size_t c = k / n_img, im = k % n_img;
+      Described& out = described[k];
+      const Detection3D& dk = det[pairs[c].detector * n_img + im];
+      const Cloud* cl = set.cloud(im);
+      if (!dk.error.empty()) {
+        out.error = "detector: " + dk.error;
+      } else if (cl) {
+        try {
+          const InputGuard guard("3D descriptor " + pairs[c].descriptor.name, *cl);
+          Described3D d = timed_repetitions(s.repetitions, out.wall, out.cpu,
+                                            [&] { return descs[c]->compute(*cl, dk.kps, set.mesh_resolution(im)); });
+          guard.check();
+          out.detected = static_cast<int>(dk.kps.size());
+          std::vector<int> rows;
+          for (size_t i = 0; i < dk.kps.size(); ++i) {
+            if (d.valid[i]) {
+              out.kps.push_back(dk.kps[i]);
+              rows.push_back(static_cast<int>(i));
+            } else {
+              ++out.invalid;
+            }
+          }
+          out.desc.create(static_cast<int>(rows.size()), d.descriptors.cols, CV_32F);
+          for (size_t i = 0; i < rows.size(); ++i) d.descriptors.row(rows[i]).copyTo(out.desc.row(static_cast<int>(i)));
+          out.det_wall = dk.wall;
+          out.det_cpu = dk.cpu;
+        } catch (const std::exception& e) {
+          out.error = std::string("descriptor: ") + e.what();
+        }
+      }
+      progress.tick();
+    });
+
+    std::vector<json> records(pairs.size() * set.pairs.size());
+    progress.add_total(static_cast<long>(records.size()));
+    fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+      const size_t c = k / set.pairs.size(), pi = k % set.pairs.size();
+      const CloudPair& p = set.pairs[pi];
+      const ModelCloud& m = set.models[p.item];
+      const std::string cl = component_label(detectors[pairs[c].detector]) + "+" + component_label(pairs[c].descriptor);
+      json rec = new_record("matching3d", label, label + "/" + cl + "/" + m.item.id + "/" + p.id);
+      rec["components"] = {{"detector", detectors[pairs[c].detector].to_json()},
+                           {"descriptor", pairs[c].descriptor.to_json()},
+                           {"normals", src.normals_ref.to_json()}};
+      describe_cloud_pair(rec, src, set, p);
+      const Described& da = described[c * n_img + p.item];
+      const Described& db = described[c * n_img + nm + pi];
+      const std::string err = !m.error.empty() ? m.error : !p.error.empty() ? p.error
+                              : !da.error.empty() ? "on the model: " + da.error
+                              : !db.error.empty() ? "on the scene: " + db.error : "";
+      if (!err.empty()) {
+        fail_record(rec, err);
+      } else {
+        evaluate(rec, m, p, da, db, s.repetitions);
+      }
+      records[k] = std::move(rec);
+      progress.tick();
+    });
+    return records;
+  }
+
+  void evaluate(json& rec, const ModelCloud& m, const CloudPair& p, const Described& da, const Described& db, int reps) const {
+    const double mr = m.item.mesh_resolution;
+    const Eigen::Matrix3f R = p.scene.T.topLeftCorner<3, 3>();
+    const Eigen::Vector3f t = p.scene.T.topRightCorner<3, 1>();
+    std::vector<Eigen::Vector3f> model_in_scene;
+    for (int i : da.kps) model_in_scene.push_back(R * m.item.cloud.points[i] + t);
+    // Scene keypoints that could be matched: a model keypoint within epsilon.
+    int possible = 0;
+    if (!model_in_scene.empty()) {
+      KdTree3 tree(model_in_scene);
+      for (int j : db.kps) {
+        const auto nn = tree.knn(p.scene.cloud.points[j], 1);
+        if (!nn.empty() && std::sqrt(nn[0].second) < epsilon * mr) ++possible;
+      }
+    }
+    Knn2 knn;
+    std::vector<double> mw, mc;
+    timed_repetitions(reps, mw, mc, [&] { knn = knn2(db.desc, da.desc, DistanceType::L2); });
+    struct M {
+      float ratio;
+      int j;
+      bool correct;
+    };
+    std::vector<M> ms;
+    int nn_correct = 0;
+    for (int j = 0; j < db.desc.rows; ++j) {
+      const int i = knn.nn1[j];
+      if (i < 0) continue;
+      const bool ok = (model_in_scene[i] - p.scene.cloud.points[db.kps[j]]).norm() < epsilon * mr;
+      nn_correct += ok;
+      const float ratio = std::isinf(knn.d2[j]) ? 0.f : (knn.d2[j] > 0 ? knn.d1[j] / knn.d2[j] : 1.f);
+      ms.push_back({ratio, j, ok});
+    }
+    std::sort(ms.begin(), ms.end(), [](const M& a, const M& b) { return std::tie(a.ratio, a.j) < std::tie(b.ratio, b.j); });
+    double ap = 0;
+    int cum = 0;
+    std::vector<double> xs, ys, th;
+    const int K = static_cast<int>(ms.size());
+    std::vector<int> cum_at(K + 1, 0);
+    for (int k = 0; k < K; ++k) {
+      if (ms[k].correct) {
+        ++cum;
+        ap += static_cast<double>(cum) / (k + 1);
+      }
+      cum_at[k + 1] = cum;
+    }
+    if (K > 0 && possible > 0)
+      for (int s = 1; s <= curve_points; ++s) {
+        const int k = std::max(1, static_cast<int>(std::lround(static_cast<double>(K) * s / curve_points)));
+        xs.push_back(1.0 - static_cast<double>(cum_at[k]) / k);
+        ys.push_back(std::min(1.0, static_cast<double>(cum_at[k]) / possible));
+        th.push_back(ms[k - 1].ratio);
+      }
+    const double inlier_ratio = K > 0 ? static_cast<double>(nn_correct) / K : std::nan("");
+    set_metric(rec, "model_keypoints", da.detected, "");
+    set_metric(rec, "scene_keypoints", db.detected, "");
+    set_metric(rec, "invalid_descriptors", da.invalid + db.invalid, "");
+    set_metric(rec, "possible_matches", possible, "");
+    set_metric(rec, "matches", K, "");
+    set_metric(rec, "correct_matches", nn_correct, "");
+    set_metric(rec, "inlier_ratio", inlier_ratio, "no valid scene descriptor");
+    set_metric(rec, "precision_recall_auc", possible > 0 ? std::min(1.0, ap / possible) : std::nan(""),
+               "no scene keypoint has a model keypoint within epsilon");
+    set_metric(rec, "feature_match_recall", std::isfinite(inlier_ratio) && inlier_ratio > tau2 ? 1.0 : 0.0, "");
+    set_normal_metrics(rec, "scene_", p.normal_error, p.normal_error.compared > 0);
+    rec["curves"] = {{"recall_vs_1-precision", {{"x", xs}, {"y", ys}, {"threshold", th}, {"x_label", "1 - precision"},
+                                                {"y_label", "recall"}}}};
+    json timing = json::object();
+    timing["detect_scene"] = timing_json(db.det_wall, db.det_cpu);
+    timing["describe_model"] = timing_json(da.wall, da.cpu);
+    timing["describe_scene"] = timing_json(db.wall, db.cpu);
+    if (db.detected > 0) timing["describe_scene"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.detected;
+    timing["describe_scene"]["input_size"] = db.detected;
+    timing["describe_scene"]["input_unit"] = "keypoints";
+    timing["match"] = timing_json(mw, mc);
+    rec["timing"] = timing;
+  }
+};
+
+class Matching3D final : public Task {
+ public:
+  std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet& o,
+                                 const Registry& reg) const override {
+    check_task_keys(spec, path, "matching3d",
+                    {"task", "label", "detectors", "descriptors", "pairs", "dataset", "transforms", "normals", "options"});
+    auto plan = std::make_unique<Plan>();
+    plan->reg = &reg;
+    plan->label = spec.value("label", std::string("matching3d"));
+    plan->epsilon = o.get_double("epsilon");
+    plan->tau2 = o.get_double("tau2");
+    plan->curve_points = o.get_int("curve_points");
+    DetectorDescriptorPairs dp =
+        parse_detector_descriptor_pairs(spec, path, Kind<Keypoint3D>::name, Kind<Descriptor3D>::name, reg);
+    plan->detectors = std::move(dp.detectors);
+    for (auto& q : dp.pairs) plan->pairs.push_back({q.detector, std::move(q.descriptor)});
+    plan->src = parse_cloud_source(spec, path, reg, true);
+    return plan;
+  }
+};
+
+}  // namespace
+
+void register_matching3d(Registry& r) {
+  ComponentInfo i;
+  i.name = "matching3d";
+  i.doc = "3D descriptor matching at keypoints: precision/recall by NN distance ratio, AUC, feature-match recall";
+  i.origin = "native";
+  i.params.add_double("epsilon", 2.0, 0.1, 50.0, "a match is correct within this distance (mesh resolutions); tau1 of 3DMatch")
+      .add_double("tau2", 0.05, 0.0, 1.0, "feature-match recall: inlier ratio needed")
+      .add_int("curve_points", 25, 2, 1000, "points stored per curve");
+  i.extra["metrics"] = {{"precision_recall_auc", "higher"}, {"inlier_ratio", "higher"}, {"feature_match_recall", "higher"},
+                        {"correct_matches", "higher"}, {"scene_normal_error_mean_deg", "lower"},
+                        {"scene_normal_error_p95_deg", "lower"}, {"model_keypoints", "none"}, {"scene_keypoints", "none"},
+                        {"invalid_descriptors", "none"}, {"possible_matches", "none"}, {"matches", "none"}};
+  i.extra["summary"] = {{"metrics", json::array({json::array({"precision_recall_auc", "AUC"}),
+                                                 json::array({"inlier_ratio", "inliers"}),
+                                                 json::array({"feature_match_recall", "FMR"})})},
+                        {"timing", "describe_scene"}};
+  i.extra["headline_metrics"] = {"precision_recall_auc", "feature_match_recall"};
+  r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Matching3D>(); });
+}
+
+}  // namespace fb

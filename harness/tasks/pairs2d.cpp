@@ -1,0 +1,265 @@
+#include "harness/tasks/pairs2d.hpp"
+
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include <set>
+#include <sstream>
+
+#include "harness/core/parallel.hpp"
+#include "harness/tasks/input_guard.hpp"
+#include "harness/core/timed.hpp"
+#include "harness/core/util.hpp"
+
+namespace fb {
+
+std::string level_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+cv::Mat to_gray(const cv::Mat& img) {
+  if (img.channels() == 1) return img;
+  cv::Mat g;
+  cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+size_t PairSource::pairs_per_item() const {
+  size_t n = dataset->has_pairs() ? 1 : 0;
+  for (const auto& t : transforms) n += t.levels.size();
+  return n;
+}
+
+void check_task_keys(const json& spec, const std::string& path, const std::string& task,
+                     const std::vector<std::string>& allowed) {
+  for (auto it = spec.begin(); it != spec.end(); ++it)
+    if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end()) {
+      std::string msg = "unknown key '" + it.key() + "' in a " + task + " task";
+      auto near = closest_names(it.key(), allowed);
+      if (!near.empty()) msg += " (closest: " + near[0] + ")";
+      throw InputError(path + "." + it.key(), msg);
+    }
+}
+
+std::vector<ComponentRef> parse_component_list(const json& spec, const std::string& key, const std::string& kind,
+                                               const std::string& path, const Registry& reg, bool required) {
+  std::vector<ComponentRef> out;
+  if (!spec.contains(key)) {
+    if (required) throw InputError(path, "missing \"" + key + "\"");
+    return out;
+  }
+  const json& ds = spec[key];
+  if (!ds.is_array() || ds.empty()) throw InputError(path + "." + key, "expected a non-empty array of " + kind + "s");
+  std::set<std::string> seen;
+  for (size_t i = 0; i < ds.size(); ++i) {
+    const std::string p = path + "." + key + "[" + std::to_string(i) + "]";
+    ComponentRef ref = reg.resolve(ds[i], kind, p);
+    if (!seen.insert(ref.key()).second) throw InputError(p, kind + " " + component_label(ref) + " is listed twice");
+    out.push_back(std::move(ref));
+  }
+  return out;
+}
+
+std::vector<ParsedTransform> parse_transform_list(const json& spec, const std::string& path, const std::string& kind,
+                                                  const Registry& reg) {
+  std::vector<ParsedTransform> out;
+  const json ts = spec.value("transforms", json::array());
+  if (!ts.is_array()) throw InputError(path + ".transforms", "expected an array of transforms");
+  std::set<std::string> seen_transforms;
+  for (size_t i = 0; i < ts.size(); ++i) {
+    const std::string p = path + ".transforms[" + std::to_string(i) + "]";
+    const json& t = ts[i];
+    if (!t.is_object()) throw InputError(p, "expected {\"name\": ..., \"levels\": [...], \"params\": {...}}");
+    json ref_json = json::object();
+    for (auto it = t.begin(); it != t.end(); ++it) {
+      if (it.key() == "name" || it.key() == "params") ref_json[it.key()] = it.value();
+      else if (it.key() != "levels")
+        throw InputError(p + "." + it.key(), "unknown key '" + it.key() + "' (a transform takes name, params, levels)");
+    }
+    ParsedTransform pt;
+    pt.ref = reg.resolve(ref_json, kind, p);
+    pt.level = level_spec(*reg.find(pt.ref.name, kind));
+    if (!t.contains("levels")) throw InputError(p, "missing \"levels\"");
+    const json& lv = t["levels"];
+    if (!lv.is_array() || lv.empty()) throw InputError(p + ".levels", "expected a non-empty array of numbers");
+    // Every level multiplies the cases; more than this is a generated list gone wrong.
+    constexpr size_t kMaxLevels = 1000;
+    if (lv.size() > kMaxLevels)
+      throw InputError(p + ".levels", std::to_string(lv.size()) + " levels; at most " + std::to_string(kMaxLevels) +
+                                          " per transform");
+    std::set<double> seen_levels;  // -0 and 0 count as the same level, as == has it
+    for (size_t k = 0; k < lv.size(); ++k) {
+      const std::string lp = p + ".levels[" + std::to_string(k) + "]";
+      if (!lv[k].is_number()) throw InputError(lp, "expected a number, got " + lv[k].dump());
+      const double v = lv[k].get<double>();
+      if (v < pt.level.min || v > pt.level.max)
+        throw InputError(lp, "level " + lv[k].dump() + " out of range [" + level_text(pt.level.min) + ", " +
+                                 level_text(pt.level.max) + "] " + pt.level.unit + " of " + pt.ref.name);
+      if (!seen_levels.insert(v).second) throw InputError(lp, "level " + lv[k].dump() + " is listed twice");
+      pt.levels.push_back(v);
+    }
+    if (!seen_transforms.insert(pt.ref.key()).second)
+      throw InputError(p, "transform " + component_label(pt.ref) + " is listed twice (merge the levels)");
+    out.push_back(std::move(pt));
+  }
+  return out;
+}
+
+DetectorDescriptorPairs parse_detector_descriptor_pairs(const json& spec, const std::string& path,
+                                                        const std::string& detector_kind,
+                                                        const std::string& descriptor_kind, const Registry& reg) {
+  DetectorDescriptorPairs out;
+  auto detector_index = [&](const ComponentRef& d) {
+    for (size_t i = 0; i < out.detectors.size(); ++i)
+      if (out.detectors[i].key() == d.key()) return static_cast<int>(i);
+    out.detectors.push_back(d);
+    return static_cast<int>(out.detectors.size() - 1);
+  };
+  std::set<std::string> seen;
+  auto add_pair = [&](const ComponentRef& d, const ComponentRef& e, const std::string& where) {
+    if (!seen.insert(d.key() + "+" + e.key()).second)
+      throw InputError(where, "pair " + component_label(d) + " + " + component_label(e) + " is listed twice");
+    out.pairs.push_back({detector_index(d), e});
+  };
+  const auto dets = parse_component_list(spec, "detectors", detector_kind, path, reg, false);
+  const auto descs = parse_component_list(spec, "descriptors", descriptor_kind, path, reg, false);
+  if (dets.empty() != descs.empty())
+    throw InputError(path + (dets.empty() ? ".detectors" : ".descriptors"),
+                     "\"detectors\" and \"descriptors\" go together (every detector with every descriptor)");
+  for (const auto& d : dets)
+    for (const auto& e : descs) add_pair(d, e, path + ".descriptors");
+  if (spec.contains("pairs")) {
+    const json& ps = spec["pairs"];
+    if (!ps.is_array() || ps.empty())
+      throw InputError(path + ".pairs", "expected a non-empty array of {\"detector\", \"descriptor\"}");
+    for (size_t i = 0; i < ps.size(); ++i) {
+      const std::string p = path + ".pairs[" + std::to_string(i) + "]";
+      if (!ps[i].is_object() || !ps[i].contains("detector") || !ps[i].contains("descriptor") || ps[i].size() != 2)
+        throw InputError(p, "expected {\"detector\": ..., \"descriptor\": ...}");
+      add_pair(reg.resolve(ps[i]["detector"], detector_kind, p + ".detector"),
+               reg.resolve(ps[i]["descriptor"], descriptor_kind, p + ".descriptor"), p);
+    }
+  }
+  if (out.pairs.empty())
+    throw InputError(path, "no (detector, descriptor) pair: give \"detectors\" and \"descriptors\", or \"pairs\"");
+  return out;
+}
+
+PairSource parse_pair_source(const json& spec, const std::string& path, const Registry& reg) {
+  PairSource src;
+  if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
+  src.dataset_ref = reg.resolve(spec["dataset"], Kind<ImageDataset>::name, path + ".dataset");
+  src.dataset = reg.create<ImageDataset>(src.dataset_ref);
+  for (auto& t : parse_transform_list(spec, path, Kind<Transform2D>::name, reg)) {
+    TransformSpec tspec;
+    tspec.ref = std::move(t.ref);
+    tspec.level = t.level;
+    tspec.levels = std::move(t.levels);
+    tspec.impl = reg.create<Transform2D>(tspec.ref);
+    src.transforms.push_back(std::move(tspec));
+  }
+  if (src.pairs_per_item() == 0)
+    throw InputError(path + ".transforms", "no transform given and dataset " + src.dataset_ref.name +
+                                               " has no real pairs: the task would have no case");
+  return src;
+}
+
+PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progress) {
+  PairSet set;
+  set.items = src.dataset->load(mix_seed(s.seed, "dataset:" + src.dataset_ref.key()));
+  set.gray_a.resize(set.items.size());
+  for (size_t i = 0; i < set.items.size(); ++i) {
+    if (set.items[i].pair) {
+      ImagePair p;
+      p.item = static_cast<int>(i);
+      p.id = "pair:" + set.items[i].pair->id;
+      set.pairs.push_back(p);
+    }
+    for (size_t t = 0; t < src.transforms.size(); ++t)
+      for (double l : src.transforms[t].levels) {
+        ImagePair p;
+        p.item = static_cast<int>(i);
+        p.transform = static_cast<int>(t);
+        p.level = l;
+        p.id = src.transforms[t].ref.name + "@" + level_text(l);
+        set.pairs.push_back(p);
+      }
+  }
+  progress.add_total(static_cast<long>(set.n_images()));
+  fb::parallel_for(size_t(0), set.n_images(), [&](size_t k) {
+    if (k < set.items.size()) {
+      set.gray_a[k] = to_gray(set.items[k].image);
+    } else {
+      ImagePair& p = set.pairs[k - set.items.size()];
+      const ImageItem& it = set.items[p.item];
+      try {
+        if (p.transform < 0) {
+          p.gray_b = to_gray(it.pair->image);
+          p.H = it.pair->H;
+        } else {
+          const TransformSpec& t = src.transforms[p.transform];
+          const auto seed = mix_seed(s.seed, "transform:" + it.id + "/" + t.ref.key() + "@" + level_text(p.level));
+          TransformedImage ti = guarded("transform " + t.ref.name, it.image,
+                                        [&] { return t.impl->apply(it.image, p.level, seed); });
+          p.gray_b = to_gray(ti.image);
+          p.H = ti.H;
+        }
+      } catch (const std::exception& e) {
+        p.error = std::string("transform failed: ") + e.what();
+      }
+    }
+    progress.tick();
+  });
+  return set;
+}
+
+Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const std::string& name) {
+  Detection out;
+  try {
+    InputGuard guard("detector " + name, gray);
+    out.kps = timed_repetitions(reps, out.wall, out.cpu, [&] { return d.detect(gray); });
+    guard.check();
+    canonical_order(out.kps);
+  } catch (const std::exception& e) {
+    out.error = e.what();
+  }
+  return out;
+}
+
+std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, const Registry& reg,
+                                  const PairSet& set, int reps, Progress& progress) {
+  std::vector<std::unique_ptr<Detector2D>> dets(detectors.size());
+  std::vector<std::string> det_error(detectors.size());
+  for (size_t d = 0; d < detectors.size(); ++d) {
+    try {
+      dets[d] = reg.create<Detector2D>(detectors[d]);
+    } catch (const std::exception& e) {
+      det_error[d] = std::string("cannot create detector: ") + e.what();
+    }
+  }
+  const size_t n = set.n_images();
+  std::vector<Detection> out(detectors.size() * n);
+  progress.add_total(static_cast<long>(out.size()));
+  fb::parallel_for(size_t(0), out.size(), [&](size_t k) {
+    const size_t d = k / n, im = k % n;
+    if (!dets[d]) out[k].error = det_error[d];
+    else if (set.image_ok(im)) out[k] = run_detector(*dets[d], set.image(im), reps, detectors[d].name);
+    progress.tick();
+  });
+  return out;
+}
+
+void describe_pair(json& rec, const PairSource& src, const PairSet& set, const ImagePair& p) {
+  const ImageItem& it = set.items[p.item];
+  rec["dataset"] = {{"name", src.dataset_ref.name}, {"params", src.dataset_ref.params.values()}, {"item", it.id}};
+  if (p.transform < 0) {
+    rec["transform"] = {{"name", "real-pair"}, {"params", json::object()}, {"level", nullptr}, {"target", it.pair->id}};
+  } else {
+    const TransformSpec& t = src.transforms[p.transform];
+    rec["transform"] = {{"name", t.ref.name}, {"params", t.ref.params.values()}, {"level", p.level}, {"unit", t.level.unit}};
+  }
+}
+
+}  // namespace fb

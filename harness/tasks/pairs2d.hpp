@@ -1,0 +1,110 @@
+#pragma once
+// What every 2D task shares: a dataset and transforms with levels read from a
+// task block, the image pairs they produce (each generated once, seeded per
+// pair so every component sees the same images), keypoint detection timed over
+// repetitions, and the dataset/transform fields of a record.
+#include <opencv2/core.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "datasets/images2d.hpp"
+#include "detectors/detector2d.hpp"
+#include "harness/tasks/task.hpp"
+#include "datasets/transforms2d.hpp"
+
+namespace fb {
+
+struct TransformSpec {
+  ComponentRef ref;
+  std::shared_ptr<Transform2D> impl;
+  LevelSpec level;
+  std::vector<double> levels;
+};
+
+// One entry of a task's "transforms": a component of `kind` (transform2d,
+// transform3d) with its levels checked against the range it declares.
+struct ParsedTransform {
+  ComponentRef ref;
+  LevelSpec level;
+  std::vector<double> levels;
+};
+std::vector<ParsedTransform> parse_transform_list(const json& spec, const std::string& path, const std::string& kind,
+                                                  const Registry& reg);
+
+// The "dataset" and "transforms" keys of a task block.
+struct PairSource {
+  ComponentRef dataset_ref;
+  std::shared_ptr<ImageDataset> dataset;
+  std::vector<TransformSpec> transforms;
+  size_t pairs_per_item() const;
+  size_t item_count() const { return dataset->count(); }
+};
+PairSource parse_pair_source(const json& spec, const std::string& path, const Registry& reg);
+
+// Rejects keys of a task block that are not in `allowed`, naming the closest.
+void check_task_keys(const json& spec, const std::string& path, const std::string& task,
+                     const std::vector<std::string>& allowed);
+// Resolves a non-empty array of components of one kind, rejecting duplicates.
+std::vector<ComponentRef> parse_component_list(const json& spec, const std::string& key, const std::string& kind,
+                                               const std::string& path, const Registry& reg, bool required);
+
+// The component pairs of a matching task: "detectors" x "descriptors" (every
+// detector with every descriptor) and/or explicit "pairs" of {"detector",
+// "descriptor"}. Detectors are deduplicated (each runs once per image);
+// a pair listed twice is an error.
+struct DetectorDescriptorPairs {
+  std::vector<ComponentRef> detectors;
+  struct Pair {
+    int detector;  // index into detectors
+    ComponentRef descriptor;
+  };
+  std::vector<Pair> pairs;
+};
+DetectorDescriptorPairs parse_detector_descriptor_pairs(const json& spec, const std::string& path,
+                                                        const std::string& detector_kind,
+                                                        const std::string& descriptor_kind, const Registry& reg);
+
+struct ImagePair {
+  int item = 0;
+  int transform = -1;  // -1: the dataset's real pair
+  double level = 0;
+  cv::Mat gray_b;
+  cv::Matx33d H;
+  std::string id;  // "<transform>@<level>" or "pair:<id>"
+  std::string error;
+};
+
+struct PairSet {
+  std::vector<ImageItem> items;
+  std::vector<cv::Mat> gray_a;
+  std::vector<ImagePair> pairs;
+  // Images indexed 0..n_images(): the items, then the pairs' second images.
+  size_t n_images() const { return items.size() + pairs.size(); }
+  const cv::Mat& image(size_t k) const { return k < items.size() ? gray_a[k] : pairs[k - items.size()].gray_b; }
+  bool image_ok(size_t k) const { return k < items.size() || pairs[k - items.size()].error.empty(); }
+};
+
+// Loads the dataset and builds every pair in parallel (one progress tick per image).
+PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progress);
+
+struct Detection {
+  std::vector<cv::KeyPoint> kps;
+  std::vector<double> wall, cpu;
+  std::string error;
+};
+// Runs the detector `reps` times (keypoints of the first run, canonical order).
+// `name` names the detector if it writes into `gray` (InputModified).
+Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const std::string& name);
+// Every detector on every image of the set, in parallel: result[d * n_images + k].
+std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, const Registry& reg,
+                                  const PairSet& set, int reps, Progress& progress);
+
+// Fills a record's "dataset" and "transform" for pair `p`.
+void describe_pair(json& rec, const PairSource& src, const PairSet& set, const ImagePair& p);
+
+std::string level_text(double v);
+cv::Mat to_gray(const cv::Mat& img);
+
+}  // namespace fb

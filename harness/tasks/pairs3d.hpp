@@ -1,0 +1,98 @@
+#pragma once
+// What the 3D tasks share: a cloud dataset, 3D transforms with levels, and the
+// normal estimator, read from a task block; the (model, scene) pairs they
+// produce with exact ground truth (rigid motion and point correspondences),
+// normals estimated on both and scored against analytic normals where the
+// dataset has them.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "datasets/cloud3d.hpp"
+#include "descriptors/descriptor3d.hpp"
+#include "harness/tasks/pairs2d.hpp"
+#include "harness/tasks/task.hpp"
+#include "datasets/transforms3d.hpp"
+
+namespace fb {
+
+struct Transform3DSpec {
+  ComponentRef ref;
+  std::shared_ptr<Transform3D> impl;
+  LevelSpec level;
+  std::vector<double> levels;
+};
+
+struct CloudSource {
+  ComponentRef dataset_ref;
+  std::shared_ptr<CloudDataset> dataset;
+  std::vector<Transform3DSpec> transforms;
+  ComponentRef normals_ref;
+  std::shared_ptr<Normals3D> normals;
+  size_t pairs_per_item() const;
+};
+// Keys "dataset", "transforms" and "normals" (default normals.pcl) of a task block.
+CloudSource parse_cloud_source(const json& spec, const std::string& path, const Registry& reg, bool need_transforms);
+
+struct ModelCloud {
+  CloudItem item;                           // normals replaced by the estimated ones
+  std::vector<Eigen::Vector3f> reference;   // the dataset's own normals (analytic), or empty
+  NormalError normal_error;
+  std::vector<double> normals_wall, normals_cpu;
+  std::string error;
+};
+
+struct CloudPair {
+  int item = 0, transform = 0;
+  double level = 0;
+  TransformedCloud scene;  // normals replaced by the estimated ones
+  double scene_mr = 0;
+  NormalError normal_error;  // against the transformed reference normals
+  std::vector<double> normals_wall, normals_cpu;
+  std::string id, error;
+};
+
+struct CloudSet {
+  std::vector<ModelCloud> models;
+  std::vector<CloudPair> pairs;
+  // Clouds indexed 0..n_clouds(): the models, then the scenes; null where
+  // loading, transforming or normal estimation failed.
+  size_t n_clouds() const { return models.size() + pairs.size(); }
+  const Cloud* cloud(size_t k) const;
+  double mesh_resolution(size_t k) const;  // the model's, for scenes too
+};
+
+struct Detection3D {
+  std::vector<int> kps;
+  std::vector<double> wall, cpu;
+  std::string error;
+};
+// Every detector on every cloud of the set, timed over `reps`, in parallel:
+// result[d * n_clouds + k].
+std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoint3D>>& detectors, const CloudSet& set,
+                                       int reps, Progress& progress);
+
+CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progress& progress);
+
+// Estimates normals (timed over `reps`), returns the reference normals scored.
+void estimate_normals(const Normals3D& n, Cloud& c, double mr, int reps, std::vector<double>& wall,
+                      std::vector<double>& cpu);
+
+// 3D keypoint repeatability (harness/tasks/repeatability3d.cpp): model
+// keypoints moved by T (model -> scene) are visible when a scene point lies
+// within 1 mesh resolution; they repeat when a scene keypoint lies within
+// epsilon mesh resolutions. relative_at[i] is the relative repeatability at eps[i].
+struct Repeatability3DResult {
+  int model_keypoints = 0, scene_keypoints = 0, visible = 0, absolute = 0;
+  double relative = 0;
+  std::vector<double> eps, relative_at;
+};
+Repeatability3DResult repeatability3d(const std::vector<Eigen::Vector3f>& model_kps,
+                                      const std::vector<Eigen::Vector3f>& scene_points,
+                                      const std::vector<Eigen::Vector3f>& scene_kps, const Eigen::Matrix4f& T,
+                                      double mr, double epsilon, const std::vector<double>& sweep);
+
+void describe_cloud_pair(json& rec, const CloudSource& src, const CloudSet& set, const CloudPair& p);
+void set_normal_metrics(json& rec, const std::string& prefix, const NormalError& e, bool has_reference);
+
+}  // namespace fb

@@ -1,0 +1,154 @@
+// The repeatability2d task: every detector on every (image, transform, level)
+// pair and on the real pairs a dataset ships, scored by harness/repeatability2d
+// (VGG region overlap and Schmid's point distance). Each image is generated
+// once and each detector runs once per image (timed `repetitions` times);
+// stages run in parallel with TBB and every result is keyed by case, so the
+// report does not depend on the thread count.
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include <sstream>
+
+#include "harness/tasks/pairs2d.hpp"
+#include "harness/core/parallel.hpp"
+#include "harness/metrics/repeatability2d.hpp"
+#include "harness/core/util.hpp"
+
+namespace fb {
+namespace {
+
+class Plan final : public TaskPlan {
+ public:
+  std::string label;
+  PairSource src;
+  std::vector<ComponentRef> detectors;
+  RepeatabilityOptions opt;
+  const Registry* reg = nullptr;
+
+  size_t case_count() const override { return detectors.size() * src.item_count() * src.pairs_per_item(); }
+  void check_data() const override { src.dataset->check(); }
+  // The items in colour, their gray images and every pair's second image.
+  Footprint footprint() const override {
+    Footprint f = src.dataset->footprint();
+    f.bytes *= (4.0 + static_cast<double>(src.pairs_per_item())) / 3.0;
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
+
+  std::vector<json> run(const RunSettings& s, Progress& progress) override {
+    const PairSet set = build_pairs(src, s, progress);
+    const std::vector<Detection> det = detect_all(detectors, *reg, set, s.repetitions, progress);
+    const size_t n_img = set.n_images(), n_items = set.items.size();
+    std::vector<json> records(detectors.size() * set.pairs.size());
+    progress.add_total(static_cast<long>(records.size()));
+    fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+      const size_t d = k / set.pairs.size(), pi = k % set.pairs.size();
+      const ImagePair& p = set.pairs[pi];
+      const ImageItem& it = set.items[p.item];
+      const std::string dl = component_label(detectors[d]);
+      json rec = new_record("repeatability2d", label, label + "/" + dl + "/" + it.id + "/" + p.id);
+      rec["components"] = {{"detector", detectors[d].to_json()}};
+      describe_pair(rec, src, set, p);
+      const Detection& da = det[d * n_img + p.item];
+      const Detection& db = det[d * n_img + n_items + pi];
+      if (!p.error.empty()) {
+        fail_record(rec, p.error);
+      } else if (!da.error.empty()) {
+        fail_record(rec, "detector " + dl + " on " + it.id + ": " + da.error);
+      } else if (!db.error.empty()) {
+        fail_record(rec, "detector " + dl + " on " + it.id + "/" + p.id + ": " + db.error);
+      } else {
+        try {
+          Stopwatch sw;
+          const RepeatabilityResult r =
+              evaluate_repeatability(da.kps, db.kps, p.H, set.gray_a[p.item].size(), p.gray_b.size(), opt);
+          const double eval_wall = sw.wall_ms(), eval_cpu = sw.cpu_ms();
+          const char* none = "no region in the common part of one image";
+          const char* nocorr = "no correspondence";
+          set_metric(rec, "n_a", r.n_a, "");
+          set_metric(rec, "n_b", r.n_b, "");
+          set_metric(rec, "n_a_common", r.n_a_common, "");
+          set_metric(rec, "n_b_common", r.n_b_common, "");
+          set_metric(rec, "correspondences", r.correspondences, "");
+          set_metric(rec, "repeatability", r.repeatability, none);
+          set_metric(rec, "mean_overlap_error", r.mean_overlap_error, nocorr);
+          set_metric(rec, "localisation_error_px", r.localisation_error, nocorr);
+          set_metric(rec, "point_n_a", r.point_n_a, "");
+          set_metric(rec, "point_n_b", r.point_n_b, "");
+          set_metric(rec, "point_correspondences", r.point_correspondences, "");
+          set_metric(rec, "point_repeatability", r.point_repeatability, none);
+          set_metric(rec, "point_localisation_error_px", r.point_localisation_error, nocorr);
+          json timing = json::object();
+          timing["detect_a"] = timing_json(da.wall, da.cpu);
+          timing["detect_b"] = timing_json(db.wall, db.cpu);
+          if (!db.kps.empty()) timing["detect_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.kps.size();
+          timing["evaluate"] = timing_json({eval_wall}, {eval_cpu});
+          // Input sizes for timing-versus-size plots (REPORT_FORMAT.md: timing).
+          timing["detect_a"]["input_size"] = set.gray_a[p.item].total();
+          timing["detect_b"]["input_size"] = p.gray_b.total();
+          timing["detect_a"]["input_unit"] = timing["detect_b"]["input_unit"] = "px";
+          rec["timing"] = timing;
+        } catch (const std::exception& e) {
+          fail_record(rec, std::string("evaluation failed: ") + e.what());
+        }
+      }
+      records[k] = std::move(rec);
+      progress.tick();
+    });
+    return records;
+  }
+};
+
+class Repeatability2D final : public Task {
+ public:
+  std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet& o,
+                                 const Registry& reg) const override {
+    check_task_keys(spec, path, "repeatability2d", {"task", "label", "detectors", "dataset", "transforms", "options"});
+    auto plan = std::make_unique<Plan>();
+    plan->reg = &reg;
+    plan->label = spec.value("label", std::string("repeatability2d"));
+    plan->opt.overlap_threshold = o.get_double("overlap_threshold");
+    plan->opt.normalised_radius = o.get_double("normalised_radius");
+    plan->opt.magnification = o.get_double("magnification");
+    plan->opt.point_tolerance = o.get_double("point_tolerance");
+    plan->opt.candidate_radius = o.get_double("candidate_radius");
+    plan->opt.common_part = o.get_string("common_part") == "opencv" ? RepeatabilityOptions::CommonPart::OpenCv
+                                                                     : RepeatabilityOptions::CommonPart::Vgg;
+    plan->detectors = parse_component_list(spec, "detectors", Kind<Detector2D>::name, path, reg, true);
+    plan->src = parse_pair_source(spec, path, reg);
+    return plan;
+  }
+};
+
+}  // namespace
+
+void register_repeatability2d(Registry& r) {
+  ComponentInfo i;
+  i.name = "repeatability2d";
+  i.doc = "detector repeatability under homographies: VGG region overlap and 1.5 px point distance";
+  i.origin = "native";
+  i.params.add_double("overlap_threshold", 0.4, 0.01, 1.0, "a correspondence needs overlap error below this")
+      .add_double("normalised_radius", 30.0, 0.0, 1000.0,
+                  "scale region shapes so region A has this radius (px) before the overlap (0: off)")
+      .add_double("magnification", 1.0, 0.05, 20.0, "region radius = magnification * keypoint size / 2")
+      .add_double("point_tolerance", 1.5, 0.01, 50.0, "point version: |H xa - xb| below this (px)")
+      .add_double("candidate_radius", 4.0, 0.5, 100.0,
+                  "candidate pairs: centre distance below this times sqrt(a b) of region A (px)")
+      .add_enum("common_part", "vgg", {"vgg", "opencv"},
+                "vgg: region inside its image and its projection inside the other; opencv: as "
+                "cv::evaluateFeatureDetector");
+  i.extra["metrics"] = {
+      {"repeatability", "higher"}, {"point_repeatability", "higher"}, {"correspondences", "higher"},
+      {"point_correspondences", "higher"}, {"mean_overlap_error", "lower"}, {"localisation_error_px", "lower"},
+      {"point_localisation_error_px", "lower"}, {"n_a", "none"}, {"n_b", "none"}, {"n_a_common", "none"},
+      {"n_b_common", "none"}, {"point_n_a", "none"}, {"point_n_b", "none"}};
+  // Summary columns (metric, header), in order; an array of arrays, not an object.
+  i.extra["summary"] = {{"metrics", json::array({json::array({"repeatability", "repeat."}),
+                                                 json::array({"point_repeatability", "point-rep."}),
+                                                 json::array({"n_b", "n_b"})})},
+                        {"timing", "detect_b"}};
+  i.extra["headline_metrics"] = {"repeatability", "point_repeatability"};
+  r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Repeatability2D>(); });
+}
+
+}  // namespace fb

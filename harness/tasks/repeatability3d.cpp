@@ -1,0 +1,173 @@
+// The repeatability3d task: 3D keypoint repeatability as in F. Tombari, S.
+// Salti, L. Di Stefano, "Performance evaluation of 3D keypoint detectors",
+// IJCV 102, 2013 (and Salti et al.): model keypoints are moved by the ground-
+// truth motion; one is visible when a scene point lies within 1 mesh
+// resolution of it; absolute repeatability = visible model keypoints with a
+// scene keypoint within epsilon (default 1.5 mesh resolutions), relative =
+// absolute / visible. Epsilon is swept (curve "repeatability_vs_epsilon").
+// Neighbour queries use kd-trees (nanoflann), never all pairs.
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "harness/tasks/pairs3d.hpp"
+#include "harness/core/parallel.hpp"
+#include "harness/core/util.hpp"
+
+namespace fb {
+
+Repeatability3DResult repeatability3d(const std::vector<Eigen::Vector3f>& model_kps,
+                                      const std::vector<Eigen::Vector3f>& scene_points,
+                                      const std::vector<Eigen::Vector3f>& scene_kps, const Eigen::Matrix4f& T,
+                                      double mr, double epsilon, const std::vector<double>& sweep) {
+  Repeatability3DResult r;
+  r.model_keypoints = static_cast<int>(model_kps.size());
+  r.scene_keypoints = static_cast<int>(scene_kps.size());
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>();
+  KdTree3 points(scene_points), kps(scene_kps);
+  std::vector<double> nearest;  // distance (mr) to the nearest scene keypoint, per visible model keypoint
+  for (const auto& k : model_kps) {
+    const Eigen::Vector3f q = R * k + t;
+    const auto p = points.knn(q, 1);
+    if (p.empty() || std::sqrt(p[0].second) > mr) continue;
+    const auto s = kps.knn(q, 1);
+    nearest.push_back(s.empty() ? 1e30 : std::sqrt(s[0].second) / mr);
+  }
+  r.visible = static_cast<int>(nearest.size());
+  for (double d : nearest) r.absolute += d < epsilon;
+  r.relative = r.visible ? static_cast<double>(r.absolute) / r.visible : std::nan("");
+  for (double e : sweep) {
+    int n = 0;
+    for (double d : nearest) n += d < e;
+    r.eps.push_back(e);
+    r.relative_at.push_back(r.visible ? static_cast<double>(n) / r.visible : 0.0);
+  }
+  return r;
+}
+
+namespace {
+
+std::vector<Eigen::Vector3f> at(const Cloud& c, const std::vector<int>& idx) {
+  std::vector<Eigen::Vector3f> out;
+  for (int i : idx) out.push_back(c.points[i]);
+  return out;
+}
+
+class Plan final : public TaskPlan {
+ public:
+  std::string label;
+  CloudSource src;
+  std::vector<ComponentRef> detectors;
+  double epsilon = 1.5;
+  std::vector<double> sweep{0.5, 1.0, 1.5, 2.0, 3.0, 4.0};
+  const Registry* reg = nullptr;
+
+  size_t case_count() const override { return detectors.size() * src.dataset->count() * src.pairs_per_item(); }
+  void check_data() const override { src.dataset->check(); }
+  // The models and every scene (each a transformed copy of its model).
+  Footprint footprint() const override {
+    Footprint f = src.dataset->footprint();
+    f.bytes *= 1.0 + static_cast<double>(src.pairs_per_item());
+    f.cases = static_cast<double>(case_count());
+    return f;
+  }
+
+  std::vector<json> run(const RunSettings& s, Progress& progress) override {
+    const CloudSet set = build_cloud_pairs(src, s, progress);
+    const size_t nm = set.models.size(), n_img = nm + set.pairs.size();
+    std::vector<std::unique_ptr<Keypoint3D>> dets;
+    for (const auto& d : detectors) dets.push_back(reg->create<Keypoint3D>(d));
+    const std::vector<Detection3D> det = detect_all_3d(dets, set, s.repetitions, progress);
+    std::vector<json> records(detectors.size() * set.pairs.size());
+    progress.add_total(static_cast<long>(records.size()));
+    fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+      const size_t d = k / set.pairs.size(), pi = k % set.pairs.size();
+      const CloudPair& p = set.pairs[pi];
+      const ModelCloud& m = set.models[p.item];
+      const std::string dl = component_label(detectors[d]);
+      json rec = new_record("repeatability3d", label, label + "/" + dl + "/" + m.item.id + "/" + p.id);
+      rec["components"] = {{"detector", detectors[d].to_json()}, {"normals", src.normals_ref.to_json()}};
+      describe_cloud_pair(rec, src, set, p);
+      const Detection3D& da = det[d * n_img + p.item];
+      const Detection3D& db = det[d * n_img + nm + pi];
+      const std::string err = !m.error.empty() ? m.error : !p.error.empty() ? p.error
+                              : !da.error.empty() ? "detector on the model: " + da.error
+                              : !db.error.empty() ? "detector on the scene: " + db.error : "";
+      if (!err.empty()) {
+        fail_record(rec, err);
+      } else {
+        Stopwatch sw;
+        const auto r = repeatability3d(at(m.item.cloud, da.kps), p.scene.cloud.points, at(p.scene.cloud, db.kps),
+                                       p.scene.T, m.item.mesh_resolution, epsilon, sweep);
+        const double ew = sw.wall_ms(), ec = sw.cpu_ms();
+        set_metric(rec, "model_points", static_cast<double>(m.item.cloud.size()), "");
+        set_metric(rec, "scene_points", static_cast<double>(p.scene.cloud.size()), "");
+        set_metric(rec, "mesh_resolution", m.item.mesh_resolution, "");
+        set_metric(rec, "scene_mesh_resolution", p.scene_mr, "");
+        set_metric(rec, "model_keypoints", r.model_keypoints, "");
+        set_metric(rec, "scene_keypoints", r.scene_keypoints, "");
+        set_metric(rec, "visible", r.visible, "");
+        set_metric(rec, "absolute_repeatability", r.absolute, "");
+        set_metric(rec, "relative_repeatability", r.relative, "no model keypoint is visible in the scene");
+        set_normal_metrics(rec, "scene_", p.normal_error, p.normal_error.compared > 0);
+        rec["curves"] = {{"repeatability_vs_epsilon",
+                          {{"x", r.eps}, {"y", r.relative_at}, {"x_label", "epsilon (mesh resolutions)"},
+                           {"y_label", "relative repeatability"}}}};
+        json timing = json::object();
+        timing["detect_model"] = timing_json(da.wall, da.cpu);
+        timing["detect_scene"] = timing_json(db.wall, db.cpu);
+        timing["detect_scene"]["us_per_point"] = 1e3 * median(db.wall) / std::max<size_t>(1, p.scene.cloud.size());
+        timing["detect_scene"]["input_size"] = p.scene.cloud.size();
+        timing["detect_scene"]["input_unit"] = "points";
+        timing["normals_scene"] = timing_json(p.normals_wall, p.normals_cpu);
+        timing["normals_scene"]["us_per_point"] = 1e3 * median(p.normals_wall) / std::max<size_t>(1, p.scene.cloud.size());
+        timing["evaluate"] = timing_json({ew}, {ec});
+        rec["timing"] = timing;
+      }
+      records[k] = std::move(rec);
+      progress.tick();
+    });
+    return records;
+  }
+};
+
+class Repeatability3D final : public Task {
+ public:
+  std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet& o,
+                                 const Registry& reg) const override {
+    check_task_keys(spec, path, "repeatability3d", {"task", "label", "detectors", "dataset", "transforms", "normals", "options"});
+    auto plan = std::make_unique<Plan>();
+    plan->reg = &reg;
+    plan->label = spec.value("label", std::string("repeatability3d"));
+    plan->epsilon = o.get_double("epsilon");
+    plan->detectors = parse_component_list(spec, "detectors", Kind<Keypoint3D>::name, path, reg, true);
+    plan->src = parse_cloud_source(spec, path, reg, true);
+    return plan;
+  }
+};
+
+}  // namespace
+
+void register_repeatability3d(Registry& r) {
+  ComponentInfo i;
+  i.name = "repeatability3d";
+  i.doc = "3D keypoint repeatability under rigid motion, noise, resampling, outliers and partial views";
+  i.origin = "native";
+  i.params.add_double("epsilon", 1.5, 0.1, 20.0, "a model keypoint repeats within this distance (mesh resolutions)");
+  i.extra["metrics"] = {{"relative_repeatability", "higher"}, {"absolute_repeatability", "higher"},
+                        {"scene_normal_error_mean_deg", "lower"}, {"scene_normal_error_p95_deg", "lower"},
+                        {"model_keypoints", "none"}, {"scene_keypoints", "none"}, {"visible", "none"},
+                        {"model_points", "none"}, {"scene_points", "none"}, {"mesh_resolution", "none"},
+                        {"scene_mesh_resolution", "none"}};
+  i.extra["summary"] = {{"metrics", json::array({json::array({"relative_repeatability", "rel.rep."}),
+                                                 json::array({"absolute_repeatability", "abs.rep."}),
+                                                 json::array({"scene_keypoints", "n_kps"})})},
+                        {"timing", "detect_scene"}};
+  i.extra["headline_metrics"] = {"relative_repeatability"};
+  r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Repeatability3D>(); });
+}
+
+}  // namespace fb

@@ -1,0 +1,94 @@
+#pragma once
+// A task is a benchmark (repeatability2d, later matching2d, edges2d, ...): it
+// validates its block of a suite, expands it into cases, runs them in parallel
+// and returns one JSON record per case (layout: reports/REPORT_FORMAT.md).
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "harness/core/footprint.hpp"
+#include "harness/core/registry.hpp"
+
+namespace fb {
+
+struct RunSettings {
+  std::uint64_t seed = 1;
+  int repetitions = 3;  // timed repetitions of every component call
+  int threads = 0;      // 0: all cores
+  // Budget of each timed series of component calls (seconds; 0: none): past
+  // it the case fails with the reason and the run goes on (harness/core/timed.hpp).
+  double case_timeout_s = 600;
+};
+
+// Progress on stderr for anything that takes more than a few seconds.
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled) {}
+  void begin(const std::string& label);  // a new task: counts restart
+  void add_total(long n) { total_ += n; }
+  void tick(long n = 1);
+  void finish();
+
+ private:
+  bool enabled_;
+  std::atomic<long> total_{0}, done_{0};
+  std::mutex mu_;
+  double last_print_ = -1e9;
+  double start_ = -1;
+  bool printed_ = false;
+  std::string label_;
+};
+
+class TaskPlan {
+ public:
+  virtual ~TaskPlan() = default;
+  virtual size_t case_count() const = 0;
+  // Checks that the data the plan needs is there (files exist), without loading it.
+  virtual void check_data() const = 0;
+  // Its size before anything runs, for the suite's limits (harness/core/footprint.hpp).
+  virtual Footprint footprint() const { return {}; }
+  // Runs every case. A component that throws fails its cases only.
+  virtual std::vector<json> run(const RunSettings& s, Progress& progress) = 0;
+};
+
+class Task {
+ public:
+  virtual ~Task() = default;
+  // `spec` is the task's object in the suite, `path` its JSON path, `options`
+  // its resolved "options". Throws InputError naming the JSON path.
+  virtual std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet& options,
+                                         const Registry& reg) const = 0;
+};
+
+template <>
+struct Kind<Task> {
+  static constexpr const char* name = "task";
+};
+
+// Common record skeleton (task, label, status) shared by every task.
+json new_record(const std::string& task, const std::string& label, const std::string& case_id);
+// Sets metrics[name] = v, or null plus null_reasons[name] = reason when v is not finite.
+void set_metric(json& record, const std::string& name, double v, const std::string& reason);
+// Timing entry from per-repetition samples.
+json timing_json(const std::vector<double>& wall_ms, const std::vector<double>& cpu_ms);
+void fail_record(json& record, const std::string& message);
+// Classification metrics of confusion matrix c[truth][predicted] over the
+// range-scan classes (harness/tasks/classification3d.cpp): per-class
+// precision / recall / IoU / polygons, overall_accuracy, mean_iou, and
+// rec["confusion"]. Returns rec.
+json classification_metrics(json& rec, const std::vector<std::vector<double>>& c);
+
+// Short display name of a component: its name, plus the parameters the suite set.
+std::string component_label(const ComponentRef& ref);
+
+void register_repeatability2d(Registry& r);
+void register_matching2d(Registry& r);
+void register_repeatability3d(Registry& r);
+void register_matching3d(Registry& r);
+void register_recognition3d(Registry& r);
+void register_places(Registry& r);
+
+}  // namespace fb
