@@ -75,105 +75,28 @@ option(FEATBENCH_BENCH "build the Google Benchmark binary (bench/)" ON)
 
 set(FB_DATA_DIR "/usr/share/doc/opencv-doc/examples" CACHE PATH "Root of the opencv-doc examples (real data)")
 
-add_library(featbench_core STATIC
-  ${CMAKE_BINARY_DIR}/generated/build_info.cpp
-  harness/core/params.cpp
-  harness/core/registry.cpp
-  harness/app/suite.cpp
-  harness/app/runner.cpp
-  datasets/transforms2d.cpp
-  harness/geometry/geometry2d.cpp
-  harness/metrics/repeatability2d.cpp
-  harness/tasks/pairs2d.cpp
-  harness/tasks/repeatability2d.cpp
-  harness/tasks/matching2d.cpp
-  harness/tasks/pairs3d.cpp
-  harness/tasks/repeatability3d.cpp
-  harness/tasks/matching3d.cpp
-  harness/tasks/recognition3d.cpp
-  harness/tasks/edges2d.cpp
-  harness/metrics/edges_eval.cpp
-  harness/tasks/places.cpp
-  harness/app/builtin.cpp
-  harness/core/util.cpp
-  harness/tasks/input_guard.cpp
-  detectors/corner_selection.cpp
-  detectors/harris.cpp
-  detectors/harris_opencv.cpp
-  detectors/harris_laplace.cpp
-  detectors/opencv_detectors.cpp
-  detectors/edge2d.cpp
-  detectors/cumani.cpp
-  detectors/edges_opencv.cpp
-  detectors/log_edges.cpp
-  detectors/sobel_color.cpp
-  detectors/reconstruction2d.cpp
-  descriptors/patch.cpp
-  descriptors/opencv_descriptors.cpp
-  descriptors/matching.cpp
-  datasets/images2d.cpp
-  datasets/cloud3d.cpp
-  datasets/io3d_pcl.cpp
-  descriptors/features3d_pcl.cpp
-  detectors/keypoints3d_pcl.cpp
-  descriptors/lsh.cpp
-  descriptors/normal_error.cpp
-  datasets/transforms3d.cpp
-  datasets/edges2d.cpp
-  datasets/places.cpp
-  datasets/range_scan.cpp
-  datasets/range_scan_cgal.cpp
-  classifiers/scan_classifiers.cpp
-  classifiers/object_features.cpp
-  classifiers/alpha_expansion_cgal.cpp
-  classifiers/alpha_expansion.cpp
-  classifiers/cgal_classification.cpp
-  harness/tasks/classification3d.cpp
-  classifiers/hmm.cpp
-  classifiers/place_votes.cpp
-  reports/report.cpp
-  reports/report_check.cpp
-  ${CMAKE_BINARY_DIR}/generated/report_schema.cpp
-  reports/provenance.cpp
-  reports/calibration.cpp
-  reports/mann_whitney.cpp
-  reports/compare.cpp
-  reports/table.cpp
-  reports/plot.cpp
-  reports/html.cpp
-)
-target_include_directories(featbench_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_compile_definitions(featbench_core PUBLIC FB_DATA_DIR="${FB_DATA_DIR}")
-# The source path only where it is used (provenance reads the git state there), so
-# that object files do not depend on where the checkout lies (ccache hits across clones).
-set_property(SOURCE reports/provenance.cpp APPEND PROPERTY COMPILE_DEFINITIONS FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(featbench_core PUBLIC
-  ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb PkgConfig::OPENBLAS PkgConfig::MAXFLOW)
-target_compile_options(featbench_core PRIVATE -Wall -Wextra)
-# Only provenance.cpp includes PCL/CGAL headers (their version macros; CGAL is header-only
-# and CGAL::CGAL adds -isystem /usr/include and -frounding-math, so it is not linked here);
-# or put heavy headers in few translation units.
+# One static library per layer (README: Layout). Each folder's CMakeLists.txt
+# lists its sources and declares what it depends on; tests/check_layers.cmake
+# (ctest "layers") checks that every #include goes down the layers.
+#   harness/core <- harness/geometry <- datasets <- detectors <- descriptors
+#   <- classifiers <- harness/metrics <- harness/tasks <- harness/app
+#   harness/core <- reports <- harness/app
+# PCL: its include directory on the few translation units that wrap it, its
+# libraries on their folder's target. Only pcl-1.x itself: PCL_INCLUDE_DIRS
+# also lists /usr/include, which as a system directory would break
+# #include_next in libstdc++.
 find_path(FB_PCL_CONFIG_DIR pcl/pcl_config.h HINTS ${PCL_INCLUDE_DIRS} REQUIRED)
-set_source_files_properties(reports/provenance.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
-# The PCL translation units (3D I/O, features, keypoints): PCL's include
-# directories and definitions on these files only, its libraries on the target.
-set(FB_PCL_SOURCES datasets/io3d_pcl.cpp descriptors/features3d_pcl.cpp detectors/keypoints3d_pcl.cpp)
-# Only pcl-1.x itself: PCL_INCLUDE_DIRS also lists /usr/include, which as a
-# system directory would break #include_next in libstdc++.
-set_source_files_properties(${FB_PCL_SOURCES} PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
-target_link_libraries(featbench_core PRIVATE pcl_common pcl_io pcl_features pcl_keypoints pcl_search pcl_kdtree
-  pcl_filters pcl_octree)
-
-# CGAL Classification (header-only, like the other CGAL files: CGAL::CGAL is not
-# linked). Its Point_set_feature_generator needs Eigen (CGAL_EIGEN3_ENABLED);
-# CGAL_LINKED_WITH_TBB turns on its parallel code paths (TBB is linked already).
-# Only this file includes the Classification headers (heavy to compile).
-set_source_files_properties(classifiers/cgal_classification.cpp PROPERTIES
-  COMPILE_DEFINITIONS "CGAL_EIGEN3_ENABLED;CGAL_LINKED_WITH_TBB")
-
-add_executable(featbench harness/app/main.cpp)
-target_link_libraries(featbench PRIVATE featbench_core CLI11::CLI11)
-target_compile_options(featbench PRIVATE -Wall -Wextra)
+set(FB_PCL_LIBS pcl_common pcl_io pcl_features pcl_keypoints pcl_search pcl_kdtree pcl_filters pcl_octree)
+add_subdirectory(harness/core)
+add_subdirectory(harness/geometry)
+add_subdirectory(datasets)
+add_subdirectory(detectors)
+add_subdirectory(descriptors)
+add_subdirectory(classifiers)
+add_subdirectory(harness/metrics)
+add_subdirectory(harness/tasks)
+add_subdirectory(reports)
+add_subdirectory(harness/app)
 
 enable_testing()
 add_subdirectory(tests)

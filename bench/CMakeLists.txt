@@ -1,5 +1,5 @@
 add_executable(featbench_bench bench_detectors.cpp bench_descriptors.cpp bench_repeatability.cpp bench_calibration.cpp bench_3d.cpp bench_edges.cpp bench_places.cpp bench_classification3d.cpp bench_guard.cpp)
-target_link_libraries(featbench_bench PRIVATE featbench_core benchmark::benchmark_main)
+target_link_libraries(featbench_bench PRIVATE featbench_app benchmark::benchmark_main)
 # A smoke run (each benchmark briefly, OpenCV's 5k case excluded) keeps the
 # benchmarks compiling and running; the targets themselves are read from a full
 # run (README: Benchmarks), never asserted by a timed test.

@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/cloud3d.hpp"
 #include "descriptors/descriptor3d.hpp"
 #include "harness/tasks/pairs3d.hpp"

@@ -11,6 +11,7 @@
 #include <map>
 #include <random>
 
+#include "harness/app/builtin.hpp"
 #include "classifiers/scan_classifier.hpp"
 #include "classifiers/scene_classifier.hpp"
 #include "datasets/range_scan.hpp"

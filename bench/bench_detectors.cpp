@@ -9,6 +9,7 @@
 
 #include <map>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
 

@@ -8,6 +8,7 @@
 
 #include <map>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/edges2d.hpp"
 #include "detectors/edge2d.hpp"
 

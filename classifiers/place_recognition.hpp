@@ -62,10 +62,12 @@ class SequenceFilter {
 template <>
 struct Kind<PlaceRecognizer> {
   static constexpr const char* name = "classifier";
+  static constexpr const char* what = "place recognizer";
 };
 template <>
 struct Kind<SequenceFilter> {
   static constexpr const char* name = "classifier";
+  static constexpr const char* what = "sequence filter";
 };
 // Values of ComponentInfo::extra["role"].
 inline constexpr const char* kRolePlaceRecognizer = "place-recognizer";

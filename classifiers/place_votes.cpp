@@ -134,8 +134,8 @@ class VoteIndex final : public PlaceIndex {
 
 class PlaceVotes final : public PlaceRecognizer {
  public:
-  explicit PlaceVotes(VoteOptions o) : o_(o) {
-    const Registry& reg = builtin_registry();
+  // The SIFT detector and descriptor come from the registry this recognizer was built from.
+  PlaceVotes(VoteOptions o, const Registry& reg) : o_(o) {
     det_ = reg.create<Detector2D>(
         reg.resolve(json{{"name", "sift.opencv"}, {"params", {{"nfeatures", o_.nfeatures}}}}, "detector2d", "$"));
     desc_ = reg.create<Descriptor2D>(reg.resolve("sift.opencv", "descriptor2d", "$"));
@@ -189,7 +189,7 @@ void register_place_votes(Registry& r) {
     if (p.get_string("matching") != "view" && p.given("aggregate"))
       throw InputError(path + ".aggregate", "'aggregate' only applies with matching \"view\"");
   };
-  r.add<PlaceRecognizer>(i, [](const ParamSet& p) {
+  r.add<PlaceRecognizer>(i, [](const ParamSet& p, const Registry& reg) {
     VoteOptions o;
     o.nfeatures = p.get_int("nfeatures");
     o.views_per_place = p.get_int("views_per_place");
@@ -197,7 +197,7 @@ void register_place_votes(Registry& r) {
     o.ratio = p.get_double("ratio");
     o.sum = p.get_string("aggregate") == "sum";
     o.per_place = p.get_string("matching") == "place";
-    return std::make_unique<PlaceVotes>(o);
+    return std::make_unique<PlaceVotes>(o, reg);
   });
 }
 

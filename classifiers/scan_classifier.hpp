@@ -86,14 +86,17 @@ class ObjectClassifier {
 template <>
 struct Kind<PolygonClassifier> {
   static constexpr const char* name = "classifier3d";
+  static constexpr const char* what = "polygon classifier";
 };
 template <>
 struct Kind<LabelSmoother> {
   static constexpr const char* name = "classifier3d";
+  static constexpr const char* what = "label smoother";
 };
 template <>
 struct Kind<ObjectClassifier> {
   static constexpr const char* name = "classifier3d";
+  static constexpr const char* what = "object classifier";
 };
 inline constexpr const char* kRolePolygonClassifier = "polygon-classifier";
 inline constexpr const char* kRoleLabelSmoother = "label-smoother";

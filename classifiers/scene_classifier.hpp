@@ -35,6 +35,7 @@ class SceneClassifier {
 template <>
 struct Kind<SceneClassifier> {
   static constexpr const char* name = "classifier3d";
+  static constexpr const char* what = "scene classifier";
 };
 inline constexpr const char* kRoleSceneClassifier = "scene-classifier";
 

@@ -75,6 +75,7 @@ class EdgeDataset {
 template <>
 struct Kind<EdgeDataset> {
   static constexpr const char* name = "edgeset2d";
+  static constexpr const char* what = "edge dataset";
 };
 
 void register_edge_datasets(Registry& r);

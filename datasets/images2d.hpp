@@ -45,6 +45,7 @@ class ImageDataset {
 template <>
 struct Kind<ImageDataset> {
   static constexpr const char* name = "dataset2d";
+  static constexpr const char* what = "2D image dataset";
 };
 
 // Directory of the opencv-doc examples: $FEATBENCH_DATA_DIR or the build default.

@@ -100,7 +100,7 @@ struct FramePlan {
 
 class SyntheticPlaces final : public PlaceDataset {
  public:
-  explicit SyntheticPlaces(WorldOptions o) : o_(std::move(o)) {}
+  SyntheticPlaces(WorldOptions o, const Registry& reg) : o_(std::move(o)), reg_(reg) {}
 
   void check() const override {
     if (o_.texture != "natural") return;
@@ -142,8 +142,7 @@ class SyntheticPlaces final : public PlaceDataset {
     for (auto& nb : w.graph.neighbours) std::sort(nb.begin(), nb.end());
 
     const std::vector<cv::Mat> scenes = make_scenes(seed);
-    const Registry& reg = builtin_registry();
-    auto transform = [&](const char* name) { return reg.create<Transform2D>(reg.resolve(name, "transform2d", "$")); };
+    auto transform = [&](const char* name) { return reg_.create<Transform2D>(reg_.resolve(name, "transform2d", "$")); };
     Tools t{transform("viewpoint"), transform("scale"), transform("illumination"), transform("noise"),
             transform("blur")};
 
@@ -319,6 +318,7 @@ class SyntheticPlaces final : public PlaceDataset {
   }
 
   WorldOptions o_;
+  const Registry& reg_;  // the registry this dataset was built from (its transforms)
 };
 
 }  // namespace
@@ -359,7 +359,7 @@ void register_place_datasets(Registry& r) {
     if (p.given("images") && p.get_string("texture") != "natural")
       throw InputError(path + ".images", "'images' only applies with texture \"natural\"");
   };
-  r.add<PlaceDataset>(i, [](const ParamSet& p) {
+  r.add<PlaceDataset>(i, [](const ParamSet& p, const Registry& reg) {
     WorldOptions o;
     o.places = p.get_int("places");
     o.junctions = p.get_int("junctions");
@@ -378,7 +378,7 @@ void register_place_datasets(Registry& r) {
     o.occluded_fraction = p.get_double("occluded_fraction");
     o.occluder_share = p.get_double("occluder_share");
     o.viewpoint = p.get_double("viewpoint");
-    return std::make_unique<SyntheticPlaces>(std::move(o));
+    return std::make_unique<SyntheticPlaces>(std::move(o), reg);
   });
 }
 

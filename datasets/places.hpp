@@ -51,6 +51,7 @@ class PlaceDataset {
 template <>
 struct Kind<PlaceDataset> {
   static constexpr const char* name = "dataset-places";
+  static constexpr const char* what = "place dataset";
 };
 
 void register_place_datasets(Registry& r);

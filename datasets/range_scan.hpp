@@ -109,6 +109,7 @@ class ScanDataset {
 template <>
 struct Kind<ScanDataset> {
   static constexpr const char* name = "scanset3d";
+  static constexpr const char* what = "range-scan dataset";
 };
 
 void register_scan_datasets(Registry& r);

@@ -28,6 +28,7 @@ class Transform2D {
 template <>
 struct Kind<Transform2D> {
   static constexpr const char* name = "transform2d";
+  static constexpr const char* what = "2D transform";
 };
 
 // The level range each transform declares (ComponentInfo::extra["level"]).

@@ -29,6 +29,7 @@ class Transform3D {
 template <>
 struct Kind<Transform3D> {
   static constexpr const char* name = "transform3d";
+  static constexpr const char* what = "3D transform";
 };
 
 // A rotation by `degrees` about a random axis (seeded) about the centroid, with

@@ -39,6 +39,7 @@ class Descriptor2D {
 template <>
 struct Kind<Descriptor2D> {
   static constexpr const char* name = "descriptor2d";
+  static constexpr const char* what = "2D descriptor";
 };
 
 void register_patch_descriptors(Registry& r);

@@ -27,6 +27,7 @@ class Detector2D {
 template <>
 struct Kind<Detector2D> {
   static constexpr const char* name = "detector2d";
+  static constexpr const char* what = "2D detector";
 };
 
 // Sorts keypoints into a canonical order (response descending, then position,

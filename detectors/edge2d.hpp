@@ -46,6 +46,7 @@ class Edge2D {
 template <>
 struct Kind<Edge2D> {
   static constexpr const char* name = "edge2d";
+  static constexpr const char* what = "edge detector";
 };
 
 // Shared steps of the gradient-based operators (detectors/edge2d.cpp).

@@ -17,7 +17,7 @@
 
 #include <algorithm>
 
-#include "descriptors/descriptor3d.hpp"
+#include "detectors/detector3d.hpp"
 
 namespace fb {
 namespace {

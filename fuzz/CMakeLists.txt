@@ -8,7 +8,7 @@ foreach(target suite report)
   else()
     add_executable(fuzz_${target} fuzz_${target}.cpp replay_main.cpp)
   endif()
-  target_link_libraries(fuzz_${target} PRIVATE featbench_core)
+  target_link_libraries(fuzz_${target} PRIVATE featbench_app)
   if(FEATBENCH_FUZZ)  # -runs=0: each corpus input once, then stop
     add_test(NAME fuzz_${target}_corpus COMMAND fuzz_${target} -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
   else()

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "harness/app/builtin.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/app/suite.hpp"
 

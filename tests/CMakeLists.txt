@@ -23,10 +23,12 @@ add_executable(featbench_tests
   test_untrusted_reports.cpp
   test_bad_input.cpp
 )
-target_link_libraries(featbench_tests PRIVATE featbench_core GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree pcl_io)
+target_link_libraries(featbench_tests PRIVATE featbench_app GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree pcl_io)
 # The test files that call PCL directly (featbench's wrappers and its cloud reader against PCL).
 set_source_files_properties(test_pcl_direct.cpp test_bad_input.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
 target_compile_definitions(featbench_tests PRIVATE FB_CLI_PATH="$<TARGET_FILE:featbench>" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   FB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(featbench_tests featbench)
 gtest_discover_tests(featbench_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+# The layering rule (tests/check_layers.cmake): a wrong-way #include fails CI.
+add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)

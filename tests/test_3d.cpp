@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/cloud3d.hpp"
 #include "datasets/images2d.hpp"
 #include "descriptors/descriptor3d.hpp"

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/cloud3d.hpp"
 #include "datasets/images2d.hpp"
 #include "harness/app/suite.hpp"

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <iostream>
 
+#include "harness/app/builtin.hpp"
 #include "classifiers/scene_classifier.hpp"
 #include "datasets/range_scan.hpp"
 #include "harness/app/runner.hpp"

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <random>
 
+#include "harness/app/builtin.hpp"
 #include "classifiers/scan_classifier.hpp"
 #include "datasets/range_scan.hpp"
 #include "harness/app/runner.hpp"

@@ -6,6 +6,7 @@
 
 #include <fstream>
 
+#include "harness/app/builtin.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/app/runner.hpp"
 #include "reports/compare.hpp"

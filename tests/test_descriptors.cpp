@@ -9,6 +9,7 @@
 
 #include <random>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/images2d.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "descriptors/matching.hpp"

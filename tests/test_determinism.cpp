@@ -13,6 +13,7 @@
 #include <fstream>
 #include <map>
 
+#include "harness/app/builtin.hpp"
 #include "harness/tasks/input_guard.hpp"
 #include "harness/app/runner.hpp"
 #include "harness/app/suite.hpp"

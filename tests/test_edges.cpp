@@ -9,6 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/edges2d.hpp"
 #include "detectors/edge2d.hpp"
 #include "detectors/reconstruction2d.hpp"

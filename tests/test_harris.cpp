@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/metrics/repeatability2d.hpp"

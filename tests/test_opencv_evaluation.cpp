@@ -18,6 +18,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/metrics/repeatability2d.hpp"

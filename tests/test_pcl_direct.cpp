@@ -10,6 +10,7 @@
 
 #include <cstring>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/cloud3d.hpp"
 #include "descriptors/descriptor3d.hpp"
 

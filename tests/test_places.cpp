@@ -5,6 +5,7 @@
 // every bad-input path names its JSON path.
 #include <gtest/gtest.h>
 
+#include "harness/app/builtin.hpp"
 #include "classifiers/place_recognition.hpp"
 #include "datasets/places.hpp"
 #include "harness/app/runner.hpp"
@@ -142,7 +143,7 @@ TEST(Places, BadInputNamesThePath) {
   auto suite = [](const std::string& task) { return R"({"name": "t", "tasks": [)" + task + "]}"; };
   const std::string ds = R"("dataset": {"name": "synthetic-places", "params": {"places": 4}})";
   EXPECT_NE(suite_error(suite(R"({"task": "places", "recognizers": ["hmm"], "filters": ["hmm"], )" + ds + "}"))
-                .find("$.tasks[0].recognizers[0]: classifier 'hmm' is a sequence-filter, not a place-recognizer"),
+                .find("$.tasks[0].recognizers[0]: hmm is a sequence filter, not a place recognizer"),
             std::string::npos);
   EXPECT_NE(suite_error(suite(R"({"task": "places", "recognizers": ["place-votes"], "filters": ["place-votes"], )" + ds + "}"))
                 .find("$.tasks[0].filters[0]"),

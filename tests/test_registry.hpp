@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "harness/app/builtin.hpp"
 #include "harness/core/registry.hpp"
 
 namespace fbtest {

@@ -3,8 +3,11 @@
 // runs with one message that names the JSON path. Also the CLI's exit codes.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <fstream>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/edges2d.hpp"
 #include "classifiers/place_recognition.hpp"
 #include "classifiers/scan_classifier.hpp"
@@ -52,37 +55,41 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("scanset3d"), (std::vector<std::string>{"simulated-scans"}));
 }
 
+// Every kind, every component: it resolves from its defaults, is documented,
+// and builds through the interface it was registered with.
 TEST(Registry, EveryComponentBuildsFromItsDefaults) {
   const Registry& r = builtin_registry();
+  std::set<std::string> kinds;
   for (const auto* c : r.list()) {
     const ComponentRef ref = r.resolve(c->name, c->kind, "$");
     EXPECT_FALSE(c->doc.empty()) << c->name;
     for (const auto& p : c->params.specs()) EXPECT_FALSE(p.doc.empty()) << c->name << "." << p.name;
-    if (c->kind == "detector2d") EXPECT_NE(r.create<Detector2D>(ref), nullptr);
-    if (c->kind == "transform2d") {
-      EXPECT_NE(r.create<Transform2D>(ref), nullptr);
-      EXPECT_TRUE(c->extra.contains("level")) << c->name;
-    }
-    if (c->kind == "dataset2d") EXPECT_NE(r.create<ImageDataset>(ref), nullptr);
-    if (c->kind == "descriptor2d") EXPECT_NE(r.create<Descriptor2D>(ref), nullptr);
-    if (c->kind == "edge2d") EXPECT_NE(r.create<Edge2D>(ref), nullptr);
-    if (c->kind == "edgeset2d") EXPECT_NE(r.create<EdgeDataset>(ref), nullptr);
-    if (c->kind == "dataset-places") EXPECT_NE(r.create<PlaceDataset>(ref), nullptr);
-    if (c->kind == "classifier") {
-      const std::string role = c->extra.value("role", "");
-      if (role == kRolePlaceRecognizer) EXPECT_NE(r.create<PlaceRecognizer>(ref), nullptr);
-      else if (role == kRoleSequenceFilter) EXPECT_NE(r.create<SequenceFilter>(ref), nullptr);
-      else ADD_FAILURE() << c->name << ": classifier without a known role";
-    }
-    if (c->kind == "classifier3d") {
-      const std::string role = c->extra.value("role", "");
-      if (role == kRolePolygonClassifier) EXPECT_NE(r.create<PolygonClassifier>(ref), nullptr);
-      else if (role == kRoleLabelSmoother) EXPECT_NE(r.create<LabelSmoother>(ref), nullptr);
-      else if (role == kRoleObjectClassifier) EXPECT_NE(r.create<ObjectClassifier>(ref), nullptr);
-      else if (role == kRoleSceneClassifier) EXPECT_NE(r.create<SceneClassifier>(ref), nullptr);
-      else ADD_FAILURE() << c->name << ": classifier3d without a known role";
-    }
-    if (c->kind == "scanset3d") EXPECT_NE(r.create<ScanDataset>(ref), nullptr);
+    EXPECT_NE(r.build(ref, c->kind), nullptr) << c->kind << " " << c->name;
+    EXPECT_NE(r.interface_of(c->name, c->kind), nullptr) << c->name;
+    if (c->kind == "transform2d") EXPECT_TRUE(c->extra.contains("level")) << c->name;
+    kinds.insert(c->kind);
+  }
+  // The kinds the built-in registry has (tests/test_registry_suite.cpp's list of names checks the rest).
+  EXPECT_EQ(kinds, (std::set<std::string>{"classifier", "classifier3d", "dataset-places", "dataset2d", "dataset3d",
+                                          "descriptor2d", "descriptor3d", "detector2d", "detector3d", "edge2d",
+                                          "edgeset2d", "global3d", "normals3d", "scanset3d", "task", "transform2d",
+                                          "transform3d"}));
+}
+
+// Asking for the wrong interface of a kind is a sentence, at suite time and at build time.
+TEST(Registry, WrongInterfaceIsASentence) {
+  const Registry& r = builtin_registry();
+  try {
+    r.require<PolygonClassifier>("mrf.alpha-expansion", "$.tasks[0].classifier");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "$.tasks[0].classifier: mrf.alpha-expansion is a label smoother, not a polygon classifier");
+  }
+  try {
+    r.create<ObjectClassifier>(r.resolve("knn-codebook", "classifier3d", "$"));
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "knn-codebook is a polygon classifier, not an object classifier");
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/geometry/geometry2d.hpp"

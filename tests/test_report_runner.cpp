@@ -9,6 +9,7 @@
 #include <limits>
 #include <sys/stat.h>
 
+#include "harness/app/builtin.hpp"
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/app/runner.hpp"
@@ -89,7 +90,7 @@ TEST(Runner, ReportHasTheDocumentedFields) {
     EXPECT_TRUE(r["dataset"].contains("item"));
   }
   EXPECT_EQ(j["components"].size(), 3u);
-  EXPECT_FALSE(human_summary(j).empty());
+  EXPECT_FALSE(human_summary(j, builtin_registry()).empty());
 }
 
 TEST(Runner, MetricsDoNotDependOnThreadCount) {

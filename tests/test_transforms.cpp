@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "harness/app/builtin.hpp"
 #include "harness/geometry/geometry2d.hpp"
 #include "datasets/transforms2d.hpp"
 

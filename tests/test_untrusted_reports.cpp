@@ -20,6 +20,7 @@
 #include <set>
 #include <sstream>
 
+#include "harness/app/builtin.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/app/runner.hpp"
 #include "reports/compare.hpp"

@@ -14,6 +14,7 @@
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "detectors/edge2d.hpp"
+#include "harness/app/builtin.hpp"
 #include "harness/core/registry.hpp"
 #include "harness/tasks/task.hpp"
 #include "datasets/transforms2d.hpp"
@@ -67,6 +68,19 @@ void register_builtin_components(Registry& r) {
   register_edges2d(r);
   register_places(r);
   register_classification3d(r);
+}
+
+}  // namespace fb
+
+namespace fb {
+
+const Registry& builtin_registry() {
+  static const Registry r = [] {
+    Registry reg;
+    register_builtin_components(reg);
+    return reg;
+  }();
+  return r;
 }
 
 }  // namespace fb

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 
+#include "harness/app/builtin.hpp"
 #include "harness/core/build_info.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/app/runner.hpp"
@@ -269,7 +270,7 @@ int main(int argc, char** argv) {
         return kExitWriteFailed;
       }
       if (!quiet) {
-        std::cout << human_summary(o.report);
+        std::cout << human_summary(o.report, builtin_registry());
         std::cout << "\nreport: " << out_path << "\n";
       }
       if (o.failed > 0) {

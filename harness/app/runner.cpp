@@ -23,81 +23,6 @@
 
 namespace fb {
 
-// ---- helpers for tasks (declared in task.hpp) ----
-
-void Progress::tick(long n) {
-  const long done = done_ += n;
-  if (!enabled_) return;
-  std::lock_guard<std::mutex> lock(mu_);
-  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-  if (start_ < 0) start_ = now;
-  // Stay quiet for short runs; then print at most twice a second.
-  // Stay quiet for short runs; then print twice a second on a terminal (one
-  // line redrawn) and every 5 s into a log.
-  const bool tty = ::isatty(2);
-  if (now - start_ < 2.0 || now - last_print_ < (tty ? 0.5 : 5.0)) return;
-  last_print_ = now;
-  const long total = std::max(total_.load(), done);
-  std::fprintf(stderr, "%s[featbench] %s: %ld/%ld steps (%3.0f%%), %.0f s%s", tty ? "\r" : "", label_.c_str(), done,
-               total, 100.0 * done / std::max(1L, total), now - start_, tty ? "" : "\n");
-  std::fflush(stderr);
-  printed_ = tty;
-}
-
-void Progress::begin(const std::string& label) {
-  std::lock_guard<std::mutex> lock(mu_);
-  label_ = label;
-  total_ = 0;
-  done_ = 0;
-}
-
-void Progress::finish() {
-  if (printed_) std::fprintf(stderr, "\n");
-}
-
-json new_record(const std::string& task, const std::string& label, const std::string& case_id) {
-  return json{{"case_id", case_id},       {"task", task},  {"label", label},       {"status", "ok"},
-              {"error", nullptr},         {"metrics", json::object()}, {"null_reasons", json::object()},
-              {"timing", json::object()}};
-}
-
-void set_metric(json& record, const std::string& name, double v, const std::string& reason) {
-  if (std::isfinite(v)) {
-    record["metrics"][name] = v;
-  } else {
-    record["metrics"][name] = nullptr;
-    record["null_reasons"][name] = reason.empty() ? std::string("not finite") : reason;
-  }
-}
-
-json timing_json(const std::vector<double>& wall, const std::vector<double>& cpu) {
-  auto stats = [](const std::vector<double>& v) {
-    if (v.empty()) return json(nullptr);
-    return json{{"median", median(v)},
-                {"min", *std::min_element(v.begin(), v.end())},
-                {"max", *std::max_element(v.begin(), v.end())},
-                {"samples", v}};
-  };
-  return json{{"repetitions", wall.size()}, {"wall_ms", stats(wall)}, {"cpu_ms", stats(cpu)}};
-}
-
-void fail_record(json& record, const std::string& message) {
-  record["status"] = "failed";
-  record["error"] = message;
-  record["metrics"] = json::object();
-  record["timing"] = json::object();
-}
-
-std::string component_label(const ComponentRef& ref) {
-  std::string out = ref.name;
-  std::string extra;
-  for (auto it = ref.params.values().begin(); it != ref.params.values().end(); ++it) {
-    if (!ref.params.given(it.key())) continue;
-    extra += (extra.empty() ? "" : ",") + it.key() + "=" + (it->is_string() ? it->get<std::string>() : it->dump());
-  }
-  return extra.empty() ? out : out + "[" + extra + "]";
-}
-
 // ---- interruption ----
 
 namespace {
@@ -287,7 +212,7 @@ json summarise(const json& records) {
   return out;
 }
 
-std::string human_summary(const json& report) {
+std::string human_summary(const json& report, const Registry& reg) {
   std::ostringstream os;
   os << "featbench: suite '" << report["suite"]["name"].get<std::string>() << "', "
      << report["summary"]["cases"].get<long>() << " cases, " << report["summary"]["failed"].get<long>()
@@ -341,7 +266,7 @@ std::string human_summary(const json& report) {
     if (label != last_label) {
       // Each task declares the metrics and the timing its summary shows
       // (ComponentInfo::extra["summary"]: {"metrics": [[name, header]...], "timing": key}).
-      const ComponentInfo* info = builtin_registry().find(c["task"].get<std::string>(), "task");
+      const ComponentInfo* info = reg.find(c["task"].get<std::string>(), "task");
       columns = info && info->extra.contains("summary") ? info->extra["summary"] : json{{"metrics", json::array()}};
       os << "\n[" << label << "] (" << c["task"].get<std::string>() << ")\n";
       os << std::left << std::setw(width + 2) << "  components" << std::right << std::setw(7) << "cases" << std::setw(7)

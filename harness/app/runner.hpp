@@ -29,6 +29,6 @@ int interrupt_signal();
 json summarise(const json& records);
 
 // Short human summary of a report, one line per (task, component).
-std::string human_summary(const json& report);
+std::string human_summary(const json& report, const Registry& reg);
 
 }  // namespace fb

@@ -1,5 +1,7 @@
 #include "harness/core/registry.hpp"
 
+#include <cstring>
+
 namespace fb {
 
 json ComponentInfo::to_json() const {
@@ -10,10 +12,24 @@ json ComponentInfo::to_json() const {
 
 std::string ComponentRef::key() const { return name + params.values().dump(); }
 
-void Registry::add_entry(ComponentInfo info, std::any factory) {
+void Registry::add_entry(ComponentInfo info, std::type_index type, const char* what, std::any factory, Erased erased) {
   auto key = std::make_pair(info.kind, info.name);
   if (entries_.count(key)) throw std::logic_error("component registered twice: " + info.kind + " " + info.name);
-  entries_.emplace(std::move(key), Entry{std::move(info), std::move(factory)});
+  entries_.emplace(std::move(key), Entry{std::move(info), type, what, std::move(factory), std::move(erased)});
+}
+
+std::string Registry::wrong_interface(const Entry& e, const char* wanted) {
+  auto a = [](const char* w) { return std::string(std::strchr("aeiou", w[0]) ? "an " : "a ") + w; };
+  return e.info.name + " is " + a(e.what) + ", not " + a(wanted);
+}
+
+std::shared_ptr<const void> Registry::build(const ComponentRef& ref, const std::string& kind) const {
+  return entry(ref.name, kind).erased(ref.params, *this);
+}
+
+const char* Registry::interface_of(const std::string& name, const std::string& kind) const {
+  auto it = entries_.find({kind, name});
+  return it == entries_.end() ? nullptr : it->second.what;
 }
 
 const Registry::Entry& Registry::entry(const std::string& name, const std::string& kind) const {
@@ -85,15 +101,6 @@ ComponentRef Registry::resolve(const json& j, const std::string& kind, const std
   ComponentRef ref{name, info->params.resolve(params, params_path)};
   if (info->check) info->check(ref.params, params_path);
   return ref;
-}
-
-const Registry& builtin_registry() {
-  static const Registry r = [] {
-    Registry reg;
-    register_builtin_components(reg);
-    return reg;
-  }();
-  return r;
 }
 
 }  // namespace fb

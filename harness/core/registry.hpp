@@ -1,14 +1,18 @@
 #pragma once
 // The component registry: stable string names -> declared parameters + a typed
 // factory. Typed interfaces (Detector2D, Transform2D, ImageDataset, Task, ...)
-// sit underneath; this string-keyed registry sits on top. Registration is
-// explicit (register_builtin_components in harness/app/builtin.cpp), never by static
-// initialisers inside the static library, which the linker would drop.
+// sit underneath; this string-keyed registry sits on top, and each entry knows
+// the C++ interface it builds. Registration is explicit (each folder's
+// register file, called from harness/app/builtin.cpp), never by static
+// initialisers inside the static libraries, which the linker would drop.
 #include <any>
 #include <functional>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <typeindex>
 #include <vector>
 
 #include "harness/core/errors.hpp"
@@ -16,7 +20,9 @@
 
 namespace fb {
 
-// Kind<I>::name is the registry kind of interface I ("detector2d", ...).
+// Kind<I>::name is the registry kind of interface I ("detector2d", ...);
+// Kind<I>::what names the interface in a sentence ("2D detector", "label
+// smoother"): several interfaces may share a kind (the classifier3d roles).
 template <class I>
 struct Kind;
 
@@ -43,17 +49,52 @@ struct ComponentRef {
 
 class Registry {
  public:
+  // A factory gets the resolved parameters and the registry it is called
+  // from, so that a component built of other components (a place recognizer
+  // of a detector and a descriptor) asks the same registry, never a global one.
   template <class I>
-  void add(ComponentInfo info, std::function<std::unique_ptr<I>(const ParamSet&)> make) {
+  using Factory = std::function<std::unique_ptr<I>(const ParamSet&, const Registry&)>;
+
+  // `make` is callable as make(params) or make(params, registry).
+  template <class I, class F>
+  void add(ComponentInfo info, F make) {
     info.kind = Kind<I>::name;
-    add_entry(std::move(info), std::any(std::move(make)));
+    Factory<I> f;
+    if constexpr (std::is_invocable_v<F&, const ParamSet&, const Registry&>)
+      f = std::move(make);
+    else
+      f = [m = std::move(make)](const ParamSet& p, const Registry&) { return m(p); };
+    Erased erased = [f](const ParamSet& p, const Registry& r) { return std::shared_ptr<const void>(f(p, r)); };
+    add_entry(std::move(info), std::type_index(typeid(I)), Kind<I>::what, std::any(std::move(f)), std::move(erased));
   }
 
+  // Builds `ref` as an I. Throws std::invalid_argument with a sentence
+  // ("mrf.alpha-expansion is a label smoother, not a polygon classifier") when
+  // the entry builds another interface; check suites with require<I> first.
   template <class I>
   std::unique_ptr<I> create(const ComponentRef& ref) const {
     const Entry& e = entry(ref.name, Kind<I>::name);
-    return std::any_cast<const std::function<std::unique_ptr<I>(const ParamSet&)>&>(e.factory)(ref.params);
+    if (e.type != std::type_index(typeid(I))) throw std::invalid_argument(wrong_interface(e, Kind<I>::what));
+    return std::any_cast<const Factory<I>&>(e.factory)(ref.params, *this);
   }
+  // Builds any entry through its own interface (for "every component builds" checks).
+  std::shared_ptr<const void> build(const ComponentRef& ref, const std::string& kind) const;
+
+  // Throws InputError naming `path` unless `name` (of I's kind) builds an I.
+  template <class I>
+  void require(const std::string& name, const std::string& path) const {
+    const Entry& e = entry(name, Kind<I>::name);
+    if (e.type != std::type_index(typeid(I))) throw InputError(path, wrong_interface(e, Kind<I>::what));
+  }
+  // resolve() for interface I: its kind, and require<I> on the name.
+  template <class I>
+  ComponentRef resolve_as(const json& j, const std::string& path) const {
+    ComponentRef ref = resolve(j, Kind<I>::name, path);
+    require<I>(ref.name, j.is_object() ? path + ".name" : path);
+    return ref;
+  }
+  // The interface an entry builds, in words ("label smoother"); nullptr if none.
+  const char* interface_of(const std::string& name, const std::string& kind) const;
 
   // Resolves a reference from a suite: "name" or {"name": ..., "params": {...}}.
   // Throws InputError naming `path` for an unknown name (with the closest
@@ -70,18 +111,18 @@ class Registry {
   std::vector<std::string> names(const std::string& kind = "") const;
 
  private:
+  using Erased = std::function<std::shared_ptr<const void>(const ParamSet&, const Registry&)>;
   struct Entry {
     ComponentInfo info;
+    std::type_index type;
+    const char* what;
     std::any factory;
+    Erased erased;
   };
-  void add_entry(ComponentInfo info, std::any factory);
+  void add_entry(ComponentInfo info, std::type_index type, const char* what, std::any factory, Erased erased);
   const Entry& entry(const std::string& name, const std::string& kind) const;
+  static std::string wrong_interface(const Entry& e, const char* wanted);
   std::map<std::pair<std::string, std::string>, Entry> entries_;  // (kind, name)
 };
-
-// The registry of every built-in component (built once, thread-safe).
-const Registry& builtin_registry();
-// Adds every built-in component to `r`; defined in harness/app/builtin.cpp.
-void register_builtin_components(Registry& r);
 
 }  // namespace fb

@@ -295,27 +295,20 @@ class Classification3D final : public Task {
     plan->descriptor_ref = reg.resolve(
         spec.value("descriptor", json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}),
         Kind<Descriptor3D>::name, path + ".descriptor");
-    plan->classifier_ref = reg.resolve(spec.value("classifier", json("knn-codebook")), Kind<PolygonClassifier>::name,
-                                       path + ".classifier");
-    if (reg.find(plan->classifier_ref.name, "classifier3d")->extra.value("role", "") != kRolePolygonClassifier)
-      throw InputError(path + ".classifier", plan->classifier_ref.name + " is not a polygon classifier");
+    plan->classifier_ref = reg.resolve_as<PolygonClassifier>(spec.value("classifier", json("knn-codebook")),
+                                                             path + ".classifier");
     if (spec.contains("smoothers")) {
       plan->smoothers = parse_component_list(spec, "smoothers", Kind<LabelSmoother>::name, path, reg, false);
       for (size_t k = 0; k < plan->smoothers.size(); ++k)
-        if (reg.find(plan->smoothers[k].name, "classifier3d")->extra.value("role", "") != kRoleLabelSmoother)
-          throw InputError(path + ".smoothers[" + std::to_string(k) + "]",
-                           plan->smoothers[k].name + " is not a label smoother");
+        reg.require<LabelSmoother>(plan->smoothers[k].name, path + ".smoothers[" + std::to_string(k) + "]");
     }
     if (spec.contains("peers")) {
       plan->peers = parse_component_list(spec, "peers", Kind<SceneClassifier>::name, path, reg, false);
       for (size_t k = 0; k < plan->peers.size(); ++k)
-        if (reg.find(plan->peers[k].name, "classifier3d")->extra.value("role", "") != kRoleSceneClassifier)
-          throw InputError(path + ".peers[" + std::to_string(k) + "]", plan->peers[k].name + " is not a scene classifier");
+        reg.require<SceneClassifier>(plan->peers[k].name, path + ".peers[" + std::to_string(k) + "]");
     }
     if (spec.contains("objects")) {
-      plan->objects_ref = reg.resolve(spec["objects"], Kind<ObjectClassifier>::name, path + ".objects");
-      if (reg.find(plan->objects_ref->name, "classifier3d")->extra.value("role", "") != kRoleObjectClassifier)
-        throw InputError(path + ".objects", plan->objects_ref->name + " is not an object classifier");
+      plan->objects_ref = reg.resolve_as<ObjectClassifier>(spec["objects"], path + ".objects");
       if (plan->smoothers.empty()) throw InputError(path + ".objects", "object features need a smoother (\"smoothers\")");
     }
     return plan;

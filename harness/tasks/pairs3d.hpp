@@ -10,6 +10,7 @@
 
 #include "datasets/cloud3d.hpp"
 #include "descriptors/descriptor3d.hpp"
+#include "harness/metrics/normal_error.hpp"
 #include "harness/tasks/pairs2d.hpp"
 #include "harness/tasks/task.hpp"
 #include "datasets/transforms3d.hpp"

@@ -34,16 +34,13 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::vector<ComponentRef> parse_role_list(const json& spec, const std::string& key, const char* role,
-                                          const std::string& path, const Registry& reg) {
-  auto refs = parse_component_list(spec, key, "classifier", path, reg, true);
-  for (size_t i = 0; i < refs.size(); ++i) {
-    const ComponentInfo* info = reg.find(refs[i].name, "classifier");
-    const std::string has = info->extra.value("role", std::string("?"));
-    if (has != role)
-      throw InputError(path + "." + key + "[" + std::to_string(i) + "]",
-                       "classifier '" + refs[i].name + "' is a " + has + ", not a " + role);
-  }
+// A list of classifiers that must all build interface I.
+template <class I>
+std::vector<ComponentRef> parse_classifier_list(const json& spec, const std::string& key, const std::string& path,
+                                                const Registry& reg) {
+  auto refs = parse_component_list(spec, key, Kind<I>::name, path, reg, true);
+  for (size_t i = 0; i < refs.size(); ++i)
+    reg.require<I>(refs[i].name, path + "." + key + "[" + std::to_string(i) + "]");
   return refs;
 }
 
@@ -276,8 +273,8 @@ class Places final : public Task {
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("places"));
-    plan->recognizers = parse_role_list(spec, "recognizers", kRolePlaceRecognizer, path, reg);
-    plan->filters = parse_role_list(spec, "filters", kRoleSequenceFilter, path, reg);
+    plan->recognizers = parse_classifier_list<PlaceRecognizer>(spec, "recognizers", path, reg);
+    plan->filters = parse_classifier_list<SequenceFilter>(spec, "filters", path, reg);
     if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
     plan->dataset_ref = reg.resolve(spec["dataset"], Kind<PlaceDataset>::name, path + ".dataset");
     plan->dataset = reg.create<PlaceDataset>(plan->dataset_ref);

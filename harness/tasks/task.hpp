@@ -66,6 +66,7 @@ class Task {
 template <>
 struct Kind<Task> {
   static constexpr const char* name = "task";
+  static constexpr const char* what = "task";
 };
 
 // Common record skeleton (task, label, status) shared by every task.

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "descriptors/descriptor3d.hpp"
+#include "harness/metrics/normal_error.hpp"
 
 namespace fb {
 

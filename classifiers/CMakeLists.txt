@@ -1,0 +1,19 @@
+# classifiers/: range-scan classification (codebook k-NN, object features,
+# alpha-expansion MRF, CGAL's classifier) and place recognition (SIFT votes, HMM).
+add_library(featbench_classifiers STATIC
+  scan_classifiers.cpp
+  object_features.cpp
+  alpha_expansion.cpp
+  alpha_expansion_cgal.cpp
+  cgal_classification.cpp
+  hmm.cpp
+  place_votes.cpp
+)
+target_link_libraries(featbench_classifiers PUBLIC featbench_descriptors PRIVATE PkgConfig::OPENBLAS PkgConfig::MAXFLOW)
+target_compile_options(featbench_classifiers PRIVATE -Wall -Wextra)
+# CGAL Classification (header-only, like the other CGAL files: CGAL::CGAL is not
+# linked). Its Point_set_feature_generator needs Eigen (CGAL_EIGEN3_ENABLED);
+# CGAL_LINKED_WITH_TBB turns on its parallel code paths (TBB is linked already).
+# Only this file includes the Classification headers (heavy to compile).
+set_source_files_properties(cgal_classification.cpp PROPERTIES
+  COMPILE_DEFINITIONS "CGAL_EIGEN3_ENABLED;CGAL_LINKED_WITH_TBB")

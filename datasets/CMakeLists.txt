@@ -1,0 +1,19 @@
+# datasets/: image, edge, cloud, place and range-scan datasets, and the 2D/3D
+# transforms that generate pairs with exact ground truth.
+add_library(featbench_datasets STATIC
+  images2d.cpp
+  transforms2d.cpp
+  edges2d.cpp
+  places.cpp
+  cloud3d.cpp
+  io3d_pcl.cpp
+  transforms3d.cpp
+  range_scan.cpp
+  range_scan_cgal.cpp
+)
+target_link_libraries(featbench_datasets PUBLIC featbench_geometry)
+target_compile_options(featbench_datasets PRIVATE -Wall -Wextra)
+set_property(SOURCE images2d.cpp APPEND PROPERTY COMPILE_DEFINITIONS FB_DATA_DIR="${FB_DATA_DIR}")
+# The one PCL translation unit of this folder (its own PLY/PCD reader is checked against PCL's).
+set_source_files_properties(io3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+target_link_libraries(featbench_datasets PRIVATE ${FB_PCL_LIBS})

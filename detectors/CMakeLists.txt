@@ -1,0 +1,19 @@
+# detectors/: 2D keypoint detectors, 2D edge detectors, 3D normals and keypoints.
+add_library(featbench_detectors STATIC
+  corner_selection.cpp
+  harris.cpp
+  harris_opencv.cpp
+  harris_laplace.cpp
+  opencv_detectors.cpp
+  edge2d.cpp
+  cumani.cpp
+  edges_opencv.cpp
+  log_edges.cpp
+  sobel_color.cpp
+  reconstruction2d.cpp
+  keypoints3d_pcl.cpp
+)
+target_link_libraries(featbench_detectors PUBLIC featbench_datasets)
+target_compile_options(featbench_detectors PRIVATE -Wall -Wextra)
+set_source_files_properties(keypoints3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+target_link_libraries(featbench_detectors PRIVATE ${FB_PCL_LIBS})

@@ -1,0 +1,41 @@
+#pragma once
+// 3D detector interfaces: normal estimation and keypoint detection. Radii are
+// given in units of the cloud's mesh resolution, so one suite works for
+// clouds of any scale. Every interface is const after construction and
+// callable concurrently.
+#include <vector>
+
+#include "harness/core/registry.hpp"
+#include "harness/geometry/cloud3d.hpp"
+
+namespace fb {
+
+class Normals3D {
+ public:
+  virtual ~Normals3D() = default;
+  // Normals (and the cloud's viewpoint-oriented sign) for every point; NaN
+  // where a point has too few neighbours.
+  virtual std::vector<Eigen::Vector3f> estimate(const Cloud& c, double mesh_res) const = 0;
+};
+
+class Keypoint3D {
+ public:
+  virtual ~Keypoint3D() = default;
+  // Indices of keypoints into c.points (c has normals). Sorted, unique.
+  virtual std::vector<int> detect(const Cloud& c, double mesh_res) const = 0;
+};
+
+template <>
+struct Kind<Normals3D> {
+  static constexpr const char* name = "normals3d";
+  static constexpr const char* what = "normal estimator";
+};
+template <>
+struct Kind<Keypoint3D> {
+  static constexpr const char* name = "detector3d";
+  static constexpr const char* what = "3D keypoint detector";
+};
+
+void register_pcl_keypoints(Registry& r);  // detectors/keypoints3d_pcl.cpp
+
+}  // namespace fb

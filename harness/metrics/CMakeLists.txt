@@ -1,0 +1,8 @@
+# harness/metrics: the metrics, as functions of a component's output and the ground truth.
+add_library(featbench_metrics STATIC
+  repeatability2d.cpp
+  edges_eval.cpp
+  normal_error.cpp
+)
+target_link_libraries(featbench_metrics PUBLIC featbench_classifiers)
+target_compile_options(featbench_metrics PRIVATE -Wall -Wextra)

@@ -1,0 +1,17 @@
+# harness/tasks: the Task interface, the pair builders and one file per task.
+add_library(featbench_tasks STATIC
+  task.cpp
+  input_guard.cpp
+  pairs2d.cpp
+  pairs3d.cpp
+  repeatability2d.cpp
+  matching2d.cpp
+  repeatability3d.cpp
+  matching3d.cpp
+  recognition3d.cpp
+  edges2d.cpp
+  places.cpp
+  classification3d.cpp
+)
+target_link_libraries(featbench_tasks PUBLIC featbench_metrics)
+target_compile_options(featbench_tasks PRIVATE -Wall -Wextra)

@@ -1,0 +1,87 @@
+# The layering rule, checked on the sources (ctest "layers"; README: Layout).
+#   harness/core <- harness/geometry <- datasets <- detectors <- descriptors
+#   <- classifiers <- harness/metrics <- harness/tasks <- harness/app
+# A folder may include its own headers and those of the folders to its left;
+# reports/ may include only harness/core and itself, and only harness/app
+# includes reports/. Nothing below harness/app calls builtin_registry(): a
+# component or task uses the registry it was given.
+# Usage: cmake -DSOURCE_DIR=<checkout> -P tests/check_layers.cmake
+if(NOT SOURCE_DIR)
+  message(FATAL_ERROR "check_layers: pass -DSOURCE_DIR=<checkout>")
+endif()
+set(layers harness/core harness/geometry datasets detectors descriptors classifiers harness/metrics harness/tasks
+           harness/app)
+
+# The layer of a project path ("" when it is in none, e.g. tests/).
+function(layer_of path out)
+  set(result "")
+  foreach(l IN LISTS layers ITEMS reports)
+    string(LENGTH "${l}/" n)
+    string(SUBSTRING "${path}" 0 ${n} head)
+    if(head STREQUAL "${l}/")
+      set(result "${l}")
+    endif()
+  endforeach()
+  set(${out} "${result}" PARENT_SCOPE)
+endfunction()
+
+function(allowed from to out)
+  set(ok FALSE)
+  if(from STREQUAL to)
+    set(ok TRUE)
+  elseif(from STREQUAL "reports")
+    if(to STREQUAL "harness/core")
+      set(ok TRUE)
+    endif()
+  elseif(to STREQUAL "reports")
+    if(from STREQUAL "harness/app")
+      set(ok TRUE)
+    endif()
+  else()
+    list(FIND layers "${from}" i)
+    list(FIND layers "${to}" j)
+    if(j LESS i)
+      set(ok TRUE)
+    endif()
+  endif()
+  set(${out} ${ok} PARENT_SCOPE)
+endfunction()
+
+set(violations 0)
+set(checked 0)
+foreach(l IN LISTS layers ITEMS reports)
+  file(GLOB_RECURSE files RELATIVE "${SOURCE_DIR}" "${SOURCE_DIR}/${l}/*.hpp" "${SOURCE_DIR}/${l}/*.cpp"
+       "${SOURCE_DIR}/${l}/*.cpp.in")
+  foreach(f IN LISTS files)
+    layer_of("${f}" from)
+    if(NOT from STREQUAL l)
+      continue()  # a deeper folder's file, checked as its own layer
+    endif()
+    math(EXPR checked "${checked} + 1")
+    file(STRINGS "${SOURCE_DIR}/${f}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"|builtin_registry\\(")
+    foreach(line IN LISTS lines)
+      if(line MATCHES "^[ \t]*#[ \t]*include[ \t]*\"([^\"]+)\"")
+        set(inc "${CMAKE_MATCH_1}")
+        layer_of("${inc}" to)
+        if(to STREQUAL "")
+          continue()  # generated or third-party
+        endif()
+        allowed("${from}" "${to}" ok)
+        if(NOT ok)
+          message("layers: ${f} includes ${inc} (${from} may not depend on ${to})")
+          math(EXPR violations "${violations} + 1")
+        endif()
+      elseif(NOT from STREQUAL "harness/app" AND NOT line MATCHES "^[ \t]*//")
+        message("layers: ${f} calls builtin_registry() (below harness/app: use the registry you were given)")
+        math(EXPR violations "${violations} + 1")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
+if(checked LESS 50)
+  message(FATAL_ERROR "layers: only ${checked} files found under ${SOURCE_DIR}: wrong SOURCE_DIR?")
+endif()
+if(violations GREATER 0)
+  message(FATAL_ERROR "layers: ${violations} wrong-way dependencies in ${checked} files")
+endif()
+message("layers: ${checked} files, every include goes down the layers")
