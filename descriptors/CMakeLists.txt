@@ -1,6 +1,8 @@
 # descriptors/: 2D patch and OpenCV descriptors with their matcher, 3D local
 # (PCL, LSH) and global descriptors.
 add_library(featbench_descriptors STATIC
+  descriptor2d.cpp
+  descriptor3d.cpp
   patch.cpp
   opencv_descriptors.cpp
   matching.cpp

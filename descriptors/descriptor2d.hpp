@@ -26,14 +26,22 @@ struct Described {
   int rejected_flat = 0;    // removed: zero-variance patch (ZNCC)
 };
 
+// Template method: compute() checks the input, calls the implementation's
+// describe() and checks its result (one row per kept keypoint, CV_32F for L2
+// and CV_8U for Hamming), so no implementation repeats those checks.
 class Descriptor2D {
  public:
   virtual ~Descriptor2D() = default;
-  virtual Described compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints) const = 0;
+  // Throws PreconditionError for an empty or non-CV_8UC1 image, and for an
+  // implementation that breaks the contract above.
+  Described compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints) const;
   virtual DistanceType distance() const = 0;
   // A distance that separates matches from non-matches reasonably for this
   // descriptor (used as the default of the "threshold" matching strategy).
   virtual double default_threshold() const = 0;
+
+ protected:
+  virtual Described describe(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints) const = 0;
 };
 
 template <>

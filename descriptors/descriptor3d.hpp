@@ -22,10 +22,16 @@ struct Described3D {
   std::vector<char> valid;  // 0: invalid (NaN normal, empty neighbourhood); excluded from matching
 };
 
+// Template method: compute() checks the keypoint indices and the mesh
+// resolution (finite, >= 0), calls describe() and checks one row (and one validity flag)
+// per keypoint.
 class Descriptor3D {
  public:
   virtual ~Descriptor3D() = default;
-  virtual Described3D compute(const Cloud& surface, const std::vector<int>& keypoints, double mesh_res) const = 0;
+  Described3D compute(const Cloud& surface, const std::vector<int>& keypoints, double mesh_res) const;
+
+ protected:
+  virtual Described3D describe(const Cloud& surface, const std::vector<int>& keypoints, double mesh_res) const = 0;
 };
 
 class Global3D {

@@ -108,7 +108,7 @@ template <class Estimator, class Sig>
 class PclLocal final : public Descriptor3D {
  public:
   PclLocal(double radius_mr, int dims, const float* (*hist)(const Sig&)) : radius_mr_(radius_mr), dims_(dims), hist_(hist) {}
-  Described3D compute(const Cloud& surface, const std::vector<int>& kps, double mr) const override {
+  Described3D describe(const Cloud& surface, const std::vector<int>& kps, double mr) const override {
     if (!surface.has_normals()) throw std::invalid_argument("3D descriptor needs normals");
     auto cloud = to_pcl(surface);
     auto normals = normals_to_pcl(surface);

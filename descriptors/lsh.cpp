@@ -35,7 +35,7 @@ class Lsh final : public Descriptor3D {
  public:
   Lsh(double side, bool side_in_mr, int bins, Eigen::Vector3d up) : side_(side), side_in_mr_(side_in_mr), d_(bins), up_(up.normalized()) {}
 
-  Described3D compute(const Cloud& surface, const std::vector<int>& kps, double mr) const override {
+  Described3D describe(const Cloud& surface, const std::vector<int>& kps, double mr) const override {
     if (!surface.has_normals()) throw std::invalid_argument("lsh needs normals");
     const double s = side_in_mr_ ? side_ * mr : side_;
     const double half = 0.5 * s;

@@ -47,7 +47,7 @@ int sift_octave_for(const cv::KeyPoint& k, int n_layers, double sigma) {
 class SiftDescriptor final : public Descriptor2D {
  public:
   SiftDescriptor(int layers, double sigma) : layers_(layers), sigma_(sigma) {}
-  Described compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
+  Described describe(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
     Described out;
     out.keypoints = kps;
     for (auto& k : out.keypoints) {
@@ -73,7 +73,7 @@ class SiftDescriptor final : public Descriptor2D {
 class OrbDescriptor final : public Descriptor2D {
  public:
   OrbDescriptor(double scale, int levels) : scale_(scale), levels_(levels) {}
-  Described compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
+  Described describe(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
     Described out;
     out.keypoints = kps;
     for (auto& k : out.keypoints) {
@@ -102,7 +102,7 @@ class OrbDescriptor final : public Descriptor2D {
 
 class BriskDescriptor final : public Descriptor2D {
  public:
-  Described compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
+  Described describe(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
     Described out;
     out.keypoints = kps;
     cv::BRISK::create()->compute(gray8, out.keypoints, out.descriptors);

@@ -38,8 +38,7 @@ class PatchDescriptor final : public Descriptor2D {
  public:
   explicit PatchDescriptor(PatchOptions o) : o_(o) {}
 
-  Described compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
-    CV_Assert(gray8.type() == CV_8UC1);
+  Described describe(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
     // Pyramid of smoothings: level k has sigma 2^(k-1) (level 0: the image).
     std::vector<cv::Mat> levels;
     cv::Mat f;

@@ -15,13 +15,22 @@
 
 namespace fb {
 
+// Template method (as PCL's Feature::compute): detect() checks the input,
+// calls the implementation's find() and puts the keypoints in canonical
+// order; an implementation writes find() only, and never repeats those steps.
 class Detector2D {
  public:
   virtual ~Detector2D() = default;
-  virtual std::vector<cv::KeyPoint> detect(const cv::Mat& gray8) const = 0;
+  // Throws PreconditionError (harness/core/errors.hpp) for an image that is
+  // empty or not 8-bit single-channel.
+  std::vector<cv::KeyPoint> detect(const cv::Mat& gray8) const;
   // True when size follows the image scale (scale-covariant detectors).
   virtual bool provides_scale() const = 0;
   virtual bool provides_orientation() const = 0;
+
+ protected:
+  // The keypoints of a non-empty CV_8UC1 image, in any order.
+  virtual std::vector<cv::KeyPoint> find(const cv::Mat& gray8) const = 0;
 };
 
 template <>

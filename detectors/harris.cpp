@@ -118,8 +118,7 @@ namespace {
 class Harris final : public Detector2D {
  public:
   explicit Harris(HarrisOptions o) : o_(o) {}
-  std::vector<cv::KeyPoint> detect(const cv::Mat& gray8) const override {
-    CV_Assert(gray8.type() == CV_8UC1);
+  std::vector<cv::KeyPoint> find(const cv::Mat& gray8) const override {
     cv::Mat img;
     gray8.convertTo(img, CV_32F, 1.0 / 255.0);
     return select_corners(harris_response(img, o_.sigma_d, o_.sigma_i, o_.alpha), o_.selection);

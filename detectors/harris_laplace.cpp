@@ -41,8 +41,7 @@ class HarrisLaplace final : public Detector2D {
  public:
   explicit HarrisLaplace(HarrisLaplaceOptions o) : o_(o) {}
 
-  std::vector<cv::KeyPoint> detect(const cv::Mat& gray8) const override {
-    CV_Assert(gray8.type() == CV_8UC1);
+  std::vector<cv::KeyPoint> find(const cv::Mat& gray8) const override {
     cv::Mat img;
     gray8.convertTo(img, CV_32F, 1.0 / 255.0);
     // Coarse scales are computed on a pyrDown pyramid: level n uses octave k

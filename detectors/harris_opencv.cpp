@@ -14,8 +14,7 @@ namespace {
 class HarrisOpenCv final : public Detector2D {
  public:
   HarrisOpenCv(int block, int ksize, double k, CornerSelection sel) : block_(block), ksize_(ksize), k_(k), sel_(sel) {}
-  std::vector<cv::KeyPoint> detect(const cv::Mat& gray8) const override {
-    CV_Assert(gray8.type() == CV_8UC1);
+  std::vector<cv::KeyPoint> find(const cv::Mat& gray8) const override {
     cv::Mat R;
     cv::cornerHarris(gray8, R, block_, ksize_, k_, cv::BORDER_REFLECT_101);
     return select_corners(R, sel_);

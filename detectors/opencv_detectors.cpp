@@ -14,24 +14,13 @@
 
 namespace fb {
 
-void canonical_order(std::vector<cv::KeyPoint>& kps) {
-  std::sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
-    if (a.response != b.response) return a.response > b.response;
-    if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
-    if (a.pt.x != b.pt.x) return a.pt.x < b.pt.x;
-    if (a.size != b.size) return a.size < b.size;
-    if (a.angle != b.angle) return a.angle < b.angle;
-    return a.octave < b.octave;
-  });
-}
-
 namespace {
 
 class OpenCvDetector final : public Detector2D {
  public:
   OpenCvDetector(std::function<cv::Ptr<cv::Feature2D>()> make, bool scale, bool orientation)
       : make_(std::move(make)), scale_(scale), orientation_(orientation) {}
-  std::vector<cv::KeyPoint> detect(const cv::Mat& gray8) const override {
+  std::vector<cv::KeyPoint> find(const cv::Mat& gray8) const override {
     std::vector<cv::KeyPoint> kps;
     make_()->detect(gray8, kps);
     if (!orientation_)

@@ -114,7 +114,7 @@ TEST(Runner, MetricsDoNotDependOnThreadCount) {
 
 class Throwing final : public Detector2D {
  public:
-  std::vector<cv::KeyPoint> detect(const cv::Mat& g) const override {
+  std::vector<cv::KeyPoint> find(const cv::Mat& g) const override {
     if (g.cols != 240) throw std::runtime_error("synthetic failure on a transformed image");
     return {};
   }
@@ -154,7 +154,7 @@ TEST(Runner, AThrowingComponentFailsItsCasesOnly) {
 // Sleeps on every call: a component slower than the case budget.
 class Slow final : public Detector2D {
  public:
-  std::vector<cv::KeyPoint> detect(const cv::Mat&) const override {
+  std::vector<cv::KeyPoint> find(const cv::Mat&) const override {
     std::this_thread::sleep_for(std::chrono::milliseconds(150));
     return {};
   }

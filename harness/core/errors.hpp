@@ -25,6 +25,23 @@ class InputError : public std::runtime_error {
       : std::runtime_error(where.empty() ? msg : where + ": " + msg) {}
 };
 
+// A broken precondition of a call (a wrong image type, an index out of range,
+// an implementation breaking its interface's contract): a bug in the caller or
+// the component, not bad user input. Thrown by expects() and
+// precondition_failed(), the one way featbench states a precondition (instead
+// of CV_Assert, invalid_argument or runtime_error). A component call that
+// throws it fails its case with the message.
+class PreconditionError : public std::invalid_argument {
+ public:
+  explicit PreconditionError(const std::string& msg) : std::invalid_argument(msg) {}
+};
+[[noreturn]] inline void precondition_failed(const std::string& what) { throw PreconditionError(what); }
+// `what` is a literal, so a check that holds costs a branch; build a message
+// with values only on the failing path (if (!ok) precondition_failed(...)).
+inline void expects(bool ok, const char* what) {
+  if (!ok) precondition_failed(what);
+}
+
 // A run stopped by SIGINT or SIGTERM (harness/app/runner.hpp: install_interrupt_handlers).
 class Interrupted : public std::runtime_error {
  public:

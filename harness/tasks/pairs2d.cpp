@@ -221,7 +221,6 @@ Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const
     InputGuard guard("detector " + name, gray);
     out.kps = timed_repetitions(reps, out.wall, out.cpu, [&] { return d.detect(gray); });
     guard.check();
-    canonical_order(out.kps);
   } catch (const std::exception& e) {
     out.error = e.what();
   }
