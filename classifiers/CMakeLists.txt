@@ -1,6 +1,7 @@
 # classifiers/: range-scan classification (codebook k-NN, object features,
 # alpha-expansion MRF, CGAL's classifier) and place recognition (SIFT votes, HMM).
 add_library(featbench_classifiers STATIC
+  register.cpp
   scan_classifiers.cpp
   object_features.cpp
   alpha_expansion.cpp

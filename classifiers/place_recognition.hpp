@@ -79,7 +79,4 @@ int argmax(const std::vector<double>& v);
 // prior > 0 keeps a view that matched nothing from ruling a place out.
 std::vector<double> vote_likelihood(const std::vector<double>& counts, double prior);
 
-void register_place_votes(Registry& r);
-void register_hmm(Registry& r);
-
 }  // namespace fb

@@ -159,7 +159,4 @@ ExpansionStats alpha_expansion_bk(const Edges& edges, const std::vector<double>&
                                   const std::vector<std::vector<double>>& cost, std::vector<std::size_t>& labels,
                                   const ExpansionOptions& opt = {});
 
-void register_scan_classifiers(Registry& r);  // classifiers/scan_classifiers.cpp
-void register_object_features(Registry& r);   // classifiers/object_features.cpp
-
 }  // namespace fb

@@ -39,6 +39,4 @@ struct Kind<SceneClassifier> {
 };
 inline constexpr const char* kRoleSceneClassifier = "scene-classifier";
 
-void register_cgal_classification(Registry& r);  // classifiers/cgal_classification.cpp
-
 }  // namespace fb

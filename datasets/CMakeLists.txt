@@ -1,6 +1,7 @@
 # datasets/: image, edge, cloud, place and range-scan datasets, and the 2D/3D
 # transforms that generate pairs with exact ground truth.
 add_library(featbench_datasets STATIC
+  register.cpp
   images2d.cpp
   transforms2d.cpp
   edges2d.cpp

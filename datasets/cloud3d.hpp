@@ -83,6 +83,4 @@ struct Kind<CloudDataset> {
   static constexpr const char* what = "3D dataset";
 };
 
-void register_datasets3d(Registry& r);
-
 }  // namespace fb

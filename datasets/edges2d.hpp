@@ -78,6 +78,4 @@ struct Kind<EdgeDataset> {
   static constexpr const char* what = "edge dataset";
 };
 
-void register_edge_datasets(Registry& r);
-
 }  // namespace fb

@@ -83,6 +83,4 @@ cv::Matx33d read_homography(const std::string& path);
 enum class SyntheticKind { Shapes, Checkerboard, Noise };
 cv::Mat synthetic_image(SyntheticKind kind, cv::Size size, std::uint64_t seed);
 
-void register_datasets2d(Registry& r);
-
 }  // namespace fb

@@ -54,6 +54,4 @@ struct Kind<PlaceDataset> {
   static constexpr const char* what = "place dataset";
 };
 
-void register_place_datasets(Registry& r);
-
 }  // namespace fb

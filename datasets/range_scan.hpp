@@ -112,6 +112,4 @@ struct Kind<ScanDataset> {
   static constexpr const char* what = "range-scan dataset";
 };
 
-void register_scan_datasets(Registry& r);
-
 }  // namespace fb

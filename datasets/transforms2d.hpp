@@ -45,6 +45,4 @@ cv::Matx33d scale_homography(cv::Size s, double factor);
 // `degrees` about the vertical (or horizontal) axis through the image centre.
 cv::Matx33d viewpoint_homography(cv::Size s, double degrees, double focal_factor, bool vertical_axis);
 
-void register_transforms2d(Registry& r);
-
 }  // namespace fb

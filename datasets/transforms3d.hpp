@@ -40,6 +40,4 @@ Eigen::Matrix4f random_rigid(const Cloud& c, double degrees, std::uint64_t seed)
 // from the centroid, azimuth and elevation in degrees.
 Eigen::Vector3f view_point(const Cloud& c, double azimuth_deg, double elevation_deg, double distance);
 
-void register_transforms3d(Registry& r);
-
 }  // namespace fb

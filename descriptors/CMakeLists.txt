@@ -1,6 +1,7 @@
 # descriptors/: 2D patch and OpenCV descriptors with their matcher, 3D local
 # (PCL, LSH) and global descriptors.
 add_library(featbench_descriptors STATIC
+  register.cpp
   descriptor2d.cpp
   descriptor3d.cpp
   patch.cpp

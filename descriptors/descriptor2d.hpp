@@ -50,7 +50,4 @@ struct Kind<Descriptor2D> {
   static constexpr const char* what = "2D descriptor";
 };
 
-void register_patch_descriptors(Registry& r);
-void register_opencv_descriptors(Registry& r);
-
 }  // namespace fb

@@ -51,7 +51,4 @@ struct Kind<Global3D> {
   static constexpr const char* what = "3D global descriptor";
 };
 
-void register_pcl_features(Registry& r);   // descriptors/features3d_pcl.cpp
-void register_lsh(Registry& r);            // descriptors/lsh.cpp
-
 }  // namespace fb

@@ -1,5 +1,6 @@
 # detectors/: 2D keypoint detectors, 2D edge detectors, 3D normals and keypoints.
 add_library(featbench_detectors STATIC
+  register.cpp
   detector2d.cpp
   corner_selection.cpp
   harris.cpp

@@ -43,9 +43,4 @@ struct Kind<Detector2D> {
 // size, angle) so that results never depend on a library's thread scheduling.
 void canonical_order(std::vector<cv::KeyPoint>& kps);
 
-void register_harris(Registry& r);
-void register_harris_opencv(Registry& r);
-void register_harris_laplace(Registry& r);
-void register_opencv_detectors(Registry& r);
-
 }  // namespace fb

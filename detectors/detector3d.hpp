@@ -36,6 +36,4 @@ struct Kind<Keypoint3D> {
   static constexpr const char* what = "3D keypoint detector";
 };
 
-void register_pcl_keypoints(Registry& r);  // detectors/keypoints3d_pcl.cpp
-
 }  // namespace fb

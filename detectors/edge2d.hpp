@@ -65,9 +65,4 @@ void prune_points(EdgeMap& e);
 cv::Mat gaussian_kernel(double sigma);
 cv::Mat gaussian_derivative_kernel(double sigma);
 
-void register_cumani(Registry& r);
-void register_edges_opencv(Registry& r);
-void register_log_edges(Registry& r);
-void register_sobel_color(Registry& r);
-
 }  // namespace fb

@@ -1,5 +1,6 @@
 # harness/tasks: the Task interface, the pair builders and one file per task.
 add_library(featbench_tasks STATIC
+  register.cpp
   task.cpp
   input_guard.cpp
   pairs2d.cpp

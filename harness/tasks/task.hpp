@@ -85,11 +85,4 @@ json classification_metrics(json& rec, const std::vector<std::vector<double>>& c
 // Short display name of a component: its name, plus the parameters the suite set.
 std::string component_label(const ComponentRef& ref);
 
-void register_repeatability2d(Registry& r);
-void register_matching2d(Registry& r);
-void register_repeatability3d(Registry& r);
-void register_matching3d(Registry& r);
-void register_recognition3d(Registry& r);
-void register_places(Registry& r);
-
 }  // namespace fb

@@ -1,0 +1,22 @@
+// The one place that lists the classifiers of classifiers/. Adding one: its own .cpp
+// (with its register function), one declaration and one call here, and its
+// name in the registry test (tests/test_registry_suite.cpp).
+#include "classifiers/register.hpp"
+
+namespace fb {
+
+void register_place_votes(Registry& r);  // place_votes.cpp: classifier: place recognizer
+void register_hmm(Registry& r);  // hmm.cpp: classifier: sequence filter
+void register_scan_classifiers(Registry& r);  // scan_classifiers.cpp: classifier3d: polygon classifier, label smoothers
+void register_object_features(Registry& r);  // object_features.cpp: classifier3d: object classifier
+void register_cgal_classification(Registry& r);  // cgal_classification.cpp: classifier3d: scene classifier (CGAL)
+
+void register_classifiers(Registry& r) {
+  register_place_votes(r);
+  register_hmm(r);
+  register_scan_classifiers(r);
+  register_object_features(r);
+  register_cgal_classification(r);
+}
+
+}  // namespace fb
