@@ -7,13 +7,19 @@
 
 namespace fb {
 
-void add_corner_selection_params(ParamSchema& s) {
-  s.add_enum("threshold_mode", "relative", {"absolute", "relative", "top-n"},
-             "absolute: R > threshold; relative: R > threshold * max R; top-n: the top_n strongest maxima")
-      .add_double("threshold", 0.01, 0.0, std::nullopt,
+const ParamBinding<CornerSelection>& corner_selection_params() {
+  using Mode = CornerSelection::Mode;
+  static const auto b =
+      ParamBinding<CornerSelection>()
+          .choice("threshold_mode", &CornerSelection::mode,
+                  EnumTable<Mode>{{"absolute", Mode::Absolute}, {"relative", Mode::Relative}, {"top-n", Mode::TopN}},
+                  "absolute: R > threshold; relative: R > threshold * max R; top-n: the top_n strongest maxima")
+          .number("threshold", &CornerSelection::threshold, 0.0, std::nullopt,
                   "response threshold (absolute value, or fraction of max R); not used with top-n")
-      .add_int("top_n", 1000, 1, 1000000, "number of corners kept with threshold_mode top-n")
-      .add_bool("subpixel", true, "refine each maximum by a quadratic fit of R over its 3x3 neighbourhood");
+          .integer("top_n", &CornerSelection::top_n, 1, 1000000, "number of corners kept with threshold_mode top-n")
+          .flag("subpixel", &CornerSelection::subpixel,
+                "refine each maximum by a quadratic fit of R over its 3x3 neighbourhood");
+  return b;
 }
 
 void check_corner_selection_params(const ParamSet& p, const std::string& path) {
@@ -22,20 +28,6 @@ void check_corner_selection_params(const ParamSet& p, const std::string& path) {
     throw InputError(path + ".threshold", "'threshold' does not apply with threshold_mode \"top-n\" (use top_n)");
   if (mode != "top-n" && p.given("top_n"))
     throw InputError(path + ".top_n", "'top_n' only applies with threshold_mode \"top-n\"");
-}
-
-CornerSelection corner_selection_from(const ParamSet& p, int border, float size) {
-  CornerSelection s;
-  const std::string mode = p.get_string("threshold_mode");
-  s.mode = mode == "absolute" ? CornerSelection::Mode::Absolute
-           : mode == "relative" ? CornerSelection::Mode::Relative
-                                : CornerSelection::Mode::TopN;
-  s.threshold = p.get_double("threshold");
-  s.top_n = p.get_int("top_n");
-  s.subpixel = p.get_bool("subpixel");
-  s.border = border;
-  s.size = size;
-  return s;
 }
 
 std::vector<cv::KeyPoint> select_corners(const cv::Mat& R, const CornerSelection& sel) {

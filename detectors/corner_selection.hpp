@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "harness/core/params.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 
@@ -21,11 +21,11 @@ struct CornerSelection {
   float size = 12.f;   // keypoint diameter reported for every corner (px)
 };
 
-// Adds threshold_mode, threshold, top_n and subpixel to a schema.
-void add_corner_selection_params(ParamSchema& s);
+// threshold_mode, threshold, top_n and subpixel, bound to CornerSelection
+// (border and size are set by each detector from its own parameters).
+const ParamBinding<CornerSelection>& corner_selection_params();
 // Rejects settings that do not apply to the chosen mode (threshold with top-n, top_n otherwise).
 void check_corner_selection_params(const ParamSet& p, const std::string& path);
-CornerSelection corner_selection_from(const ParamSet& p, int border, float size);
 
 // The scale-normalised Harris response of a CV_32F image in [0, 1]
 // (detectors/harris.cpp): R = det(A) - alpha trace(A)^2 with Gaussian

@@ -25,12 +25,25 @@ namespace fb {
 namespace {
 
 struct HarrisOptions {
-  double sigma_d = 1.0;  // derivative scale (px), (0.3, 10]
-  double sigma_i = 2.0;  // integration scale (px), [0.5, 20]
-  double alpha = 0.04;   // [0.04, 0.06]
+  double sigma_d = 1.0;
+  double sigma_i = 2.0;
+  double alpha = 0.04;
   double region_scale = 3.0;
   CornerSelection selection;
 };
+
+// The defaults above; ranges (inclusive) and docs here, once.
+const ParamBinding<HarrisOptions>& harris_params() {
+  static const auto b =
+      ParamBinding<HarrisOptions>()
+          .number("sigma_d", &HarrisOptions::sigma_d, 0.3, 10.0, "derivative scale sigma_d (px)")
+          .number("sigma_i", &HarrisOptions::sigma_i, 0.5, 20.0, "integration scale sigma_i of the Gaussian window (px)")
+          .number("alpha", &HarrisOptions::alpha, 0.04, 0.06, "alpha in R = det(A) - alpha trace(A)^2")
+          .number("region_scale", &HarrisOptions::region_scale, 0.5, 10.0,
+                  "keypoint diameter = 2 * region_scale * sigma_i (px)")
+          .nest(&HarrisOptions::selection, corner_selection_params());
+  return b;
+}
 
 // Correlation kernel of the first Gaussian derivative, normalised so that it
 // returns exactly 1 on the ramp I(x) = x.
@@ -137,20 +150,12 @@ void register_harris(Registry& r) {
   info.name = "harris";
   info.doc = "Harris & Stephens corners with Gaussian derivative and integration windows (native)";
   info.origin = "native";
-  info.params.add_double("sigma_d", 1.0, 0.3, 10.0, "derivative scale sigma_d (px)")
-      .add_double("sigma_i", 2.0, 0.5, 20.0, "integration scale sigma_i of the Gaussian window (px)")
-      .add_double("alpha", 0.04, 0.04, 0.06, "alpha in R = det(A) - alpha trace(A)^2")
-      .add_double("region_scale", 3.0, 0.5, 10.0, "keypoint diameter = 2 * region_scale * sigma_i (px)");
-  add_corner_selection_params(info.params);
+  info.params = harris_params().schema();
   info.check = check_corner_selection_params;
   r.add<Detector2D>(info, [](const ParamSet& p) {
-    HarrisOptions o;
-    o.sigma_d = p.get_double("sigma_d");
-    o.sigma_i = p.get_double("sigma_i");
-    o.alpha = p.get_double("alpha");
-    o.region_scale = p.get_double("region_scale");
-    const int border = static_cast<int>(std::ceil(3.0 * std::max(o.sigma_d, o.sigma_i))) + 1;
-    o.selection = corner_selection_from(p, border, static_cast<float>(2.0 * o.region_scale * o.sigma_i));
+    HarrisOptions o = harris_params().decode(p);
+    o.selection.border = static_cast<int>(std::ceil(3.0 * std::max(o.sigma_d, o.sigma_i))) + 1;
+    o.selection.size = static_cast<float>(2.0 * o.region_scale * o.sigma_i);
     return std::make_unique<Harris>(o);
   });
 }

@@ -27,15 +27,32 @@ namespace fb {
 namespace {
 
 struct HarrisLaplaceOptions {
-  double sigma_0 = 1.5;       // first integration scale (px)
-  double scale_step = 1.4;    // xi
-  int levels = 8;             // number of integration scales, >= 3
-  double derivative_ratio = 0.7;  // s = sigma_d / sigma_i
+  double sigma_0 = 1.5;
+  double scale_step = 1.4;
+  int levels = 8;
+  double derivative_ratio = 0.7;
   double alpha = 0.04;
   double region_scale = 3.0;
-  double log_threshold = 0.01;  // on |sigma^2 LoG| of the [0, 1] image
+  double log_threshold = 0.01;
   CornerSelection selection;
 };
+
+const ParamBinding<HarrisLaplaceOptions>& harris_laplace_params() {
+  using O = HarrisLaplaceOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("sigma_0", &O::sigma_0, 0.5, 10.0, "first integration scale (px)")
+          .number("scale_step", &O::scale_step, 1.05, 2.0, "ratio xi of successive integration scales")
+          .integer("levels", &O::levels, 3, 30,
+                   "number of integration scales (the first and last only as LoG neighbours)")
+          .number("derivative_ratio", &O::derivative_ratio, 0.3, 1.0, "s = sigma_d / sigma_i")
+          .number("alpha", &O::alpha, 0.04, 0.06, "alpha in R = det(A) - alpha trace(A)^2")
+          .number("region_scale", &O::region_scale, 0.5, 10.0, "keypoint diameter = 2 * region_scale * sigma_n (px)")
+          .number("log_threshold", &O::log_threshold, 0.0, 10.0,
+                  "minimum |sigma^2 LoG| at the selected scale ([0, 1] intensities)")
+          .nest(&O::selection, corner_selection_params());
+  return b;
+}
 
 class HarrisLaplace final : public Detector2D {
  public:
@@ -135,25 +152,12 @@ void register_harris_laplace(Registry& r) {
   info.origin = "native";
   info.extra["provides_scale"] = true;
   info.extra["provides_orientation"] = false;
-  info.params.add_double("sigma_0", 1.5, 0.5, 10.0, "first integration scale (px)")
-      .add_double("scale_step", 1.4, 1.05, 2.0, "ratio xi of successive integration scales")
-      .add_int("levels", 8, 3, 30, "number of integration scales (the first and last only as LoG neighbours)")
-      .add_double("derivative_ratio", 0.7, 0.3, 1.0, "s = sigma_d / sigma_i")
-      .add_double("alpha", 0.04, 0.04, 0.06, "alpha in R = det(A) - alpha trace(A)^2")
-      .add_double("region_scale", 3.0, 0.5, 10.0, "keypoint diameter = 2 * region_scale * sigma_n (px)")
-      .add_double("log_threshold", 0.01, 0.0, 10.0, "minimum |sigma^2 LoG| at the selected scale ([0, 1] intensities)");
-  add_corner_selection_params(info.params);
+  info.params = harris_laplace_params().schema();
   info.check = check_corner_selection_params;
   r.add<Detector2D>(info, [](const ParamSet& p) {
-    HarrisLaplaceOptions o;
-    o.sigma_0 = p.get_double("sigma_0");
-    o.scale_step = p.get_double("scale_step");
-    o.levels = p.get_int("levels");
-    o.derivative_ratio = p.get_double("derivative_ratio");
-    o.alpha = p.get_double("alpha");
-    o.region_scale = p.get_double("region_scale");
-    o.log_threshold = p.get_double("log_threshold");
-    o.selection = corner_selection_from(p, 1, 1.f);
+    HarrisLaplaceOptions o = harris_laplace_params().decode(p);
+    o.selection.border = 1;
+    o.selection.size = 1.f;
     return std::make_unique<HarrisLaplace>(o);
   });
 }

@@ -62,6 +62,11 @@ ParamSchema& ParamSchema::add_string(std::string name, std::string def, std::str
   return *this;
 }
 
+ParamSchema& ParamSchema::add(ParamSpec spec) {
+  specs_.push_back(std::move(spec));
+  return *this;
+}
+
 const ParamSpec* ParamSchema::find(const std::string& name) const {
   for (const auto& s : specs_)
     if (s.name == name) return &s;

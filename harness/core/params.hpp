@@ -53,6 +53,7 @@ class ParamSchema {
                           std::string doc);
   ParamSchema& add_enum(std::string name, std::string def, std::vector<std::string> choices, std::string doc);
   ParamSchema& add_string(std::string name, std::string def, std::string doc);
+  ParamSchema& add(ParamSpec spec);  // as declared (harness/core/options.hpp nests schemas)
 
   // Checks `given` (a JSON object or null) against the schema and fills in the
   // defaults. Throws InputError naming `path` (e.g. "$.tasks[0].detectors[1].params")
