@@ -1,5 +1,6 @@
 # harness/metrics: the metrics, as functions of a component's output and the ground truth.
 add_library(featbench_metrics STATIC
+  metric_decl.cpp
   repeatability2d.cpp
   edges_eval.cpp
   normal_error.cpp

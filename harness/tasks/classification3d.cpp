@@ -23,6 +23,7 @@
 #include <ctime>
 #include <optional>
 
+#include "harness/metrics/metric_decl.hpp"
 #include "classifiers/scan_classifier.hpp"
 #include "classifiers/scene_classifier.hpp"
 #include "descriptors/descriptor3d.hpp"
@@ -350,23 +351,13 @@ json classification_metrics(json& rec, const std::vector<std::vector<double>>& c
 }
 
 void register_classification3d(Registry& r) {
+  static const metrics::TaskMetrics decls({&metrics::classification_metrics()});
   ComponentInfo i;
   i.name = "classification3d";
   i.doc = "range-scan polygon classification (MMM seed): confusion, per-class precision/recall/IoU, overall accuracy, "
           "mean IoU; classifier alone vs with each label smoother, and peer scene classifiers on the same scenes";
   i.origin = "native";
-  json m = {{"overall_accuracy", "higher"}, {"mean_iou", "higher"},       {"train_scenes", "none"},
-            {"test_scenes", "none"},       {"train_polygons", "none"},   {"test_polygons", "none"},
-            {"codebook_entries", "none"},  {"energy_initial", "lower"},  {"energy_final", "lower"},
-            {"expansion_cycles", "none"}, {"unconverged_scenes", "lower"},
-            {"object_entries", "none"},    {"test_segments", "none"},   {"features", "none"}};
-  for (const auto& c : scan_class_names()) {
-    m["precision." + c] = "higher";
-    m["recall." + c] = "higher";
-    m["iou." + c] = "higher";
-    m["polygons." + c] = "none";
-  }
-  i.extra["metrics"] = m;
+  i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"overall_accuracy", "OA"}), json::array({"mean_iou", "mIoU"}),
                                                  json::array({"recall.car", "car rec."})})},
                         {"timing", "inference"}};

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "harness/metrics/metric_decl.hpp"
 #include "datasets/edges2d.hpp"
 #include "harness/core/parallel.hpp"
 #include "detectors/edge2d.hpp"
@@ -283,6 +284,7 @@ class Edges2D final : public Task {
 }  // namespace
 
 void register_edges2d(Registry& r) {
+  static const metrics::TaskMetrics decls({&metrics::edges_metrics()});
   ComponentInfo i;
   i.name = "edges2d";
   i.doc = "edge detectors against exact edges: BSDS precision/recall/F, Pratt's FOM, localisation, isoluminant apart";
@@ -295,25 +297,7 @@ void register_edges2d(Registry& r) {
       .add_double("polygon_epsilon_px", 1.0, 0.1, 20.0, "Douglas-Peucker tolerance of the polygonal approximation (px)")
       .add_double("circle_kappa", 0.05, 0.001, 1.0, "dynamic circle threshold: |d - r| <= min(1 px, kappa r)")
       .add_int("min_chain_px", 10, 2, 10000, "edge chains shorter than this are dropped (px)");
-  json m = json::object();
-  for (const std::string suf : {"", "_iso", "_ord"}) {
-    m["precision" + suf] = "higher";
-    m["recall" + suf] = "higher";
-    m["f" + suf] = "higher";
-    m["fom" + suf] = "higher";
-    m["localisation_error" + suf + "_px"] = "lower";
-    m["n_true" + suf] = "none";
-    m["n_detected" + suf] = "none";
-    m["matched" + suf] = "higher";
-  }
-  m["straight_curved_accuracy"] = "higher";
-  m["corner_recall"] = "higher";
-  m["corner_error_px"] = "lower";
-  m["corner_error_unrefined_px"] = "lower";
-  m["n_corners"] = "none";
-  m["n_corners_true"] = "none";
-  m["n_segments"] = "none";
-  i.extra["metrics"] = m;
+  i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"f", "F"}), json::array({"recall", "recall"}),
                                                  json::array({"recall_iso", "recall-iso"}),
                                                  json::array({"fom", "FOM"}),

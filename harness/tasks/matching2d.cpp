@@ -30,6 +30,7 @@
 #include <functional>
 #include <unordered_set>
 
+#include "harness/metrics/metric_decl.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "harness/core/parallel.hpp"
 #include "descriptors/matching.hpp"
@@ -395,6 +396,7 @@ class Matching2D final : public Task {
 }  // namespace
 
 void register_matching2d(Registry& r) {
+  static const metrics::TaskMetrics decls({&metrics::matching2d_metrics()});
   ComponentInfo i;
   i.name = "matching2d";
   i.doc = "descriptor matching under homographies: recall vs 1-precision, AP, matching score, RANSAC homography";
@@ -415,13 +417,7 @@ void register_matching2d(Registry& r) {
     if (s != "threshold" && p.given("distance_threshold"))
       throw InputError(path + ".distance_threshold", "'distance_threshold' only applies with strategy \"threshold\"");
   };
-  i.extra["metrics"] = {{"matching_score", "higher"}, {"average_precision", "higher"}, {"precision", "higher"},
-                        {"recall", "higher"}, {"correct_matches", "higher"}, {"homography_inlier_ratio", "higher"},
-                        {"homography_corner_error_px", "lower"}, {"homography_success_1px", "higher"},
-                        {"homography_success_3px", "higher"}, {"homography_success_5px", "higher"},
-                        {"correspondences", "none"}, {"matches", "none"}, {"n_a", "none"}, {"n_b", "none"},
-                        {"n_a_common", "none"}, {"n_b_common", "none"}, {"rejected_a", "none"},
-                        {"rejected_flat_a", "none"}};
+  i.extra["metrics"] = decls.directions();
   // Summary columns (metric, header), in order; an array of arrays, not an object.
   i.extra["summary"] = {{"metrics", json::array({json::array({"matching_score", "m.score"}),
                                                  json::array({"average_precision", "AP"}),

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <set>
 
+#include "harness/metrics/metric_decl.hpp"
 #include "descriptors/matching.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/tasks/pairs3d.hpp"
@@ -235,6 +236,7 @@ class Matching3D final : public Task {
 }  // namespace
 
 void register_matching3d(Registry& r) {
+  static const metrics::TaskMetrics decls({&metrics::matching3d_metrics(), &metrics::normals3d_metrics()});
   ComponentInfo i;
   i.name = "matching3d";
   i.doc = "3D descriptor matching at keypoints: precision/recall by NN distance ratio, AUC, feature-match recall";
@@ -242,10 +244,7 @@ void register_matching3d(Registry& r) {
   i.params.add_double("epsilon", 2.0, 0.1, 50.0, "a match is correct within this distance (mesh resolutions); tau1 of 3DMatch")
       .add_double("tau2", 0.05, 0.0, 1.0, "feature-match recall: inlier ratio needed")
       .add_int("curve_points", 25, 2, 1000, "points stored per curve");
-  i.extra["metrics"] = {{"precision_recall_auc", "higher"}, {"inlier_ratio", "higher"}, {"feature_match_recall", "higher"},
-                        {"correct_matches", "higher"}, {"scene_normal_error_mean_deg", "lower"},
-                        {"scene_normal_error_p95_deg", "lower"}, {"model_keypoints", "none"}, {"scene_keypoints", "none"},
-                        {"invalid_descriptors", "none"}, {"possible_matches", "none"}, {"matches", "none"}};
+  i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"precision_recall_auc", "AUC"}),
                                                  json::array({"inlier_ratio", "inliers"}),
                                                  json::array({"feature_match_recall", "FMR"})})},

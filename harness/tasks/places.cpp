@@ -21,6 +21,7 @@
 #include <mutex>
 #include <set>
 
+#include "harness/metrics/metric_decl.hpp"
 #include "classifiers/place_recognition.hpp"
 #include "harness/core/parallel.hpp"
 #include "datasets/places.hpp"
@@ -285,17 +286,12 @@ class Places final : public Task {
 }  // namespace
 
 void register_places(Registry& r) {
+  static const metrics::TaskMetrics decls({&metrics::places_metrics()});
   ComponentInfo i;
   i.name = "places";
   i.doc = "place recognition along routes: single-view votes vs HMM filtering (forward) and smoothing (Viterbi)";
   i.origin = "native";
-  i.extra["metrics"] = {{"single_view_accuracy", "higher"}, {"forward_accuracy", "higher"},
-                        {"viterbi_accuracy", "higher"}, {"forward_gain", "higher"}, {"viterbi_gain", "higher"},
-                        {"single_view_accuracy_hard", "higher"}, {"forward_accuracy_hard", "higher"},
-                        {"viterbi_accuracy_hard", "higher"}, {"frames", "none"}, {"places", "none"},
-                        {"boundary_frames", "none"}, {"degraded_frames", "none"}, {"occluded_frames", "none"},
-                        {"single_view_boundary_error_share", "none"}, {"forward_boundary_error_share", "none"}, {"database_views", "none"},
-                        {"database_features", "none"}, {"baum_welch_iterations", "none"}};
+  i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"single_view_accuracy", "single"}),
                                                  json::array({"forward_accuracy", "forward"}),
                                                  json::array({"viterbi_accuracy", "viterbi"}),

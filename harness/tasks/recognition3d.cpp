@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "harness/metrics/metric_decl.hpp"
 #include "harness/tasks/pairs3d.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/tasks/input_guard.hpp"
@@ -209,14 +210,14 @@ class Recognition3D final : public Task {
 }  // namespace
 
 void register_recognition3d(Registry& r) {
+  static const metrics::TaskMetrics decls({&metrics::recognition3d_metrics()});
   ComponentInfo i;
   i.name = "recognition3d";
   i.doc = "object recognition from partial views by nearest global descriptor: top-1 / top-5 accuracy, confusion";
   i.origin = "native";
   i.params.add_int("views", 12, 4, 360, "viewpoints per object, evenly in azimuth (even: database, odd: queries)")
       .add_double("elevation", 30.0, -80.0, 80.0, "viewpoint elevation (degrees)");
-  i.extra["metrics"] = {{"top1_accuracy", "higher"}, {"top5_accuracy", "higher"}, {"failed_views", "lower"},
-                        {"objects", "none"}, {"database_views", "none"}, {"query_views", "none"}};
+  i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"top1_accuracy", "top-1"}), json::array({"top5_accuracy", "top-5"})})},
                         {"timing", "describe_view"}};
   i.extra["headline_metrics"] = {"top1_accuracy"};

@@ -9,6 +9,7 @@
 
 #include <sstream>
 
+#include "harness/metrics/metric_decl.hpp"
 #include "harness/tasks/pairs2d.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/metrics/repeatability2d.hpp"
@@ -123,6 +124,7 @@ class Repeatability2D final : public Task {
 }  // namespace
 
 void register_repeatability2d(Registry& r) {
+  static const metrics::TaskMetrics decls({&metrics::repeatability2d_metrics()});
   ComponentInfo i;
   i.name = "repeatability2d";
   i.doc = "detector repeatability under homographies: VGG region overlap and 1.5 px point distance";
@@ -137,11 +139,7 @@ void register_repeatability2d(Registry& r) {
       .add_enum("common_part", "vgg", {"vgg", "opencv"},
                 "vgg: region inside its image and its projection inside the other; opencv: as "
                 "cv::evaluateFeatureDetector");
-  i.extra["metrics"] = {
-      {"repeatability", "higher"}, {"point_repeatability", "higher"}, {"correspondences", "higher"},
-      {"point_correspondences", "higher"}, {"mean_overlap_error", "lower"}, {"localisation_error_px", "lower"},
-      {"point_localisation_error_px", "lower"}, {"n_a", "none"}, {"n_b", "none"}, {"n_a_common", "none"},
-      {"n_b_common", "none"}, {"point_n_a", "none"}, {"point_n_b", "none"}};
+  i.extra["metrics"] = decls.directions();
   // Summary columns (metric, header), in order; an array of arrays, not an object.
   i.extra["summary"] = {{"metrics", json::array({json::array({"repeatability", "repeat."}),
                                                  json::array({"point_repeatability", "point-rep."}),

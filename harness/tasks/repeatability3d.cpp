@@ -12,6 +12,7 @@
 #include <cmath>
 #include <set>
 
+#include "harness/metrics/metric_decl.hpp"
 #include "harness/tasks/pairs3d.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/core/util.hpp"
@@ -152,16 +153,13 @@ class Repeatability3D final : public Task {
 }  // namespace
 
 void register_repeatability3d(Registry& r) {
+  static const metrics::TaskMetrics decls({&metrics::repeatability3d_metrics(), &metrics::normals3d_metrics()});
   ComponentInfo i;
   i.name = "repeatability3d";
   i.doc = "3D keypoint repeatability under rigid motion, noise, resampling, outliers and partial views";
   i.origin = "native";
   i.params.add_double("epsilon", 1.5, 0.1, 20.0, "a model keypoint repeats within this distance (mesh resolutions)");
-  i.extra["metrics"] = {{"relative_repeatability", "higher"}, {"absolute_repeatability", "higher"},
-                        {"scene_normal_error_mean_deg", "lower"}, {"scene_normal_error_p95_deg", "lower"},
-                        {"model_keypoints", "none"}, {"scene_keypoints", "none"}, {"visible", "none"},
-                        {"model_points", "none"}, {"scene_points", "none"}, {"mesh_resolution", "none"},
-                        {"scene_mesh_resolution", "none"}};
+  i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"relative_repeatability", "rel.rep."}),
                                                  json::array({"absolute_repeatability", "abs.rep."}),
                                                  json::array({"scene_keypoints", "n_kps"})})},

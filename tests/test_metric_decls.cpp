@@ -1,0 +1,105 @@
+// The declared metrics (harness/metrics/metric_decl.hpp): the tables are well
+// formed, and every metric a task writes is declared by that task, so that
+// compare takes each direction from the report (suite.tasks[].metrics) and its
+// guessing from names (reports/compare.cpp: default_direction) never runs on a
+// report featbench wrote.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "harness/app/builtin.hpp"
+#include "harness/app/runner.hpp"
+#include "harness/app/suite.hpp"
+#include "harness/metrics/metric_decl.hpp"
+#include "test_util.hpp"
+
+using namespace fb;
+
+namespace {
+
+std::vector<const metrics::MetricTable*> families() {
+  return {&metrics::repeatability2d_metrics(), &metrics::matching2d_metrics(), &metrics::matching3d_metrics(),
+          &metrics::normals3d_metrics(),       &metrics::edges_metrics(),      &metrics::repeatability3d_metrics(),
+          &metrics::classification_metrics(),  &metrics::places_metrics(),     &metrics::recognition3d_metrics()};
+}
+
+const json& declared(const std::string& task) {
+  const ComponentInfo* info = builtin_registry().find(task, "task");
+  EXPECT_NE(info, nullptr) << task;
+  return info->extra.at("metrics");
+}
+
+}  // namespace
+
+TEST(MetricDecls, TablesAreWellFormed) {
+  size_t n = 0;
+  for (const auto* t : families()) {
+    std::set<std::string> names;
+    for (const auto& d : *t) {
+      const bool pattern = d.name.find("{}") != std::string::npos;
+      EXPECT_EQ(pattern, !d.fill.empty()) << d.name;
+      EXPECT_EQ(d.name.find("{}"), d.name.rfind("{}")) << d.name << ": one placeholder at most";
+      EXPECT_FALSE(d.definition.empty()) << d.name;
+      EXPECT_FALSE(d.source.empty()) << d.name;
+      EXPECT_STRNE(metrics::unit_name(d.unit), "?") << d.name;
+      for (const auto& e : metrics::expand(d)) {
+        EXPECT_TRUE(names.insert(e).second) << e << " twice in one table";
+        EXPECT_EQ(e.find("{}"), std::string::npos) << e;
+        ++n;
+      }
+    }
+  }
+  // 13 + 18 + 9 + 2 + 31 + 9 + 38 + 18 + 6 names (the survey of issue 12).
+  EXPECT_EQ(n, 144u);
+}
+
+TEST(MetricDecls, EveryTaskDeclaresItsSummaryColumns) {
+  for (const auto* info : builtin_registry().list("task")) {
+    const json& m = info->extra.at("metrics");
+    EXPECT_FALSE(m.empty()) << info->name;
+    for (auto it = m.begin(); it != m.end(); ++it)
+      EXPECT_TRUE(*it == "higher" || *it == "lower" || *it == "none") << info->name << "." << it.key();
+    if (info->extra.contains("summary"))
+      for (const auto& col : info->extra["summary"]["metrics"])
+        EXPECT_TRUE(m.contains(col[0].get<std::string>())) << info->name << ": summary column " << col[0];
+    if (info->extra.contains("headline_metrics"))
+      for (const auto& h : info->extra["headline_metrics"])
+        EXPECT_TRUE(m.contains(h.get<std::string>())) << info->name << ": headline " << h;
+  }
+}
+
+// Runs the determinism suite (every task, every 2D component, smoothers and
+// object features) and the CI suite's classification block with a peer scene
+// classifier: every metric and null reason of every record is declared.
+TEST(MetricDecls, EveryEmittedMetricIsDeclared) {
+  const Registry& reg = builtin_registry();
+  std::vector<Suite> suites;
+  suites.push_back(load_suite_file(std::string(FB_SOURCE_DIR) + "/suites/determinism.json", reg));
+  suites.push_back(parse_suite(R"({"name": "peers", "repetitions": 1, "tasks": [{"task": "classification3d",
+      "dataset": {"name": "simulated-scans", "params": {"size": "tiny", "train_scenes": 1, "test_scenes": 1}},
+      "smoothers": ["mrf.alpha-expansion"], "objects": "object-features", "peers": ["cgal.random-forest"]}]})",
+                               "peers.json", reg));
+  std::set<std::string> tasks;
+  size_t checked = 0;
+  for (Suite& s : suites) {
+    RunSettings rs;
+    rs.seed = s.seed;
+    rs.repetitions = 1;
+    rs.threads = 2;
+    const RunOutcome o = run_suite(s, rs, false);
+    for (const auto& r : o.report["records"]) {
+      if (r["status"] != "ok") continue;
+      const std::string task = r["task"];
+      tasks.insert(task);
+      const json& m = declared(task);
+      for (const char* field : {"metrics", "null_reasons"})
+        for (auto it = r[field].begin(); it != r[field].end(); ++it) {
+          EXPECT_TRUE(m.contains(it.key())) << task << " emits undeclared " << field << " '" << it.key() << "' ("
+                                            << r["case_id"] << ")";
+          ++checked;
+        }
+    }
+  }
+  EXPECT_EQ(tasks.size(), builtin_registry().names("task").size()) << "a task the suites do not cover";
+  EXPECT_GT(checked, 1000u);
+}
