@@ -37,10 +37,20 @@ TEST(Report, NonFiniteValuesBecomeNull) {
 }
 
 TEST(Report, SetMetricRecordsAReasonForNull) {
-  json r = new_record("t", "l", "id");
+  json r = new_record("t", CaseId{"l", "id", "", ""});
   set_metric(r, "repeatability", std::numeric_limits<double>::quiet_NaN(), "no region");
   EXPECT_TRUE(r["metrics"]["repeatability"].is_null());
   EXPECT_EQ(r["null_reasons"]["repeatability"], "no region");
+}
+
+// The case id layout every report uses (reports/REPORT_FORMAT.md: case_id).
+TEST(Report, CaseIdJoinsItsPartsAndSkipsEmptyOnes) {
+  EXPECT_EQ((CaseId{"synthetic-transforms", "harris", "shapes-0", "rotation@10"}.str()),
+            "synthetic-transforms/harris/shapes-0/rotation@10");
+  EXPECT_EQ((CaseId{"classification3d", "lsh+knn-codebook", "simulated-scans", ""}.str()),
+            "classification3d/lsh+knn-codebook/simulated-scans");
+  EXPECT_EQ((CaseId{"broken", "task-failed", "", ""}.str()), "broken/task-failed");
+  EXPECT_EQ(new_record("t", CaseId{"l", "c", "i", "p"})["case_id"], "l/c/i/p");
 }
 
 TEST(Report, AtomicWriteLeavesNoTemporaryAndFailsCleanly) {

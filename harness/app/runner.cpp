@@ -83,7 +83,7 @@ namespace {
 // The one record of a task that could not run at all: failed, with the task's
 // dataset named as the suite gave it.
 json task_failure_record(const PlannedTask& t, const json& spec, const std::string& message) {
-  json rec = new_record(t.task, t.label, t.label + "/task-failed");
+  json rec = new_record(t.task, CaseId{t.label, "task-failed", "", ""});
   rec["components"] = json::object();
   json ds = spec.is_object() ? spec.value("dataset", json()) : json();
   const std::string name = ds.is_string() ? ds.get<std::string>() : ds.is_object() && ds.contains("name") && ds["name"].is_string() ? ds["name"].get<std::string>() : "";

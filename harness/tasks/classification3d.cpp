@@ -91,7 +91,7 @@ class Plan final : public TaskPlan {
   }
 
   json record_for(const std::string& variant, json components) const {
-    json rec = new_record("classification3d", label, label + "/" + variant + "/" + dataset_ref.name);
+    json rec = new_record("classification3d", CaseId{label, variant, dataset_ref.name, ""});
     rec["components"] = std::move(components);
     rec["dataset"] = {{"name", dataset_ref.name}, {"params", dataset_ref.params.values()}, {"item", "test"}};
     rec["transform"] = {{"name", "none"}, {"params", json::object()}, {"level", nullptr}};

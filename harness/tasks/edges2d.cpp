@@ -117,7 +117,7 @@ class Plan final : public TaskPlan {
       const Image& im = images[ii];
       const EdgeItem& it = items[im.item];
       const std::string dl = component_label(detectors[d]);
-      json rec = new_record("edges2d", label, label + "/" + dl + "/" + it.id + "/" + im.id);
+      json rec = new_record("edges2d", CaseId{label, dl, it.id, im.id});
       rec["components"] = {{"detector", detectors[d].to_json()}};
       rec["dataset"] = {{"name", dataset_ref.name}, {"params", dataset_ref.params.values()}, {"item", it.id}};
       if (im.transform < 0) {

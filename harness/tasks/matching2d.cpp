@@ -175,7 +175,7 @@ class Plan final : public TaskPlan {
       const ImageItem& it = set.items[p.item];
       const ComponentRef& dref = detectors[pairs[c].detector];
       const std::string cl = component_label(dref) + "+" + component_label(pairs[c].descriptor);
-      json rec = new_record("matching2d", label, label + "/" + cl + "/" + it.id + "/" + p.id);
+      json rec = new_record("matching2d", CaseId{label, cl, it.id, p.id});
       rec["components"] = {{"detector", dref.to_json()}, {"descriptor", pairs[c].descriptor.to_json()}};
       describe_pair(rec, src, set, p);
       const Description& da = described[c * n_img + p.item];

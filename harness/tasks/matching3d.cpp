@@ -112,7 +112,7 @@ class Plan final : public TaskPlan {
       const CloudPair& p = set.pairs[pi];
       const ModelCloud& m = set.models[p.item];
       const std::string cl = component_label(detectors[pairs[c].detector]) + "+" + component_label(pairs[c].descriptor);
-      json rec = new_record("matching3d", label, label + "/" + cl + "/" + m.item.id + "/" + p.id);
+      json rec = new_record("matching3d", CaseId{label, cl, m.item.id, p.id});
       rec["components"] = {{"detector", detectors[pairs[c].detector].to_json()},
                            {"descriptor", pairs[c].descriptor.to_json()},
                            {"normals", src.normals_ref.to_json()}};

@@ -146,7 +146,7 @@ class Plan final : public TaskPlan {
       for (size_t t = 0; t < T; ++t) {
         const PlaceRoute& route = w.test[t];
         const std::string cl = component_label(recognizers[r]) + "+" + component_label(filters[f]);
-        json rec = new_record("places", label, label + "/" + cl + "/" + route.id);
+        json rec = new_record("places", CaseId{label, cl, route.id, ""});
         rec["components"] = {{"classifier", recognizers[r].to_json()}, {"filter", filters[f].to_json()}};
         rec["dataset"] = {{"name", dataset_ref.name}, {"params", dataset_ref.params.values()}, {"item", route.id}};
         if (!err.empty()) {

@@ -117,7 +117,7 @@ class Plan final : public TaskPlan {
   }
 
   json score(const ComponentRef& dref, const std::vector<CloudItem>& items, const std::vector<View>& vs) const {
-    json rec = new_record("recognition3d", label, label + "/" + component_label(dref) + "/" + dataset_ref.name);
+    json rec = new_record("recognition3d", CaseId{label, component_label(dref), dataset_ref.name, ""});
     rec["components"] = {{"descriptor", dref.to_json()}, {"normals", normals_ref.to_json()}};
     rec["dataset"] = {{"name", dataset_ref.name}, {"params", dataset_ref.params.values()}, {"item", "all"}};
     rec["transform"] = {{"name", "views"}, {"params", {{"views", views}, {"elevation", elevation}}}, {"level", nullptr}};

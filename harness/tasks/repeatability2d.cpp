@@ -47,7 +47,7 @@ class Plan final : public TaskPlan {
       const ImagePair& p = set.pairs[pi];
       const ImageItem& it = set.items[p.item];
       const std::string dl = component_label(detectors[d]);
-      json rec = new_record("repeatability2d", label, label + "/" + dl + "/" + it.id + "/" + p.id);
+      json rec = new_record("repeatability2d", CaseId{label, dl, it.id, p.id});
       rec["components"] = {{"detector", detectors[d].to_json()}};
       describe_pair(rec, src, set, p);
       const Detection& da = det[d * n_img + p.item];

@@ -89,7 +89,7 @@ class Plan final : public TaskPlan {
       const CloudPair& p = set.pairs[pi];
       const ModelCloud& m = set.models[p.item];
       const std::string dl = component_label(detectors[d]);
-      json rec = new_record("repeatability3d", label, label + "/" + dl + "/" + m.item.id + "/" + p.id);
+      json rec = new_record("repeatability3d", CaseId{label, dl, m.item.id, p.id});
       rec["components"] = {{"detector", detectors[d].to_json()}, {"normals", src.normals_ref.to_json()}};
       describe_cloud_pair(rec, src, set, p);
       const Detection3D& da = det[d * n_img + p.item];

@@ -44,7 +44,16 @@ void Progress::finish() {
   if (printed_) std::fprintf(stderr, "\n");
 }
 
-json new_record(const std::string& task, const std::string& label, const std::string& case_id) {
+std::string CaseId::str() const {
+  std::string s = label;
+  for (const std::string* part : {&components, &item, &pair})
+    if (!part->empty()) s += "/" + *part;
+  return s;
+}
+
+json new_record(const std::string& task, const CaseId& id) {
+  const std::string case_id = id.str();
+  const std::string& label = id.label;
   return json{{"case_id", case_id},       {"task", task},  {"label", label},       {"status", "ok"},
               {"error", nullptr},         {"metrics", json::object()}, {"null_reasons", json::object()},
               {"timing", json::object()}};

@@ -69,8 +69,18 @@ struct Kind<Task> {
   static constexpr const char* what = "task";
 };
 
+// The identity of a case, the record's "case_id": its parts joined by '/',
+// empty parts left out. Every task builds its ids through this one type.
+struct CaseId {
+  std::string label;       // the task's label in the suite
+  std::string components;  // the components' labels (component_label), joined by '+' where several
+  std::string item;        // the dataset item, or the dataset for whole-dataset cases
+  std::string pair;        // "transform@level", a pair's or a route's id; empty when the case has none
+  std::string str() const;
+};
+
 // Common record skeleton (task, label, status) shared by every task.
-json new_record(const std::string& task, const std::string& label, const std::string& case_id);
+json new_record(const std::string& task, const CaseId& id);
 // Sets metrics[name] = v, or null plus null_reasons[name] = reason when v is not finite.
 void set_metric(json& record, const std::string& name, double v, const std::string& reason);
 // Timing entry from per-repetition samples.
