@@ -9,6 +9,7 @@
 #include <iostream>
 #include <random>
 
+#include "harness/metrics/classification.hpp"
 #include "harness/app/builtin.hpp"
 #include "classifiers/scan_classifier.hpp"
 #include "datasets/range_scan.hpp"
@@ -423,6 +424,13 @@ TEST(Classification3D, MetricsAgreeWithCgalEvaluation) {
       EXPECT_EQ(rec["confusion"]["matrix"][k][j].get<double>(), static_cast<double>(ev.confusion(labels[j], labels[k])));
   }
   EXPECT_TRUE(m["iou.person"].is_null());
+  // The pure function the record is written from (harness/metrics/classification.hpp).
+  const metrics::ClassScores s = metrics::classification_scores(conf);
+  EXPECT_NEAR(s.overall_accuracy, ev.accuracy(), 1e-6);
+  EXPECT_NEAR(s.mean_iou, ev.mean_intersection_over_union(), 1e-6);
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(s.iou[k], ev.intersection_over_union(labels[k]), 1e-6);
+  EXPECT_TRUE(std::isnan(s.precision[5]) && std::isnan(s.recall[5]) && std::isnan(s.iou[5]));
+  EXPECT_EQ(s.support[5], 0.0);
 }
 
 TEST(Classification3D, BadInputNamesItsPath) {

@@ -23,6 +23,7 @@
 #include <ctime>
 #include <optional>
 
+#include "harness/metrics/classification.hpp"
 #include "harness/metrics/metric_decl.hpp"
 #include "classifiers/scan_classifier.hpp"
 #include "classifiers/scene_classifier.hpp"
@@ -319,33 +320,16 @@ class Classification3D final : public Task {
 }  // namespace
 
 json classification_metrics(json& rec, const std::vector<std::vector<double>>& c) {
-  const size_t n = c.size();
-  std::vector<double> row(n, 0), col(n, 0);
-  double total = 0, diag = 0;
-  for (size_t i = 0; i < n; ++i)
-    for (size_t j = 0; j < n; ++j) {
-      row[i] += c[i][j];
-      col[j] += c[i][j];
-      total += c[i][j];
-      if (i == j) diag += c[i][j];
-    }
-  const double nan = std::nan("");
-  double iou_sum = 0;
-  int iou_n = 0;
-  for (size_t i = 0; i < n; ++i) {
+  const metrics::ClassScores s = metrics::classification_scores(c);
+  for (size_t i = 0; i < c.size(); ++i) {
     const std::string name = scan_class_name(static_cast<int>(i));
-    set_metric(rec, "precision." + name, col[i] > 0 ? c[i][i] / col[i] : nan, "no polygon predicted as " + name);
-    set_metric(rec, "recall." + name, row[i] > 0 ? c[i][i] / row[i] : nan, "no test polygon of class " + name);
-    const double u = row[i] + col[i] - c[i][i];
-    set_metric(rec, "iou." + name, u > 0 ? c[i][i] / u : nan, "class " + name + " neither present nor predicted");
-    set_metric(rec, "polygons." + name, row[i], "");
-    if (u > 0) {
-      iou_sum += c[i][i] / u;
-      ++iou_n;
-    }
+    set_metric(rec, "precision." + name, s.precision[i], "no polygon predicted as " + name);
+    set_metric(rec, "recall." + name, s.recall[i], "no test polygon of class " + name);
+    set_metric(rec, "iou." + name, s.iou[i], "class " + name + " neither present nor predicted");
+    set_metric(rec, "polygons." + name, s.support[i], "");
   }
-  set_metric(rec, "overall_accuracy", total > 0 ? diag / total : nan, "no test polygon");
-  set_metric(rec, "mean_iou", iou_n > 0 ? iou_sum / iou_n : nan, "no test polygon");
+  set_metric(rec, "overall_accuracy", s.overall_accuracy, "no test polygon");
+  set_metric(rec, "mean_iou", s.mean_iou, "no test polygon");
   rec["confusion"] = {{"classes", scan_class_names()}, {"matrix", c}};
   return rec;
 }

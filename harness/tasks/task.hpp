@@ -86,8 +86,9 @@ void set_metric(json& record, const std::string& name, double v, const std::stri
 // Timing entry from per-repetition samples.
 json timing_json(const std::vector<double>& wall_ms, const std::vector<double>& cpu_ms);
 void fail_record(json& record, const std::string& message);
-// Classification metrics of confusion matrix c[truth][predicted] over the
-// range-scan classes (harness/tasks/classification3d.cpp): per-class
+// Writes the classification metrics (harness/metrics/classification.hpp) of
+// confusion matrix c[truth][predicted] over the range-scan classes
+// (harness/tasks/classification3d.cpp) into rec: per-class
 // precision / recall / IoU / polygons, overall_accuracy, mean_iou, and
 // rec["confusion"]. Returns rec.
 json classification_metrics(json& rec, const std::vector<std::vector<double>>& c);
