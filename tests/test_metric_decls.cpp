@@ -5,11 +5,13 @@
 // report featbench wrote.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include "harness/app/builtin.hpp"
 #include "harness/app/runner.hpp"
 #include "harness/app/suite.hpp"
+#include "harness/metrics/matching.hpp"
 #include "harness/metrics/metric_decl.hpp"
 #include "test_util.hpp"
 
@@ -102,4 +104,35 @@ TEST(MetricDecls, EveryEmittedMetricIsDeclared) {
   }
   EXPECT_EQ(tasks.size(), builtin_registry().names("task").size()) << "a task the suites do not cover";
   EXPECT_GT(checked, 1000u);
+}
+
+// The matching metrics as pure functions (harness/metrics/matching.hpp).
+TEST(MatchingMetrics, MaximumMatchingBeatsTheGreedyAssignment) {
+  // A0-B0 has the lowest error, so the greedy assignment takes it and leaves
+  // A1 (whose only partner is B0) unmatched: greedy 1, maximum 2 (A0-B1, A1-B0).
+  RegionPairs rp;
+  rp.ia = {0, 1};
+  rp.ib = {0, 1};
+  rp.pairs = {{0.1, 0, 0}, {0.3, 0, 1}, {0.2, 1, 0}};
+  EXPECT_EQ(one_to_one(rp).size(), 1u);
+  EXPECT_EQ(max_matching(2, 2, rp), 2);
+}
+
+TEST(MatchingMetrics, AveragePrecisionIsTheMeanPrecisionAtEachCreditedMatch) {
+  // Ranking: correct (A0,B0), wrong, correct duplicate of A0 (not credited), correct (A1,B1).
+  const std::vector<Candidate> ranked = {{0.1f, 0, 0, true}, {0.2f, 2, 1, false}, {0.3f, 0, 2, true},
+                                         {0.4f, 1, 1, true}};
+  const RankingCounts c = count_ranking(ranked, 3, 3);
+  EXPECT_EQ(c.correct_at, (std::vector<int>{0, 1, 1, 2, 3}));
+  EXPECT_EQ(c.credit_at, (std::vector<int>{0, 1, 1, 1, 2}));
+  // Credited at ranks 1 and 4: precision 1/1 and 3/4, over 2 correspondences (descperf.m).
+  EXPECT_DOUBLE_EQ(average_precision(c, 2), (1.0 + 0.75) / 2);
+  EXPECT_TRUE(std::isnan(average_precision(c, 0)));
+}
+
+TEST(MatchingMetrics, HomographyCornerErrorIsTheMeanCornerDistance) {
+  const cv::Matx33d I = cv::Matx33d::eye();
+  const cv::Matx33d shift(1, 0, 3, 0, 1, 4, 0, 0, 1);  // every corner moves by 5 px
+  EXPECT_DOUBLE_EQ(homography_corner_error(I, I, cv::Size(640, 480)), 0.0);
+  EXPECT_DOUBLE_EQ(homography_corner_error(shift, I, cv::Size(640, 480)), 5.0);
 }

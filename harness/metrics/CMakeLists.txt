@@ -4,6 +4,7 @@ add_library(featbench_metrics STATIC
   repeatability2d.cpp
   edges_eval.cpp
   normal_error.cpp
+  matching.cpp
   classification.cpp
 )
 target_link_libraries(featbench_metrics PUBLIC featbench_classifiers)

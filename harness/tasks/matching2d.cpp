@@ -35,6 +35,7 @@
 #include "harness/core/parallel.hpp"
 #include "descriptors/matching.hpp"
 #include "harness/tasks/pairs2d.hpp"
+#include "harness/metrics/matching.hpp"
 #include "harness/metrics/repeatability2d.hpp"
 #include "harness/tasks/input_guard.hpp"
 #include "harness/core/timed.hpp"
@@ -66,44 +67,6 @@ struct Description {
   std::vector<double> wall, cpu;
   std::string error;
 };
-
-struct Candidate {
-  float score;  // lower is better: distance or ratio
-  int i, j;
-  bool correct;
-};
-
-// Size of a maximum one-to-one matching in the bipartite graph of correct
-// region pairs (Kuhn's augmenting paths, started from the greedy assignment).
-// Any set of correct matches that credits each region once is such a
-// matching, so recall = credited / this size never exceeds 1.
-int max_matching(int na, int nb, const RegionPairs& rp) {
-  std::vector<std::vector<int>> adj(na);
-  for (const auto& q : rp.pairs) adj[q.i].push_back(q.j);
-  std::vector<int> match_b(nb, -1), match_a(na, -1);
-  for (const auto& [i, j] : one_to_one(rp)) {
-    match_a[i] = j;
-    match_b[j] = i;
-  }
-  std::vector<int> seen(nb, -1);
-  std::function<bool(int, int)> augment = [&](int i, int stamp) {
-    for (int j : adj[i]) {
-      if (seen[j] == stamp) continue;
-      seen[j] = stamp;
-      if (match_b[j] < 0 || augment(match_b[j], stamp)) {
-        match_b[j] = i;
-        match_a[i] = j;
-        return true;
-      }
-    }
-    return false;
-  };
-  for (int i = 0; i < na; ++i)
-    if (match_a[i] < 0 && !adj[i].empty()) augment(i, i);
-  int n = 0;
-  for (int j = 0; j < nb; ++j) n += match_b[j] >= 0;
-  return n;
-}
 
 cv::Mat rows_of(const cv::Mat& m, const std::vector<int>& idx) {
   cv::Mat out(static_cast<int>(idx.size()), m.cols, m.type());
@@ -267,20 +230,9 @@ class Plan final : public TaskPlan {
     // duplicate keypoints (SIFT's several orientations at one point) cannot
     // push it past the one-to-one correspondences.
     const int K = static_cast<int>(cand.size());
-    std::vector<int> correct_at(K + 1, 0), credit_at(K + 1, 0);
-    {
-      std::vector<char> used_a(na, 0), used_b(nb, 0);
-      for (int k = 0; k < K; ++k) {
-        const Candidate& m = cand[k];
-        const bool credit = m.correct && !used_a[m.i] && !used_b[m.j];
-        if (credit) used_a[m.i] = used_b[m.j] = 1;
-        correct_at[k + 1] = correct_at[k] + (m.correct ? 1 : 0);
-        credit_at[k + 1] = credit_at[k] + (credit ? 1 : 0);
-      }
-    }
-    double ap = 0;
-    for (int k = 1; k <= K; ++k)
-      if (credit_at[k] > credit_at[k - 1]) ap += static_cast<double>(correct_at[k]) / k;
+    const RankingCounts counts = count_ranking(cand, na, nb);
+    const std::vector<int>& correct_at = counts.correct_at;
+    const std::vector<int>& credit_at = counts.credit_at;
     std::vector<double> rec_v, fp_v, thr_v;
     if (K > 0 && n_gt > 0) {
       const int P = std::max(2, opt.curve_points);
@@ -312,7 +264,7 @@ class Plan final : public TaskPlan {
     set_metric(rec, "correspondences", n_gt, "");
     set_metric(rec, "matching_score", std::min(na, nb) > 0 ? static_cast<double>(nn_correct) / std::min(na, nb) : kNaN,
                "no region in the common part of one image");
-    set_metric(rec, "average_precision", n_gt > 0 ? ap / n_gt : kNaN, no_gt);
+    set_metric(rec, "average_precision", average_precision(counts, n_gt), no_gt);
     set_metric(rec, "matches", op_matches, "");
     set_metric(rec, "correct_matches", op_correct, "");
     set_metric(rec, "precision", op_matches > 0 ? static_cast<double>(op_correct) / op_matches : kNaN, "no match");
@@ -330,13 +282,7 @@ class Plan final : public TaskPlan {
         inlier_ratio = static_cast<double>(cv::countNonZero(mask)) / pa.size();
         cv::Matx33d E;
         He.convertTo(cv::Mat(3, 3, CV_64F, E.val), CV_64F);
-        double sum = 0;
-        for (const cv::Point2d q : {cv::Point2d(0, 0), cv::Point2d(sa.width - 1, 0),
-                                    cv::Point2d(sa.width - 1, sa.height - 1), cv::Point2d(0, sa.height - 1)}) {
-          const cv::Vec3d t = H * cv::Vec3d(q.x, q.y, 1), e = E * cv::Vec3d(q.x, q.y, 1);
-          sum += std::hypot(t[0] / t[2] - e[0] / e[2], t[1] / t[2] - e[1] / e[2]);
-        }
-        corner_err = sum / 4;
+        corner_err = homography_corner_error(E, H, sa);
         if (!std::isfinite(corner_err)) why = "estimated homography maps a corner to infinity";
       }
     }

@@ -1,0 +1,46 @@
+#pragma once
+// Descriptor matching metrics of K. Mikolajczyk and C. Schmid, "A performance
+// evaluation of local descriptors", PAMI 27(10), 2005 (VGG descperf.m), and
+// HPatches' homography estimation score, as pure functions of a ranking and
+// the ground truth. The matching2d task (harness/tasks/matching2d.cpp) builds
+// the ranking; declarations: metrics::matching2d_metrics().
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+#include "harness/metrics/repeatability2d.hpp"
+
+namespace fb {
+
+// Size of a maximum one-to-one matching in the bipartite graph of correct
+// region pairs (Kuhn's augmenting paths, started from the greedy assignment).
+// Any set of correct matches that credits each region once is such a
+// matching, so recall = credited / this size never exceeds 1.
+int max_matching(int na, int nb, const RegionPairs& rp);
+
+// A candidate match of region i of A and j of B; lower score ranks first.
+struct Candidate {
+  float score;  // distance or ratio
+  int i, j;
+  bool correct;
+};
+
+// Counts along a ranking: correct_at[k] = correct matches among the first k
+// (precision counts every correct match); credit_at[k] = those that credit a
+// region of A and of B not credited before (recall credits each region once,
+// so duplicate keypoints cannot push it past the correspondences).
+struct RankingCounts {
+  std::vector<int> correct_at, credit_at;  // size K + 1, [0] = 0
+};
+RankingCounts count_ranking(const std::vector<Candidate>& ranked, int na, int nb);
+
+// Non-interpolated average precision: the mean, over the correspondences
+// (n_gt), of the precision at each credited correct match; NaN when n_gt is 0.
+double average_precision(const RankingCounts& c, int n_gt);
+
+// Mean distance (px) of the four corners of an image of size `a` mapped by the
+// estimated homography E and by the true H (HPatches' homography accuracy);
+// infinite when E maps a corner to infinity.
+double homography_corner_error(const cv::Matx33d& E, const cv::Matx33d& H, cv::Size a);
+
+}  // namespace fb
