@@ -30,6 +30,7 @@
 #include <string>
 
 #include "classifiers/scan_classifier.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 
@@ -43,10 +44,10 @@ using Cap = long long;
 void maxflow_error(const char* msg) { throw std::runtime_error(std::string("maxflow: ") + msg); }
 
 Cap quantise(double v, double resolution, const char* what) {
-  if (!std::isfinite(v) || v < 0) throw std::invalid_argument(std::string("alpha-expansion: ") + what + " is negative or not finite");
+  if (!std::isfinite(v) || v < 0) precondition_failed(std::string("alpha-expansion: ") + what + " is negative or not finite");
   const double q = std::round(v / resolution);
   // Room for sums over millions of vertices.
-  if (q > 1e12) throw std::invalid_argument(std::string("alpha-expansion: ") + what + " too large for the resolution");
+  if (q > 1e12) precondition_failed(std::string("alpha-expansion: ") + what + " too large for the resolution");
   return static_cast<Cap>(q);
 }
 
@@ -123,7 +124,7 @@ void expand(const Edges& edges, const std::vector<double>& w, const std::vector<
     // Before anything reads through an edge (potts_energy does).
   for (const auto& e : edges)
     if (e.first >= n || e.second >= n || e.first == e.second)
-      throw std::invalid_argument("alpha-expansion: an edge names a vertex out of range or a loop");
+      precondition_failed("alpha-expansion: an edge names a vertex out of range or a loop");
   st.energies.push_back(potts_energy(edges, w, cost, labels));
     if (!improved) {
       st.converged = true;
@@ -139,18 +140,18 @@ ExpansionStats alpha_expansion_bk(const Edges& edges, const std::vector<double>&
                                   const ExpansionOptions& opt) {
   ExpansionStats st;
   const size_t L = cost.size(), n = labels.size();
-  if (w.size() != edges.size()) throw std::invalid_argument("alpha-expansion: edge weights and edges differ in count");
+  if (w.size() != edges.size()) precondition_failed("alpha-expansion: edge weights and edges differ in count");
   for (const auto& c : cost)
-    if (c.size() != n) throw std::invalid_argument("alpha-expansion: costs and vertices differ in count");
+    if (c.size() != n) precondition_failed("alpha-expansion: costs and vertices differ in count");
   for (size_t l : labels)
-    if (l >= L) throw std::invalid_argument("alpha-expansion: initial label out of range");
-  if (!(opt.resolution > 0)) throw std::invalid_argument("alpha-expansion: resolution must be positive");
+    if (l >= L) precondition_failed("alpha-expansion: initial label out of range");
+  if (!(opt.resolution > 0)) precondition_failed("alpha-expansion: resolution must be positive");
   if (n > static_cast<size_t>(std::numeric_limits<int>::max() / 2) || edges.size() > static_cast<size_t>(std::numeric_limits<int>::max() / 4))
-    throw std::invalid_argument("alpha-expansion: graph too large for libmaxflow's int indices");
+    precondition_failed("alpha-expansion: graph too large for libmaxflow's int indices");
   // Before anything reads through an edge (potts_energy does).
   for (const auto& e : edges)
     if (e.first >= n || e.second >= n || e.first == e.second)
-      throw std::invalid_argument("alpha-expansion: an edge names a vertex out of range or a loop");
+      precondition_failed("alpha-expansion: an edge names a vertex out of range or a loop");
   st.energies.push_back(potts_energy(edges, w, cost, labels));
   if (n == 0 || L == 0) {
     st.converged = true;

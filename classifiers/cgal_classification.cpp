@@ -62,6 +62,7 @@
 
 #include "classifiers/scene_classifier.hpp"
 #include "harness/core/parallel.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 namespace {
@@ -221,7 +222,7 @@ class CgalRandomForest final : public SceneClassifier {
                                     std::uint64_t seed) const override {
     size_t rows = 0;
     for (const ScanPolygons* g : scenes) rows += g->size();
-    if (rows == 0) throw std::invalid_argument("cgal.random-forest: no training polygon");
+    if (rows == 0) precondition_failed("cgal.random-forest: no training polygon");
     // Evaluate every training scene's features into one matrix (row-major).
     float voxel = static_cast<float>(o_.voxel_size);  // <= 0: estimated on the first training scene
     std::vector<float> m;

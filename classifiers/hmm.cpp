@@ -20,6 +20,7 @@
 // can add a Dirichlet prior (pseudo-counts from the graph's transitions) so a
 // short training route does not erase the transitions it never shows.
 #include "classifiers/hmm.hpp"
+#include "harness/core/errors.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -38,8 +39,8 @@ double safe_log(double v) { return v > 0 ? std::log(v) : -kInf; }
 // ---------------------------------------------------------------- ArcHmm
 
 ArcHmm::ArcHmm(int n_states, int n_symbols, int start_state) : n_(n_states), m_(n_symbols), start_(start_state) {
-  if (n_ < 1 || m_ < 1) throw std::invalid_argument("ArcHmm: need at least one state and one symbol");
-  if (start_ < 0 || start_ >= n_) throw std::invalid_argument("ArcHmm: start state out of range");
+  if (n_ < 1 || m_ < 1) precondition_failed("ArcHmm: need at least one state and one symbol");
+  if (start_ < 0 || start_ >= n_) precondition_failed("ArcHmm: start state out of range");
   p_.assign(static_cast<size_t>(n_) * n_ * m_, 0.0);
 }
 
@@ -55,7 +56,7 @@ ArcHmm::Forward ArcHmm::forward(const std::vector<int>& w) const {
   f.log_prob[0] = 0.0;
   for (size_t t = 0; t < w.size(); ++t) {
     const int k = w[t];
-    if (k < 0 || k >= m_) throw std::invalid_argument("ArcHmm: symbol " + std::to_string(k) + " at position " +
+    if (k < 0 || k >= m_) precondition_failed("ArcHmm: symbol " + std::to_string(k) + " at position " +
                                                       std::to_string(t) + " out of range");
     if (std::isinf(f.log_prob[t])) continue;  // an impossible prefix stays impossible
     std::vector<double>& next = f.alpha_hat[t + 1];
@@ -105,7 +106,7 @@ ArcHmm::Viterbi ArcHmm::viterbi(const std::vector<int>& w) const {
   v.log_delta[0][start_] = 0.0;
   for (size_t t = 0; t < w.size(); ++t) {
     const int k = w[t];
-    if (k < 0 || k >= m_) throw std::invalid_argument("ArcHmm: symbol " + std::to_string(k) + " at position " +
+    if (k < 0 || k >= m_) precondition_failed("ArcHmm: symbol " + std::to_string(k) + " at position " +
                                                       std::to_string(t) + " out of range");
     for (int j = 0; j < n_; ++j) {
       double best = -kInf;
@@ -126,16 +127,16 @@ ArcHmm::Viterbi ArcHmm::viterbi(const std::vector<int>& w) const {
 
 BaumWelchResult ArcHmm::baum_welch(const std::vector<std::vector<int>>& training, double epsilon,
                                    int max_iterations) {
-  if (training.empty()) throw std::invalid_argument("ArcHmm::baum_welch: no training sequence");
+  if (training.empty()) precondition_failed("ArcHmm::baum_welch: no training sequence");
   size_t n_symbols = 0;
   for (const auto& w : training) n_symbols += w.size();
-  if (n_symbols == 0) throw std::invalid_argument("ArcHmm::baum_welch: training sequences are empty");
+  if (n_symbols == 0) precondition_failed("ArcHmm::baum_welch: training sequences are empty");
   auto cross_entropy = [&](std::vector<Forward>* fs) {
     double lp = 0;
     for (size_t s = 0; s < training.size(); ++s) {
       Forward f = forward(training[s]);
       if (std::isinf(f.log_prob.back()))
-        throw std::invalid_argument("ArcHmm::baum_welch: training sequence " + std::to_string(s) +
+        precondition_failed("ArcHmm::baum_welch: training sequence " + std::to_string(s) +
                                     " has probability 0 under the model");
       lp += f.log_prob.back();
       if (fs) fs->push_back(std::move(f));
@@ -182,26 +183,26 @@ BaumWelchResult ArcHmm::baum_welch(const std::vector<std::vector<int>>& training
 
 PlaceHmm::PlaceHmm(int n, std::vector<double> transitions, std::vector<double> initial)
     : n_(n), a_(std::move(transitions)), pi_(std::move(initial)) {
-  if (n_ < 1) throw std::invalid_argument("PlaceHmm: need at least one place");
+  if (n_ < 1) precondition_failed("PlaceHmm: need at least one place");
   if (a_.size() != static_cast<size_t>(n_) * n_ || pi_.size() != static_cast<size_t>(n_))
-    throw std::invalid_argument("PlaceHmm: transition matrix or initial distribution of the wrong size");
+    precondition_failed("PlaceHmm: transition matrix or initial distribution of the wrong size");
   for (int j = 0; j < n_; ++j) {
     double s = 0;
     for (int i = 0; i < n_; ++i) {
-      if (!(trans(j, i) >= 0)) throw std::invalid_argument("PlaceHmm: negative transition probability");
+      if (!(trans(j, i) >= 0)) precondition_failed("PlaceHmm: negative transition probability");
       s += trans(j, i);
     }
     if (std::fabs(s - 1) > 1e-6)
-      throw std::invalid_argument("PlaceHmm: transitions from place " + std::to_string(j) + " sum to " +
+      precondition_failed("PlaceHmm: transitions from place " + std::to_string(j) + " sum to " +
                                   std::to_string(s) + ", not 1");
   }
 }
 
 PlaceHmm PlaceHmm::from_graph(const std::vector<std::vector<int>>& nb, double stay, double teleport) {
   const int n = static_cast<int>(nb.size());
-  if (n < 1) throw std::invalid_argument("PlaceHmm::from_graph: empty graph");
+  if (n < 1) precondition_failed("PlaceHmm::from_graph: empty graph");
   if (!(stay >= 0 && stay <= 1) || !(teleport >= 0 && teleport <= 1))
-    throw std::invalid_argument("PlaceHmm::from_graph: stay and teleport must lie in [0, 1]");
+    precondition_failed("PlaceHmm::from_graph: stay and teleport must lie in [0, 1]");
   std::vector<double> a(static_cast<size_t>(n) * n, 0.0);
   for (int j = 0; j < n; ++j) {
     double* row = &a[static_cast<size_t>(j) * n];
@@ -218,11 +219,11 @@ PlaceHmm PlaceHmm::from_graph(const std::vector<std::vector<int>>& nb, double st
 void PlaceHmm::check(const Likelihoods& lik) const {
   for (size_t t = 0; t < lik.size(); ++t) {
     if (lik[t].size() != static_cast<size_t>(n_))
-      throw std::invalid_argument("frame " + std::to_string(t) + ": " + std::to_string(lik[t].size()) +
+      precondition_failed("frame " + std::to_string(t) + ": " + std::to_string(lik[t].size()) +
                                   " likelihoods for " + std::to_string(n_) + " places");
     for (double v : lik[t])
       if (!(v >= 0) || !std::isfinite(v))
-        throw std::invalid_argument("frame " + std::to_string(t) + ": likelihood " + std::to_string(v) +
+        precondition_failed("frame " + std::to_string(t) + ": likelihood " + std::to_string(v) +
                                     " is not a finite non-negative number");
   }
 }
@@ -246,7 +247,7 @@ Likelihoods PlaceHmm::filter(const Likelihoods& lik, double* log_likelihood) con
     }
     double c = 0;
     for (int i = 0; i < n_; ++i) c += (post[t][i] = lik[t][i] * pred[i]);
-    if (!(c > 0)) throw std::invalid_argument("frame " + std::to_string(t) + ": no reachable place explains it");
+    if (!(c > 0)) precondition_failed("frame " + std::to_string(t) + ": no reachable place explains it");
     for (double& v : post[t]) v /= c;
     lp += std::log(c);
   }
@@ -283,7 +284,7 @@ std::vector<int> PlaceHmm::viterbi(const Likelihoods& lik) const {
   int arg = 0;
   for (int i = 1; i < n_; ++i)
     if (d[i] > d[arg]) arg = i;
-  if (std::isinf(d[arg])) throw std::invalid_argument("Viterbi: no place sequence explains the frames");
+  if (std::isinf(d[arg])) precondition_failed("Viterbi: no place sequence explains the frames");
   path[T - 1] = arg;
   for (size_t t = T - 1; t > 0; --t) path[t - 1] = back[t][path[t]];
   return path;
@@ -294,7 +295,7 @@ BaumWelchResult PlaceHmm::baum_welch(const std::vector<Likelihoods>& training, d
   const std::vector<double> prior = a_;
   size_t frames = 0;
   for (const auto& s : training) frames += s.size();
-  if (frames == 0) throw std::invalid_argument("PlaceHmm::baum_welch: no training frame");
+  if (frames == 0) precondition_failed("PlaceHmm::baum_welch: no training frame");
   BaumWelchResult res;
   auto pass = [&](std::vector<double>* count) {
     double lp = 0;

@@ -22,6 +22,7 @@
 #include <stdexcept>
 
 #include "classifiers/scan_classifier.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 
@@ -155,7 +156,7 @@ class ObjectFeatures final : public ObjectClassifier {
         m->db.push_back(o);
       }
     }
-    if (m->db.empty()) throw std::invalid_argument("object-features: no training object has min_polygons polygons");
+    if (m->db.empty()) precondition_failed("object-features: no training object has min_polygons polygons");
     return m;
   }
 };

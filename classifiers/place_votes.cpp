@@ -31,6 +31,7 @@
 #include "descriptors/descriptor2d.hpp"
 #include "descriptors/matching.hpp"
 #include "detectors/detector2d.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 
@@ -144,14 +145,14 @@ class PlaceVotes final : public PlaceRecognizer {
     std::vector<std::vector<int>> frames(n);
     for (size_t k = 0; k < route.frames.size(); ++k) {
       const int p = route.frames[k].place;
-      if (p < 0 || p >= n) throw std::invalid_argument("exploration frame " + std::to_string(k) + ": place " +
+      if (p < 0 || p >= n) precondition_failed("exploration frame " + std::to_string(k) + ": place " +
                                                        std::to_string(p) + " out of range");
       frames[p].push_back(static_cast<int>(k));
     }
     auto index = std::make_unique<VoteIndex>(o_, n, det_, desc_);
     for (int p = 0; p < n; ++p) {
       const auto& f = frames[p];
-      if (f.empty()) throw std::invalid_argument("place " + std::to_string(p) + " has no frame on the exploration route");
+      if (f.empty()) precondition_failed("place " + std::to_string(p) + " has no frame on the exploration route");
       const int m = std::min<int>(o_.views_per_place, static_cast<int>(f.size()));
       for (int k = 0; k < m; ++k) {
         // spread: the centres of m equal parts of the sub-sequence.

@@ -30,6 +30,7 @@
 #include "harness/core/parallel.hpp"
 #include "descriptors/descriptor3d.hpp"
 #include "harness/core/util.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 
@@ -95,7 +96,7 @@ class CodebookModel final : public PolygonModel {
     const int n = f.lsh.rows, m = entries_.rows, d = entries_.cols;
     cv::Mat out(n, classes_, CV_32F, cv::Scalar(1.0f / classes_));
     if (n == 0 || m == 0) return out;
-    if (f.lsh.cols != d) throw std::invalid_argument("descriptor length differs from the codebook's");
+    if (f.lsh.cols != d) precondition_failed("descriptor length differs from the codebook's");
     std::vector<float> en(m);
     for (int j = 0; j < m; ++j) en[j] = static_cast<float>(cv::norm(entries_.row(j), cv::NORM_L2SQR));
     const int nn = std::min(n_, m);
@@ -159,7 +160,7 @@ class KnnCodebook final : public PolygonClassifier {
       parts.push_back(per_class[c]);
       model->label_.insert(model->label_.end(), per_class[c].rows, c);
     }
-    if (parts.empty()) throw std::invalid_argument("knn-codebook: no training polygon has a descriptor");
+    if (parts.empty()) precondition_failed("knn-codebook: no training polygon has a descriptor");
     cv::vconcat(parts, model->entries_);
     return model;
   }
@@ -174,7 +175,7 @@ class MrfAlphaExpansion final : public LabelSmoother {
   SmoothResult smooth(const ScanPolygons& g, const cv::Mat& p, const cv::Mat* po) const override {
     const size_t n = g.size();
     if (static_cast<size_t>(p.rows) != n || (po && (po->rows != p.rows || po->cols != p.cols)))
-      throw std::invalid_argument("distributions and polygons differ in count");
+      precondition_failed("distributions and polygons differ in count");
     const int L = p.cols;
     std::vector<std::vector<double>> cost(L, std::vector<double>(n));
     cv::Mat phi = w_s * p;

@@ -109,7 +109,7 @@ class PclLocal final : public Descriptor3D {
  public:
   PclLocal(double radius_mr, int dims, const float* (*hist)(const Sig&)) : radius_mr_(radius_mr), dims_(dims), hist_(hist) {}
   Described3D describe(const Cloud& surface, const std::vector<int>& kps, double mr) const override {
-    if (!surface.has_normals()) throw std::invalid_argument("3D descriptor needs normals");
+    if (!surface.has_normals()) precondition_failed("3D descriptor needs normals");
     auto cloud = to_pcl(surface);
     auto normals = normals_to_pcl(surface);
     pcl::PointCloud<pcl::PointXYZ>::Ptr keypoints(new pcl::PointCloud<pcl::PointXYZ>);
@@ -144,7 +144,7 @@ const float* shot_hist(const pcl::SHOT352& s) { return s.descriptor; }
 class VfhPcl final : public Global3D {
  public:
   std::vector<float> compute(const Cloud& c, double) const override {
-    if (!c.has_normals()) throw std::invalid_argument("VFH needs normals");
+    if (!c.has_normals()) precondition_failed("VFH needs normals");
     // Points with non-finite normals are left out of the cloud VFH sees.
     pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>);
     pcl::PointCloud<pcl::Normal>::Ptr pn(new pcl::PointCloud<pcl::Normal>);

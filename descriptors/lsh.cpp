@@ -36,7 +36,7 @@ class Lsh final : public Descriptor3D {
   Lsh(double side, bool side_in_mr, int bins, Eigen::Vector3d up) : side_(side), side_in_mr_(side_in_mr), d_(bins), up_(up.normalized()) {}
 
   Described3D describe(const Cloud& surface, const std::vector<int>& kps, double mr) const override {
-    if (!surface.has_normals()) throw std::invalid_argument("lsh needs normals");
+    if (!surface.has_normals()) precondition_failed("lsh needs normals");
     const double s = side_in_mr_ ? side_ * mr : side_;
     const double half = 0.5 * s;
     Described3D out;

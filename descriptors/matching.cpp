@@ -1,4 +1,5 @@
 #include "descriptors/matching.hpp"
+#include "harness/core/errors.hpp"
 
 #include <cblas.h>
 
@@ -73,11 +74,11 @@ std::vector<uint64_t> pack(const cv::Mat& m, int& words) {
 }
 
 void check(const cv::Mat& q, const cv::Mat& t, DistanceType type) {
-  if (q.cols != t.cols) throw std::invalid_argument("descriptor sizes differ");
+  if (q.cols != t.cols) precondition_failed("descriptor sizes differ");
   if (type == DistanceType::L2 && ((!q.empty() && q.type() != CV_32F) || (!t.empty() && t.type() != CV_32F)))
-    throw std::invalid_argument("L2 matching needs CV_32F descriptors");
+    precondition_failed("L2 matching needs CV_32F descriptors");
   if (type == DistanceType::Hamming && ((!q.empty() && q.type() != CV_8U) || (!t.empty() && t.type() != CV_8U)))
-    throw std::invalid_argument("Hamming matching needs CV_8U descriptors");
+    precondition_failed("Hamming matching needs CV_8U descriptors");
 }
 
 }  // namespace

@@ -31,7 +31,7 @@ void check_corner_selection_params(const ParamSet& p, const std::string& path) {
 }
 
 std::vector<cv::KeyPoint> select_corners(const cv::Mat& R, const CornerSelection& sel) {
-  CV_Assert(R.type() == CV_32F);
+  expects(R.type() == CV_32F, "select_corners: the response map is not CV_32F");
   const int b = std::max(1, sel.border);
   std::vector<cv::KeyPoint> out;
   if (R.rows <= 2 * b || R.cols <= 2 * b) return out;

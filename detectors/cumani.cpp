@@ -42,8 +42,7 @@ class Cumani final : public Edge2D {
       : sigma_(sigma), low_(low), high_(high), consistent_(consistent) {}
   bool uses_color() const override { return true; }
 
-  EdgeMap detect(const cv::Mat& bgr8) const override {
-    CV_Assert(bgr8.type() == CV_8UC3);
+  EdgeMap find(const cv::Mat& bgr8) const override {
     cv::Mat f, fx, fy;
     bgr8.convertTo(f, CV_32FC3);
     const cv::Mat g = gaussian_kernel(sigma_), d = gaussian_derivative_kernel(sigma_);

@@ -35,12 +35,17 @@ struct EdgeMap {
   std::vector<EdgePoint> points;
 };
 
+// Template method: detect() checks the input (non-empty CV_8UC3), calls the
+// implementation's find() and checks its map (CV_8U, the image's size).
 class Edge2D {
  public:
   virtual ~Edge2D() = default;
-  virtual EdgeMap detect(const cv::Mat& bgr8) const = 0;
+  EdgeMap detect(const cv::Mat& bgr8) const;
   // True when the operator uses the three channels (false: it sees BGR2GRAY).
   virtual bool uses_color() const = 0;
+
+ protected:
+  virtual EdgeMap find(const cv::Mat& bgr8) const = 0;
 };
 
 template <>

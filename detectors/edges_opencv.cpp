@@ -17,7 +17,6 @@ namespace fb {
 namespace {
 
 cv::Mat gray_of(const cv::Mat& bgr8) {
-  CV_Assert(bgr8.type() == CV_8UC3);
   cv::Mat g;
   cv::cvtColor(bgr8, g, cv::COLOR_BGR2GRAY);
   return g;
@@ -33,7 +32,7 @@ class Canny final : public Edge2D {
  public:
   Canny(double sigma, double low, double high) : sigma_(sigma), low_(low), high_(high) {}
   bool uses_color() const override { return false; }
-  EdgeMap detect(const cv::Mat& bgr8) const override {
+  EdgeMap find(const cv::Mat& bgr8) const override {
     cv::Mat g = gray_of(bgr8);
     if (sigma_ > 0) cv::GaussianBlur(g, g, cv::Size(0, 0), sigma_, sigma_, cv::BORDER_REFLECT_101);
     EdgeMap e;
@@ -64,7 +63,7 @@ class Sobel final : public Edge2D {
  public:
   Sobel(double low, double high) : low_(low), high_(high) {}
   bool uses_color() const override { return false; }
-  EdgeMap detect(const cv::Mat& bgr8) const override {
+  EdgeMap find(const cv::Mat& bgr8) const override {
     cv::Mat gx, gy, mag;
     sobel8(gray_of(bgr8), gx, gy, mag);
     return nms_edges(mag, gx, gy, low_, high_);

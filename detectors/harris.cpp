@@ -20,6 +20,7 @@
 
 #include "detectors/corner_selection.hpp"
 #include "detectors/detector2d.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 namespace {
@@ -74,7 +75,7 @@ cv::Mat smoothing_kernel(double sigma, int r) {
 }  // namespace
 
 cv::Mat harris_response(const cv::Mat& img, double sigma_d, double sigma_i, double alpha) {
-  CV_Assert(img.type() == CV_32F);
+  expects(img.type() == CV_32F, "harris_response: the image is not CV_32F");
   const int rd = std::max(1, static_cast<int>(std::ceil(3.0 * sigma_d)));
   cv::Mat kd = derivative_kernel(sigma_d, rd), kg = smoothing_kernel(sigma_d, rd);
   kd *= static_cast<float>(sigma_d);  // scale normalisation

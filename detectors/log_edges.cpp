@@ -19,8 +19,7 @@ class LoG final : public Edge2D {
  public:
   LoG(double sigma, double threshold) : sigma_(sigma), threshold_(threshold) {}
   bool uses_color() const override { return false; }
-  EdgeMap detect(const cv::Mat& bgr8) const override {
-    CV_Assert(bgr8.type() == CV_8UC3);
+  EdgeMap find(const cv::Mat& bgr8) const override {
     cv::Mat g, s, L, gx, gy;
     cv::cvtColor(bgr8, g, cv::COLOR_BGR2GRAY);
     g.convertTo(s, CV_32F);

@@ -27,10 +27,12 @@ class InputError : public std::runtime_error {
 
 // A broken precondition of a call (a wrong image type, an index out of range,
 // an implementation breaking its interface's contract): a bug in the caller or
-// the component, not bad user input. Thrown by expects() and
-// precondition_failed(), the one way featbench states a precondition (instead
-// of CV_Assert, invalid_argument or runtime_error). A component call that
-// throws it fails its case with the message.
+// the component, not bad user input. expects() and precondition_failed() are
+// the one way featbench states a precondition (no CV_Assert, no bare
+// invalid_argument). The other error types: InputError for the user's input
+// (exit 2); std::runtime_error for a failure of the system or a library at run
+// time (a write, an empty result); std::logic_error for featbench's own
+// invariants. A component call that throws fails its case with the message.
 class PreconditionError : public std::invalid_argument {
  public:
   explicit PreconditionError(const std::string& msg) : std::invalid_argument(msg) {}

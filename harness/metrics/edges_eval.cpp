@@ -1,4 +1,5 @@
 #include "harness/metrics/edges_eval.hpp"
+#include "harness/core/errors.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -141,7 +142,8 @@ std::vector<std::pair<int, int>> match_within(const std::vector<cv::Point>& a, c
 
 EdgeScore evaluate_edges(const EdgeMap& det_in, const cv::Mat& truth, const cv::Mat& foot, double tol, double alpha,
                          bool thin) {
-  CV_Assert(truth.type() == CV_8U && det_in.map.size() == truth.size());
+  expects(truth.type() == CV_8U && det_in.map.size() == truth.size(),
+          "evaluate_edges: the truth is not CV_8U of the edge map's size");
   const EdgeMap det = thin ? thinned(det_in) : det_in;
   EdgeScore s;
   std::vector<uchar> tclass;
