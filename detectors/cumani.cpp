@@ -32,9 +32,32 @@
 #include <cmath>
 
 #include "detectors/edge2d.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 namespace {
+
+struct CumaniOptions {
+  double sigma = 1.0;
+  double threshold = 4.0;
+  double high_threshold = 0.0;
+  bool orientation_consistency = true;
+};
+
+const ParamBinding<CumaniOptions>& cumani_params() {
+  using O = CumaniOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("sigma", &O::sigma, 0.5, 8.0, "width of the Gaussian derivative masks (px)")
+          .number("threshold", &O::threshold, 0.0, 1000.0,
+                  "minimum sqrt(lambda), the colour contrast (gray levels per px)")
+          .number("high_threshold", &O::high_threshold, 0.0, 1000.0,
+                  "hysteresis: keep components reaching this sqrt(lambda) (0: off; else > threshold)")
+          .flag("orientation_consistency", &O::orientation_consistency,
+                "turn neighbouring eigenvectors to one side before testing the zero crossing (false: naive, "
+                "for diagnosis)");
+  return b;
+}
 
 class Cumani final : public Edge2D {
  public:
@@ -140,13 +163,7 @@ void register_cumani(Registry& r) {
   i.name = "cumani";
   i.doc = "Cumani colour edges: zero crossings of the derivative of the largest eigenvalue of the colour structure";
   i.origin = "native";
-  i.params.add_double("sigma", 1.0, 0.5, 8.0, "width of the Gaussian derivative masks (px)")
-      .add_double("threshold", 4.0, 0.0, 1000.0, "minimum sqrt(lambda), the colour contrast (gray levels per px)")
-      .add_double("high_threshold", 0.0, 0.0, 1000.0,
-                  "hysteresis: keep components reaching this sqrt(lambda) (0: off; else > threshold)")
-      .add_bool("orientation_consistency", true,
-                "turn neighbouring eigenvectors to one side before testing the zero crossing (false: naive, "
-                "for diagnosis)");
+  i.params = cumani_params().schema();
   i.check = [](const ParamSet& p, const std::string& path) {
     const double hi = p.get_double("high_threshold");
     if (hi != 0 && hi <= p.get_double("threshold"))
@@ -154,8 +171,8 @@ void register_cumani(Registry& r) {
                                                      " must exceed threshold (or be 0 to disable hysteresis)");
   };
   r.add<Edge2D>(i, [](const ParamSet& p) {
-    return std::make_unique<Cumani>(p.get_double("sigma"), p.get_double("threshold"), p.get_double("high_threshold"),
-                                    p.get_bool("orientation_consistency"));
+    const CumaniOptions o = cumani_params().decode(p);
+    return std::make_unique<Cumani>(o.sigma, o.threshold, o.high_threshold, o.orientation_consistency);
   });
 }
 

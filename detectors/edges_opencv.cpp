@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "detectors/edge2d.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 namespace {
@@ -82,6 +83,37 @@ void check_high(const ParamSet& p, const std::string& path, const char* low, con
                                             (zero_ok ? " (or be 0 to disable hysteresis)" : ""));
 }
 
+struct CannyOptions {
+  double sigma = 1.0;
+  double low_threshold = 4.0;
+  double high_threshold = 8.0;
+};
+
+const ParamBinding<CannyOptions>& canny_params() {
+  using O = CannyOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("sigma", &O::sigma, 0.0, 8.0, "Gaussian pre-smoothing of the gray image (px; 0: none)")
+          .number("low_threshold", &O::low_threshold, 0.0, 1000.0, "hysteresis low threshold (gray levels per px)")
+          .number("high_threshold", &O::high_threshold, 0.0, 1000.0, "hysteresis high threshold (gray levels per px)");
+  return b;
+}
+
+struct SobelOptions {
+  double threshold = 4.0;
+  double high_threshold = 0.0;
+};
+
+const ParamBinding<SobelOptions>& sobel_params() {
+  using O = SobelOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("threshold", &O::threshold, 0.0, 1000.0, "minimum gradient magnitude (gray levels per px)")
+          .number("high_threshold", &O::high_threshold, 0.0, 1000.0,
+                  "hysteresis high threshold (0: off; else > threshold)");
+  return b;
+}
+
 }  // namespace
 
 void register_edges_opencv(Registry& r) {
@@ -90,15 +122,13 @@ void register_edges_opencv(Registry& r) {
     i.name = "canny.opencv";
     i.doc = "cv::Canny on the gray image (3x3 Sobel, L2 gradient), thresholds in gray levels per px";
     i.origin = "opencv";
-    i.params.add_double("sigma", 1.0, 0.0, 8.0, "Gaussian pre-smoothing of the gray image (px; 0: none)")
-        .add_double("low_threshold", 4.0, 0.0, 1000.0, "hysteresis low threshold (gray levels per px)")
-        .add_double("high_threshold", 8.0, 0.0, 1000.0, "hysteresis high threshold (gray levels per px)");
+    i.params = canny_params().schema();
     i.check = [](const ParamSet& p, const std::string& path) {
       check_high(p, path, "low_threshold", "high_threshold", false);
     };
     r.add<Edge2D>(i, [](const ParamSet& p) {
-      return std::make_unique<Canny>(p.get_double("sigma"), p.get_double("low_threshold"),
-                                     p.get_double("high_threshold"));
+      const CannyOptions o = canny_params().decode(p);
+      return std::make_unique<Canny>(o.sigma, o.low_threshold, o.high_threshold);
     });
   }
   {
@@ -106,11 +136,11 @@ void register_edges_opencv(Registry& r) {
     i.name = "sobel.opencv";
     i.doc = "3x3 cv::Sobel gradient of the gray image, non-maximum suppression and threshold";
     i.origin = "opencv";
-    i.params.add_double("threshold", 4.0, 0.0, 1000.0, "minimum gradient magnitude (gray levels per px)")
-        .add_double("high_threshold", 0.0, 0.0, 1000.0, "hysteresis high threshold (0: off; else > threshold)");
+    i.params = sobel_params().schema();
     i.check = [](const ParamSet& p, const std::string& path) { check_high(p, path, "threshold", "high_threshold", true); };
     r.add<Edge2D>(i, [](const ParamSet& p) {
-      return std::make_unique<Sobel>(p.get_double("threshold"), p.get_double("high_threshold"));
+      const SobelOptions o = sobel_params().decode(p);
+      return std::make_unique<Sobel>(o.threshold, o.high_threshold);
     });
   }
 }

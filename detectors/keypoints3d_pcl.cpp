@@ -18,6 +18,7 @@
 #include <algorithm>
 
 #include "detectors/detector3d.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 namespace {
@@ -136,6 +137,61 @@ class Harris3D final : public Keypoint3D {
   double radius_, threshold_;
 };
 
+struct Sift3DOptions {
+  double min_scale = 2.0;
+  int octaves = 4;
+  int scales_per_octave = 4;
+  double min_contrast = 0.001;
+  double curvature_radius = 4.0;
+};
+
+const ParamBinding<Sift3DOptions>& sift3d_params() {
+  using O = Sift3DOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("min_scale", &O::min_scale, 0.5, 100.0, "smallest scale (mesh resolutions)")
+          .integer("octaves", &O::octaves, 1, 10, "number of octaves")
+          .integer("scales_per_octave", &O::scales_per_octave, 1, 10, "scales per octave")
+          .number("min_contrast", &O::min_contrast, 0.0, 1.0, "minimum |DoG| of curvature")
+          .number("curvature_radius", &O::curvature_radius, 1.0, 50.0,
+                  "radius of the curvature estimate (mesh resolutions)");
+  return b;
+}
+
+struct Iss3DOptions {
+  double salient_radius = 6.0;
+  double non_max_radius = 4.0;
+  double threshold21 = 0.975;
+  double threshold32 = 0.975;
+  int min_neighbors = 5;
+};
+
+const ParamBinding<Iss3DOptions>& iss3d_params() {
+  using O = Iss3DOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("salient_radius", &O::salient_radius, 1.0, 100.0, "scatter-matrix radius (mesh resolutions)")
+          .number("non_max_radius", &O::non_max_radius, 1.0, 100.0,
+                  "non-maximum suppression radius (mesh resolutions)")
+          .number("threshold21", &O::threshold21, 0.1, 1.0, "maximum ratio lambda2 / lambda1")
+          .number("threshold32", &O::threshold32, 0.1, 1.0, "maximum ratio lambda3 / lambda2")
+          .integer("min_neighbors", &O::min_neighbors, 1, 1000, "minimum neighbours within the salient radius");
+  return b;
+}
+
+struct Harris3DOptions {
+  double radius = 6.0;
+  double threshold = 1e-4;
+};
+
+const ParamBinding<Harris3DOptions>& harris3d_params() {
+  using O = Harris3DOptions;
+  static const auto b = ParamBinding<O>()
+                            .number("radius", &O::radius, 1.0, 100.0, "neighbourhood radius (mesh resolutions)")
+                            .number("threshold", &O::threshold, 0.0, 1.0, "minimum Harris response");
+  return b;
+}
+
 }  // namespace
 
 void register_pcl_keypoints(Registry& r) {
@@ -144,14 +200,11 @@ void register_pcl_keypoints(Registry& r) {
     i.name = "sift3d.pcl";
     i.doc = "3D SIFT on curvature (pcl::SIFTKeypoint<PointNormal>), mapped to nearest input points";
     i.origin = "pcl";
-    i.params.add_double("min_scale", 2.0, 0.5, 100.0, "smallest scale (mesh resolutions)")
-        .add_int("octaves", 4, 1, 10, "number of octaves")
-        .add_int("scales_per_octave", 4, 1, 10, "scales per octave")
-        .add_double("min_contrast", 0.001, 0.0, 1.0, "minimum |DoG| of curvature")
-        .add_double("curvature_radius", 4.0, 1.0, 50.0, "radius of the curvature estimate (mesh resolutions)");
+    i.params = sift3d_params().schema();
     r.add<Keypoint3D>(i, [](const ParamSet& p) {
-      return std::make_unique<Sift3D>(p.get_double("min_scale"), p.get_int("octaves"), p.get_int("scales_per_octave"),
-                                      p.get_double("min_contrast"), p.get_double("curvature_radius"));
+      const Sift3DOptions o = sift3d_params().decode(p);
+      return std::make_unique<Sift3D>(o.min_scale, o.octaves, o.scales_per_octave, o.min_contrast,
+                                      o.curvature_radius);
     });
   }
   {
@@ -159,14 +212,11 @@ void register_pcl_keypoints(Registry& r) {
     i.name = "iss3d.pcl";
     i.doc = "Intrinsic Shape Signatures keypoints (pcl::ISSKeypoint3D)";
     i.origin = "pcl";
-    i.params.add_double("salient_radius", 6.0, 1.0, 100.0, "scatter-matrix radius (mesh resolutions)")
-        .add_double("non_max_radius", 4.0, 1.0, 100.0, "non-maximum suppression radius (mesh resolutions)")
-        .add_double("threshold21", 0.975, 0.1, 1.0, "maximum ratio lambda2 / lambda1")
-        .add_double("threshold32", 0.975, 0.1, 1.0, "maximum ratio lambda3 / lambda2")
-        .add_int("min_neighbors", 5, 1, 1000, "minimum neighbours within the salient radius");
+    i.params = iss3d_params().schema();
     r.add<Keypoint3D>(i, [](const ParamSet& p) {
-      return std::make_unique<Iss3D>(p.get_double("salient_radius"), p.get_double("non_max_radius"),
-                                     p.get_double("threshold21"), p.get_double("threshold32"), p.get_int("min_neighbors"));
+      const Iss3DOptions o = iss3d_params().decode(p);
+      return std::make_unique<Iss3D>(o.salient_radius, o.non_max_radius, o.threshold21, o.threshold32,
+                                     o.min_neighbors);
     });
   }
   {
@@ -174,10 +224,10 @@ void register_pcl_keypoints(Registry& r) {
     i.name = "harris3d.pcl";
     i.doc = "3D Harris on normals (pcl::HarrisKeypoint3D), non-maximum suppressed";
     i.origin = "pcl";
-    i.params.add_double("radius", 6.0, 1.0, 100.0, "neighbourhood radius (mesh resolutions)")
-        .add_double("threshold", 1e-4, 0.0, 1.0, "minimum Harris response");
+    i.params = harris3d_params().schema();
     r.add<Keypoint3D>(i, [](const ParamSet& p) {
-      return std::make_unique<Harris3D>(p.get_double("radius"), p.get_double("threshold"));
+      const Harris3DOptions o = harris3d_params().decode(p);
+      return std::make_unique<Harris3D>(o.radius, o.threshold);
     });
   }
 }

@@ -11,9 +11,24 @@
 #include <cmath>
 
 #include "detectors/edge2d.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 namespace {
+
+struct LogOptions {
+  double sigma = 1.5;
+  double threshold = 4.0;
+};
+
+const ParamBinding<LogOptions>& log_params() {
+  using O = LogOptions;
+  static const auto b = ParamBinding<O>()
+                            .number("sigma", &O::sigma, 0.5, 8.0, "width of the Gaussian (px)")
+                            .number("threshold", &O::threshold, 0.0, 1000.0,
+                                    "minimum gradient magnitude at the crossing (gray levels per px)");
+  return b;
+}
 
 class LoG final : public Edge2D {
  public:
@@ -70,10 +85,10 @@ void register_log_edges(Registry& r) {
   i.name = "log";
   i.doc = "Laplacian-of-Gaussian (Mexican hat) zero crossings on the gray image, gradient threshold";
   i.origin = "native";
-  i.params.add_double("sigma", 1.5, 0.5, 8.0, "width of the Gaussian (px)")
-      .add_double("threshold", 4.0, 0.0, 1000.0, "minimum gradient magnitude at the crossing (gray levels per px)");
+  i.params = log_params().schema();
   r.add<Edge2D>(i, [](const ParamSet& p) {
-    return std::make_unique<LoG>(p.get_double("sigma"), p.get_double("threshold"));
+    const LogOptions o = log_params().decode(p);
+    return std::make_unique<LoG>(o.sigma, o.threshold);
   });
 }
 

@@ -11,6 +11,7 @@
 #include <functional>
 
 #include "detectors/detector2d.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 
@@ -35,14 +36,109 @@ class OpenCvDetector final : public Detector2D {
   bool scale_, orientation_;
 };
 
-void add(Registry& r, ComponentInfo info, bool scale, bool orientation,
-         std::function<cv::Ptr<cv::Feature2D>(const ParamSet&)> make) {
+// Registers a wrapper whose parameters are the fields of O, bound by `b`;
+// `make` builds the cv::Feature2D from the decoded options.
+template <class O>
+void add(Registry& r, ComponentInfo info, const ParamBinding<O>& b, bool scale, bool orientation,
+         std::function<cv::Ptr<cv::Feature2D>(const O&)> make) {
   info.origin = "opencv";
   info.extra["provides_scale"] = scale;
   info.extra["provides_orientation"] = orientation;
-  r.add<Detector2D>(info, [make, scale, orientation](const ParamSet& p) {
-    return std::make_unique<OpenCvDetector>([make, p] { return make(p); }, scale, orientation);
+  info.params = b.schema();
+  r.add<Detector2D>(info, [b, make, scale, orientation](const ParamSet& p) {
+    const O o = b.decode(p);
+    return std::make_unique<OpenCvDetector>([make, o] { return make(o); }, scale, orientation);
   });
+}
+
+struct SiftOptions {
+  int nfeatures = 0;
+  int n_octave_layers = 3;
+  double contrast_threshold = 0.04;
+  double edge_threshold = 10.0;
+  double sigma = 1.6;
+};
+
+const ParamBinding<SiftOptions>& sift_params() {
+  using O = SiftOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("nfeatures", &O::nfeatures, 0, 1000000, "keep the n best keypoints (0: all)")
+          .integer("n_octave_layers", &O::n_octave_layers, 1, 10, "layers per octave")
+          .number("contrast_threshold", &O::contrast_threshold, 0.0, 1.0,
+                  "DoG contrast threshold (divided by n_octave_layers)")
+          .number("edge_threshold", &O::edge_threshold, 1.0, 100.0, "principal-curvature ratio threshold")
+          .number("sigma", &O::sigma, 0.5, 5.0, "Gaussian sigma of the first octave");
+  return b;
+}
+
+struct OrbOptions {
+  int nfeatures = 1000;
+  double scale_factor = 1.2;
+  int nlevels = 8;
+  int edge_threshold = 31;
+  int fast_threshold = 20;
+};
+
+const ParamBinding<OrbOptions>& orb_params() {
+  using O = OrbOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("nfeatures", &O::nfeatures, 1, 1000000, "maximum number of keypoints")
+          .number("scale_factor", &O::scale_factor, 1.01, 2.0, "pyramid decimation ratio")
+          .integer("nlevels", &O::nlevels, 1, 20, "pyramid levels")
+          .integer("edge_threshold", &O::edge_threshold, 1, 200, "border where no keypoint is detected (px)")
+          .integer("fast_threshold", &O::fast_threshold, 1, 255, "FAST intensity threshold");
+  return b;
+}
+
+struct FastOptions {
+  int threshold = 20;
+  bool nonmax = true;
+  cv::FastFeatureDetector::DetectorType type = cv::FastFeatureDetector::TYPE_9_16;
+};
+
+const ParamBinding<FastOptions>& fast_params() {
+  using O = FastOptions;
+  using T = cv::FastFeatureDetector::DetectorType;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("threshold", &O::threshold, 1, 255, "intensity difference threshold")
+          .flag("nonmax", &O::nonmax, "non-maximum suppression")
+          .choice("type", &O::type,
+                  EnumTable<T>{{"5_8", cv::FastFeatureDetector::TYPE_5_8},
+                               {"7_12", cv::FastFeatureDetector::TYPE_7_12},
+                               {"9_16", cv::FastFeatureDetector::TYPE_9_16}},
+                  "segment test: contiguous pixels _ circle size");
+  return b;
+}
+
+struct AkazeOptions {
+  double threshold = 0.001;  // double, as declared (a float default would print 0.0010000000474974513)
+  int n_octaves = 4;
+  int n_octave_layers = 4;
+};
+
+const ParamBinding<AkazeOptions>& akaze_params() {
+  using O = AkazeOptions;
+  static const auto b = ParamBinding<O>()
+                            .number("threshold", &O::threshold, 1e-6, 1.0, "detector response threshold")
+                            .integer("n_octaves", &O::n_octaves, 1, 10, "octaves")
+                            .integer("n_octave_layers", &O::n_octave_layers, 1, 10, "sublevels per octave");
+  return b;
+}
+
+struct BriskOptions {
+  int threshold = 30;
+  int octaves = 3;
+};
+
+const ParamBinding<BriskOptions>& brisk_params() {
+  using O = BriskOptions;
+  static const auto b = ParamBinding<O>()
+                            .integer("threshold", &O::threshold, 1, 255, "AGAST detection threshold")
+                            .integer("octaves", &O::octaves, 0, 8, "detection octaves (0: single scale)");
+  return b;
 }
 
 }  // namespace
@@ -52,67 +148,42 @@ void register_opencv_detectors(Registry& r) {
     ComponentInfo i;
     i.name = "sift.opencv";
     i.doc = "SIFT difference-of-Gaussians detector (cv::SIFT)";
-    i.params.add_int("nfeatures", 0, 0, 1000000, "keep the n best keypoints (0: all)")
-        .add_int("n_octave_layers", 3, 1, 10, "layers per octave")
-        .add_double("contrast_threshold", 0.04, 0.0, 1.0, "DoG contrast threshold (divided by n_octave_layers)")
-        .add_double("edge_threshold", 10.0, 1.0, 100.0, "principal-curvature ratio threshold")
-        .add_double("sigma", 1.6, 0.5, 5.0, "Gaussian sigma of the first octave");
-    add(r, i, true, true, [](const ParamSet& p) {
-      return cv::SIFT::create(p.get_int("nfeatures"), p.get_int("n_octave_layers"), p.get_double("contrast_threshold"),
-                              p.get_double("edge_threshold"), p.get_double("sigma"));
+    add<SiftOptions>(r, i, sift_params(), true, true, [](const SiftOptions& o) {
+      return cv::SIFT::create(o.nfeatures, o.n_octave_layers, o.contrast_threshold, o.edge_threshold, o.sigma);
     });
   }
   {
     ComponentInfo i;
     i.name = "orb.opencv";
     i.doc = "ORB: oriented FAST in a scale pyramid, Harris-ranked (cv::ORB)";
-    i.params.add_int("nfeatures", 1000, 1, 1000000, "maximum number of keypoints")
-        .add_double("scale_factor", 1.2, 1.01, 2.0, "pyramid decimation ratio")
-        .add_int("nlevels", 8, 1, 20, "pyramid levels")
-        .add_int("edge_threshold", 31, 1, 200, "border where no keypoint is detected (px)")
-        .add_int("fast_threshold", 20, 1, 255, "FAST intensity threshold");
-    add(r, i, true, true, [](const ParamSet& p) {
-      return cv::ORB::create(p.get_int("nfeatures"), static_cast<float>(p.get_double("scale_factor")),
-                             p.get_int("nlevels"), p.get_int("edge_threshold"), 0, 2, cv::ORB::HARRIS_SCORE, 31,
-                             p.get_int("fast_threshold"));
+    add<OrbOptions>(r, i, orb_params(), true, true, [](const OrbOptions& o) {
+      return cv::ORB::create(o.nfeatures, static_cast<float>(o.scale_factor), o.nlevels, o.edge_threshold, 0, 2,
+                             cv::ORB::HARRIS_SCORE, 31, o.fast_threshold);
     });
   }
   {
     ComponentInfo i;
     i.name = "fast.opencv";
     i.doc = "FAST segment-test corners, fixed scale (cv::FastFeatureDetector)";
-    i.params.add_int("threshold", 20, 1, 255, "intensity difference threshold")
-        .add_bool("nonmax", true, "non-maximum suppression")
-        .add_enum("type", "9_16", {"5_8", "7_12", "9_16"}, "segment test: contiguous pixels _ circle size");
-    add(r, i, false, false, [](const ParamSet& p) {
-      const std::string t = p.get_string("type");
-      const auto type = t == "5_8" ? cv::FastFeatureDetector::TYPE_5_8
-                        : t == "7_12" ? cv::FastFeatureDetector::TYPE_7_12
-                                      : cv::FastFeatureDetector::TYPE_9_16;
-      return cv::FastFeatureDetector::create(p.get_int("threshold"), p.get_bool("nonmax"), type);
+    add<FastOptions>(r, i, fast_params(), false, false, [](const FastOptions& o) {
+      return cv::FastFeatureDetector::create(o.threshold, o.nonmax, o.type);
     });
   }
   {
     ComponentInfo i;
     i.name = "akaze.opencv";
     i.doc = "AKAZE: Hessian extrema in a nonlinear (FED) scale space (cv::AKAZE)";
-    i.params.add_double("threshold", 0.001, 1e-6, 1.0, "detector response threshold")
-        .add_int("n_octaves", 4, 1, 10, "octaves")
-        .add_int("n_octave_layers", 4, 1, 10, "sublevels per octave");
-    add(r, i, true, true, [](const ParamSet& p) {
-      return cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, static_cast<float>(p.get_double("threshold")),
-                               p.get_int("n_octaves"), p.get_int("n_octave_layers"));
+    add<AkazeOptions>(r, i, akaze_params(), true, true, [](const AkazeOptions& o) {
+      return cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, static_cast<float>(o.threshold), o.n_octaves,
+                               o.n_octave_layers);
     });
   }
   {
     ComponentInfo i;
     i.name = "brisk.opencv";
     i.doc = "BRISK: AGAST corners in scale space (cv::BRISK)";
-    i.params.add_int("threshold", 30, 1, 255, "AGAST detection threshold")
-        .add_int("octaves", 3, 0, 8, "detection octaves (0: single scale)");
-    add(r, i, true, true, [](const ParamSet& p) {
-      return cv::BRISK::create(p.get_int("threshold"), p.get_int("octaves"), 1.0f);
-    });
+    add<BriskOptions>(r, i, brisk_params(), true, true,
+                      [](const BriskOptions& o) { return cv::BRISK::create(o.threshold, o.octaves, 1.0f); });
   }
 }
 

@@ -8,9 +8,25 @@
 #include <opencv2/imgproc.hpp>
 
 #include "detectors/edge2d.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 namespace {
+
+struct SobelColorOptions {
+  double threshold = 4.0;
+  double high_threshold = 0.0;
+};
+
+const ParamBinding<SobelColorOptions>& sobel_color_params() {
+  using O = SobelColorOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("threshold", &O::threshold, 0.0, 1000.0, "minimum gradient magnitude (gray levels per px)")
+          .number("high_threshold", &O::high_threshold, 0.0, 1000.0,
+                  "hysteresis high threshold (0: off; else > threshold)");
+  return b;
+}
 
 class SobelColor final : public Edge2D {
  public:
@@ -50,15 +66,15 @@ void register_sobel_color(Registry& r) {
   i.name = "sobel-color";
   i.doc = "per-channel 3x3 Sobel, maximum magnitude over B, G, R, non-maximum suppression and threshold";
   i.origin = "native";
-  i.params.add_double("threshold", 4.0, 0.0, 1000.0, "minimum gradient magnitude (gray levels per px)")
-      .add_double("high_threshold", 0.0, 0.0, 1000.0, "hysteresis high threshold (0: off; else > threshold)");
+  i.params = sobel_color_params().schema();
   i.check = [](const ParamSet& p, const std::string& path) {
     const double hi = p.get_double("high_threshold");
     if (hi != 0 && hi <= p.get_double("threshold"))
       throw InputError(path + ".high_threshold", "high_threshold must exceed threshold (or be 0 to disable hysteresis)");
   };
   r.add<Edge2D>(i, [](const ParamSet& p) {
-    return std::make_unique<SobelColor>(p.get_double("threshold"), p.get_double("high_threshold"));
+    const SobelColorOptions o = sobel_color_params().decode(p);
+    return std::make_unique<SobelColor>(o.threshold, o.high_threshold);
   });
 }
 
