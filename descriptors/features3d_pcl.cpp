@@ -27,6 +27,7 @@
 
 #include "descriptors/descriptor3d.hpp"
 #include "harness/core/errors.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 namespace {
@@ -165,6 +166,42 @@ class VfhPcl final : public Global3D {
   }
 };
 
+struct NormalsOptions {
+  enum class Neighbourhood { Radius, Knn };
+  Neighbourhood neighbourhood = Neighbourhood::Radius;
+  double radius = 5.0;
+  int k = 20;
+};
+
+const ParamBinding<NormalsOptions>& normals_params() {
+  using O = NormalsOptions;
+  using N = O::Neighbourhood;
+  static const auto b =
+      ParamBinding<O>()
+          .choice("neighbourhood", &O::neighbourhood, EnumTable<N>{{"radius", N::Radius}, {"knn", N::Knn}},
+                  "radius search or k nearest neighbours (one of the two)")
+          .number("radius", &O::radius, 1.0, 100.0, "search radius in mesh resolutions (neighbourhood radius)")
+          .integer("k", &O::k, 3, 500, "neighbours (neighbourhood knn)");
+  return b;
+}
+
+// The support radius of each local descriptor (its default differs per descriptor).
+struct FpfhOptions {
+  double radius = 10.0;
+};
+struct PfhOptions {
+  double radius = 8.0;
+};
+struct ShotOptions {
+  double radius = 12.0;
+};
+
+template <class O>
+const ParamBinding<O>& local_params() {
+  static const auto b = ParamBinding<O>().number("radius", &O::radius, 1.0, 200.0, "support radius in mesh resolutions");
+  return b;
+}
+
 }  // namespace
 
 void register_pcl_features(Registry& r) {
@@ -173,35 +210,35 @@ void register_pcl_features(Registry& r) {
     i.name = "normals.pcl";
     i.doc = "PCA normals over a radius or k nearest neighbours (pcl::NormalEstimation), oriented away from the centroid";
     i.origin = "pcl";
-    i.params.add_enum("neighbourhood", "radius", {"radius", "knn"}, "radius search or k nearest neighbours (one of the two)")
-        .add_double("radius", 5.0, 1.0, 100.0, "search radius in mesh resolutions (neighbourhood radius)")
-        .add_int("k", 20, 3, 500, "neighbours (neighbourhood knn)");
+    i.params = normals_params().schema();
     i.check = [](const ParamSet& p, const std::string& path) {
       const bool radius = p.get_string("neighbourhood") == "radius";
       if (radius && p.given("k")) throw InputError(path + ".k", "'k' only applies with neighbourhood \"knn\"");
       if (!radius && p.given("radius")) throw InputError(path + ".radius", "'radius' only applies with neighbourhood \"radius\"");
     };
     r.add<Normals3D>(i, [](const ParamSet& p) {
-      return std::make_unique<NormalsPcl>(p.get_string("neighbourhood") == "radius", p.get_double("radius"), p.get_int("k"));
+      const NormalsOptions o = normals_params().decode(p);
+      return std::make_unique<NormalsPcl>(o.neighbourhood == NormalsOptions::Neighbourhood::Radius, o.radius, o.k);
     });
   }
-  auto local = [&](const char* name, const char* doc, double radius, auto make) {
+  auto local = [&](const char* name, const char* doc, const auto& binding, auto make) {
     ComponentInfo i;
     i.name = name;
     i.doc = doc;
     i.origin = "pcl";
-    i.params.add_double("radius", radius, 1.0, 200.0, "support radius in mesh resolutions");
-    r.add<Descriptor3D>(i, [make](const ParamSet& p) { return make(p.get_double("radius")); });
+    i.params = binding.schema();
+    r.add<Descriptor3D>(i, [&binding, make](const ParamSet& p) { return make(binding.decode(p).radius); });
   };
-  local("fpfh.pcl", "Fast Point Feature Histogram, 33 bins (pcl::FPFHEstimation)", 10.0, [](double rad) {
+  local("fpfh.pcl", "Fast Point Feature Histogram, 33 bins (pcl::FPFHEstimation)", local_params<FpfhOptions>(), [](double rad) {
     return std::make_unique<PclLocal<pcl::FPFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33>, pcl::FPFHSignature33>>(
         rad, 33, fpfh_hist);
   });
-  local("pfh.pcl", "Point Feature Histogram, 125 bins (pcl::PFHEstimation)", 8.0, [](double rad) {
+  local("pfh.pcl", "Point Feature Histogram, 125 bins (pcl::PFHEstimation)", local_params<PfhOptions>(), [](double rad) {
     return std::make_unique<PclLocal<pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125>, pcl::PFHSignature125>>(
         rad, 125, pfh_hist);
   });
-  local("shot.pcl", "Signature of Histograms of OrienTations, 352 bins (pcl::SHOTEstimation)", 12.0, [](double rad) {
+  local("shot.pcl", "Signature of Histograms of OrienTations, 352 bins (pcl::SHOTEstimation)", local_params<ShotOptions>(),
+        [](double rad) {
     return std::make_unique<PclLocal<pcl::SHOTEstimation<pcl::PointXYZ, pcl::Normal, pcl::SHOT352>, pcl::SHOT352>>(rad, 352,
                                                                                                                  shot_hist);
   });

@@ -27,6 +27,7 @@
 #include "descriptors/descriptor3d.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/core/errors.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 namespace {
@@ -85,6 +86,29 @@ class Lsh final : public Descriptor3D {
   Eigen::Vector3d up_;
 };
 
+struct LshOptions {
+  enum class Unit { MeshResolution, Absolute };
+  enum class Axis { X, Y, Z };
+  double side = 20.0;
+  Unit side_unit = Unit::MeshResolution;
+  int bins = 5;
+  Axis up = Axis::Z;
+};
+
+const ParamBinding<LshOptions>& lsh_params() {
+  using O = LshOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("side", &O::side, 0.001, 10000.0, "cube side s, in side_unit (the paper: 0.8 m)")
+          .choice("side_unit", &O::side_unit,
+                  EnumTable<O::Unit>{{"mesh_resolution", O::Unit::MeshResolution}, {"absolute", O::Unit::Absolute}},
+                  "unit of side")
+          .integer("bins", &O::bins, 1, 16, "d: bins per axis (descriptor length d^3)")
+          .choice("up", &O::up, EnumTable<O::Axis>{{"x", O::Axis::X}, {"y", O::Axis::Y}, {"z", O::Axis::Z}},
+                  "the up vector u");
+  return b;
+}
+
 }  // namespace
 
 void register_lsh(Registry& r) {
@@ -92,14 +116,14 @@ void register_lsh(Registry& r) {
   i.name = "lsh";
   i.doc = "local shape histogram of the MMM seed: d^3 bins of a cube in the (normal, up) frame (native)";
   i.origin = "native";
-  i.params.add_double("side", 20.0, 0.001, 10000.0, "cube side s, in side_unit (the paper: 0.8 m)")
-      .add_enum("side_unit", "mesh_resolution", {"mesh_resolution", "absolute"}, "unit of side")
-      .add_int("bins", 5, 1, 16, "d: bins per axis (descriptor length d^3)")
-      .add_enum("up", "z", {"x", "y", "z"}, "the up vector u");
+  i.params = lsh_params().schema();
   r.add<Descriptor3D>(i, [](const ParamSet& p) {
-    const std::string up = p.get_string("up");
-    const Eigen::Vector3d u = up == "x" ? Eigen::Vector3d::UnitX() : up == "y" ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
-    return std::make_unique<Lsh>(p.get_double("side"), p.get_string("side_unit") == "mesh_resolution", p.get_int("bins"), u);
+    using O = LshOptions;
+    const O o = lsh_params().decode(p);
+    const Eigen::Vector3d u = o.up == O::Axis::X   ? Eigen::Vector3d::UnitX()
+                              : o.up == O::Axis::Y ? Eigen::Vector3d::UnitY()
+                                                   : Eigen::Vector3d::UnitZ();
+    return std::make_unique<Lsh>(o.side, o.side_unit == O::Unit::MeshResolution, o.bins, u);
   });
 }
 

@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "descriptors/descriptor2d.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 namespace {
@@ -114,6 +115,34 @@ class BriskDescriptor final : public Descriptor2D {
   double default_threshold() const override { return 128.0; }  // bits of 512
 };
 
+struct SiftOptions {
+  int n_octave_layers = 3;
+  double sigma = 1.6;
+};
+
+const ParamBinding<SiftOptions>& sift_params() {
+  using O = SiftOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("n_octave_layers", &O::n_octave_layers, 1, 10, "layers per octave of the Gaussian pyramid")
+          .number("sigma", &O::sigma, 0.5, 5.0, "Gaussian sigma of the first octave");
+  return b;
+}
+
+struct OrbOptions {
+  double scale_factor = 1.2;
+  int nlevels = 8;
+};
+
+const ParamBinding<OrbOptions>& orb_params() {
+  using O = OrbOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("scale_factor", &O::scale_factor, 1.01, 2.0, "pyramid ratio used to place foreign keypoints")
+          .integer("nlevels", &O::nlevels, 1, 20, "pyramid levels");
+  return b;
+}
+
 }  // namespace
 
 void register_opencv_descriptors(Registry& r) {
@@ -123,10 +152,10 @@ void register_opencv_descriptors(Registry& r) {
     i.doc = "SIFT descriptor, 128 floats (cv::SIFT::compute) on any keypoints";
     i.origin = "opencv";
     i.extra["distance"] = "L2";
-    i.params.add_int("n_octave_layers", 3, 1, 10, "layers per octave of the Gaussian pyramid")
-        .add_double("sigma", 1.6, 0.5, 5.0, "Gaussian sigma of the first octave");
+    i.params = sift_params().schema();
     r.add<Descriptor2D>(i, [](const ParamSet& p) {
-      return std::make_unique<SiftDescriptor>(p.get_int("n_octave_layers"), p.get_double("sigma"));
+      const SiftOptions o = sift_params().decode(p);
+      return std::make_unique<SiftDescriptor>(o.n_octave_layers, o.sigma);
     });
   }
   {
@@ -135,10 +164,10 @@ void register_opencv_descriptors(Registry& r) {
     i.doc = "ORB rotated-BRIEF descriptor, 256 bits (cv::ORB::compute) on any keypoints";
     i.origin = "opencv";
     i.extra["distance"] = "Hamming";
-    i.params.add_double("scale_factor", 1.2, 1.01, 2.0, "pyramid ratio used to place foreign keypoints")
-        .add_int("nlevels", 8, 1, 20, "pyramid levels");
+    i.params = orb_params().schema();
     r.add<Descriptor2D>(i, [](const ParamSet& p) {
-      return std::make_unique<OrbDescriptor>(p.get_double("scale_factor"), p.get_int("nlevels"));
+      const OrbOptions o = orb_params().decode(p);
+      return std::make_unique<OrbDescriptor>(o.scale_factor, o.nlevels);
     });
   }
   {

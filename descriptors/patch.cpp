@@ -23,16 +23,27 @@
 #include <cmath>
 
 #include "descriptors/descriptor2d.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 namespace {
 
 struct PatchOptions {
-  int n = 11;            // samples per side, [3, 64]
-  double support = 2.0;  // patch side / keypoint diameter, [0.25, 8]
+  int n = 11;
+  double support = 2.0;
   bool orientation = true;
-  bool zncc = false;
+  bool zncc = false;  // not a parameter: ssd or zncc
 };
+
+const ParamBinding<PatchOptions>& patch_params() {
+  using O = PatchOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("patch_size", &O::n, 3, 64, "samples per patch side (N of the N x N patch)")
+          .number("support", &O::support, 0.25, 8.0, "patch side / keypoint diameter")
+          .flag("orientation", &O::orientation, "rotate the patch by the keypoint's orientation when it has one");
+  return b;
+}
 
 class PatchDescriptor final : public Descriptor2D {
  public:
@@ -121,15 +132,10 @@ void add(Registry& r, const std::string& name, const std::string& doc, bool zncc
   i.name = name;
   i.doc = doc;
   i.origin = "native";
-  i.params.add_int("patch_size", 11, 3, 64, "samples per patch side (N of the N x N patch)")
-      .add_double("support", 2.0, 0.25, 8.0, "patch side / keypoint diameter")
-      .add_bool("orientation", true, "rotate the patch by the keypoint's orientation when it has one");
+  i.params = patch_params().schema();
   i.extra["distance"] = "L2";
   r.add<Descriptor2D>(i, [zncc](const ParamSet& p) {
-    PatchOptions o;
-    o.n = p.get_int("patch_size");
-    o.support = p.get_double("support");
-    o.orientation = p.get_bool("orientation");
+    PatchOptions o = patch_params().decode(p);
     o.zncc = zncc;
     return std::make_unique<PatchDescriptor>(o);
   });
