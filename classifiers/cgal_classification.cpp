@@ -61,6 +61,7 @@
 #include <stdexcept>
 
 #include "classifiers/scene_classifier.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/parallel.hpp"
 
 namespace fb {
@@ -80,16 +81,42 @@ using Tag = CGAL::Parallel_if_available_tag;
 enum class Regularization { None, LocalSmoothing, Graphcut };
 
 struct Options {
-  int scales = 5;            // feature scales (CGAL's examples: 5)
-  double voxel_size = 0;     // smallest scale (m); 0: CGAL's estimate on the first training scene
-  bool normals = true;       // add the verticality of the polygon normals
-  int trees = 25;            // forest size (CGAL's default)
-  int max_depth = 20;        // tree depth (CGAL's default)
+  int scales = 5;
+  double voxel_size = 0.0;
+  bool normals = true;
+  int trees = 25;
+  int max_depth = 20;
   Regularization regularization = Regularization::None;
-  int neighbors = 12;        // k of the smoothing / graph-cut neighbourhood (CGAL's examples: 12)
-  double strength = 0.2;     // graph-cut Potts weight (CGAL's examples: 0.2)
-  int subdivisions = 1;      // graph-cut: at least this many bounding-box cells, cut separately
+  int neighbors = 12;
+  double strength = 0.2;
+  int subdivisions = 1;
 };
+
+// The defaults above; ranges and docs here, once.
+const ParamBinding<Options>& forest_params() {
+  using O = Options;
+  using R = Regularization;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("scales", &O::scales, 1, 12,
+                   "feature scales; the voxel size doubles from one to the next (CGAL's examples: 5)")
+          .number("voxel_size", &O::voxel_size, 0.0, 100.0,
+                  "smallest scale's voxel size (m); 0: CGAL's estimate on the first training scene, then fixed")
+          .flag("normals", &O::normals, "add the verticality of the polygons' own normals to CGAL's eigen verticality")
+          .integer("trees", &O::trees, 1, 1000, "random-forest trees (CGAL's default: 25)")
+          .integer("max_depth", &O::max_depth, 1, 64, "random-forest tree depth (CGAL's default: 20)")
+          .choice("regularization", &O::regularization,
+                  EnumTable<R>{{"none", R::None}, {"local-smoothing", R::LocalSmoothing}, {"graphcut", R::Graphcut}},
+                  "none: argmax per polygon (classify); local-smoothing: classifier values averaged over the k nearest "
+                  "centroids; graphcut: alpha-expansion over the k-nearest-neighbour graph (classify_with_graphcut)")
+          .integer("neighbors", &O::neighbors, 1, 256,
+                   "k nearest centroids of the smoothing / graph-cut neighbourhood (CGAL's examples: 12)")
+          .number("strength", &O::strength, 0.0, 1e6,
+                  "graphcut: Potts weight against the -log p data term (CGAL's examples: 0.2)")
+          .integer("subdivisions", &O::subdivisions, 1, 10000,
+                   "graphcut: at least this many bounding-box cells, cut separately (1: one cut)");
+  return b;
+}
 
 // CGAL's estimate of the smallest scale (Local_eigen_analysis' mean_range:
 // the mean distance to the 12th nearest neighbour), summed in item order.
@@ -272,18 +299,7 @@ void register_cgal_classification(Registry& r) {
           "eigen analysis, elevation, dispersion, verticality), ETHZ random forest, optional local smoothing or "
           "graph-cut regularisation";
   i.origin = "cgal";
-  i.params.add_int("scales", 5, 1, 12, "feature scales; the voxel size doubles from one to the next (CGAL's examples: 5)")
-      .add_double("voxel_size", 0.0, 0.0, 100.0,
-                  "smallest scale's voxel size (m); 0: CGAL's estimate on the first training scene, then fixed")
-      .add_bool("normals", true, "add the verticality of the polygons' own normals to CGAL's eigen verticality")
-      .add_int("trees", 25, 1, 1000, "random-forest trees (CGAL's default: 25)")
-      .add_int("max_depth", 20, 1, 64, "random-forest tree depth (CGAL's default: 20)")
-      .add_enum("regularization", "none", {"none", "local-smoothing", "graphcut"},
-                "none: argmax per polygon (classify); local-smoothing: classifier values averaged over the k nearest "
-                "centroids; graphcut: alpha-expansion over the k-nearest-neighbour graph (classify_with_graphcut)")
-      .add_int("neighbors", 12, 1, 256, "k nearest centroids of the smoothing / graph-cut neighbourhood (CGAL's examples: 12)")
-      .add_double("strength", 0.2, 0.0, 1e6, "graphcut: Potts weight against the -log p data term (CGAL's examples: 0.2)")
-      .add_int("subdivisions", 1, 1, 10000, "graphcut: at least this many bounding-box cells, cut separately (1: one cut)");
+  i.params = forest_params().schema();
   i.check = [](const ParamSet& p, const std::string& path) {
     const std::string reg = p.get_string("regularization");
     for (const char* k : {"strength", "subdivisions"})
@@ -294,20 +310,7 @@ void register_cgal_classification(Registry& r) {
   };
   i.extra["role"] = kRoleSceneClassifier;
   r.add<SceneClassifier>(i, [](const ParamSet& p) {
-    Options o;
-    o.scales = p.get_int("scales");
-    o.voxel_size = p.get_double("voxel_size");
-    o.normals = p.get_bool("normals");
-    o.trees = p.get_int("trees");
-    o.max_depth = p.get_int("max_depth");
-    const std::string reg = p.get_string("regularization");
-    o.regularization = reg == "graphcut"          ? Regularization::Graphcut
-                       : reg == "local-smoothing" ? Regularization::LocalSmoothing
-                                                  : Regularization::None;
-    o.neighbors = p.get_int("neighbors");
-    o.strength = p.get_double("strength");
-    o.subdivisions = p.get_int("subdivisions");
-    return std::make_unique<CgalRandomForest>(o);
+    return std::make_unique<CgalRandomForest>(forest_params().decode(p));
   });
 }
 

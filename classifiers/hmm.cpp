@@ -358,15 +358,40 @@ BaumWelchResult PlaceHmm::baum_welch(const std::vector<Likelihoods>& training, d
 // ---------------------------------------------------------------- the "hmm" classifier
 
 #include "classifiers/place_recognition.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 namespace {
 
 struct HmmOptions {
-  double stay = 0.8, teleport = 0.01, count_prior = 1.0, epsilon = 1e-4, prior_weight = 20, exponent = 1;
-  bool learn = false;
+  double stay = 0.8;
+  double teleport = 0.01;
+  double count_prior = 1.0;
+  double exponent = 1.0;
+  bool learn = false;  // baum_welch
+  double epsilon = 1e-4;
   int max_iterations = 20;
+  double prior_weight = 20.0;
 };
+
+const ParamBinding<HmmOptions>& hmm_params() {
+  using O = HmmOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("stay", &O::stay, 0.0, 1.0, "P(staying at a place) between frames; the rest goes to its neighbours")
+          .number("teleport", &O::teleport, 0.0, 1.0, "mass spread uniformly over all places each step (kidnapping)")
+          .number("count_prior", &O::count_prior, 0.0, 1e6,
+                  "P(o|i) = (C(i) + count_prior) / sum_j (C(j) + count_prior)")
+          .number("exponent", &O::exponent, 0.1, 20.0,
+                  "P(o|i) proportional to the normalised count to this power (1: the seed's C(i) / sum_j C(j))")
+          .flag("baum_welch", &O::learn, "learn the transitions from the dataset's training routes")
+          .number("epsilon", &O::epsilon, 0.0, 10.0,
+                  "Baum-Welch stops when the cross-entropy improves less (bits/frame)")
+          .integer("max_iterations", &O::max_iterations, 1, 10000, "Baum-Welch iteration cap")
+          .number("prior_weight", &O::prior_weight, 0.0, 1e9,
+                  "Baum-Welch: pseudo-frames of the graph's transitions added to each place's counts (0: plain ML)");
+  return b;
+}
 
 // P(o | i) = ((C(i) + prior) / Σ_j (C(j) + prior))^exponent, renormalised;
 // exponent 1 is the seed's likelihood.
@@ -432,16 +457,7 @@ void register_hmm(Registry& r) {
   i.doc = "discrete HMM over the place graph: forward filtering, Viterbi smoothing, optional Baum-Welch (Rabiner 1989)";
   i.origin = "native";
   i.extra["role"] = kRoleSequenceFilter;
-  i.params.add_double("stay", 0.8, 0.0, 1.0, "P(staying at a place) between frames; the rest goes to its neighbours")
-      .add_double("teleport", 0.01, 0.0, 1.0, "mass spread uniformly over all places each step (kidnapping)")
-      .add_double("count_prior", 1.0, 0.0, 1e6, "P(o|i) = (C(i) + count_prior) / sum_j (C(j) + count_prior)")
-      .add_double("exponent", 1.0, 0.1, 20.0,
-                  "P(o|i) proportional to the normalised count to this power (1: the seed's C(i) / sum_j C(j))")
-      .add_bool("baum_welch", false, "learn the transitions from the dataset's training routes")
-      .add_double("epsilon", 1e-4, 0.0, 10.0, "Baum-Welch stops when the cross-entropy improves less (bits/frame)")
-      .add_int("max_iterations", 20, 1, 10000, "Baum-Welch iteration cap")
-      .add_double("prior_weight", 20.0, 0.0, 1e9,
-                  "Baum-Welch: pseudo-frames of the graph's transitions added to each place's counts (0: plain ML)");
+  i.params = hmm_params().schema();
   i.check = [](const ParamSet& p, const std::string& path) {
     if (!p.get_bool("baum_welch"))
       for (const char* k : {"epsilon", "max_iterations", "prior_weight"})
@@ -451,16 +467,7 @@ void register_hmm(Registry& r) {
                        "count_prior 0 with teleport 0: a frame that matches no reachable place has probability 0");
   };
   r.add<SequenceFilter>(i, [](const ParamSet& p) {
-    HmmOptions o;
-    o.stay = p.get_double("stay");
-    o.teleport = p.get_double("teleport");
-    o.count_prior = p.get_double("count_prior");
-    o.exponent = p.get_double("exponent");
-    o.learn = p.get_bool("baum_welch");
-    o.epsilon = p.get_double("epsilon");
-    o.max_iterations = p.get_int("max_iterations");
-    o.prior_weight = p.get_double("prior_weight");
-    return std::make_unique<HmmFilter>(o);
+    return std::make_unique<HmmFilter>(hmm_params().decode(p));
   });
 }
 

@@ -22,6 +22,7 @@
 #include <stdexcept>
 
 #include "classifiers/scan_classifier.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 
@@ -125,15 +126,33 @@ class Model final : public ObjectModel {
   }
 };
 
+struct ObjectFeaturesOptions {
+  int k = 1;
+  int min_polygons = 10;
+  double reg = 1e-4;
+};
+
+const ParamBinding<ObjectFeaturesOptions>& object_features_params() {
+  using O = ObjectFeaturesOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("k", &O::k, 1, 1000, "nearest training objects voting for P^o (the paper: 1)")
+          .integer("min_polygons", &O::min_polygons, 3, 1000000,
+                   "smallest object (training) or group (test) given a covariance")
+          .number("reg", &O::reg, 0.0, 10.0, "added to the covariance diagonal (m^2), for flat or linear groups");
+  return b;
+}
+
 class ObjectFeatures final : public ObjectClassifier {
  public:
-  int k = 1, min_polygons = 10;
-  double reg = 1e-4;
+  explicit ObjectFeatures(ObjectFeaturesOptions o) : o_(o) {}
 
   std::unique_ptr<ObjectModel> train(const std::vector<ScanFeatures>& scenes, int classes) const override {
+    const int min_polygons = o_.min_polygons;
+    const double reg = o_.reg;
     auto m = std::make_unique<Model>();
     m->classes = classes;
-    m->k = k;
+    m->k = o_.k;
     m->min_polygons = min_polygons;
     m->reg = reg;
     for (const auto& s : scenes) {
@@ -158,6 +177,9 @@ class ObjectFeatures final : public ObjectClassifier {
     if (m->db.empty()) throw std::invalid_argument("object-features: no training object has min_polygons polygons");
     return m;
   }
+
+ private:
+  ObjectFeaturesOptions o_;
 };
 
 }  // namespace
@@ -167,16 +189,10 @@ void register_object_features(Registry& r) {
   i.name = "object-features";
   i.doc = "MMM seed: covariance of connected polygon groups matched to training objects by Bhattacharyya distance -> P^o";
   i.origin = "native";
-  i.params.add_int("k", 1, 1, 1000, "nearest training objects voting for P^o (the paper: 1)")
-      .add_int("min_polygons", 10, 3, 1000000, "smallest object (training) or group (test) given a covariance")
-      .add_double("reg", 1e-4, 0.0, 10.0, "added to the covariance diagonal (m^2), for flat or linear groups");
+  i.params = object_features_params().schema();
   i.extra["role"] = kRoleObjectClassifier;
   r.add<ObjectClassifier>(i, [](const ParamSet& p) {
-    auto c = std::make_unique<ObjectFeatures>();
-    c->k = p.get_int("k");
-    c->min_polygons = p.get_int("min_polygons");
-    c->reg = p.get_double("reg");
-    return c;
+    return std::make_unique<ObjectFeatures>(object_features_params().decode(p));
   });
 }
 

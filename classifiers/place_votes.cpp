@@ -31,6 +31,7 @@
 #include "descriptors/descriptor2d.hpp"
 #include "descriptors/matching.hpp"
 #include "detectors/detector2d.hpp"
+#include "harness/core/options.hpp"
 
 namespace fb {
 
@@ -53,13 +54,37 @@ std::vector<double> vote_likelihood(const std::vector<double>& counts, double pr
 namespace {
 
 struct VoteOptions {
+  enum class Selection { Spread, First };
+  enum class Matching { Place, View };  // place: the discriminative nearest neighbour over places
+  enum class Aggregate { Max, Sum };
   int nfeatures = 200;
   int views_per_place = 3;
-  bool spread = true;
+  Selection selection = Selection::Spread;
   double ratio = 0.8;
-  bool sum = false;
-  bool per_place = true;  // matching "place": the discriminative nearest neighbour over places
+  Matching matching = Matching::Place;
+  Aggregate aggregate = Aggregate::Max;
 };
+
+const ParamBinding<VoteOptions>& vote_params() {
+  using O = VoteOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("nfeatures", &O::nfeatures, 10, 100000, "SIFT keypoints kept per view (sift.opencv nfeatures)")
+          .integer("views_per_place", &O::views_per_place, 1, 1000,
+                   "representative views per place taken from the exploration route")
+          .choice("selection", &O::selection,
+                  EnumTable<O::Selection>{{"spread", O::Selection::Spread}, {"first", O::Selection::First}},
+                  "spread: views evenly over the place's sub-sequence; first: its first frames")
+          .number("ratio", &O::ratio, 0.05, 1.0, "ratio test: a feature matches a view when d1 < ratio * d2")
+          .choice("matching", &O::matching,
+                  EnumTable<O::Matching>{{"place", O::Matching::Place}, {"view", O::Matching::View}},
+                  "place: a feature votes for its nearest place if closer than ratio x the nearest other place; "
+                  "view: ratio test against each representative view separately")
+          .choice("aggregate", &O::aggregate,
+                  EnumTable<O::Aggregate>{{"max", O::Aggregate::Max}, {"sum", O::Aggregate::Sum}},
+                  "matching=view: C(i) from place i's views: best view, or all");
+  return b;
+}
 
 class VoteIndex final : public PlaceIndex {
  public:
@@ -85,7 +110,7 @@ class VoteIndex final : public PlaceIndex {
     std::vector<double> c(n_, 0.0);
     const cv::Mat q = describe(gray);
     if (q.rows == 0) return c;
-    if (o_.per_place) {
+    if (o_.matching == VoteOptions::Matching::Place) {
       // Nearest feature of each place; a feature votes for the nearest place
       // when it is closer than ratio x the nearest feature of any other place.
       const float inf = std::numeric_limits<float>::infinity();
@@ -117,7 +142,7 @@ class VoteIndex final : public PlaceIndex {
       for (int i = 0; i < q.rows; ++i)
         if (k.nn1[i] >= 0 && (std::isinf(k.d2[i]) || k.d1[i] < o_.ratio * k.d2[i])) ++m;
       double& ci = c[view_place_[v]];
-      ci = o_.sum ? ci + m : std::max(ci, static_cast<double>(m));
+      ci = o_.aggregate == VoteOptions::Aggregate::Sum ? ci + m : std::max(ci, static_cast<double>(m));
     }
     return c;
   }
@@ -155,7 +180,7 @@ class PlaceVotes final : public PlaceRecognizer {
       const int m = std::min<int>(o_.views_per_place, static_cast<int>(f.size()));
       for (int k = 0; k < m; ++k) {
         // spread: the centres of m equal parts of the sub-sequence.
-        const size_t at = o_.spread ? static_cast<size_t>((2 * k + 1) * f.size() / (2 * m)) : static_cast<size_t>(k);
+        const size_t at = o_.selection == VoteOptions::Selection::Spread ? static_cast<size_t>((2 * k + 1) * f.size() / (2 * m)) : static_cast<size_t>(k);
         index->add_view(p, route.frames[f[at]].gray);
       }
     }
@@ -176,28 +201,13 @@ void register_place_votes(Registry& r) {
   i.doc = "single-view place recognition: SIFT features of representative views, ratio-test votes (Kosecka 2003)";
   i.origin = "native";
   i.extra["role"] = kRolePlaceRecognizer;
-  i.params.add_int("nfeatures", 200, 10, 100000, "SIFT keypoints kept per view (sift.opencv nfeatures)")
-      .add_int("views_per_place", 3, 1, 1000, "representative views per place taken from the exploration route")
-      .add_enum("selection", "spread", {"spread", "first"},
-                "spread: views evenly over the place's sub-sequence; first: its first frames")
-      .add_double("ratio", 0.8, 0.05, 1.0, "ratio test: a feature matches a view when d1 < ratio * d2")
-      .add_enum("matching", "place", {"place", "view"},
-                "place: a feature votes for its nearest place if closer than ratio x the nearest other place; "
-                "view: ratio test against each representative view separately")
-      .add_enum("aggregate", "max", {"max", "sum"}, "matching=view: C(i) from place i's views: best view, or all");
+  i.params = vote_params().schema();
   i.check = [](const ParamSet& p, const std::string& path) {
     if (p.get_string("matching") != "view" && p.given("aggregate"))
       throw InputError(path + ".aggregate", "'aggregate' only applies with matching \"view\"");
   };
   r.add<PlaceRecognizer>(i, [](const ParamSet& p, const Registry& reg) {
-    VoteOptions o;
-    o.nfeatures = p.get_int("nfeatures");
-    o.views_per_place = p.get_int("views_per_place");
-    o.spread = p.get_string("selection") == "spread";
-    o.ratio = p.get_double("ratio");
-    o.sum = p.get_string("aggregate") == "sum";
-    o.per_place = p.get_string("matching") == "place";
-    return std::make_unique<PlaceVotes>(o, reg);
+    return std::make_unique<PlaceVotes>(vote_params().decode(p), reg);
   });
 }
 

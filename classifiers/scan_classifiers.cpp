@@ -29,6 +29,7 @@
 #include "classifiers/scan_classifier.hpp"
 #include "harness/core/parallel.hpp"
 #include "descriptors/descriptor3d.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/util.hpp"
 
 namespace fb {
@@ -122,15 +123,34 @@ class CodebookModel final : public PolygonModel {
   }
 };
 
+struct KnnCodebookOptions {
+  int clusters = 100;
+  int neighbours = 50;
+  int iterations = 20;
+  int attempts = 1;
+};
+
+const ParamBinding<KnnCodebookOptions>& knn_codebook_params() {
+  using O = KnnCodebookOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("clusters", &O::clusters, 1, 100000, "k-means clusters per class (the paper: 100)")
+          .integer("neighbours", &O::neighbours, 1, 100000,
+                   "n nearest codebook entries voting for P^s (the paper: 100 of 1000)")
+          .integer("iterations", &O::iterations, 1, 1000, "k-means iterations")
+          .integer("attempts", &O::attempts, 1, 20, "k-means attempts (best compactness kept)");
+  return b;
+}
+
 class KnnCodebook final : public PolygonClassifier {
  public:
-  int clusters = 100, neighbours = 50, iterations = 20, attempts = 1;
+  explicit KnnCodebook(KnnCodebookOptions o) : o_(o) {}
 
   std::unique_ptr<PolygonModel> train(const std::vector<ScanFeatures>& scenes, int classes,
                                       std::uint64_t seed) const override {
     auto model = std::make_unique<CodebookModel>();
     model->classes_ = classes;
-    model->n_ = neighbours;
+    model->n_ = o_.neighbours;
     int d = 0;
     for (const auto& s : scenes) d = std::max(d, s.lsh.cols);
     // Classes in parallel; each seeds cv::theRNG() of the thread that runs it
@@ -142,15 +162,15 @@ class KnnCodebook final : public PolygonClassifier {
         for (int i = 0; i < s.lsh.rows; ++i)
           if ((s.valid.empty() || s.valid[i]) && s.polygons->label[i] == c) data.push_back(s.lsh.row(i));
       if (data.rows == 0) return;
-      const int k = std::min(clusters, data.rows);
+      const int k = std::min(o_.clusters, data.rows);
       if (k == data.rows) {
         per_class[c] = data.clone();
         return;
       }
       cv::Mat centres, assign;
       cv::theRNG().state = mix_seed(seed, "knn-codebook:class:" + std::to_string(c)) | 1;
-      cv::kmeans(data, k, assign, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, iterations, 1e-5),
-                 attempts, cv::KMEANS_PP_CENTERS, centres);
+      cv::kmeans(data, k, assign, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, o_.iterations, 1e-5),
+                 o_.attempts, cv::KMEANS_PP_CENTERS, centres);
       per_class[c] = centres;
     });
     std::vector<cv::Mat> parts;
@@ -163,13 +183,46 @@ class KnnCodebook final : public PolygonClassifier {
     cv::vconcat(parts, model->entries_);
     return model;
   }
+
+ private:
+  KnnCodebookOptions o_;
 };
+
+struct MrfOptions {
+  enum class Solver { Bk, Cgal, CgalCsr };
+  double phi_s = 0.1;
+  double phi_l = 1.5;
+  double w_s = 1.0;
+  double w_o = 0.2;
+  double epsilon = 1e-3;
+  Solver solver = Solver::Bk;
+  double resolution = 1e-6;
+  int max_cycles = 100;
+};
+
+const ParamBinding<MrfOptions>& mrf_params() {
+  using O = MrfOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("phi_s", &O::phi_s, 1e-9, 1e9, "edge potential for different labels (the paper: 0.1)")
+          .number("phi_l", &O::phi_l, 1e-9, 1e9, "edge potential for equal labels (the paper: 1.5)")
+          .number("w_s", &O::w_s, 1e-9, 1e9, "weight of the shape distribution P^s (the paper: 1.0)")
+          .number("w_o", &O::w_o, 0.0, 1e9, "weight of the object distribution P^o when given (the paper: 0.2)")
+          .number("epsilon", &O::epsilon, 1e-12, 1.0, "floor added inside the log of the node potential")
+          .choice("solver", &O::solver,
+                  EnumTable<O::Solver>{{"bk", O::Solver::Bk}, {"cgal", O::Solver::Cgal}, {"cgal-csr", O::Solver::CgalCsr}},
+                  "bk: native expansion loop over libmaxflow (integer capacities, per-cycle energies); cgal / cgal-csr: "
+                  "CGAL::alpha_expansion_graphcut with Boost's adjacency_list / compressed_sparse_row max-flow")
+          .number("resolution", &O::resolution, 0.0, 1.0,
+                  "costs rounded to multiples of this before the max-flow (bk needs > 0; 0: CGAL without rounding)")
+          .integer("max_cycles", &O::max_cycles, 1, 100000,
+                   "bk: stop after this many expansion cycles (the record says if it converged)");
+  return b;
+}
 
 class MrfAlphaExpansion final : public LabelSmoother {
  public:
-  double phi_s = 0.1, phi_l = 1.5, w_s = 1.0, w_o = 0.2, epsilon = 1e-3, resolution = 1e-6;
-  std::string solver = "bk";
-  int max_cycles = 100;
+  explicit MrfAlphaExpansion(MrfOptions o) : o_(o) {}
 
   SmoothResult smooth(const ScanPolygons& g, const cv::Mat& p, const cv::Mat* po) const override {
     const size_t n = g.size();
@@ -177,36 +230,39 @@ class MrfAlphaExpansion final : public LabelSmoother {
       throw std::invalid_argument("distributions and polygons differ in count");
     const int L = p.cols;
     std::vector<std::vector<double>> cost(L, std::vector<double>(n));
-    cv::Mat phi = w_s * p;
-    if (po) phi += w_o * *po;
+    cv::Mat phi = o_.w_s * p;
+    if (po) phi += o_.w_o * *po;
     for (size_t i = 0; i < n; ++i) {
       const float* r = phi.ptr<float>(static_cast<int>(i));
-      for (int l = 0; l < L; ++l) cost[l][i] = -std::log(r[l] + epsilon);
+      for (int l = 0; l < L; ++l) cost[l][i] = -std::log(r[l] + o_.epsilon);
     }
     Edges edges;
     for (size_t i = 0; i < n; ++i)
       for (int j : g.adjacency[i])
         if (static_cast<size_t>(j) > i) edges.emplace_back(i, static_cast<size_t>(j));
-    const std::vector<double> w(edges.size(), std::log(phi_l / phi_s));
+    const std::vector<double> w(edges.size(), std::log(o_.phi_l / o_.phi_s));
     const std::vector<int> init = argmax_rows(phi);
     std::vector<std::size_t> labels(init.begin(), init.end());
     SmoothResult res;
     res.energy_initial = potts_energy(edges, w, cost, labels);
-    if (solver == "bk") {
+    if (o_.solver == MrfOptions::Solver::Bk) {
       ExpansionOptions opt;
-      opt.resolution = resolution;
-      opt.max_cycles = max_cycles;
+      opt.resolution = o_.resolution;
+      opt.max_cycles = o_.max_cycles;
       ExpansionStats st = alpha_expansion_bk(edges, w, cost, labels, opt);
       res.cycle_energies = std::move(st.energies);
       res.converged = st.converged;
     } else {
-      alpha_expansion(edges, w, cost, labels, solver == "cgal-csr" ? MaxFlowGraph::CompressedSparseRow : MaxFlowGraph::AdjacencyList,
-                      resolution);
+      alpha_expansion(edges, w, cost, labels, o_.solver == MrfOptions::Solver::CgalCsr ? MaxFlowGraph::CompressedSparseRow : MaxFlowGraph::AdjacencyList,
+                      o_.resolution);
     }
     res.energy_final = potts_energy(edges, w, cost, labels);
     res.labels.assign(labels.begin(), labels.end());
     return res;
   }
+
+ private:
+  MrfOptions o_;
 };
 
 }  // namespace
@@ -217,18 +273,10 @@ void register_scan_classifiers(Registry& r) {
     i.name = "knn-codebook";
     i.doc = "MMM seed: per-class k-means++ codebook of LSH; P^s from the n nearest entries (brute-force sgemm)";
     i.origin = "native";
-    i.params.add_int("clusters", 100, 1, 100000, "k-means clusters per class (the paper: 100)")
-        .add_int("neighbours", 50, 1, 100000, "n nearest codebook entries voting for P^s (the paper: 100 of 1000)")
-        .add_int("iterations", 20, 1, 1000, "k-means iterations")
-        .add_int("attempts", 1, 1, 20, "k-means attempts (best compactness kept)");
+    i.params = knn_codebook_params().schema();
     i.extra["role"] = kRolePolygonClassifier;
     r.add<PolygonClassifier>(i, [](const ParamSet& p) {
-      auto c = std::make_unique<KnnCodebook>();
-      c->clusters = p.get_int("clusters");
-      c->neighbours = p.get_int("neighbours");
-      c->iterations = p.get_int("iterations");
-      c->attempts = p.get_int("attempts");
-      return c;
+      return std::make_unique<KnnCodebook>(knn_codebook_params().decode(p));
     });
   }
   {
@@ -237,17 +285,7 @@ void register_scan_classifiers(Registry& r) {
     i.doc = "MMM seed: Potts MRF over the polygon adjacency, -log(w_s P^s + w_o P^o) data term, solved by "
             "alpha-expansion: native over libmaxflow's Boykov-Kolmogorov max-flow, or CGAL's alpha_expansion_graphcut";
     i.origin = "native";
-    i.params.add_double("phi_s", 0.1, 1e-9, 1e9, "edge potential for different labels (the paper: 0.1)")
-        .add_double("phi_l", 1.5, 1e-9, 1e9, "edge potential for equal labels (the paper: 1.5)")
-        .add_double("w_s", 1.0, 1e-9, 1e9, "weight of the shape distribution P^s (the paper: 1.0)")
-        .add_double("w_o", 0.2, 0.0, 1e9, "weight of the object distribution P^o when given (the paper: 0.2)")
-        .add_double("epsilon", 1e-3, 1e-12, 1.0, "floor added inside the log of the node potential")
-        .add_enum("solver", "bk", {"bk", "cgal", "cgal-csr"},
-                  "bk: native expansion loop over libmaxflow (integer capacities, per-cycle energies); cgal / cgal-csr: "
-                  "CGAL::alpha_expansion_graphcut with Boost's adjacency_list / compressed_sparse_row max-flow")
-        .add_double("resolution", 1e-6, 0.0, 1.0,
-                    "costs rounded to multiples of this before the max-flow (bk needs > 0; 0: CGAL without rounding)")
-        .add_int("max_cycles", 100, 1, 100000, "bk: stop after this many expansion cycles (the record says if it converged)");
+    i.params = mrf_params().schema();
     i.check = [](const ParamSet& p, const std::string& path) {
       if (!(p.get_double("phi_l") > p.get_double("phi_s")))
         throw InputError(path, "phi_l must exceed phi_s (equal labels must be favoured)");
@@ -256,16 +294,7 @@ void register_scan_classifiers(Registry& r) {
     };
     i.extra["role"] = kRoleLabelSmoother;
     r.add<LabelSmoother>(i, [](const ParamSet& p) {
-      auto m = std::make_unique<MrfAlphaExpansion>();
-      m->phi_s = p.get_double("phi_s");
-      m->phi_l = p.get_double("phi_l");
-      m->w_s = p.get_double("w_s");
-      m->w_o = p.get_double("w_o");
-      m->epsilon = p.get_double("epsilon");
-      m->solver = p.get_string("solver");
-      m->resolution = p.get_double("resolution");
-      m->max_cycles = p.get_int("max_cycles");
-      return m;
+      return std::make_unique<MrfAlphaExpansion>(mrf_params().decode(p));
     });
   }
 }
