@@ -8,6 +8,7 @@
 
 #include "datasets/images2d.hpp"
 #include "harness/core/errors.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/util.hpp"
 
 namespace fb {
@@ -252,6 +253,48 @@ class OpenCvDocScans final : public CloudDataset {
   int max_points_;
 };
 
+// The names of the shapes3d parameter 'shapes' (a comma-separated list of them).
+const EnumTable<Shape3D>& shape_names() {
+  static const EnumTable<Shape3D> t{{"plane", Shape3D::Plane}, {"sphere", Shape3D::Sphere},
+                                    {"cylinder", Shape3D::Cylinder}, {"box", Shape3D::Box},
+                                    {"torus", Shape3D::Torus}, {"scene", Shape3D::Scene}};
+  return t;
+}
+const Shape3D* find_shape(const std::string& name) {
+  for (const auto& [n, s] : shape_names())
+    if (n == name) return &s;
+  return nullptr;
+}
+
+struct Shapes3DOptions {
+  std::string shapes = "box,torus,scene";  // comma-separated names of shape_names()
+  int points = 6000;
+};
+
+const ParamBinding<Shapes3DOptions>& shapes3d_params() {
+  using O = Shapes3DOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .text("shapes", &O::shapes, "comma-separated: plane, sphere, cylinder, box, torus, scene")
+          .integer("points", &O::points, 100, 5000000, "points per shape");
+  return b;
+}
+
+struct OpenCvDocScansOptions {
+  std::string files = "viz/data/bunny.ply,surface_matching/data/parasaurolophus_6700.ply";  // comma-separated
+  int max_points = 20000;
+};
+
+const ParamBinding<OpenCvDocScansOptions>& opencv_doc_scans_params() {
+  using O = OpenCvDocScansOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .text("files", &O::files, "comma-separated paths under examples/ (or absolute paths)")
+          .integer("max_points", &O::max_points, 0, 10000000,
+                   "seeded random decimation to at most this many points (0: all)");
+  return b;
+}
+
 }  // namespace
 
 void register_datasets3d(Registry& r) {
@@ -260,21 +303,23 @@ void register_datasets3d(Registry& r) {
     i.name = "shapes3d";
     i.doc = "seeded synthetic shapes with analytic normals: plane, sphere, cylinder, box, torus, scene";
     i.origin = "native";
-    i.params.add_string("shapes", "box,torus,scene", "comma-separated: plane, sphere, cylinder, box, torus, scene")
-        .add_int("points", 6000, 100, 5000000, "points per shape");
+    i.params = shapes3d_params().schema();
     i.check = [](const ParamSet& p, const std::string& path) {
       const auto names = split_list(p.get_string("shapes"));
       if (names.empty()) throw InputError(path + ".shapes", "no shape named");
       for (const auto& n : names)
-        if (n != "plane" && n != "sphere" && n != "cylinder" && n != "box" && n != "torus" && n != "scene")
+        if (!find_shape(n))
           throw InputError(path + ".shapes", "unknown shape '" + n + "' (plane, sphere, cylinder, box, torus, scene)");
     };
     r.add<CloudDataset>(i, [](const ParamSet& p) {
+      const Shapes3DOptions o = shapes3d_params().decode(p);
       std::vector<Shape3D> s;
-      for (const auto& n : split_list(p.get_string("shapes")))
-        s.push_back(n == "plane" ? Shape3D::Plane : n == "sphere" ? Shape3D::Sphere : n == "cylinder" ? Shape3D::Cylinder
-                    : n == "box" ? Shape3D::Box : n == "torus" ? Shape3D::Torus : Shape3D::Scene);
-      return std::make_unique<Shapes3D>(s, p.get_int("points"));
+      for (const auto& n : split_list(o.shapes)) {
+        const Shape3D* shape = find_shape(n);  // info.check has rejected unknown names
+        if (!shape) precondition_failed("shapes3d: unknown shape '" + n + "'");
+        s.push_back(*shape);
+      }
+      return std::make_unique<Shapes3D>(s, o.points);
     });
   }
   {
@@ -282,9 +327,7 @@ void register_datasets3d(Registry& r) {
     i.name = "opencv-doc-3d";
     i.doc = "real scans shipped by Debian's opencv-doc: the Stanford bunny and the surface_matching PLY files";
     i.origin = "opencv-doc";
-    i.params.add_string("files", "viz/data/bunny.ply,surface_matching/data/parasaurolophus_6700.ply",
-                        "comma-separated paths under examples/ (or absolute paths)")
-        .add_int("max_points", 20000, 0, 10000000, "seeded random decimation to at most this many points (0: all)");
+    i.params = opencv_doc_scans_params().schema();
     i.check = [](const ParamSet& p, const std::string& path) {
       if (split_list(p.get_string("files")).empty()) throw InputError(path + ".files", "no file named");
       const int m = p.get_int("max_points");
@@ -293,7 +336,8 @@ void register_datasets3d(Registry& r) {
                                                    std::to_string(kMinDistinctPoints));
     };
     r.add<CloudDataset>(i, [](const ParamSet& p) {
-      return std::make_unique<OpenCvDocScans>(split_list(p.get_string("files")), p.get_int("max_points"));
+      const OpenCvDocScansOptions o = opencv_doc_scans_params().decode(p);
+      return std::make_unique<OpenCvDocScans>(split_list(o.files), o.max_points);
     });
   }
 }

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "harness/core/errors.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/util.hpp"
 
 namespace fb {
@@ -184,6 +185,40 @@ EdgeItem synthetic_edge_image(const EdgeSynthOptions& o, std::uint64_t seed) {
 
 namespace {
 
+// The dataset's parameters: count, then EdgeSynthOptions' fields (defaults in
+// datasets/edges2d.hpp).
+struct SyntheticEdgesOptions {
+  int count = 2;
+  EdgeSynthOptions synth;
+};
+
+const ParamBinding<EdgeSynthOptions>& edge_synth_params() {
+  using O = EdgeSynthOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("width", &O::size, &cv::Size::width, 32, 8192, "image width (px)")
+          .integer("height", &O::size, &cv::Size::height, 32, 8192, "image height (px)")
+          .integer("cell", &O::cell, 24, 1024, "grid cell (px): one shape per cell")
+          .number("contrast", &O::contrast, 1.0, 120.0, "gray-level difference of ordinary shapes from the background")
+          .number("isoluminant_fraction", &O::isoluminant_fraction, 0.0, 1.0,
+                  "share of shapes with the background's gray value")
+          .number("ellipse_fraction", &O::ellipse_fraction, 0.0, 1.0,
+                  "share of ellipses (others: polygons of 3 to 5 corners)")
+          .number("iso_distance", &O::iso_distance, 0.0, 200.0,
+                  "minimum BGR distance of an isoluminant colour from the background")
+          .number("blur", &O::blur, 0.0, 10.0, "Gaussian blur after rendering (sigma, px)")
+          .number("noise", &O::noise, 0.0, 100.0, "additive Gaussian noise per channel (sigma, gray levels), seeded");
+  return b;
+}
+
+const ParamBinding<SyntheticEdgesOptions>& synthetic_edges_params() {
+  using O = SyntheticEdgesOptions;
+  static const auto b = ParamBinding<O>()
+                            .integer("count", &O::count, 1, 1000, "number of images")
+                            .nest(&O::synth, edge_synth_params());
+  return b;
+}
+
 class SyntheticEdges final : public EdgeDataset {
  public:
   SyntheticEdges(int count, EdgeSynthOptions o) : count_(count), o_(o) {}
@@ -216,16 +251,7 @@ void register_edge_datasets(Registry& r) {
   i.name = "synthetic-edges";
   i.doc = "seeded colour polygons and ellipses with exact edges, ordinary and isoluminant (equal BGR2GRAY value)";
   i.origin = "native";
-  i.params.add_int("count", 2, 1, 1000, "number of images")
-      .add_int("width", 256, 32, 8192, "image width (px)")
-      .add_int("height", 192, 32, 8192, "image height (px)")
-      .add_int("cell", 64, 24, 1024, "grid cell (px): one shape per cell")
-      .add_double("contrast", 40.0, 1.0, 120.0, "gray-level difference of ordinary shapes from the background")
-      .add_double("isoluminant_fraction", 0.5, 0.0, 1.0, "share of shapes with the background's gray value")
-      .add_double("ellipse_fraction", 0.5, 0.0, 1.0, "share of ellipses (others: polygons of 3 to 5 corners)")
-      .add_double("iso_distance", 80.0, 0.0, 200.0, "minimum BGR distance of an isoluminant colour from the background")
-      .add_double("blur", 1.0, 0.0, 10.0, "Gaussian blur after rendering (sigma, px)")
-      .add_double("noise", 0.0, 0.0, 100.0, "additive Gaussian noise per channel (sigma, gray levels), seeded");
+  i.params = synthetic_edges_params().schema();
   i.check = [](const ParamSet& p, const std::string& path) {
     if (p.get_int("cell") > std::min(p.get_int("width"), p.get_int("height")))
       throw InputError(path + ".cell", "cell " + std::to_string(p.get_int("cell")) +
@@ -233,16 +259,8 @@ void register_edge_datasets(Registry& r) {
                                            std::to_string(std::min(p.get_int("width"), p.get_int("height"))) + ")");
   };
   r.add<EdgeDataset>(i, [](const ParamSet& p) {
-    EdgeSynthOptions o;
-    o.size = {p.get_int("width"), p.get_int("height")};
-    o.cell = p.get_int("cell");
-    o.contrast = p.get_double("contrast");
-    o.isoluminant_fraction = p.get_double("isoluminant_fraction");
-    o.ellipse_fraction = p.get_double("ellipse_fraction");
-    o.iso_distance = p.get_double("iso_distance");
-    o.blur = p.get_double("blur");
-    o.noise = p.get_double("noise");
-    return std::make_unique<SyntheticEdges>(p.get_int("count"), o);
+    const SyntheticEdgesOptions o = synthetic_edges_params().decode(p);
+    return std::make_unique<SyntheticEdges>(o.count, o.synth);
   });
 }
 

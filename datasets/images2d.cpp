@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include "harness/core/errors.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/util.hpp"
 
 namespace fb {
@@ -366,9 +367,47 @@ cv::Mat synthetic_image(SyntheticKind kind, cv::Size size, std::uint64_t seed) {
 
 namespace {
 
+struct SyntheticOptions {
+  int count = 3;
+  cv::Size size{640, 480};
+  std::optional<SyntheticKind> kind;  // none: mixed, cycling through the three kinds
+};
+
+const ParamBinding<SyntheticOptions>& synthetic_params() {
+  using O = SyntheticOptions;
+  using K = std::optional<SyntheticKind>;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("count", &O::count, 1, 1000, "number of images")
+          .integer("width", &O::size, &cv::Size::width, 32, 8192, "image width (px)")
+          .integer("height", &O::size, &cv::Size::height, 32, 8192, "image height (px)")
+          .choice("kind", &O::kind,
+                  EnumTable<K>{{"mixed", std::nullopt},
+                               {"shapes", SyntheticKind::Shapes},
+                               {"checkerboard", SyntheticKind::Checkerboard},
+                               {"noise", SyntheticKind::Noise}},
+                  "mixed cycles through the three kinds");
+  return b;
+}
+
+struct OpenCvDocOptions {
+  std::string images = "leuvenA.jpg,graf1.png,building.jpg";  // comma-separated
+  int max_side = 800;
+};
+
+const ParamBinding<OpenCvDocOptions>& opencv_doc_params() {
+  using O = OpenCvDocOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .text("images", &O::images, "comma-separated file names under examples/data/ (or absolute paths)")
+          .integer("max_side", &O::max_side, 0, 16384,
+                   "downscale (INTER_AREA) so the longer side is at most this (0: never)");
+  return b;
+}
+
 class Synthetic final : public ImageDataset {
  public:
-  Synthetic(int count, cv::Size size, std::string kind) : count_(count), size_(size), kind_(std::move(kind)) {}
+  Synthetic(int count, cv::Size size, std::optional<SyntheticKind> kind) : count_(count), size_(size), kind_(kind) {}
   size_t count() const override { return static_cast<size_t>(count_); }
   Footprint footprint() const override {
     Footprint f;
@@ -380,11 +419,8 @@ class Synthetic final : public ImageDataset {
     std::vector<ImageItem> out;
     static const char* names[] = {"shapes", "checkerboard", "noise"};
     for (int i = 0; i < count_; ++i) {
-      SyntheticKind k;
-      int ki;
-      if (kind_ == "mixed") ki = i % 3;
-      else ki = kind_ == "shapes" ? 0 : kind_ == "checkerboard" ? 1 : 2;
-      k = static_cast<SyntheticKind>(ki);
+      const SyntheticKind k = kind_ ? *kind_ : static_cast<SyntheticKind>(i % 3);
+      const int ki = static_cast<int>(k);
       const std::uint64_t s = seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(i) * 0xBF58476D1CE4E5B9ULL + 1;
       out.push_back({std::string(names[ki]) + "-" + std::to_string(i), synthetic_image(k, size_, s), std::nullopt});
     }
@@ -394,7 +430,7 @@ class Synthetic final : public ImageDataset {
  private:
   int count_;
   cv::Size size_;
-  std::string kind_;
+  std::optional<SyntheticKind> kind_;
 };
 
 std::string stem(const std::string& file) {
@@ -473,13 +509,10 @@ void register_datasets2d(Registry& r) {
     i.name = "synthetic2d";
     i.doc = "seeded procedural images: textured shapes, rotated checkerboards, fractal noise";
     i.origin = "native";
-    i.params.add_int("count", 3, 1, 1000, "number of images")
-        .add_int("width", 640, 32, 8192, "image width (px)")
-        .add_int("height", 480, 32, 8192, "image height (px)")
-        .add_enum("kind", "mixed", {"mixed", "shapes", "checkerboard", "noise"}, "mixed cycles through the three kinds");
+    i.params = synthetic_params().schema();
     r.add<ImageDataset>(i, [](const ParamSet& p) {
-      return std::make_unique<Synthetic>(p.get_int("count"), cv::Size(p.get_int("width"), p.get_int("height")),
-                                         p.get_string("kind"));
+      const SyntheticOptions o = synthetic_params().decode(p);
+      return std::make_unique<Synthetic>(o.count, o.size, o.kind);
     });
   }
   {
@@ -487,14 +520,13 @@ void register_datasets2d(Registry& r) {
     i.name = "opencv-doc";
     i.doc = "natural images shipped by Debian's opencv-doc (examples/data), optionally downscaled";
     i.origin = "opencv-doc";
-    i.params.add_string("images", "leuvenA.jpg,graf1.png,building.jpg",
-                        "comma-separated file names under examples/data/ (or absolute paths)")
-        .add_int("max_side", 800, 0, 16384, "downscale (INTER_AREA) so the longer side is at most this (0: never)");
+    i.params = opencv_doc_params().schema();
     i.check = [](const ParamSet& p, const std::string& path) {
       if (split_list(p.get_string("images")).empty()) throw InputError(path + ".images", "no image named");
     };
     r.add<ImageDataset>(i, [](const ParamSet& p) {
-      return std::make_unique<OpenCvDocImages>(split_list(p.get_string("images")), p.get_int("max_side"));
+      const OpenCvDocOptions o = opencv_doc_params().decode(p);
+      return std::make_unique<OpenCvDocImages>(split_list(o.images), o.max_side);
     });
   }
   {

@@ -44,6 +44,7 @@
 #include <sstream>
 #include <sys/stat.h>
 
+#include "harness/core/options.hpp"
 #include "harness/core/parallel.hpp"
 #include "datasets/images2d.hpp"
 #include "datasets/transforms2d.hpp"
@@ -65,21 +66,61 @@ std::vector<std::string> split_names(const std::string& s) {
 }
 
 struct WorldOptions {
+  enum class Texture { Synthetic, Natural };
   int places = 8;
   int junctions = 2;
   cv::Size frame{320, 240};
-  std::string texture = "natural";
-  std::vector<std::string> images;
+  Texture texture = Texture::Natural;
+  // Comma-separated (split_names), texture natural only.
+  std::string images =
+      "baboon.jpg,fruits.jpg,building.jpg,leuvenA.jpg,home.jpg,aero1.jpg,board.jpg,messi5.jpg,starry_night.jpg,graf1.png,"
+      "butterfly.jpg,orange.jpg";
   int exploration_frames = 4;
-  int training_routes = 1, test_routes = 2, route_length = 80;
-  int dwell_min = 6, dwell_max = 14;
+  int training_routes = 1;
+  int test_routes = 2;
+  int route_length = 80;
+  int dwell_min = 6;
+  int dwell_max = 14;
   int boundary_frames = 1;
   double boundary_share = 0.35;
   double degraded_fraction = 0.3;
   double occluded_fraction = 0.2;
   double occluder_share = 0.8;
-  double viewpoint = 25;  // max mild tilt (degrees)
+  double viewpoint = 25.0;
 };
+
+const ParamBinding<WorldOptions>& world_params() {
+  using O = WorldOptions;
+  using T = O::Texture;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("places", &O::places, 2, 500, "number of places")
+          .integer("junctions", &O::junctions, 0, 1000, "extra seeded edges beyond the corridor ring")
+          .integer("width", &O::frame, &cv::Size::width, 64, 4096, "frame width (px); a place's scene is twice as wide")
+          .integer("height", &O::frame, &cv::Size::height, 64, 4096, "frame height (px)")
+          .choice("texture", &O::texture, EnumTable<T>{{"synthetic", T::Synthetic}, {"natural", T::Natural}},
+                  "synthetic: procedural shapes per place; natural: crops of the opencv-doc images in 'images'")
+          .text("images", &O::images,
+                "texture=natural: comma-separated files under examples/data/ (place p uses image p mod count)")
+          .integer("exploration_frames", &O::exploration_frames, 1, 100, "frames per place on the exploration route")
+          .integer("training_routes", &O::training_routes, 0, 100, "unlabelled routes for Baum-Welch")
+          .integer("test_routes", &O::test_routes, 1, 100, "test routes (one case each)")
+          .integer("route_length", &O::route_length, 1, 1000000, "frames per training or test route")
+          .integer("dwell_min", &O::dwell_min, 1, 1000, "fewest frames per visit of a place")
+          .integer("dwell_max", &O::dwell_max, 1, 1000, "most frames per visit of a place")
+          .integer("boundary_frames", &O::boundary_frames, 0, 100,
+                   "frames at each end of a visit that show the neighbouring place too")
+          .number("boundary_share", &O::boundary_share, 0.1, 0.95,
+                  "largest share of a boundary frame showing the neighbour (smallest: 0.1)")
+          .number("degraded_fraction", &O::degraded_fraction, 0.0, 1.0,
+                  "probability that an interior route frame is heavily degraded (two of: blur, noise, darkness, tilt)")
+          .number("occluded_fraction", &O::occluded_fraction, 0.0, 1.0,
+                  "probability that an interior route frame is mostly occluded by another place's texture")
+          .number("occluder_share", &O::occluder_share, 0.1, 1.0,
+                  "largest share of an occluded view covered (smallest: 0.55 or this)")
+          .number("viewpoint", &O::viewpoint, 0.0, 70.0, "largest mild tilt of a route frame (degrees)");
+  return b;
+}
 
 // Heavy degradations of a degraded frame (one or two of the four, each at
 // a level drawn uniformly in its range).
@@ -103,9 +144,9 @@ class SyntheticPlaces final : public PlaceDataset {
   SyntheticPlaces(WorldOptions o, const Registry& reg) : o_(std::move(o)), reg_(reg) {}
 
   void check() const override {
-    if (o_.texture != "natural") return;
+    if (o_.texture != WorldOptions::Texture::Natural) return;
     // Structure and size of every texture image (truncated files refused), as the 2D datasets do.
-    for (const auto& f : o_.images) check_image_file(data_path("data/", f));
+    for (const auto& f : split_names(o_.images)) check_image_file(data_path("data/", f));
   }
   size_t test_routes() const override { return static_cast<size_t>(o_.test_routes); }
   Footprint footprint() const override {
@@ -174,9 +215,9 @@ class SyntheticPlaces final : public PlaceDataset {
   std::vector<cv::Mat> make_scenes(std::uint64_t seed) const {
     const cv::Size ss(2 * o_.frame.width, o_.frame.height);
     std::vector<cv::Mat> scenes(o_.places);
-    if (o_.texture == "natural") {
+    if (o_.texture == WorldOptions::Texture::Natural) {
       std::vector<cv::Mat> imgs;
-      for (const auto& f : o_.images) imgs.push_back(read_image(data_path("data/", f)));
+      for (const auto& f : split_names(o_.images)) imgs.push_back(read_image(data_path("data/", f)));
       for (int p = 0; p < o_.places; ++p) {
         // Place p: image p mod k; further uses of an image take other crops.
         const cv::Mat& img = imgs[p % imgs.size()];
@@ -328,28 +369,7 @@ void register_place_datasets(Registry& r) {
   i.name = "synthetic-places";
   i.doc = "seeded world of textured places on a corridor ring with junctions: exploration, training and test routes";
   i.origin = "native";
-  i.params.add_int("places", 8, 2, 500, "number of places")
-      .add_int("junctions", 2, 0, 1000, "extra seeded edges beyond the corridor ring")
-      .add_int("width", 320, 64, 4096, "frame width (px); a place's scene is twice as wide")
-      .add_int("height", 240, 64, 4096, "frame height (px)")
-      .add_enum("texture", "natural", {"synthetic", "natural"},
-                "synthetic: procedural shapes per place; natural: crops of the opencv-doc images in 'images'")
-      .add_string("images", "baboon.jpg,fruits.jpg,building.jpg,leuvenA.jpg,home.jpg,aero1.jpg,board.jpg,messi5.jpg,starry_night.jpg,graf1.png,butterfly.jpg,orange.jpg",
-                  "texture=natural: comma-separated files under examples/data/ (place p uses image p mod count)")
-      .add_int("exploration_frames", 4, 1, 100, "frames per place on the exploration route")
-      .add_int("training_routes", 1, 0, 100, "unlabelled routes for Baum-Welch")
-      .add_int("test_routes", 2, 1, 100, "test routes (one case each)")
-      .add_int("route_length", 80, 1, 1000000, "frames per training or test route")
-      .add_int("dwell_min", 6, 1, 1000, "fewest frames per visit of a place")
-      .add_int("dwell_max", 14, 1, 1000, "most frames per visit of a place")
-      .add_int("boundary_frames", 1, 0, 100, "frames at each end of a visit that show the neighbouring place too")
-      .add_double("boundary_share", 0.35, 0.1, 0.95, "largest share of a boundary frame showing the neighbour (smallest: 0.1)")
-      .add_double("degraded_fraction", 0.3, 0.0, 1.0,
-                  "probability that an interior route frame is heavily degraded (two of: blur, noise, darkness, tilt)")
-      .add_double("occluded_fraction", 0.2, 0.0, 1.0,
-                  "probability that an interior route frame is mostly occluded by another place's texture")
-      .add_double("occluder_share", 0.8, 0.1, 1.0, "largest share of an occluded view covered (smallest: 0.55 or this)")
-      .add_double("viewpoint", 25.0, 0.0, 70.0, "largest mild tilt of a route frame (degrees)");
+  i.params = world_params().schema();
   i.check = [](const ParamSet& p, const std::string& path) {
     if (p.get_int("dwell_min") > p.get_int("dwell_max"))
       throw InputError(path + ".dwell_min", "dwell_min " + std::to_string(p.get_int("dwell_min")) +
@@ -360,25 +380,7 @@ void register_place_datasets(Registry& r) {
       throw InputError(path + ".images", "'images' only applies with texture \"natural\"");
   };
   r.add<PlaceDataset>(i, [](const ParamSet& p, const Registry& reg) {
-    WorldOptions o;
-    o.places = p.get_int("places");
-    o.junctions = p.get_int("junctions");
-    o.frame = cv::Size(p.get_int("width"), p.get_int("height"));
-    o.texture = p.get_string("texture");
-    o.images = split_names(p.get_string("images"));
-    o.exploration_frames = p.get_int("exploration_frames");
-    o.training_routes = p.get_int("training_routes");
-    o.test_routes = p.get_int("test_routes");
-    o.route_length = p.get_int("route_length");
-    o.dwell_min = p.get_int("dwell_min");
-    o.dwell_max = p.get_int("dwell_max");
-    o.boundary_frames = p.get_int("boundary_frames");
-    o.boundary_share = p.get_double("boundary_share");
-    o.degraded_fraction = p.get_double("degraded_fraction");
-    o.occluded_fraction = p.get_double("occluded_fraction");
-    o.occluder_share = p.get_double("occluder_share");
-    o.viewpoint = p.get_double("viewpoint");
-    return std::make_unique<SyntheticPlaces>(std::move(o), reg);
+    return std::make_unique<SyntheticPlaces>(world_params().decode(p), reg);
   });
 }
 

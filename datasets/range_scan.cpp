@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "harness/core/errors.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/util.hpp"
 
 namespace fb {
@@ -330,6 +331,33 @@ class SimulatedScans final : public ScanDataset {
   }
 };
 
+struct SimulatedScansOptions {
+  enum class Size { Tiny, Small, Medium, Large };
+  Size size = Size::Small;
+  int train_scenes = 2;
+  int test_scenes = 2;
+  double noise = 0.01;
+  double max_range = 40.0;
+  double max_edge = 1.5;
+};
+
+const ParamBinding<SimulatedScansOptions>& simulated_scans_params() {
+  using O = SimulatedScansOptions;
+  using S = O::Size;
+  static const auto b =
+      ParamBinding<O>()
+          .choice("size", &O::size,
+                  EnumTable<S>{{"tiny", S::Tiny}, {"small", S::Small}, {"medium", S::Medium}, {"large", S::Large}},
+                  "scan lines x beams and scene extent: tiny 240x40 (14 m; ~11k polygons a scene), small 360x64 (24 m), "
+                  "medium 900x160 (30 m), large 1800x320 (32 m); at most 2 lines (beams - 1) polygons")
+          .integer("train_scenes", &O::train_scenes, 1, 50, "training scenes (seeds train-0, train-1, ...)")
+          .integer("test_scenes", &O::test_scenes, 1, 50, "test scenes (seeds test-0, ...), never used for training")
+          .number("noise", &O::noise, 0.0, 1.0, "range noise sigma (m)")
+          .number("max_range", &O::max_range, 1.0, 1000.0, "maximum range (m)")
+          .number("max_edge", &O::max_edge, 0.01, 100.0, "longest polygon edge joined by the reconstruction (m)");
+  return b;
+}
+
 }  // namespace
 
 void register_scan_datasets(Registry& r) {
@@ -338,28 +366,22 @@ void register_scan_datasets(Registry& r) {
   i.doc = "seeded outdoor scenes (ground, buildings, steps, cars, trees, persons) scanned by a rotating 2D laser "
           "(CGAL AABB ray casting), reconstructed into labelled polygons; train/test split by scene seed";
   i.origin = "native";
-  i.params.add_enum("size", "small", {"tiny", "small", "medium", "large"},
-                    "scan lines x beams and scene extent: tiny 240x40 (14 m; ~11k polygons a scene), small 360x64 (24 m), "
-                    "medium 900x160 (30 m), large 1800x320 (32 m); at most 2 lines (beams - 1) polygons")
-      .add_int("train_scenes", 2, 1, 50, "training scenes (seeds train-0, train-1, ...)")
-      .add_int("test_scenes", 2, 1, 50, "test scenes (seeds test-0, ...), never used for training")
-      .add_double("noise", 0.01, 0.0, 1.0, "range noise sigma (m)")
-      .add_double("max_range", 40.0, 1.0, 1000.0, "maximum range (m)")
-      .add_double("max_edge", 1.5, 0.01, 100.0, "longest polygon edge joined by the reconstruction (m)");
+  i.params = simulated_scans_params().schema();
   r.add<ScanDataset>(i, [](const ParamSet& p) {
+    using S = SimulatedScansOptions::Size;
+    const SimulatedScansOptions o = simulated_scans_params().decode(p);
     auto d = std::make_unique<SimulatedScans>();
-    const std::string size = p.get_string("size");
-    if (size == "tiny") {
+    if (o.size == S::Tiny) {
       d->scanner.lines = 240;
       d->scanner.beams = 40;
       d->scanner.theta_min = -35;
       d->scanner.theta_max = 35;
       d->scene = SceneSpec{2, 2, 3, 3, 4, 14};
-    } else if (size == "small") {
+    } else if (o.size == S::Small) {
       d->scanner.lines = 360;
       d->scanner.beams = 64;
       d->scene.extent = 24;
-    } else if (size == "medium") {
+    } else if (o.size == S::Medium) {
       d->scanner.lines = 900;
       d->scanner.beams = 160;
       d->scene = SceneSpec{4, 2, 5, 8, 6, 30};
@@ -368,11 +390,11 @@ void register_scan_datasets(Registry& r) {
       d->scanner.beams = 320;
       d->scene = SceneSpec{5, 3, 7, 10, 8, 32};
     }
-    d->train = p.get_int("train_scenes");
-    d->test = p.get_int("test_scenes");
-    d->scanner.noise = p.get_double("noise");
-    d->scanner.max_range = p.get_double("max_range");
-    d->max_edge = p.get_double("max_edge");
+    d->train = o.train_scenes;
+    d->test = o.test_scenes;
+    d->scanner.noise = o.noise;
+    d->scanner.max_range = o.max_range;
+    d->max_edge = o.max_edge;
     return d;
   });
 }

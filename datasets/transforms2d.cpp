@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "harness/core/options.hpp"
+
 namespace fb {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -65,6 +67,58 @@ void add(Registry& r, const std::string& name, const std::string& doc, LevelSpec
   r.add<Transform2D>(info, std::move(make));
 }
 
+struct ViewpointOptions {
+  enum class Axis { Vertical, Horizontal };
+  double focal_factor = 1.0;
+  Axis axis = Axis::Vertical;
+};
+
+const ParamBinding<ViewpointOptions>& viewpoint_params() {
+  using O = ViewpointOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("focal_factor", &O::focal_factor, 0.2, 10.0, "camera focal length / image width")
+          .choice("axis", &O::axis, EnumTable<O::Axis>{{"vertical", O::Axis::Vertical}, {"horizontal", O::Axis::Horizontal}},
+                  "axis of the out-of-plane rotation");
+  return b;
+}
+
+struct TranslationOptions {
+  enum class Direction { X, Y, XY };
+  Direction direction = Direction::XY;
+};
+
+const ParamBinding<TranslationOptions>& translation_params() {
+  using O = TranslationOptions;
+  using D = O::Direction;
+  static const auto b = ParamBinding<O>().choice("direction", &O::direction,
+                                                 EnumTable<D>{{"x", D::X}, {"y", D::Y}, {"xy", D::XY}},
+                                                 "shift along x, y or both by the level");
+  return b;
+}
+
+struct IlluminationOptions {
+  double offset = 0.0;
+};
+
+const ParamBinding<IlluminationOptions>& illumination_params() {
+  using O = IlluminationOptions;
+  static const auto b =
+      ParamBinding<O>().number("offset", &O::offset, -255.0, 255.0, "b in a*I + b (gray levels)");
+  return b;
+}
+
+struct IlluminationGradientOptions {
+  double angle = 0.0;
+};
+
+const ParamBinding<IlluminationGradientOptions>& illumination_gradient_params() {
+  using O = IlluminationGradientOptions;
+  static const auto b = ParamBinding<O>().number("angle", &O::angle, -180.0, 180.0,
+                                                 "direction of the gradient (degrees from the x axis)");
+  return b;
+}
+
 }  // namespace
 
 LevelSpec level_spec(const ComponentInfo& info) {
@@ -106,24 +160,20 @@ void register_transforms2d(Registry& r) {
       [](const ParamSet&) { return std::make_unique<Geometric>(rotation_homography); });
   add(r, "scale", "zoom about the image centre (level = scale factor; smoothed before shrinking)",
       {"factor", 0.1, 10, 1}, {}, [](const ParamSet&) { return std::make_unique<Geometric>(scale_homography); });
+  add(r, "viewpoint", "out-of-plane tilt of the image plane, seen by a pinhole camera (a homography)",
+      {"degrees", -80, 80, 0}, viewpoint_params().schema(), [](const ParamSet& ps) {
+        const ViewpointOptions o = viewpoint_params().decode(ps);
+        const double ff = o.focal_factor;
+        const bool vertical = o.axis == ViewpointOptions::Axis::Vertical;
+        return std::make_unique<Geometric>(
+            [ff, vertical](cv::Size s, double l) { return viewpoint_homography(s, l, ff, vertical); });
+      });
   {
-    ParamSchema p;
-    p.add_double("focal_factor", 1.0, 0.2, 10.0, "camera focal length / image width")
-        .add_enum("axis", "vertical", {"vertical", "horizontal"}, "axis of the out-of-plane rotation");
-    add(r, "viewpoint", "out-of-plane tilt of the image plane, seen by a pinhole camera (a homography)",
-        {"degrees", -80, 80, 0}, p, [](const ParamSet& ps) {
-          const double ff = ps.get_double("focal_factor");
-          const bool vertical = ps.get_string("axis") == "vertical";
-          return std::make_unique<Geometric>(
-              [ff, vertical](cv::Size s, double l) { return viewpoint_homography(s, l, ff, vertical); });
-        });
-  }
-  {
-    ParamSchema p;
-    p.add_enum("direction", "xy", {"x", "y", "xy"}, "shift along x, y or both by the level");
-    add(r, "translation", "shift by the level in pixels", {"px", -4096, 4096, 0}, p, [](const ParamSet& ps) {
-      const std::string d = ps.get_string("direction");
-      const double fx = d != "y" ? 1 : 0, fy = d != "x" ? 1 : 0;
+    using D = TranslationOptions::Direction;
+    add(r, "translation", "shift by the level in pixels", {"px", -4096, 4096, 0}, translation_params().schema(),
+        [](const ParamSet& ps) {
+      const D d = translation_params().decode(ps).direction;
+      const double fx = d != D::Y ? 1 : 0, fy = d != D::X ? 1 : 0;
       return std::make_unique<Geometric>(
           [fx, fy](cv::Size, double l) { return cv::Matx33d(1, 0, fx * l, 0, 1, fy * l, 0, 0, 1); });
     });
@@ -156,11 +206,9 @@ void register_transforms2d(Registry& r) {
     });
   });
   {
-    ParamSchema p;
-    p.add_double("offset", 0.0, -255.0, 255.0, "b in a*I + b (gray levels)");
-    add(r, "illumination", "affine intensity change a*I + b, saturating (level = gain a)", {"gain", 0.05, 5, 1}, p,
-        [](const ParamSet& ps) {
-          const double b = ps.get_double("offset");
+    add(r, "illumination", "affine intensity change a*I + b, saturating (level = gain a)", {"gain", 0.05, 5, 1},
+        illumination_params().schema(), [](const ParamSet& ps) {
+          const double b = illumination_params().decode(ps).offset;
           return std::make_unique<Photometric>([b](const cv::Mat& img, double a, std::uint64_t) {
             cv::Mat out;
             img.convertTo(out, img.type(), a, b);
@@ -169,12 +217,10 @@ void register_transforms2d(Registry& r) {
         });
   }
   {
-    ParamSchema p;
-    p.add_double("angle", 0.0, -180.0, 180.0, "direction of the gradient (degrees from the x axis)");
     add(r, "illumination-gradient",
         "multiplicative linear illumination ramp; gain goes from 1 - level/2 to 1 + level/2 across the image",
-        {"relative_change", 0, 1.9, 0}, p, [](const ParamSet& ps) {
-          const double ang = ps.get_double("angle") * kPi / 180.0;
+        {"relative_change", 0, 1.9, 0}, illumination_gradient_params().schema(), [](const ParamSet& ps) {
+          const double ang = illumination_gradient_params().decode(ps).angle * kPi / 180.0;
           return std::make_unique<Photometric>([ang](const cv::Mat& img, double s, std::uint64_t) {
             const double ux = std::cos(ang), uy = std::sin(ang);
             const cv::Point2d c = centre(img.size());

@@ -7,6 +7,8 @@
 #include <random>
 #include <unordered_map>
 
+#include "harness/core/options.hpp"
+
 namespace fb {
 namespace {
 
@@ -60,6 +62,20 @@ void add(Registry& r, const std::string& name, const std::string& doc, LevelSpec
   info.params = std::move(params);
   info.extra["level"] = json{{"unit", level.unit}, {"min", level.min}, {"max", level.max}, {"identity", level.identity}};
   r.add<Transform3D>(info, [make](const ParamSet& p) { return std::make_unique<Lambda>(make(p)); });
+}
+
+struct PartialViewOptions {
+  double elevation = 30.0;
+  double distance = 3.0;
+};
+
+const ParamBinding<PartialViewOptions>& partial_view_params() {
+  using O = PartialViewOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("elevation", &O::elevation, -89.0, 89.0, "elevation of the viewpoint above the xy plane (degrees)")
+          .number("distance", &O::distance, 1.2, 100.0, "viewpoint distance from the centroid, in cloud extents");
+  return b;
 }
 
 }  // namespace
@@ -196,14 +212,12 @@ void register_transforms3d(Registry& r) {
         };
       });
   {
-    ParamSchema p;
-    p.add_double("elevation", 30.0, -89.0, 89.0, "elevation of the viewpoint above the xy plane (degrees)")
-        .add_double("distance", 3.0, 1.2, 100.0, "viewpoint distance from the centroid, in cloud extents");
     add(r, "partial-view",
         "points visible from a viewpoint (level = its azimuth in degrees): facing it and not hidden in a depth buffer "
         "of 3 mesh resolutions",
-        {"degrees", -360, 360, 0}, p, [](const ParamSet& ps) -> Fn {
-          const double elev = ps.get_double("elevation"), dist = ps.get_double("distance");
+        {"degrees", -360, 360, 0}, partial_view_params().schema(), [](const ParamSet& ps) -> Fn {
+          const PartialViewOptions o = partial_view_params().decode(ps);
+          const double elev = o.elevation, dist = o.distance;
           return [elev, dist](const Cloud& c, double level, double mr, std::uint64_t) {
             const Eigen::Vector3f vp = view_point(c, level, elev, dist);
             const Eigen::Vector3f dir = (vp - centroid(c)).normalized();

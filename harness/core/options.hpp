@@ -50,6 +50,13 @@ class ParamBinding {
     setters_.push_back([name, f](const ParamSet& p, O& o) { o.*f = p.get_int(name); });
     return *this;
   }
+  // An int member of a field of O (cv::Size::width of a size field, say).
+  template <class S>
+  ParamBinding& integer(std::string name, S O::*outer, int S::*inner, Range min, Range max, std::string doc) {
+    schema_.add_int(name, O{}.*outer.*inner, min, max, std::move(doc));
+    setters_.push_back([name, outer, inner](const ParamSet& p, O& o) { o.*outer.*inner = p.get_int(name); });
+    return *this;
+  }
   ParamBinding& flag(std::string name, bool O::*f, std::string doc) {
     schema_.add_bool(name, O{}.*f, std::move(doc));
     setters_.push_back([name, f](const ParamSet& p, O& o) { o.*f = p.get_bool(name); });
