@@ -180,7 +180,8 @@ class PlaceVotes final : public PlaceRecognizer {
       const int m = std::min<int>(o_.views_per_place, static_cast<int>(f.size()));
       for (int k = 0; k < m; ++k) {
         // spread: the centres of m equal parts of the sub-sequence.
-        const size_t at = o_.selection == VoteOptions::Selection::Spread ? static_cast<size_t>((2 * k + 1) * f.size() / (2 * m)) : static_cast<size_t>(k);
+        const bool spread = o_.selection == VoteOptions::Selection::Spread;
+        const size_t at = spread ? static_cast<size_t>((2 * k + 1) * f.size() / (2 * m)) : static_cast<size_t>(k);
         index->add_view(p, route.frames[f[at]].gray);
       }
     }

@@ -202,6 +202,7 @@ struct MrfOptions {
 
 const ParamBinding<MrfOptions>& mrf_params() {
   using O = MrfOptions;
+  using S = O::Solver;
   static const auto b =
       ParamBinding<O>()
           .number("phi_s", &O::phi_s, 1e-9, 1e9, "edge potential for different labels (the paper: 0.1)")
@@ -210,7 +211,7 @@ const ParamBinding<MrfOptions>& mrf_params() {
           .number("w_o", &O::w_o, 0.0, 1e9, "weight of the object distribution P^o when given (the paper: 0.2)")
           .number("epsilon", &O::epsilon, 1e-12, 1.0, "floor added inside the log of the node potential")
           .choice("solver", &O::solver,
-                  EnumTable<O::Solver>{{"bk", O::Solver::Bk}, {"cgal", O::Solver::Cgal}, {"cgal-csr", O::Solver::CgalCsr}},
+                  EnumTable<S>{{"bk", S::Bk}, {"cgal", S::Cgal}, {"cgal-csr", S::CgalCsr}},
                   "bk: native expansion loop over libmaxflow (integer capacities, per-cycle energies); cgal / cgal-csr: "
                   "CGAL::alpha_expansion_graphcut with Boost's adjacency_list / compressed_sparse_row max-flow")
           .number("resolution", &O::resolution, 0.0, 1.0,

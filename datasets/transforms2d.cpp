@@ -75,10 +75,11 @@ struct ViewpointOptions {
 
 const ParamBinding<ViewpointOptions>& viewpoint_params() {
   using O = ViewpointOptions;
+  using A = O::Axis;
   static const auto b =
       ParamBinding<O>()
           .number("focal_factor", &O::focal_factor, 0.2, 10.0, "camera focal length / image width")
-          .choice("axis", &O::axis, EnumTable<O::Axis>{{"vertical", O::Axis::Vertical}, {"horizontal", O::Axis::Horizontal}},
+          .choice("axis", &O::axis, EnumTable<A>{{"vertical", A::Vertical}, {"horizontal", A::Horizontal}},
                   "axis of the out-of-plane rotation");
   return b;
 }
@@ -172,11 +173,11 @@ void register_transforms2d(Registry& r) {
     using D = TranslationOptions::Direction;
     add(r, "translation", "shift by the level in pixels", {"px", -4096, 4096, 0}, translation_params().schema(),
         [](const ParamSet& ps) {
-      const D d = translation_params().decode(ps).direction;
-      const double fx = d != D::Y ? 1 : 0, fy = d != D::X ? 1 : 0;
-      return std::make_unique<Geometric>(
-          [fx, fy](cv::Size, double l) { return cv::Matx33d(1, 0, fx * l, 0, 1, fy * l, 0, 0, 1); });
-    });
+          const D d = translation_params().decode(ps).direction;
+          const double fx = d != D::Y ? 1 : 0, fy = d != D::X ? 1 : 0;
+          return std::make_unique<Geometric>(
+              [fx, fy](cv::Size, double l) { return cv::Matx33d(1, 0, fx * l, 0, 1, fy * l, 0, 0, 1); });
+        });
   }
   add(r, "blur", "Gaussian blur (level = sigma in px)", {"sigma_px", 0, 30, 0}, {}, [](const ParamSet&) {
     return std::make_unique<Photometric>([](const cv::Mat& img, double s, std::uint64_t) {

@@ -198,7 +198,8 @@ struct ShotOptions {
 
 template <class O>
 const ParamBinding<O>& local_params() {
-  static const auto b = ParamBinding<O>().number("radius", &O::radius, 1.0, 200.0, "support radius in mesh resolutions");
+  static const auto b =
+      ParamBinding<O>().number("radius", &O::radius, 1.0, 200.0, "support radius in mesh resolutions");
   return b;
 }
 
@@ -229,11 +230,13 @@ void register_pcl_features(Registry& r) {
     i.params = binding.schema();
     r.add<Descriptor3D>(i, [&binding, make](const ParamSet& p) { return make(binding.decode(p).radius); });
   };
-  local("fpfh.pcl", "Fast Point Feature Histogram, 33 bins (pcl::FPFHEstimation)", local_params<FpfhOptions>(), [](double rad) {
+  local("fpfh.pcl", "Fast Point Feature Histogram, 33 bins (pcl::FPFHEstimation)", local_params<FpfhOptions>(),
+        [](double rad) {
     return std::make_unique<PclLocal<pcl::FPFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33>, pcl::FPFHSignature33>>(
         rad, 33, fpfh_hist);
   });
-  local("pfh.pcl", "Point Feature Histogram, 125 bins (pcl::PFHEstimation)", local_params<PfhOptions>(), [](double rad) {
+  local("pfh.pcl", "Point Feature Histogram, 125 bins (pcl::PFHEstimation)", local_params<PfhOptions>(),
+        [](double rad) {
     return std::make_unique<PclLocal<pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125>, pcl::PFHSignature125>>(
         rad, 125, pfh_hist);
   });
