@@ -21,6 +21,7 @@
 // short training route does not erase the transitions it never shows.
 #include "classifiers/hmm.hpp"
 #include "harness/core/errors.hpp"
+#include "harness/core/registry.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -24,6 +24,7 @@
 #include "classifiers/scan_classifier.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/core/options.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "datasets/range_scan.hpp"
-#include "harness/core/registry.hpp"
+#include "harness/core/kind.hpp"
 
 namespace fb {
 

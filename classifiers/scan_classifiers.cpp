@@ -32,6 +32,7 @@
 #include "harness/core/options.hpp"
 #include "harness/core/util.hpp"
 #include "harness/core/errors.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 

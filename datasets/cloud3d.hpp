@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "harness/core/registry.hpp"
+#include "harness/core/kind.hpp"
 #include "harness/geometry/cloud3d.hpp"
 #include "harness/core/footprint.hpp"
 

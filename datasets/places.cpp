@@ -49,6 +49,7 @@
 #include "datasets/images2d.hpp"
 #include "datasets/transforms2d.hpp"
 #include "harness/core/util.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 namespace {

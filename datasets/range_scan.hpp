@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "harness/core/registry.hpp"
+#include "harness/core/kind.hpp"
 #include "harness/core/footprint.hpp"
 
 namespace fb {

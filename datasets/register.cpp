@@ -2,6 +2,7 @@
 // (with its register function), one declaration and one call here, and its
 // name in the registry test (tests/test_registry_suite.cpp).
 #include "datasets/register.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 

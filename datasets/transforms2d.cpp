@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "harness/core/options.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 namespace {

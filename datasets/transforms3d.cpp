@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "harness/core/options.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 namespace {

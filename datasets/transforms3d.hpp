@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "datasets/cloud3d.hpp"
-#include "harness/core/registry.hpp"
+#include "harness/core/kind.hpp"
 #include "datasets/transforms2d.hpp"
 
 namespace fb {

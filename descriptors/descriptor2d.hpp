@@ -11,7 +11,7 @@
 
 #include <vector>
 
-#include "harness/core/registry.hpp"
+#include "harness/core/kind.hpp"
 
 namespace fb {
 

@@ -13,7 +13,7 @@
 
 #include "detectors/detector3d.hpp"
 #include "harness/geometry/cloud3d.hpp"
-#include "harness/core/registry.hpp"
+#include "harness/core/kind.hpp"
 
 namespace fb {
 

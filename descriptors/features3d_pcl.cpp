@@ -28,6 +28,7 @@
 #include "descriptors/descriptor3d.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/core/options.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 namespace {

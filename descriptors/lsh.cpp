@@ -28,6 +28,7 @@
 #include "harness/core/parallel.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/core/options.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 namespace {

@@ -16,6 +16,7 @@
 
 #include "descriptors/descriptor2d.hpp"
 #include "harness/core/options.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 namespace {

@@ -5,7 +5,7 @@
 // callable concurrently.
 #include <vector>
 
-#include "harness/core/registry.hpp"
+#include "harness/core/kind.hpp"
 #include "harness/geometry/cloud3d.hpp"
 
 namespace fb {

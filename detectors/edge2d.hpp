@@ -18,7 +18,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "harness/core/registry.hpp"
+#include "harness/core/kind.hpp"
 
 namespace fb {
 

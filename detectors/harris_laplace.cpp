@@ -22,6 +22,7 @@
 
 #include "detectors/corner_selection.hpp"
 #include "detectors/detector2d.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 namespace {

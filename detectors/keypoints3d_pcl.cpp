@@ -19,6 +19,7 @@
 
 #include "detectors/detector3d.hpp"
 #include "harness/core/options.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 namespace {

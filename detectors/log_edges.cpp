@@ -12,6 +12,7 @@
 
 #include "detectors/edge2d.hpp"
 #include "harness/core/options.hpp"
+#include "harness/core/registry.hpp"
 
 namespace fb {
 namespace {

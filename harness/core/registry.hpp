@@ -16,15 +16,15 @@
 #include <vector>
 
 #include "harness/core/errors.hpp"
+#include "harness/core/kind.hpp"
 #include "harness/core/params.hpp"
 
 namespace fb {
 
-// Kind<I>::name is the registry kind of interface I ("detector2d", ...);
-// Kind<I>::what names the interface in a sentence ("2D detector", "label
-// smoother"): several interfaces may share a kind (the classifier3d roles).
-template <class I>
-struct Kind;
+// Kind<I> (harness/core/kind.hpp): ::name is the registry kind of interface I
+// ("detector2d", ...); ::what names the interface in a sentence ("2D
+// detector", "label smoother"): several interfaces may share a kind (the
+// classifier3d roles).
 
 struct ComponentInfo {
   std::string name;    // stable, e.g. "harris", "sift.opencv"
