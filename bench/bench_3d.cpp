@@ -46,15 +46,18 @@ void BM_Normals(benchmark::State& st) {
   const Scene& s = scene(static_cast<int>(st.range(0)));
   const auto n = make<Normals3D>("normals.pcl");
   for (auto _ : st) benchmark::DoNotOptimize(n->estimate(s.cloud, s.mr).data());
-  st.counters["points/s"] = benchmark::Counter(static_cast<double>(s.cloud.size()) * st.iterations(), benchmark::Counter::kIsRate);
+  st.counters["points/s"] =
+      benchmark::Counter(static_cast<double>(s.cloud.size()) * st.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_Local(benchmark::State& st, std::string name) {
   const Scene& s = scene(static_cast<int>(st.range(0)));
   // The same support radius for every descriptor: 10 mesh resolutions (LSH: cube of side 2 r).
-  const auto d = name == "lsh" ? make<Descriptor3D>(name, {{"side", 20.0}}) : make<Descriptor3D>(name, {{"radius", 10.0}});
+  const auto d =
+      name == "lsh" ? make<Descriptor3D>(name, {{"side", 20.0}}) : make<Descriptor3D>(name, {{"radius", 10.0}});
   for (auto _ : st) benchmark::DoNotOptimize(d->compute(s.cloud, s.every, s.mr).descriptors.data);
-  st.counters["keypoints/s"] = benchmark::Counter(static_cast<double>(s.every.size()) * st.iterations(), benchmark::Counter::kIsRate);
+  st.counters["keypoints/s"] =
+      benchmark::Counter(static_cast<double>(s.every.size()) * st.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_Keypoints(benchmark::State& st, std::string name) {
@@ -63,7 +66,8 @@ void BM_Keypoints(benchmark::State& st, std::string name) {
   size_t n = 0;
   for (auto _ : st) n = d->detect(s.cloud, s.mr).size();
   st.counters["keypoints"] = static_cast<double>(n);
-  st.counters["points/s"] = benchmark::Counter(static_cast<double>(s.cloud.size()) * st.iterations(), benchmark::Counter::kIsRate);
+  st.counters["points/s"] =
+      benchmark::Counter(static_cast<double>(s.cloud.size()) * st.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_Repeatability3D(benchmark::State& st) {
@@ -76,14 +80,27 @@ void BM_Repeatability3D(benchmark::State& st) {
 }
 
 const bool registered = [] {
-  benchmark::RegisterBenchmark("BM_Normals/normals.pcl", BM_Normals)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_Normals/normals.pcl", BM_Normals)
+      ->Arg(10000)
+      ->Arg(100000)
+      ->Arg(1000000)
+      ->Unit(benchmark::kMillisecond);
   for (const char* d : {"fpfh.pcl", "pfh.pcl", "shot.pcl", "lsh"})
     benchmark::RegisterBenchmark((std::string("BM_Local/") + d).c_str(), BM_Local, std::string(d))
-        ->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+        ->Arg(10000)
+        ->Arg(100000)
+        ->Arg(1000000)
+        ->Unit(benchmark::kMillisecond);
   for (const char* d : {"sift3d.pcl", "iss3d.pcl", "harris3d.pcl"})
     benchmark::RegisterBenchmark((std::string("BM_Keypoints/") + d).c_str(), BM_Keypoints, std::string(d))
-        ->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("BM_Repeatability3D", BM_Repeatability3D)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+        ->Arg(10000)
+        ->Arg(100000)
+        ->Arg(1000000)
+        ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_Repeatability3D", BM_Repeatability3D)
+      ->Arg(10000)
+      ->Arg(100000)
+      ->Unit(benchmark::kMillisecond);
   return true;
 }();
 

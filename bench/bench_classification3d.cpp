@@ -57,7 +57,8 @@ BENCHMARK(BM_ScanSimulateReconstruct)->Arg(300)->Arg(900)->Arg(1800)->Unit(bench
 std::unique_ptr<fb::Descriptor3D> lsh_08() {
   const auto& reg = fb::builtin_registry();
   return reg.create<fb::Descriptor3D>(
-      reg.resolve(fb::json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}, "descriptor3d", "$"));
+      reg.resolve(fb::json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}, "descriptor3d",
+                  "$"));
 }
 
 // LSH (0.8 m cube, the paper's) of every polygon of the scans above (the
@@ -146,10 +147,16 @@ void BM_AlphaExpansion(benchmark::State& st) {
 }
 BENCHMARK(BM_AlphaExpansion)
     ->ArgNames({"solver", "nodes"})
-    ->Args({0, 10000})->Args({0, 100000})->Args({0, 500000})
-    ->Args({1, 10000})->Args({1, 100000})->Args({1, 500000})
-    ->Args({2, 10000})->Args({2, 100000})
-    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+    ->Args({0, 10000})
+    ->Args({0, 100000})
+    ->Args({0, 500000})
+    ->Args({1, 10000})
+    ->Args({1, 100000})
+    ->Args({1, 500000})
+    ->Args({2, 10000})
+    ->Args({2, 100000})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 // The MRF of a real pipeline: a simulated-scans test scene (tiny ~11k,
 // medium ~145k polygons), LSH (0.8 m) and a knn-codebook trained on one
@@ -165,9 +172,10 @@ const SceneMrf& scene_mrf(int size) {
   auto it = cache.find(size);
   if (it != cache.end()) return it->second;
   const auto& reg = fb::builtin_registry();
-  const auto ds = reg.create<fb::ScanDataset>(reg.resolve(
-      fb::json{{"name", "simulated-scans"}, {"params", {{"size", size ? "medium" : "tiny"}, {"train_scenes", 1}, {"test_scenes", 1}}}},
-      "scanset3d", "$"));
+  const auto ds = reg.create<fb::ScanDataset>(
+      reg.resolve(fb::json{{"name", "simulated-scans"},
+                           {"params", {{"size", size ? "medium" : "tiny"}, {"train_scenes", 1}, {"test_scenes", 1}}}},
+                  "scanset3d", "$"));
   SceneMrf m;
   m.split = ds->load(7);
   const auto desc = lsh_08();
@@ -181,9 +189,9 @@ const SceneMrf& scene_mrf(int size) {
 void BM_MrfScene(benchmark::State& st) {
   const SceneMrf& m = scene_mrf(static_cast<int>(st.range(1)));
   const auto& reg = fb::builtin_registry();
-  const auto sm = reg.create<fb::LabelSmoother>(reg.resolve(
-      fb::json{{"name", "mrf.alpha-expansion"}, {"params", {{"solver", st.range(0) == 0 ? "bk" : "cgal"}}}},
-      "classifier3d", "$"));
+  const auto sm = reg.create<fb::LabelSmoother>(
+      reg.resolve(fb::json{{"name", "mrf.alpha-expansion"}, {"params", {{"solver", st.range(0) == 0 ? "bk" : "cgal"}}}},
+                  "classifier3d", "$"));
   const fb::ScanPolygons& g = m.split.test[0].polygons;
   fb::SmoothResult r;
   for (auto _ : st) {
@@ -199,8 +207,12 @@ void BM_MrfScene(benchmark::State& st) {
 }
 BENCHMARK(BM_MrfScene)
     ->ArgNames({"solver", "medium"})
-    ->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})
-    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 // cgal.random-forest predict (CGAL's features of the test scan, the forest,
 // regularization none (0) or graphcut (1)) on a scan of range(0) lines x
@@ -213,12 +225,19 @@ void BM_CgalForestPredict(benchmark::State& st) {
   const fb::ScanPolygons train = fb::reconstruct(fb::simulate_scan(fb::make_scene(spec, 3), sp, 1), 1.5);
   const fb::ScanPolygons test = fb::reconstruct(fb::simulate_scan(fb::make_scene(spec, 4), sp, 2), 1.5);
   const auto& reg = fb::builtin_registry();
-  const fb::json ref{{"name", "cgal.random-forest"}, {"params", {{"regularization", st.range(1) ? "graphcut" : "none"}}}};
-  const auto model = reg.create<fb::SceneClassifier>(reg.resolve(ref, "classifier3d", "$"))->train({&train}, fb::kScanClasses, 1);
+  const fb::json ref{{"name", "cgal.random-forest"},
+                     {"params", {{"regularization", st.range(1) ? "graphcut" : "none"}}}};
+  const auto model =
+      reg.create<fb::SceneClassifier>(reg.resolve(ref, "classifier3d", "$"))->train({&train}, fb::kScanClasses, 1);
   for (auto _ : st) benchmark::DoNotOptimize(model->predict(test));
   st.counters["polygons"] = static_cast<double>(test.size());
   st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(test.size()));
 }
-BENCHMARK(BM_CgalForestPredict)->Args({300, 0})->Args({300, 1})->Args({600, 0})->Args({600, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CgalForestPredict)
+    ->Args({300, 0})
+    ->Args({300, 1})
+    ->Args({600, 0})
+    ->Args({600, 1})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

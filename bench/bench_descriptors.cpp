@@ -69,7 +69,8 @@ void BM_Match_L2_128(benchmark::State& state) {
     Knn2 k = knn2(a, b, DistanceType::L2);
     benchmark::DoNotOptimize(k.nn1.data());
   }
-  state.counters["pairs/s"] = benchmark::Counter(static_cast<double>(n) * n * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["pairs/s"] =
+      benchmark::Counter(static_cast<double>(n) * n * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Match_L2_128)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 
@@ -83,7 +84,8 @@ void BM_Match_Hamming_256(benchmark::State& state) {
     Knn2 k = knn2(a, b, DistanceType::Hamming);
     benchmark::DoNotOptimize(k.nn1.data());
   }
-  state.counters["pairs/s"] = benchmark::Counter(static_cast<double>(n) * n * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["pairs/s"] =
+      benchmark::Counter(static_cast<double>(n) * n * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Match_Hamming_256)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 

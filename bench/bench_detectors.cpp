@@ -40,8 +40,8 @@ void BM_Detect(benchmark::State& state, std::string name) {
     benchmark::DoNotOptimize(kps.data());
   }
   state.counters["keypoints"] = static_cast<double>(n);
-  state.counters["pixels/s"] = benchmark::Counter(static_cast<double>(img.total()) * state.iterations(),
-                                                  benchmark::Counter::kIsRate);
+  state.counters["pixels/s"] =
+      benchmark::Counter(static_cast<double>(img.total()) * state.iterations(), benchmark::Counter::kIsRate);
   state.SetLabel(std::to_string(img.cols) + "x" + std::to_string(img.rows));
 }
 

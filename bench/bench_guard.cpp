@@ -12,7 +12,8 @@ void BM_ContentHash(benchmark::State& state) {
   cv::Mat img(w * 3 / 4, w, CV_8UC(ch));
   cv::randu(img, 0, 255);
   for (auto _ : state) benchmark::DoNotOptimize(fb::content_hash(img));
-  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(img.total() * img.elemSize()));
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) *
+                          static_cast<int64_t>(img.total() * img.elemSize()));
 }
 BENCHMARK(BM_ContentHash)->ArgNames({"width", "channels"})->Args({640, 1})->Args({640, 3})->Args({2048, 3});
 

@@ -44,7 +44,8 @@ using Cap = long long;
 void maxflow_error(const char* msg) { throw std::runtime_error(std::string("maxflow: ") + msg); }
 
 Cap quantise(double v, double resolution, const char* what) {
-  if (!std::isfinite(v) || v < 0) precondition_failed(std::string("alpha-expansion: ") + what + " is negative or not finite");
+  if (!std::isfinite(v) || v < 0)
+    precondition_failed(std::string("alpha-expansion: ") + what + " is negative or not finite");
   const double q = std::round(v / resolution);
   // Room for sums over millions of vertices.
   if (q > 1e12) precondition_failed(std::string("alpha-expansion: ") + what + " too large for the resolution");
@@ -122,10 +123,10 @@ void expand(const Edges& edges, const std::vector<double>& w, const std::vector<
     }
     ++st.cycles;
     // Before anything reads through an edge (potts_energy does).
-  for (const auto& e : edges)
-    if (e.first >= n || e.second >= n || e.first == e.second)
-      precondition_failed("alpha-expansion: an edge names a vertex out of range or a loop");
-  st.energies.push_back(potts_energy(edges, w, cost, labels));
+    for (const auto& e : edges)
+      if (e.first >= n || e.second >= n || e.first == e.second)
+        precondition_failed("alpha-expansion: an edge names a vertex out of range or a loop");
+    st.energies.push_back(potts_energy(edges, w, cost, labels));
     if (!improved) {
       st.converged = true;
       break;
@@ -146,7 +147,8 @@ ExpansionStats alpha_expansion_bk(const Edges& edges, const std::vector<double>&
   for (size_t l : labels)
     if (l >= L) precondition_failed("alpha-expansion: initial label out of range");
   if (!(opt.resolution > 0)) precondition_failed("alpha-expansion: resolution must be positive");
-  if (n > static_cast<size_t>(std::numeric_limits<int>::max() / 2) || edges.size() > static_cast<size_t>(std::numeric_limits<int>::max() / 4))
+  if (n > static_cast<size_t>(std::numeric_limits<int>::max() / 2) ||
+      edges.size() > static_cast<size_t>(std::numeric_limits<int>::max() / 4))
     precondition_failed("alpha-expansion: graph too large for libmaxflow's int indices");
   // Before anything reads through an edge (potts_energy does).
   for (const auto& e : edges)
@@ -176,10 +178,8 @@ ExpansionStats alpha_expansion_bk(const Edges& edges, const std::vector<double>&
     bound[edges[k].second] += qw[k];
   }
   const Cap worst = *std::max_element(bound.begin(), bound.end());
-  if (worst < std::numeric_limits<int>::max() / 2)
-    expand<int>(edges, w, cost, qc, qw, labels, opt, st);
-  else
-    expand<Cap>(edges, w, cost, qc, qw, labels, opt, st);
+  if (worst < std::numeric_limits<int>::max() / 2) expand<int>(edges, w, cost, qc, qw, labels, opt, st);
+  else expand<Cap>(edges, w, cost, qc, qw, labels, opt, st);
   return st;
 }
 

@@ -29,7 +29,8 @@ double cgal_expansion(const Edges& edges, const std::vector<double>& w, const st
     return resolution * cgal_expansion(edges, qw, qc, labels, impl, 0);
   }
   if (impl == MaxFlowGraph::CompressedSparseRow)
-    return CGAL::alpha_expansion_graphcut(edges, w, cost, labels, CGAL::Alpha_expansion_boost_compressed_sparse_row_tag());
+    return CGAL::alpha_expansion_graphcut(edges, w, cost, labels,
+                                          CGAL::Alpha_expansion_boost_compressed_sparse_row_tag());
   return CGAL::alpha_expansion_graphcut(edges, w, cost, labels, CGAL::Alpha_expansion_boost_adjacency_list_tag());
 }
 

@@ -183,7 +183,8 @@ struct SceneFeatures {
 // `order` (item i is matrix row order[i]).
 class Column final : public Cls::Feature_base {
  public:
-  Column(const std::vector<float>* m, const std::vector<size_t>* order, size_t stride, size_t col, const std::string& name)
+  Column(const std::vector<float>* m, const std::vector<size_t>* order, size_t stride, size_t col,
+         const std::string& name)
       : m_(m), order_(order), stride_(stride), col_(col) {
     set_name(name);
   }
@@ -197,7 +198,8 @@ class Column final : public Cls::Feature_base {
 
 Cls::Label_set make_labels(int classes) {
   Cls::Label_set labels;
-  for (int k = 0; k < classes; ++k) labels.add(k < kScanClasses ? scan_class_name(k) : ("class" + std::to_string(k)).c_str());
+  for (int k = 0; k < classes; ++k)
+    labels.add(k < kScanClasses ? scan_class_name(k) : ("class" + std::to_string(k)).c_str());
   return labels;
 }
 
@@ -217,9 +219,7 @@ class CgalForestModel final : public SceneModel {
     rf.load_configuration(in);
     std::vector<int> out(g.size(), -1);
     switch (o_.regularization) {
-      case Regularization::None:
-        Cls::classify<Tag>(f.items, labels_, rf, out);
-        break;
+      case Regularization::None: Cls::classify<Tag>(f.items, labels_, rf, out); break;
       case Regularization::LocalSmoothing:
         Cls::classify_with_local_smoothing<Tag>(f.items, f.point_map, labels_, rf,
                                                 f.generator->neighborhood().k_neighbor_query(o_.neighbors), out);
@@ -227,7 +227,8 @@ class CgalForestModel final : public SceneModel {
       case Regularization::Graphcut:
         Cls::classify_with_graphcut<Tag>(f.items, f.point_map, labels_, rf,
                                          f.generator->neighborhood().k_neighbor_query(o_.neighbors),
-                                         static_cast<float>(o_.strength), static_cast<std::size_t>(o_.subdivisions), out);
+                                         static_cast<float>(o_.strength), static_cast<std::size_t>(o_.subdivisions),
+                                         out);
         break;
     }
     return out;

@@ -57,8 +57,9 @@ ArcHmm::Forward ArcHmm::forward(const std::vector<int>& w) const {
   f.log_prob[0] = 0.0;
   for (size_t t = 0; t < w.size(); ++t) {
     const int k = w[t];
-    if (k < 0 || k >= m_) precondition_failed("ArcHmm: symbol " + std::to_string(k) + " at position " +
-                                                      std::to_string(t) + " out of range");
+    if (k < 0 || k >= m_)
+      precondition_failed("ArcHmm: symbol " + std::to_string(k) + " at position " + std::to_string(t) +
+                          " out of range");
     if (std::isinf(f.log_prob[t])) continue;  // an impossible prefix stays impossible
     std::vector<double>& next = f.alpha_hat[t + 1];
     for (int i = 0; i < n_; ++i) {
@@ -107,8 +108,9 @@ ArcHmm::Viterbi ArcHmm::viterbi(const std::vector<int>& w) const {
   v.log_delta[0][start_] = 0.0;
   for (size_t t = 0; t < w.size(); ++t) {
     const int k = w[t];
-    if (k < 0 || k >= m_) precondition_failed("ArcHmm: symbol " + std::to_string(k) + " at position " +
-                                                      std::to_string(t) + " out of range");
+    if (k < 0 || k >= m_)
+      precondition_failed("ArcHmm: symbol " + std::to_string(k) + " at position " + std::to_string(t) +
+                          " out of range");
     for (int j = 0; j < n_; ++j) {
       double best = -kInf;
       int arg = -1;
@@ -126,8 +128,7 @@ ArcHmm::Viterbi ArcHmm::viterbi(const std::vector<int>& w) const {
   return v;
 }
 
-BaumWelchResult ArcHmm::baum_welch(const std::vector<std::vector<int>>& training, double epsilon,
-                                   int max_iterations) {
+BaumWelchResult ArcHmm::baum_welch(const std::vector<std::vector<int>>& training, double epsilon, int max_iterations) {
   if (training.empty()) precondition_failed("ArcHmm::baum_welch: no training sequence");
   size_t n_symbols = 0;
   for (const auto& w : training) n_symbols += w.size();
@@ -138,7 +139,7 @@ BaumWelchResult ArcHmm::baum_welch(const std::vector<std::vector<int>>& training
       Forward f = forward(training[s]);
       if (std::isinf(f.log_prob.back()))
         precondition_failed("ArcHmm::baum_welch: training sequence " + std::to_string(s) +
-                                    " has probability 0 under the model");
+                            " has probability 0 under the model");
       lp += f.log_prob.back();
       if (fs) fs->push_back(std::move(f));
     }
@@ -194,8 +195,8 @@ PlaceHmm::PlaceHmm(int n, std::vector<double> transitions, std::vector<double> i
       s += trans(j, i);
     }
     if (std::fabs(s - 1) > 1e-6)
-      precondition_failed("PlaceHmm: transitions from place " + std::to_string(j) + " sum to " +
-                                  std::to_string(s) + ", not 1");
+      precondition_failed("PlaceHmm: transitions from place " + std::to_string(j) + " sum to " + std::to_string(s) +
+                          ", not 1");
   }
 }
 
@@ -220,12 +221,12 @@ PlaceHmm PlaceHmm::from_graph(const std::vector<std::vector<int>>& nb, double st
 void PlaceHmm::check(const Likelihoods& lik) const {
   for (size_t t = 0; t < lik.size(); ++t) {
     if (lik[t].size() != static_cast<size_t>(n_))
-      precondition_failed("frame " + std::to_string(t) + ": " + std::to_string(lik[t].size()) +
-                                  " likelihoods for " + std::to_string(n_) + " places");
+      precondition_failed("frame " + std::to_string(t) + ": " + std::to_string(lik[t].size()) + " likelihoods for " +
+                          std::to_string(n_) + " places");
     for (double v : lik[t])
       if (!(v >= 0) || !std::isfinite(v))
         precondition_failed("frame " + std::to_string(t) + ": likelihood " + std::to_string(v) +
-                                    " is not a finite non-negative number");
+                            " is not a finite non-negative number");
   }
 }
 
@@ -468,9 +469,7 @@ void register_hmm(Registry& r) {
       throw InputError(path + ".count_prior",
                        "count_prior 0 with teleport 0: a frame that matches no reachable place has probability 0");
   };
-  r.add<SequenceFilter>(i, [](const ParamSet& p) {
-    return std::make_unique<HmmFilter>(hmm_params().decode(p));
-  });
+  r.add<SequenceFilter>(i, [](const ParamSet& p) { return std::make_unique<HmmFilter>(hmm_params().decode(p)); });
 }
 
 }  // namespace fb

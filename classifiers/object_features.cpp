@@ -123,7 +123,8 @@ class Model final : public ObjectModel {
       for (int i = 0; i < kk; ++i) dist[s][db[d[i].second].label] += 1.0f / kk;
     }
     for (size_t t = 0; t < g.size(); ++t)
-      if (!dist[seg[t]].empty()) std::copy(dist[seg[t]].begin(), dist[seg[t]].end(), out.ptr<float>(static_cast<int>(t)));
+      if (!dist[seg[t]].empty())
+        std::copy(dist[seg[t]].begin(), dist[seg[t]].end(), out.ptr<float>(static_cast<int>(t)));
     return out;
   }
 };
@@ -189,7 +190,8 @@ class ObjectFeatures final : public ObjectClassifier {
 void register_object_features(Registry& r) {
   ComponentInfo i;
   i.name = "object-features";
-  i.doc = "MMM seed: covariance of connected polygon groups matched to training objects by Bhattacharyya distance -> P^o";
+  i.doc =
+      "MMM seed: covariance of connected polygon groups matched to training objects by Bhattacharyya distance -> P^o";
   i.origin = "native";
   i.params = object_features_params().schema();
   i.extra["role"] = kRoleObjectClassifier;

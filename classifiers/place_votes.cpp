@@ -171,8 +171,9 @@ class PlaceVotes final : public PlaceRecognizer {
     std::vector<std::vector<int>> frames(n);
     for (size_t k = 0; k < route.frames.size(); ++k) {
       const int p = route.frames[k].place;
-      if (p < 0 || p >= n) precondition_failed("exploration frame " + std::to_string(k) + ": place " +
-                                                       std::to_string(p) + " out of range");
+      if (p < 0 || p >= n)
+        precondition_failed("exploration frame " + std::to_string(k) + ": place " + std::to_string(p) +
+                            " out of range");
       frames[p].push_back(static_cast<int>(k));
     }
     auto index = std::make_unique<VoteIndex>(o_, n, det_, desc_);

@@ -6,10 +6,10 @@
 
 namespace fb {
 
-void register_place_votes(Registry& r);  // place_votes.cpp: classifier: place recognizer
-void register_hmm(Registry& r);  // hmm.cpp: classifier: sequence filter
+void register_place_votes(Registry& r);       // place_votes.cpp: classifier: place recognizer
+void register_hmm(Registry& r);               // hmm.cpp: classifier: sequence filter
 void register_scan_classifiers(Registry& r);  // scan_classifiers.cpp: classifier3d: polygon classifier, label smoothers
-void register_object_features(Registry& r);  // object_features.cpp: classifier3d: object classifier
+void register_object_features(Registry& r);   // object_features.cpp: classifier3d: object classifier
 void register_cgal_classification(Registry& r);  // cgal_classification.cpp: classifier3d: scene classifier (CGAL)
 
 void register_classifiers(Registry& r) {

@@ -74,7 +74,7 @@ class ObjectModel {
   virtual ~ObjectModel() = default;
   // ps: the scene's P^s (the segmentation may use it). n x classes CV_32F, rows sum to 1.
   virtual cv::Mat predict(const ScanFeatures& f, const cv::Mat& ps) const = 0;
-  virtual size_t entries() const = 0;   // training objects
+  virtual size_t entries() const = 0;                                           // training objects
   virtual size_t segments(const ScanFeatures& f, const cv::Mat& ps) const = 0;  // test segments
 };
 class ObjectClassifier {
@@ -120,7 +120,8 @@ double potts_energy(const Edges& edges, const std::vector<double>& w, const std:
 // cost[label][vertex] minus each vertex's smallest cost (a constant per
 // vertex: the minimiser is unchanged), so that every energy is non-negative;
 // *constant receives the sum of the subtracted minima.
-std::vector<std::vector<double>> shift_costs_non_negative(const std::vector<std::vector<double>>& cost, double* constant);
+std::vector<std::vector<double>> shift_costs_non_negative(const std::vector<std::vector<double>>& cost,
+                                                          double* constant);
 // Alpha-expansion by CGAL::alpha_expansion_graphcut (classifiers/alpha_expansion_cgal.cpp);
 // `labels` is the initial labelling on input and the result on output.
 // cost[label][vertex]. Returns the final energy as CGAL reports it. The

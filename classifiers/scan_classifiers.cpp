@@ -69,7 +69,8 @@ ScanFeatures describe_polygons(const Descriptor3D& d, const ScanPolygons& p) {
   return f;
 }
 
-std::vector<std::vector<double>> shift_costs_non_negative(const std::vector<std::vector<double>>& cost, double* constant) {
+std::vector<std::vector<double>> shift_costs_non_negative(const std::vector<std::vector<double>>& cost,
+                                                          double* constant) {
   std::vector<std::vector<double>> out = cost;
   *constant = 0;
   if (cost.empty()) return out;
@@ -107,8 +108,9 @@ class CodebookModel final : public PolygonModel {
     fb::parallel_for(0, (n + kBlock - 1) / kBlock, [&](int b) {
       const int i0 = b * kBlock, rows = std::min(kBlock, n - i0);
       std::vector<float> dist(static_cast<size_t>(rows) * m);
-      cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, m, d, -2.0f, q.ptr<float>(i0), static_cast<int>(q.step1()),
-                  entries_.ptr<float>(0), static_cast<int>(entries_.step1()), 0.0f, dist.data(), m);
+      cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, m, d, -2.0f, q.ptr<float>(i0),
+                  static_cast<int>(q.step1()), entries_.ptr<float>(0), static_cast<int>(entries_.step1()), 0.0f,
+                  dist.data(), m);
       std::vector<std::pair<float, int>> row(m);
       for (int r = 0; r < rows; ++r) {
         const int i = i0 + r;
@@ -134,13 +136,12 @@ struct KnnCodebookOptions {
 
 const ParamBinding<KnnCodebookOptions>& knn_codebook_params() {
   using O = KnnCodebookOptions;
-  static const auto b =
-      ParamBinding<O>()
-          .integer("clusters", &O::clusters, 1, 100000, "k-means clusters per class (the paper: 100)")
-          .integer("neighbours", &O::neighbours, 1, 100000,
-                   "n nearest codebook entries voting for P^s (the paper: 100 of 1000)")
-          .integer("iterations", &O::iterations, 1, 1000, "k-means iterations")
-          .integer("attempts", &O::attempts, 1, 20, "k-means attempts (best compactness kept)");
+  static const auto b = ParamBinding<O>()
+                            .integer("clusters", &O::clusters, 1, 100000, "k-means clusters per class (the paper: 100)")
+                            .integer("neighbours", &O::neighbours, 1, 100000,
+                                     "n nearest codebook entries voting for P^s (the paper: 100 of 1000)")
+                            .integer("iterations", &O::iterations, 1, 1000, "k-means iterations")
+                            .integer("attempts", &O::attempts, 1, 20, "k-means attempts (best compactness kept)");
   return b;
 }
 
@@ -171,8 +172,9 @@ class KnnCodebook final : public PolygonClassifier {
       }
       cv::Mat centres, assign;
       cv::theRNG().state = mix_seed(seed, "knn-codebook:class:" + std::to_string(c)) | 1;
-      cv::kmeans(data, k, assign, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, o_.iterations, 1e-5),
-                 o_.attempts, cv::KMEANS_PP_CENTERS, centres);
+      cv::kmeans(data, k, assign,
+                 cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, o_.iterations, 1e-5), o_.attempts,
+                 cv::KMEANS_PP_CENTERS, centres);
       per_class[c] = centres;
     });
     std::vector<cv::Mat> parts;
@@ -212,9 +214,9 @@ const ParamBinding<MrfOptions>& mrf_params() {
           .number("w_s", &O::w_s, 1e-9, 1e9, "weight of the shape distribution P^s (the paper: 1.0)")
           .number("w_o", &O::w_o, 0.0, 1e9, "weight of the object distribution P^o when given (the paper: 0.2)")
           .number("epsilon", &O::epsilon, 1e-12, 1.0, "floor added inside the log of the node potential")
-          .choice("solver", &O::solver,
-                  EnumTable<S>{{"bk", S::Bk}, {"cgal", S::Cgal}, {"cgal-csr", S::CgalCsr}},
-                  "bk: native expansion loop over libmaxflow (integer capacities, per-cycle energies); cgal / cgal-csr: "
+          .choice("solver", &O::solver, EnumTable<S>{{"bk", S::Bk}, {"cgal", S::Cgal}, {"cgal-csr", S::CgalCsr}},
+                  "bk: native expansion loop over libmaxflow (integer capacities, per-cycle energies); cgal / "
+                  "cgal-csr: "
                   "CGAL::alpha_expansion_graphcut with Boost's adjacency_list / compressed_sparse_row max-flow")
           .number("resolution", &O::resolution, 0.0, 1.0,
                   "costs rounded to multiples of this before the max-flow (bk needs > 0; 0: CGAL without rounding)")
@@ -256,7 +258,9 @@ class MrfAlphaExpansion final : public LabelSmoother {
       res.cycle_energies = std::move(st.energies);
       res.converged = st.converged;
     } else {
-      alpha_expansion(edges, w, cost, labels, o_.solver == MrfOptions::Solver::CgalCsr ? MaxFlowGraph::CompressedSparseRow : MaxFlowGraph::AdjacencyList,
+      alpha_expansion(edges, w, cost, labels,
+                      o_.solver == MrfOptions::Solver::CgalCsr ? MaxFlowGraph::CompressedSparseRow
+                                                               : MaxFlowGraph::AdjacencyList,
                       o_.resolution);
     }
     res.energy_final = potts_energy(edges, w, cost, labels);
@@ -296,9 +300,8 @@ void register_scan_classifiers(Registry& r) {
         throw InputError(path, "solver bk needs resolution > 0 (integer capacities)");
     };
     i.extra["role"] = kRoleLabelSmoother;
-    r.add<LabelSmoother>(i, [](const ParamSet& p) {
-      return std::make_unique<MrfAlphaExpansion>(mrf_params().decode(p));
-    });
+    r.add<LabelSmoother>(i,
+                         [](const ParamSet& p) { return std::make_unique<MrfAlphaExpansion>(mrf_params().decode(p)); });
   }
 }
 

@@ -27,8 +27,8 @@ double check_cloud(const Cloud& c, const std::string& where) {
   }
   const size_t distinct = static_cast<size_t>(std::unique(pts.begin(), pts.end()) - pts.begin());
   if (distinct < kMinDistinctPoints)
-    throw InputError(where, "fewer than " + std::to_string(kMinDistinctPoints) + " distinct points (" + std::to_string(c.size()) +
-                                " point(s), " + std::to_string(distinct) + " distinct)" +
+    throw InputError(where, "fewer than " + std::to_string(kMinDistinctPoints) + " distinct points (" +
+                                std::to_string(c.size()) + " point(s), " + std::to_string(distinct) + " distinct)" +
                                 (distinct == 1 && c.size() > 1 ? ": all points coincide" : ""));
   for (size_t i = 0; i < c.size(); ++i)
     for (int k = 0; k < 3; ++k)
@@ -42,7 +42,9 @@ double check_cloud(const Cloud& c, const std::string& where) {
     std::ostringstream os;
     os << "mesh resolution (mean distance to the nearest other point) is " << mr;
     if (mr == 0 && all_duplicated) os << ": every point has an exact duplicate";
-    else os << "; it must be finite and at least " << kMinMeshResolution << " (points too close together for float precision)";
+    else
+      os << "; it must be finite and at least " << kMinMeshResolution
+         << " (points too close together for float precision)";
     throw InputError(where, os.str());
   }
   return mr;
@@ -106,12 +108,12 @@ void add_box(Cloud& c, std::mt19937_64& rng, int n, Eigen::Vector3f lo, Eigen::V
   const float total = 2 * (ax + ay + az);
   const Eigen::Vector3f X(size.x(), 0, 0), Y(0, size.y(), 0), Z(0, 0, size.z());
   auto k = [&](float a) { return std::max(1, static_cast<int>(std::lround(n * a / total))); };
-  add_plane(c, rng, k(az), lo, Y, X);          // bottom, normal -z
-  add_plane(c, rng, k(az), lo + Z, X, Y);      // top, +z
-  add_plane(c, rng, k(ay), lo, X, Z);          // front, -y
-  add_plane(c, rng, k(ay), lo + Y, Z, X);      // back, +y
-  add_plane(c, rng, k(ax), lo, Z, Y);          // left, -x
-  add_plane(c, rng, k(ax), lo + X, Y, Z);      // right, +x
+  add_plane(c, rng, k(az), lo, Y, X);      // bottom, normal -z
+  add_plane(c, rng, k(az), lo + Z, X, Y);  // top, +z
+  add_plane(c, rng, k(ay), lo, X, Z);      // front, -y
+  add_plane(c, rng, k(ay), lo + Y, Z, X);  // back, +y
+  add_plane(c, rng, k(ax), lo, Z, Y);      // left, -x
+  add_plane(c, rng, k(ax), lo + X, Y, Z);  // right, +x
 }
 
 void add_torus(Cloud& c, std::mt19937_64& rng, int n, Eigen::Vector3f ctr, float R, float r) {
@@ -135,21 +137,11 @@ Cloud synthetic_shape(Shape3D s, int n, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   Cloud c;
   switch (s) {
-    case Shape3D::Plane:
-      add_plane(c, rng, n, {-0.5f, -0.5f, 0}, {1, 0, 0}, {0, 1, 0});
-      break;
-    case Shape3D::Sphere:
-      add_sphere(c, rng, n, {0, 0, 0}, 0.5f);
-      break;
-    case Shape3D::Cylinder:
-      add_cylinder(c, rng, n, {0, 0, -0.5f}, 0.3f, 1.0f);
-      break;
-    case Shape3D::Box:
-      add_box(c, rng, n, {-0.4f, -0.3f, -0.2f}, {0.8f, 0.6f, 0.4f});
-      break;
-    case Shape3D::Torus:
-      add_torus(c, rng, n, {0, 0, 0}, 0.4f, 0.15f);
-      break;
+    case Shape3D::Plane: add_plane(c, rng, n, {-0.5f, -0.5f, 0}, {1, 0, 0}, {0, 1, 0}); break;
+    case Shape3D::Sphere: add_sphere(c, rng, n, {0, 0, 0}, 0.5f); break;
+    case Shape3D::Cylinder: add_cylinder(c, rng, n, {0, 0, -0.5f}, 0.3f, 1.0f); break;
+    case Shape3D::Box: add_box(c, rng, n, {-0.4f, -0.3f, -0.2f}, {0.8f, 0.6f, 0.4f}); break;
+    case Shape3D::Torus: add_torus(c, rng, n, {0, 0, 0}, 0.4f, 0.15f); break;
     case Shape3D::Scene: {
       // A small scene: a ground plane with a box, a sphere, a cylinder and a torus on it.
       add_plane(c, rng, n * 3 / 10, {-1, -1, 0}, {2, 0, 0}, {0, 2, 0});
@@ -256,9 +248,9 @@ class OpenCvDocScans final : public CloudDataset {
 
 // The names of the shapes3d parameter 'shapes' (a comma-separated list of them).
 const EnumTable<Shape3D>& shape_names() {
-  static const EnumTable<Shape3D> t{{"plane", Shape3D::Plane}, {"sphere", Shape3D::Sphere},
+  static const EnumTable<Shape3D> t{{"plane", Shape3D::Plane},       {"sphere", Shape3D::Sphere},
                                     {"cylinder", Shape3D::Cylinder}, {"box", Shape3D::Box},
-                                    {"torus", Shape3D::Torus}, {"scene", Shape3D::Scene}};
+                                    {"torus", Shape3D::Torus},       {"scene", Shape3D::Scene}};
   return t;
 }
 const Shape3D* find_shape(const std::string& name) {
@@ -274,10 +266,9 @@ struct Shapes3DOptions {
 
 const ParamBinding<Shapes3DOptions>& shapes3d_params() {
   using O = Shapes3DOptions;
-  static const auto b =
-      ParamBinding<O>()
-          .text("shapes", &O::shapes, "comma-separated: plane, sphere, cylinder, box, torus, scene")
-          .integer("points", &O::points, 100, 5000000, "points per shape");
+  static const auto b = ParamBinding<O>()
+                            .text("shapes", &O::shapes, "comma-separated: plane, sphere, cylinder, box, torus, scene")
+                            .integer("points", &O::points, 100, 5000000, "points per shape");
   return b;
 }
 
@@ -288,11 +279,10 @@ struct OpenCvDocScansOptions {
 
 const ParamBinding<OpenCvDocScansOptions>& opencv_doc_scans_params() {
   using O = OpenCvDocScansOptions;
-  static const auto b =
-      ParamBinding<O>()
-          .text("files", &O::files, "comma-separated paths under examples/ (or absolute paths)")
-          .integer("max_points", &O::max_points, 0, 10000000,
-                   "seeded random decimation to at most this many points (0: all)");
+  static const auto b = ParamBinding<O>()
+                            .text("files", &O::files, "comma-separated paths under examples/ (or absolute paths)")
+                            .integer("max_points", &O::max_points, 0, 10000000,
+                                     "seeded random decimation to at most this many points (0: all)");
   return b;
 }
 

@@ -125,7 +125,8 @@ EdgeItem synthetic_edge_image(const EdgeSynthOptions& o, std::uint64_t seed) {
     }
     // Render the cell 4x supersampled; pixel centre x of the image is at big
     // coordinate (x - ox + 0.5) ss - 0.5.
-    const int cw = std::min(o.cell, o.size.width - static_cast<int>(ox)), ch = std::min(o.cell, o.size.height - static_cast<int>(oy));
+    const int cw = std::min(o.cell, o.size.width - static_cast<int>(ox)),
+              ch = std::min(o.cell, o.size.height - static_cast<int>(oy));
     cv::Mat big(ch * ss, cw * ss, CV_8UC3, cv::Scalar(it.background[0], it.background[1], it.background[2]));
     std::vector<cv::Point> pts;
     for (const auto& p : outline)
@@ -214,9 +215,8 @@ const ParamBinding<EdgeSynthOptions>& edge_synth_params() {
 
 const ParamBinding<SyntheticEdgesOptions>& synthetic_edges_params() {
   using O = SyntheticEdgesOptions;
-  static const auto b = ParamBinding<O>()
-                            .integer("count", &O::count, 1, 1000, "number of images")
-                            .nest(&O::synth, edge_synth_params());
+  static const auto b =
+      ParamBinding<O>().integer("count", &O::count, 1, 1000, "number of images").nest(&O::synth, edge_synth_params());
   return b;
 }
 

@@ -50,13 +50,13 @@ struct EdgeItem {
 
 struct EdgeSynthOptions {
   cv::Size size{256, 192};
-  int cell = 64;                     // px; grid of size / cell cells, one shape each
-  double contrast = 40;              // gray-level difference of ordinary shapes
-  double isoluminant_fraction = 0.5; // share of isoluminant shapes
-  double ellipse_fraction = 0.5;     // share of ellipses (the rest: polygons of 3 to 5 corners)
-  double iso_distance = 80;          // minimum BGR distance of an isoluminant pair
-  double blur = 1.0;                 // Gaussian sigma (px) after rendering
-  double noise = 0;                  // Gaussian noise sigma (gray levels, per channel)
+  int cell = 64;                      // px; grid of size / cell cells, one shape each
+  double contrast = 40;               // gray-level difference of ordinary shapes
+  double isoluminant_fraction = 0.5;  // share of isoluminant shapes
+  double ellipse_fraction = 0.5;      // share of ellipses (the rest: polygons of 3 to 5 corners)
+  double iso_distance = 80;           // minimum BGR distance of an isoluminant pair
+  double blur = 1.0;                  // Gaussian sigma (px) after rendering
+  double noise = 0;                   // Gaussian noise sigma (gray levels, per channel)
 };
 
 // One image; the same seed gives the same image.

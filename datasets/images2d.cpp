@@ -79,7 +79,8 @@ ImageHeader check_jpeg(const std::string& path, const std::vector<unsigned char>
     if (m == 0x01 || (m >= 0xD0 && m <= 0xD7)) continue;  // TEM, RSTn: no length
     if (i + 2 > n) break;
     const size_t len = be16(&b[i]);
-    if (len < 2) throw InputError(path, bad + "segment length " + std::to_string(len) + " at byte " + std::to_string(i));
+    if (len < 2)
+      throw InputError(path, bad + "segment length " + std::to_string(len) + " at byte " + std::to_string(i));
     if (i + len > n) break;
     if (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC) {
       if (len < 8) throw InputError(path, bad + "short frame header");
@@ -92,7 +93,8 @@ ImageHeader check_jpeg(const std::string& path, const std::vector<unsigned char>
       if (!sof) throw InputError(path, bad + "scan data before the frame header (SOF)");
       // Entropy-coded data: FF is followed by 00 (a stuffed byte), FF (fill) or
       // RSTn inside it; any other byte after FF is the next marker.
-      while (i + 1 < n && !(b[i] == 0xFF && b[i + 1] != 0x00 && b[i + 1] != 0xFF && !(b[i + 1] >= 0xD0 && b[i + 1] <= 0xD7)))
+      while (i + 1 < n &&
+             !(b[i] == 0xFF && b[i + 1] != 0x00 && b[i + 1] != 0xFF && !(b[i + 1] >= 0xD0 && b[i + 1] <= 0xD7)))
         ++i;
       if (i + 1 >= n) break;
     }
@@ -153,7 +155,8 @@ ImageHeader check_image_file(const std::string& path) {
     h.format = "image";
   }
   if (h.width <= 0 || h.height <= 0)
-    throw InputError(path, h.format + " header gives a size of " + std::to_string(h.width) + "x" + std::to_string(h.height));
+    throw InputError(path,
+                     h.format + " header gives a size of " + std::to_string(h.width) + "x" + std::to_string(h.height));
   return h;
 }
 
@@ -161,7 +164,9 @@ void check_image_size(const std::string& path, cv::Size size, int max_side) {
   const cv::Size s = scaled_size(size, max_side);
   if (std::min(s.width, s.height) < kMinImageSide) {
     std::string msg = "image is " + std::to_string(size.width) + "x" + std::to_string(size.height);
-    if (s != size) msg += ", " + std::to_string(s.width) + "x" + std::to_string(s.height) + " after max_side " + std::to_string(max_side);
+    if (s != size)
+      msg += ", " + std::to_string(s.width) + "x" + std::to_string(s.height) + " after max_side " +
+             std::to_string(max_side);
     throw InputError(path, msg + "; images must be at least " + std::to_string(kMinImageSide) + "x" +
                                std::to_string(kMinImageSide) + " px");
   }
@@ -186,14 +191,16 @@ cv::Mat read_image(const std::string& path) {
   // EXIF orientation may swap the sides.
   if (!((img.cols == h.width && img.rows == h.height) || (img.cols == h.height && img.rows == h.width)))
     throw InputError(path, "decoded size " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
-                               " differs from the header's " + std::to_string(h.width) + "x" + std::to_string(h.height));
+                               " differs from the header's " + std::to_string(h.width) + "x" +
+                               std::to_string(h.height));
   return img;
 }
 
 cv::Matx33d read_homography(const std::string& path) {
   if (!file_exists(path)) throw InputError(path, "homography file not found");
   cv::Mat H;
-  const bool is_xml = path.size() > 4 && (path.substr(path.size() - 4) == ".xml" || path.substr(path.size() - 4) == ".yml");
+  const bool is_xml =
+      path.size() > 4 && (path.substr(path.size() - 4) == ".xml" || path.substr(path.size() - 4) == ".yml");
   if (is_xml) {
     try {
       cv::FileStorage fs(path, cv::FileStorage::READ);
@@ -377,17 +384,16 @@ struct SyntheticOptions {
 const ParamBinding<SyntheticOptions>& synthetic_params() {
   using O = SyntheticOptions;
   using K = std::optional<SyntheticKind>;
-  static const auto b =
-      ParamBinding<O>()
-          .integer("count", &O::count, 1, 1000, "number of images")
-          .integer("width", &O::size, &cv::Size::width, 32, 8192, "image width (px)")
-          .integer("height", &O::size, &cv::Size::height, 32, 8192, "image height (px)")
-          .choice("kind", &O::kind,
-                  EnumTable<K>{{"mixed", std::nullopt},
-                               {"shapes", SyntheticKind::Shapes},
-                               {"checkerboard", SyntheticKind::Checkerboard},
-                               {"noise", SyntheticKind::Noise}},
-                  "mixed cycles through the three kinds");
+  static const auto b = ParamBinding<O>()
+                            .integer("count", &O::count, 1, 1000, "number of images")
+                            .integer("width", &O::size, &cv::Size::width, 32, 8192, "image width (px)")
+                            .integer("height", &O::size, &cv::Size::height, 32, 8192, "image height (px)")
+                            .choice("kind", &O::kind,
+                                    EnumTable<K>{{"mixed", std::nullopt},
+                                                 {"shapes", SyntheticKind::Shapes},
+                                                 {"checkerboard", SyntheticKind::Checkerboard},
+                                                 {"noise", SyntheticKind::Noise}},
+                                    "mixed cycles through the three kinds");
   return b;
 }
 
@@ -494,8 +500,8 @@ class Graffiti final : public ImageDataset {
   bool has_pairs() const override { return true; }
   std::vector<ImageItem> load(std::uint64_t) const override {
     const std::string d = opencv_doc_dir() + "/data/";
-    ImageItem item{"graf1", read_image(d + "graf1.png"), ImagePairGT{"graf3", read_image(d + "graf3.png"),
-                                                                      read_homography(d + "H1to3p.xml")}};
+    ImageItem item{"graf1", read_image(d + "graf1.png"),
+                   ImagePairGT{"graf3", read_image(d + "graf3.png"), read_homography(d + "H1to3p.xml")}};
     check_image_size(d + "graf1.png", item.image.size(), 0);
     check_image_size(d + "graf3.png", item.pair->image.size(), 0);
     return {item};

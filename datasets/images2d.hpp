@@ -15,14 +15,14 @@
 namespace fb {
 
 struct ImagePairGT {
-  std::string id;      // e.g. "graf3"
-  cv::Mat image;       // BGR, 8 bit
-  cv::Matx33d H;       // maps the item's image to this one
+  std::string id;  // e.g. "graf3"
+  cv::Mat image;   // BGR, 8 bit
+  cv::Matx33d H;   // maps the item's image to this one
 };
 
 struct ImageItem {
   std::string id;
-  cv::Mat image;  // BGR, 8 bit
+  cv::Mat image;                    // BGR, 8 bit
   std::optional<ImagePairGT> pair;  // a real second view with ground truth, if the dataset has one
 };
 

@@ -27,10 +27,16 @@ enum class Num { I8, U8, I16, U16, I32, U32, I64, U64, F32, F64 };
 
 size_t num_size(Num t) {
   switch (t) {
-    case Num::I8: case Num::U8: return 1;
-    case Num::I16: case Num::U16: return 2;
-    case Num::I32: case Num::U32: case Num::F32: return 4;
-    case Num::I64: case Num::U64: case Num::F64: return 8;
+    case Num::I8:
+    case Num::U8: return 1;
+    case Num::I16:
+    case Num::U16: return 2;
+    case Num::I32:
+    case Num::U32:
+    case Num::F32: return 4;
+    case Num::I64:
+    case Num::U64:
+    case Num::F64: return 8;
   }
   return 0;
 }
@@ -52,11 +58,12 @@ const char* num_name(Num t) {
 }
 
 bool ply_type(const std::string& s, Num& t) {
-  static const std::pair<const char*, Num> names[] = {
-      {"char", Num::I8},    {"int8", Num::I8},     {"uchar", Num::U8},   {"uint8", Num::U8},
-      {"short", Num::I16},  {"int16", Num::I16},   {"ushort", Num::U16}, {"uint16", Num::U16},
-      {"int", Num::I32},    {"int32", Num::I32},   {"uint", Num::U32},   {"uint32", Num::U32},
-      {"float", Num::F32},  {"float32", Num::F32}, {"double", Num::F64}, {"float64", Num::F64}};
+  static const std::pair<const char*, Num> names[] = {{"char", Num::I8},    {"int8", Num::I8},     {"uchar", Num::U8},
+                                                      {"uint8", Num::U8},   {"short", Num::I16},   {"int16", Num::I16},
+                                                      {"ushort", Num::U16}, {"uint16", Num::U16},  {"int", Num::I32},
+                                                      {"int32", Num::I32},  {"uint", Num::U32},    {"uint32", Num::U32},
+                                                      {"float", Num::F32},  {"float32", Num::F32}, {"double", Num::F64},
+                                                      {"float64", Num::F64}};
   for (const auto& [n, v] : names)
     if (s == n) {
       t = v;
@@ -68,10 +75,10 @@ bool ply_type(const std::string& s, Num& t) {
 struct Prop {
   std::string name;
   Num type = Num::F32;
-  size_t count = 1;       // PCD COUNT; 1 for a PLY scalar
-  bool is_list = false;   // PLY "property list"
+  size_t count = 1;      // PCD COUNT; 1 for a PLY scalar
+  bool is_list = false;  // PLY "property list"
   Num count_type = Num::U8;
-  size_t offset = 0;      // byte offset in a fixed-size binary record
+  size_t offset = 0;  // byte offset in a fixed-size binary record
 };
 
 struct Element {
@@ -105,8 +112,8 @@ struct Layout {
   std::vector<Element> elements;
   size_t vertex = 0;
   int x = -1, y = -1, z = -1, nx = -1, ny = -1, nz = -1;  // property indices in the vertex element
-  size_t data_start = 0;  // byte offset of the data
-  size_t data_line = 0;   // line number of the data's first line (ASCII)
+  size_t data_start = 0;                                  // byte offset of the data
+  size_t data_line = 0;                                   // line number of the data's first line (ASCII)
   std::string encoding_name() const {
     const char* e = encoding == Encoding::Ascii      ? "ascii"
                     : encoding == Encoding::BinaryLE ? (ply ? "binary_little_endian" : "binary")
@@ -189,10 +196,12 @@ void find_coordinates(const std::string& path, Layout& L) {
   std::string missing;
   for (auto [i, n] : {std::pair<int, const char*>{L.x, "x"}, {L.y, "y"}, {L.z, "z"}})
     if (i < 0) missing += std::string(missing.empty() ? "" : ", ") + n;
-  if (!missing.empty()) throw InputError(path, std::string("no ") + missing + " " + what + " (a point cloud needs x, y and z)");
+  if (!missing.empty())
+    throw InputError(path, std::string("no ") + missing + " " + what + " (a point cloud needs x, y and z)");
   const int n_normals = (L.nx >= 0) + (L.ny >= 0) + (L.nz >= 0);
   if (n_normals != 0 && n_normals != 3)
-    throw InputError(path, std::string("incomplete normals: the ") + what + "s nx, ny, nz (normal_x, normal_y, normal_z) go together");
+    throw InputError(path, std::string("incomplete normals: the ") + what +
+                               "s nx, ny, nz (normal_x, normal_y, normal_z) go together");
   for (int i : {L.x, L.y, L.z, L.nx, L.ny, L.nz}) {
     if (i < 0) continue;
     const Prop& p = v.props[static_cast<size_t>(i)];
@@ -214,7 +223,8 @@ Layout parse_ply_header(const std::string& path, const std::string& bytes) {
     if (t.empty() || t[0] == "comment" || t[0] == "obj_info") continue;
     if (t[0] == "end_header") break;
     if (t[0] == "format") {
-      if (t.size() != 3 || t[2] != "1.0") throw InputError(h.where(), "expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+      if (t.size() != 3 || t[2] != "1.0")
+        throw InputError(h.where(), "expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
       if (t[1] == "ascii") L.encoding = Encoding::Ascii;
       else if (t[1] == "binary_little_endian") L.encoding = Encoding::BinaryLE;
       else if (t[1] == "binary_big_endian") L.encoding = Encoding::BinaryBE;
@@ -222,7 +232,8 @@ Layout parse_ply_header(const std::string& path, const std::string& bytes) {
       format = true;
     } else if (t[0] == "element") {
       std::uint64_t n = 0;
-      if (t.size() != 3 || !parse_count(t[2], n)) throw InputError(h.where(), "expected 'element NAME COUNT' with a non-negative COUNT");
+      if (t.size() != 3 || !parse_count(t[2], n))
+        throw InputError(h.where(), "expected 'element NAME COUNT' with a non-negative COUNT");
       Element e;
       e.name = t[1];
       e.count = static_cast<size_t>(n);
@@ -242,7 +253,8 @@ Layout parse_ply_header(const std::string& path, const std::string& bytes) {
         if (!ply_type(t[3], p.type)) throw InputError(h.where(), "unknown property type '" + t[3] + "'");
         p.name = t[4];
       } else if (t.size() == 3) {
-        if (!ply_type(t[1], p.type)) throw InputError(h.where(), "unknown property type '" + t[1] + "' of '" + t[2] + "'");
+        if (!ply_type(t[1], p.type))
+          throw InputError(h.where(), "unknown property type '" + t[1] + "' of '" + t[2] + "'");
         p.name = t[2];
       } else {
         throw InputError(h.where(), "expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME'");
@@ -319,22 +331,26 @@ Layout parse_pcd_header(const std::string& path, const std::string& bytes) {
   const std::string fl = h.where(line_of.count("FIELDS") ? line_of["FIELDS"] : line_of["COLUMNS"]);
   if (sizes.size() != fields.size())
     throw InputError(line_of.count("SIZE") ? h.where(line_of["SIZE"]) : path,
-                     "SIZE gives " + std::to_string(sizes.size()) + " sizes for " + std::to_string(fields.size()) + " FIELDS");
+                     "SIZE gives " + std::to_string(sizes.size()) + " sizes for " + std::to_string(fields.size()) +
+                         " FIELDS");
   if (types.size() != fields.size())
     throw InputError(line_of.count("TYPE") ? h.where(line_of["TYPE"]) : path,
-                     "TYPE gives " + std::to_string(types.size()) + " types for " + std::to_string(fields.size()) + " FIELDS");
+                     "TYPE gives " + std::to_string(types.size()) + " types for " + std::to_string(fields.size()) +
+                         " FIELDS");
   if (!counts.empty() && counts.size() != fields.size())
-    throw InputError(h.where(line_of["COUNT"]),
-                     "COUNT gives " + std::to_string(counts.size()) + " counts for " + std::to_string(fields.size()) + " FIELDS");
+    throw InputError(h.where(line_of["COUNT"]), "COUNT gives " + std::to_string(counts.size()) + " counts for " +
+                                                    std::to_string(fields.size()) + " FIELDS");
   Element e;
   e.name = "point";
   for (size_t i = 0; i < fields.size(); ++i) {
     Prop p;
     p.name = fields[i];
     std::uint64_t sz = 0, cnt = 1;
-    if (!parse_count(sizes[i], sz)) throw InputError(h.where(line_of["SIZE"]), "size '" + sizes[i] + "' of field '" + p.name + "'");
+    if (!parse_count(sizes[i], sz))
+      throw InputError(h.where(line_of["SIZE"]), "size '" + sizes[i] + "' of field '" + p.name + "'");
     if (!counts.empty() && (!parse_count(counts[i], cnt) || cnt < 1 || cnt > 1000000))
-      throw InputError(h.where(line_of["COUNT"]), "count '" + counts[i] + "' of field '" + p.name + "' (expected 1 to 1000000)");
+      throw InputError(h.where(line_of["COUNT"]),
+                       "count '" + counts[i] + "' of field '" + p.name + "' (expected 1 to 1000000)");
     const std::string& ty = types[i];
     bool ok = ty.size() == 1;
     if (ok && ty[0] == 'F') {
@@ -343,8 +359,10 @@ Layout parse_pcd_header(const std::string& path, const std::string& bytes) {
     } else if (ok && (ty[0] == 'I' || ty[0] == 'U')) {
       const bool u = ty[0] == 'U';
       ok = sz == 1 || sz == 2 || sz == 4 || sz == 8;
-      p.type = sz == 1 ? (u ? Num::U8 : Num::I8) : sz == 2 ? (u ? Num::U16 : Num::I16) : sz == 4 ? (u ? Num::U32 : Num::I32)
-                                                                                             : (u ? Num::U64 : Num::I64);
+      p.type = sz == 1   ? (u ? Num::U8 : Num::I8)
+               : sz == 2 ? (u ? Num::U16 : Num::I16)
+               : sz == 4 ? (u ? Num::U32 : Num::I32)
+                         : (u ? Num::U64 : Num::I64);
     } else {
       ok = false;
     }
@@ -361,8 +379,9 @@ Layout parse_pcd_header(const std::string& path, const std::string& bytes) {
   if (height == 0 || (width != 0 && height > std::numeric_limits<std::uint64_t>::max() / width))
     throw InputError(h.where(line_of["HEIGHT"]), "HEIGHT " + std::to_string(height));
   if (has_points && points != width * height)
-    throw InputError(h.where(line_of["POINTS"]), "POINTS " + std::to_string(points) + " differs from WIDTH x HEIGHT = " +
-                                                     std::to_string(width) + " x " + std::to_string(height));
+    throw InputError(h.where(line_of["POINTS"]), "POINTS " + std::to_string(points) +
+                                                     " differs from WIDTH x HEIGHT = " + std::to_string(width) + " x " +
+                                                     std::to_string(height));
   e.count = static_cast<size_t>(width * height);
   L.elements.push_back(std::move(e));
   L.vertex = 0;
@@ -435,13 +454,25 @@ std::string parse_ascii(const char* b, const char* e, Num t, double& out) {
   if (!std::isfinite(d) || d != std::floor(d)) return "not an integer";
   double lo = 0, hi = 0;
   switch (t) {
-    case Num::I8: lo = -128; hi = 127; break;
+    case Num::I8:
+      lo = -128;
+      hi = 127;
+      break;
     case Num::U8: hi = 255; break;
-    case Num::I16: lo = -32768; hi = 32767; break;
+    case Num::I16:
+      lo = -32768;
+      hi = 32767;
+      break;
     case Num::U16: hi = 65535; break;
-    case Num::I32: lo = -2147483648.0; hi = 2147483647.0; break;
+    case Num::I32:
+      lo = -2147483648.0;
+      hi = 2147483647.0;
+      break;
     case Num::U32: hi = 4294967295.0; break;
-    case Num::I64: lo = -9.2e18; hi = 9.2e18; break;
+    case Num::I64:
+      lo = -9.2e18;
+      hi = 9.2e18;
+      break;
     case Num::U64: hi = 1.8e19; break;
     default: break;
   }
@@ -505,13 +536,14 @@ struct Reader {
     for (int a : {L.x, L.y, L.z}) {
       const double c = v[static_cast<size_t>(a)];
       if (std::isfinite(c) && std::fabs(c) > kMaxCloudCoordinate)
-        throw InputError(path, "point " + ordinal(i) + ": " + el.props[static_cast<size_t>(a)].name + " = " + format_number(c) +
-                                   " is beyond +-" + format_number(kMaxCloudCoordinate));
+        throw InputError(path, "point " + ordinal(i) + ": " + el.props[static_cast<size_t>(a)].name + " = " +
+                                   format_number(c) + " is beyond +-" + format_number(kMaxCloudCoordinate));
       p[k++] = static_cast<float>(c);
     }
     cloud.points.push_back(p);
     if (L.nx >= 0)
-      cloud.normals.emplace_back(static_cast<float>(v[static_cast<size_t>(L.nx)]), static_cast<float>(v[static_cast<size_t>(L.ny)]),
+      cloud.normals.emplace_back(static_cast<float>(v[static_cast<size_t>(L.nx)]),
+                                 static_cast<float>(v[static_cast<size_t>(L.ny)]),
                                  static_cast<float>(v[static_cast<size_t>(L.nz)]));
   }
 
@@ -530,8 +562,9 @@ struct Reader {
       std::vector<double> values(el.props.size());
       for (size_t i = 0; i < el.count; ++i) {
         if (!tk.next_line())
-          throw InputError(path, "truncated: the data ends after " + std::to_string(i) + " of the " + std::to_string(el.count) +
-                                     (L.ply ? " " + el.name + " elements" : " points") + " the header declares");
+          throw InputError(path, "truncated: the data ends after " + std::to_string(i) + " of the " +
+                                     std::to_string(el.count) + (L.ply ? " " + el.name + " elements" : " points") +
+                                     " the header declares");
         const size_t line = tk.line();
         const std::string where = path + ":" + std::to_string(line);
         for (size_t pi = 0; pi < el.props.size(); ++pi) {
@@ -542,18 +575,20 @@ struct Reader {
             double c = 0;
             if (!tk.next_on_line(s, e)) throw InputError(where, "missing the count of list '" + p.name + "'");
             const std::string err = parse_ascii(s, e, p.count_type, c);
-            if (!err.empty() || c < 0) throw InputError(where, "list count '" + std::string(s, e) + "' of '" + p.name + "'");
+            if (!err.empty() || c < 0)
+              throw InputError(where, "list count '" + std::string(s, e) + "' of '" + p.name + "'");
             n = static_cast<size_t>(c);
           }
           for (size_t k = 0; k < n; ++k) {
             if (!tk.next_on_line(s, e))
-              throw InputError(where, std::string("too few values on the line (") + (L.ply ? "property '" : "field '") + p.name +
-                                          "' missing)");
+              throw InputError(where, std::string("too few values on the line (") + (L.ply ? "property '" : "field '") +
+                                          p.name + "' missing)");
             double v = 0;
             const std::string err = parse_ascii(s, e, p.type, v);
             if (!err.empty())
-              throw InputError(where, "'" + std::string(s, e).substr(0, 40) + "' for " + (L.ply ? "property '" : "field '") +
-                                          p.name + "' (" + num_name(p.type) + "): " + err);
+              throw InputError(where, "'" + std::string(s, e).substr(0, 40) + "' for " +
+                                          (L.ply ? "property '" : "field '") + p.name + "' (" + num_name(p.type) +
+                                          "): " + err);
             if (!p.is_list && k == 0) values[pi] = v;
           }
         }
@@ -564,7 +599,8 @@ struct Reader {
       }
     }
     if (tk.next_line())
-      throw InputError(path + ":" + std::to_string(tk.line()), "data after the last of the points and elements the header declares");
+      throw InputError(path + ":" + std::to_string(tk.line()),
+                       "data after the last of the points and elements the header declares");
   }
 
   // Fixed-size records from p (len bytes).
@@ -574,7 +610,8 @@ struct Reader {
     const size_t step = el.record_size();
     if (len != step * el.count)
       throw InputError(path, "the binary data holds " + std::to_string(len) + " bytes; " + std::to_string(el.count) +
-                                 " points of " + std::to_string(step) + " bytes need " + std::to_string(step * el.count));
+                                 " points of " + std::to_string(step) + " bytes need " +
+                                 std::to_string(step * el.count));
     for (size_t i = 0; i < el.count; ++i) {
       for (size_t pi = 0; pi < el.props.size(); ++pi)
         values[pi] = load_binary(p + i * step + el.props[pi].offset, el.props[pi].type, swap);
@@ -588,7 +625,8 @@ struct Reader {
     size_t pos = L.data_start;
     const size_t n = bytes.size();
     auto truncated = [&](const Element& el, size_t i) {
-      return InputError(path, "truncated: the data ends in " + el.name + " " + ordinal(i) + " of " + std::to_string(el.count));
+      return InputError(path, "truncated: the data ends in " + el.name + " " + ordinal(i) + " of " +
+                                  std::to_string(el.count));
     };
     for (size_t ei = 0; ei < L.elements.size(); ++ei) {
       const Element& el = L.elements[ei];
@@ -639,7 +677,8 @@ struct Reader {
     const std::uint32_t csize = load_raw<std::uint32_t>(b, false), usize = load_raw<std::uint32_t>(b + 4, false);
     const size_t need = el.record_size() * el.count;
     if (csize == 0 || usize == 0)
-      throw InputError(path, "binary_compressed data of size " + std::to_string(csize) + " -> " + std::to_string(usize));
+      throw InputError(path,
+                       "binary_compressed data of size " + std::to_string(csize) + " -> " + std::to_string(usize));
     if (csize > avail - 8)
       throw InputError(path, "binary_compressed data declares " + std::to_string(csize) + " bytes, the file holds " +
                                  std::to_string(avail - 8) + " (truncated)");
@@ -668,7 +707,8 @@ std::string read_file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot read point cloud file");
   std::string b(static_cast<size_t>(st.st_size), '\0');
-  if (!b.empty() && !in.read(&b[0], static_cast<std::streamsize>(b.size()))) throw InputError(path, "cannot read point cloud file");
+  if (!b.empty() && !in.read(&b[0], static_cast<std::streamsize>(b.size())))
+    throw InputError(path, "cannot read point cloud file");
   return b;
 }
 
@@ -704,13 +744,15 @@ Layout read_layout(const std::string& path, const std::string& bytes) {
       for (const auto& p : el.props) rec += p.is_list ? num_size(p.count_type) : num_size(p.type) * p.count;
     }
     if (rec != 0 && el.count > (avail - std::min(avail, min_bytes)) / rec)
-      throw InputError(path, "the header declares " + std::to_string(el.count) + (L.ply ? " " + el.name + " elements" : " points") +
-                                 "; the " + std::to_string(avail) + " bytes of data cannot hold them (truncated?)");
+      throw InputError(path, "the header declares " + std::to_string(el.count) +
+                                 (L.ply ? " " + el.name + " elements" : " points") + "; the " + std::to_string(avail) +
+                                 " bytes of data cannot hold them (truncated?)");
     min_bytes += rec * el.count;
   }
   if (L.encoding == Encoding::Compressed && v.record_size() != 0 &&
       v.count > std::numeric_limits<std::uint32_t>::max() / v.record_size())
-    throw InputError(path, "the header declares " + std::to_string(v.count) + " points, too many for binary_compressed data");
+    throw InputError(path,
+                     "the header declares " + std::to_string(v.count) + " points, too many for binary_compressed data");
   return L;
 }
 

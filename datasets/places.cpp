@@ -73,9 +73,9 @@ struct WorldOptions {
   cv::Size frame{320, 240};
   Texture texture = Texture::Natural;
   // Comma-separated (split_names), texture natural only.
-  std::string images =
-      "baboon.jpg,fruits.jpg,building.jpg,leuvenA.jpg,home.jpg,aero1.jpg,board.jpg,messi5.jpg,starry_night.jpg,graf1.png,"
-      "butterfly.jpg,orange.jpg";
+  std::string images = "baboon.jpg,fruits.jpg,building.jpg,leuvenA.jpg,home.jpg,aero1.jpg,board.jpg,messi5.jpg,starry_"
+                       "night.jpg,graf1.png,"
+                       "butterfly.jpg,orange.jpg";
   int exploration_frames = 4;
   int training_routes = 1;
   int test_routes = 2;

@@ -14,8 +14,8 @@
 namespace fb {
 
 struct PlaceGraph {
-  std::vector<std::string> names;             // one per place ("p0", ...)
-  std::vector<std::vector<int>> neighbours;   // undirected: j in neighbours[i] iff i in neighbours[j]
+  std::vector<std::string> names;            // one per place ("p0", ...)
+  std::vector<std::vector<int>> neighbours;  // undirected: j in neighbours[i] iff i in neighbours[j]
   int size() const { return static_cast<int>(names.size()); }
 };
 
@@ -34,7 +34,7 @@ struct PlaceRoute {
 
 struct PlaceWorld {
   PlaceGraph graph;
-  PlaceRoute exploration;           // visits every place; the database is built from it
+  PlaceRoute exploration;            // visits every place; the database is built from it
   std::vector<PlaceRoute> training;  // unlabelled routes for Baum-Welch
   std::vector<PlaceRoute> test;
 };

@@ -92,7 +92,8 @@ struct Builder {
     for (int it = 0; it < 2; ++it) {
       std::vector<std::array<Eigen::Vector3d, 3>> g;
       for (const auto& t : f) {
-        const Eigen::Vector3d a = (t[0] + t[1]).normalized(), b = (t[1] + t[2]).normalized(), d = (t[2] + t[0]).normalized();
+        const Eigen::Vector3d a = (t[0] + t[1]).normalized(), b = (t[1] + t[2]).normalized(),
+                              d = (t[2] + t[0]).normalized();
         g.push_back({t[0], a, d});
         g.push_back({a, t[1], b});
         g.push_back({d, b, t[2]});
@@ -349,7 +350,8 @@ const ParamBinding<SimulatedScansOptions>& simulated_scans_params() {
       ParamBinding<O>()
           .choice("size", &O::size,
                   EnumTable<S>{{"tiny", S::Tiny}, {"small", S::Small}, {"medium", S::Medium}, {"large", S::Large}},
-                  "scan lines x beams and scene extent: tiny 240x40 (14 m; ~11k polygons a scene), small 360x64 (24 m), "
+                  "scan lines x beams and scene extent: tiny 240x40 (14 m; ~11k polygons a scene), small 360x64 (24 "
+                  "m), "
                   "medium 900x160 (30 m), large 1800x320 (32 m); at most 2 lines (beams - 1) polygons")
           .integer("train_scenes", &O::train_scenes, 1, 50, "training scenes (seeds train-0, train-1, ...)")
           .integer("test_scenes", &O::test_scenes, 1, 50, "test scenes (seeds test-0, ...), never used for training")

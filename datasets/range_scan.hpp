@@ -46,12 +46,12 @@ struct SceneSpec {
 SceneMesh make_scene(const SceneSpec& spec, std::uint64_t seed);
 
 struct ScannerSpec {
-  int lines = 360;             // scan lines over 360 degrees of phi
-  int beams = 60;              // beams per line
+  int lines = 360;                         // scan lines over 360 degrees of phi
+  int beams = 60;                          // beams per line
   double theta_min = -40, theta_max = 50;  // beam elevation (degrees)
-  double height = 1.2;         // sensor height above z = 0 (m)
-  double max_range = 40;       // m
-  double noise = 0.01;         // range noise sigma (m)
+  double height = 1.2;                     // sensor height above z = 0 (m)
+  double max_range = 40;                   // m
+  double noise = 0.01;                     // range noise sigma (m)
 };
 
 // One scan: a lines x beams grid of returns (row-major, line-major).
@@ -76,13 +76,13 @@ std::vector<double> cast_rays(const SceneMesh& scene, const std::vector<Eigen::V
                               const std::vector<Eigen::Vector3d>& dirs);
 
 struct ScanPolygons {
-  std::vector<Eigen::Vector3f> points;           // the scan's returns (hit only)
-  std::vector<std::array<int, 3>> triangles;     // indices into points
-  std::vector<Eigen::Vector3f> centroid, normal; // per polygon; normals face the sensor
-  std::vector<int> label, instance;              // ground truth per polygon
-  std::vector<std::vector<int>> adjacency;       // polygons sharing an edge, sorted
+  std::vector<Eigen::Vector3f> points;            // the scan's returns (hit only)
+  std::vector<std::array<int, 3>> triangles;      // indices into points
+  std::vector<Eigen::Vector3f> centroid, normal;  // per polygon; normals face the sensor
+  std::vector<int> label, instance;               // ground truth per polygon
+  std::vector<std::vector<int>> adjacency;        // polygons sharing an edge, sorted
   size_t size() const { return triangles.size(); }
-  size_t edge_count() const;                     // undirected adjacency edges
+  size_t edge_count() const;  // undirected adjacency edges
 };
 
 // Joins points (l, b), (l+1, b), (l, b+1), (l+1, b+1) of adjacent scan lines

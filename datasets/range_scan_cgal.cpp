@@ -96,8 +96,9 @@ RangeScan simulate_scan(const SceneMesh& scene, const ScannerSpec& spec, std::ui
     std::normal_distribution<double> noise(0.0, spec.noise);
     const double phi = 2.0 * M_PI * l / spec.lines;
     for (int b = 0; b < spec.beams; ++b) {
-      const double theta =
-          (spec.theta_min + (spec.theta_max - spec.theta_min) * (spec.beams == 1 ? 0.5 : double(b) / (spec.beams - 1))) * deg;
+      const double theta = (spec.theta_min + (spec.theta_max - spec.theta_min) *
+                                                 (spec.beams == 1 ? 0.5 : double(b) / (spec.beams - 1))) *
+                           deg;
       const Eigen::Vector3d d(std::cos(theta) * std::cos(phi), std::cos(theta) * std::sin(phi), std::sin(theta));
       const auto [r0, tri] = caster.cast(s.origin, d);
       const double eps = noise(rng);  // drawn for every beam, hit or not

@@ -6,13 +6,13 @@
 
 namespace fb {
 
-void register_datasets2d(Registry& r);  // images2d.cpp: dataset2d: synthetic2d, opencv-doc images, graffiti pair
-void register_transforms2d(Registry& r);  // transforms2d.cpp: transform2d
-void register_edge_datasets(Registry& r);  // edges2d.cpp: edgeset2d
+void register_datasets2d(Registry& r);      // images2d.cpp: dataset2d: synthetic2d, opencv-doc images, graffiti pair
+void register_transforms2d(Registry& r);    // transforms2d.cpp: transform2d
+void register_edge_datasets(Registry& r);   // edges2d.cpp: edgeset2d
 void register_place_datasets(Registry& r);  // places.cpp: dataset-places
-void register_datasets3d(Registry& r);  // cloud3d.cpp: dataset3d
-void register_transforms3d(Registry& r);  // transforms3d.cpp: transform3d
-void register_scan_datasets(Registry& r);  // range_scan.cpp: scanset3d
+void register_datasets3d(Registry& r);      // cloud3d.cpp: dataset3d
+void register_transforms3d(Registry& r);    // transforms3d.cpp: transform3d
+void register_scan_datasets(Registry& r);   // range_scan.cpp: scanset3d
 
 void register_datasets(Registry& r) {
   register_datasets2d(r);

@@ -64,7 +64,8 @@ void add(Registry& r, const std::string& name, const std::string& doc, LevelSpec
   info.doc = doc;
   info.origin = "native";
   info.params = std::move(params);
-  info.extra["level"] = json{{"unit", level.unit}, {"min", level.min}, {"max", level.max}, {"identity", level.identity}};
+  info.extra["level"] =
+      json{{"unit", level.unit}, {"min", level.min}, {"max", level.max}, {"identity", level.identity}};
   r.add<Transform2D>(info, std::move(make));
 }
 
@@ -93,9 +94,9 @@ struct TranslationOptions {
 const ParamBinding<TranslationOptions>& translation_params() {
   using O = TranslationOptions;
   using D = O::Direction;
-  static const auto b = ParamBinding<O>().choice("direction", &O::direction,
-                                                 EnumTable<D>{{"x", D::X}, {"y", D::Y}, {"xy", D::XY}},
-                                                 "shift along x, y or both by the level");
+  static const auto b =
+      ParamBinding<O>().choice("direction", &O::direction, EnumTable<D>{{"x", D::X}, {"y", D::Y}, {"xy", D::XY}},
+                               "shift along x, y or both by the level");
   return b;
 }
 
@@ -105,8 +106,7 @@ struct IlluminationOptions {
 
 const ParamBinding<IlluminationOptions>& illumination_params() {
   using O = IlluminationOptions;
-  static const auto b =
-      ParamBinding<O>().number("offset", &O::offset, -255.0, 255.0, "b in a*I + b (gray levels)");
+  static const auto b = ParamBinding<O>().number("offset", &O::offset, -255.0, 255.0, "b in a*I + b (gray levels)");
   return b;
 }
 
@@ -150,8 +150,8 @@ cv::Matx33d viewpoint_homography(cv::Size s, double degrees, double focal_factor
   const cv::Point2d c = centre(s);
   const double f = focal_factor * s.width;
   const double t = degrees * kPi / 180.0, ct = std::cos(t), st = std::sin(t);
-  const cv::Matx33d H0 = vertical_axis ? cv::Matx33d(f * ct, 0, 0, 0, f, 0, st, 0, f)
-                                       : cv::Matx33d(f, 0, 0, 0, f * ct, 0, 0, st, f);
+  const cv::Matx33d H0 =
+      vertical_axis ? cv::Matx33d(f * ct, 0, 0, 0, f, 0, st, 0, f) : cv::Matx33d(f, 0, 0, 0, f * ct, 0, 0, st, f);
   const cv::Matx33d T(1, 0, c.x, 0, 1, c.y, 0, 0, 1), Ti(1, 0, -c.x, 0, 1, -c.y, 0, 0, 1);
   const cv::Matx33d H = T * H0 * Ti;
   return H * (1.0 / H(2, 2));

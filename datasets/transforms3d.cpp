@@ -61,7 +61,8 @@ void add(Registry& r, const std::string& name, const std::string& doc, LevelSpec
   info.doc = doc;
   info.origin = "native";
   info.params = std::move(params);
-  info.extra["level"] = json{{"unit", level.unit}, {"min", level.min}, {"max", level.max}, {"identity", level.identity}};
+  info.extra["level"] =
+      json{{"unit", level.unit}, {"min", level.min}, {"max", level.max}, {"identity", level.identity}};
   r.add<Transform3D>(info, [make](const ParamSet& p) { return std::make_unique<Lambda>(make(p)); });
 }
 
@@ -83,8 +84,8 @@ const ParamBinding<PartialViewOptions>& partial_view_params() {
 
 Eigen::Vector3f view_point(const Cloud& c, double azimuth_deg, double elevation_deg, double distance) {
   const double az = azimuth_deg * kPi / 180.0, el = elevation_deg * kPi / 180.0;
-  const Eigen::Vector3f dir(static_cast<float>(std::cos(el) * std::cos(az)), static_cast<float>(std::cos(el) * std::sin(az)),
-                            static_cast<float>(std::sin(el)));
+  const Eigen::Vector3f dir(static_cast<float>(std::cos(el) * std::cos(az)),
+                            static_cast<float>(std::cos(el) * std::sin(az)), static_cast<float>(std::sin(el)));
   return centroid(c) + dir * static_cast<float>(distance * extent(c));
 }
 
@@ -114,7 +115,9 @@ Eigen::Matrix4f random_rigid(const Cloud& c, double degrees, std::uint64_t seed)
 }
 
 void register_transforms3d(Registry& r) {
-  add(r, "rigid", "random rigid motion about the centroid (level = rotation angle; random axis; shift up to 1/10 extent, 0 at level 0)",
+  add(r, "rigid",
+      "random rigid motion about the centroid (level = rotation angle; random axis; shift up to 1/10 extent, 0 at "
+      "level 0)",
       {"degrees", 0, 180, 0}, {}, [](const ParamSet&) -> Fn {
         return [](const Cloud& c, double level, double, std::uint64_t seed) {
           TransformedCloud out;
@@ -148,7 +151,9 @@ void register_transforms3d(Registry& r) {
           return out;
         };
       });
-  add(r, "voxel", "voxel-grid downsampling, keeping in each voxel the point nearest its centroid (level = leaf in mesh resolutions)",
+  add(r, "voxel",
+      "voxel-grid downsampling, keeping in each voxel the point nearest its centroid (level = leaf in mesh "
+      "resolutions)",
       {"mesh_resolutions", 1, 20, 1}, {}, [](const ParamSet&) -> Fn {
         return [](const Cloud& c, double level, double mr, std::uint64_t) {
           const double leaf = level * mr;

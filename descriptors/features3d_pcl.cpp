@@ -109,7 +109,8 @@ Described3D finish(const pcl::PointCloud<Sig>& out, int dims, const Cloud& surfa
 template <class Estimator, class Sig>
 class PclLocal final : public Descriptor3D {
  public:
-  PclLocal(double radius_mr, int dims, const float* (*hist)(const Sig&)) : radius_mr_(radius_mr), dims_(dims), hist_(hist) {}
+  PclLocal(double radius_mr, int dims, const float* (*hist)(const Sig&))
+      : radius_mr_(radius_mr), dims_(dims), hist_(hist) {}
   Described3D describe(const Cloud& surface, const std::vector<int>& kps, double mr) const override {
     if (!surface.has_normals()) precondition_failed("3D descriptor needs normals");
     auto cloud = to_pcl(surface);
@@ -210,13 +211,15 @@ void register_pcl_features(Registry& r) {
   {
     ComponentInfo i;
     i.name = "normals.pcl";
-    i.doc = "PCA normals over a radius or k nearest neighbours (pcl::NormalEstimation), oriented away from the centroid";
+    i.doc =
+        "PCA normals over a radius or k nearest neighbours (pcl::NormalEstimation), oriented away from the centroid";
     i.origin = "pcl";
     i.params = normals_params().schema();
     i.check = [](const ParamSet& p, const std::string& path) {
       const bool radius = p.get_string("neighbourhood") == "radius";
       if (radius && p.given("k")) throw InputError(path + ".k", "'k' only applies with neighbourhood \"knn\"");
-      if (!radius && p.given("radius")) throw InputError(path + ".radius", "'radius' only applies with neighbourhood \"radius\"");
+      if (!radius && p.given("radius"))
+        throw InputError(path + ".radius", "'radius' only applies with neighbourhood \"radius\"");
     };
     r.add<Normals3D>(i, [](const ParamSet& p) {
       const NormalsOptions o = normals_params().decode(p);
@@ -233,19 +236,20 @@ void register_pcl_features(Registry& r) {
   };
   local("fpfh.pcl", "Fast Point Feature Histogram, 33 bins (pcl::FPFHEstimation)", local_params<FpfhOptions>(),
         [](double rad) {
-    return std::make_unique<PclLocal<pcl::FPFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33>, pcl::FPFHSignature33>>(
-        rad, 33, fpfh_hist);
-  });
+          return std::make_unique<PclLocal<pcl::FPFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33>,
+                                           pcl::FPFHSignature33>>(rad, 33, fpfh_hist);
+        });
   local("pfh.pcl", "Point Feature Histogram, 125 bins (pcl::PFHEstimation)", local_params<PfhOptions>(),
         [](double rad) {
-    return std::make_unique<PclLocal<pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125>, pcl::PFHSignature125>>(
-        rad, 125, pfh_hist);
-  });
-  local("shot.pcl", "Signature of Histograms of OrienTations, 352 bins (pcl::SHOTEstimation)", local_params<ShotOptions>(),
-        [](double rad) {
-    return std::make_unique<PclLocal<pcl::SHOTEstimation<pcl::PointXYZ, pcl::Normal, pcl::SHOT352>, pcl::SHOT352>>(rad, 352,
-                                                                                                                 shot_hist);
-  });
+          return std::make_unique<PclLocal<pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125>,
+                                           pcl::PFHSignature125>>(rad, 125, pfh_hist);
+        });
+  local("shot.pcl", "Signature of Histograms of OrienTations, 352 bins (pcl::SHOTEstimation)",
+        local_params<ShotOptions>(), [](double rad) {
+          return std::make_unique<
+              PclLocal<pcl::SHOTEstimation<pcl::PointXYZ, pcl::Normal, pcl::SHOT352>, pcl::SHOT352>>(rad, 352,
+                                                                                                     shot_hist);
+        });
   {
     ComponentInfo i;
     i.name = "vfh.pcl";

@@ -35,7 +35,8 @@ namespace {
 
 class Lsh final : public Descriptor3D {
  public:
-  Lsh(double side, bool side_in_mr, int bins, Eigen::Vector3d up) : side_(side), side_in_mr_(side_in_mr), d_(bins), up_(up.normalized()) {}
+  Lsh(double side, bool side_in_mr, int bins, Eigen::Vector3d up)
+      : side_(side), side_in_mr_(side_in_mr), d_(bins), up_(up.normalized()) {}
 
   Described3D describe(const Cloud& surface, const std::vector<int>& kps, double mr) const override {
     if (!surface.has_normals()) precondition_failed("lsh needs normals");
@@ -62,7 +63,8 @@ class Lsh final : public Descriptor3D {
         const Eigen::Vector3d t = surface.points[kps[k]].cast<double>();
         float* row = out.descriptors.ptr<float>(static_cast<int>(k));
         int count = 0;
-        for (const auto& [j, d2] : tree.radius(surface.points[kps[k]], static_cast<float>(half * std::sqrt(3.0) * 1.0001), false)) {
+        for (const auto& [j, d2] :
+             tree.radius(surface.points[kps[k]], static_cast<float>(half * std::sqrt(3.0) * 1.0001), false)) {
           const Eigen::Vector3d q = surface.points[j].cast<double>() - t;
           const double a = q.dot(x) + half, b = q.dot(y) + half, c = q.dot(u) + half;
           if (a < 0 || b < 0 || c < 0 || a >= s || b >= s || c >= s) continue;

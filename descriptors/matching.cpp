@@ -143,7 +143,8 @@ Knn2 knn2(const cv::Mat& query, const cv::Mat& train, DistanceType type) {
     const HammingFn h = hamming_fn();
     for (int i = 0; i < n; ++i) {
       const uint64_t* qi = qa.data() + static_cast<size_t>(i) * words;
-      for (int j = 0; j < m; ++j) take(i, j, static_cast<float>(h(qi, ta.data() + static_cast<size_t>(j) * words, words)));
+      for (int j = 0; j < m; ++j)
+        take(i, j, static_cast<float>(h(qi, ta.data() + static_cast<size_t>(j) * words, words)));
     }
   }
   return r;
@@ -192,7 +193,8 @@ void for_pairs_below(const cv::Mat& query, const cv::Mat& train, DistanceType ty
     const HammingFn h = hamming_fn();
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < m; ++j) {
-        const float v = static_cast<float>(h(qa.data() + static_cast<size_t>(i) * words, ta.data() + static_cast<size_t>(j) * words, words));
+        const float v = static_cast<float>(
+            h(qa.data() + static_cast<size_t>(i) * words, ta.data() + static_cast<size_t>(j) * words, words));
         if (v < max_dist) f(i, j, v);
       }
   }

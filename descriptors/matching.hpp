@@ -15,8 +15,8 @@
 namespace fb {
 
 struct Knn2 {
-  std::vector<int> nn1, nn2;      // index into train of the nearest and second nearest (-1 if none)
-  std::vector<float> d1, d2;      // their distances (d2 = +inf when train has one row)
+  std::vector<int> nn1, nn2;  // index into train of the nearest and second nearest (-1 if none)
+  std::vector<float> d1, d2;  // their distances (d2 = +inf when train has one row)
 };
 
 Knn2 knn2(const cv::Mat& query, const cv::Mat& train, DistanceType type);

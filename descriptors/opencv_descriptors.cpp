@@ -80,8 +80,8 @@ class OrbDescriptor final : public Descriptor2D {
     out.keypoints = kps;
     for (auto& k : out.keypoints) {
       // ORB's patch is 31 px at level 0 and scale^level larger per level.
-      const bool consistent =
-          k.octave >= 0 && k.octave < levels_ && std::fabs(std::log(k.size / (31.0 * std::pow(scale_, k.octave)))) < 0.05;
+      const bool consistent = k.octave >= 0 && k.octave < levels_ &&
+                              std::fabs(std::log(k.size / (31.0 * std::pow(scale_, k.octave)))) < 0.05;
       if (!consistent) {
         const int l = static_cast<int>(std::lround(std::log(std::max(1.0f, k.size) / 31.0) / std::log(scale_)));
         k.octave = std::min(levels_ - 1, std::max(0, l));

@@ -17,8 +17,8 @@ struct CornerSelection {
   double threshold = 0.01;  // Absolute: R > threshold; Relative: R > threshold * max(R)
   int top_n = 1000;         // TopN: the N strongest local maxima with R > 0
   bool subpixel = true;
-  int border = 3;      // pixels at the image border that never hold a corner
-  float size = 12.f;   // keypoint diameter reported for every corner (px)
+  int border = 3;     // pixels at the image border that never hold a corner
+  float size = 12.f;  // keypoint diameter reported for every corner (px)
 };
 
 // threshold_mode, threshold, top_n and subpixel, bound to CornerSelection

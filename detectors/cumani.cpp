@@ -129,7 +129,7 @@ class Cumani final : public Edge2D {
           const float a = dir * dp, b = dir * dq;
           if (!(a > 0 && b < 0) && !(a == 0 && b < 0)) continue;
           if (std::fabs(dp) > std::fabs(dq)) continue;  // the neighbour is closer to the crossing
-          const float t = a / (a - b);                   // in [0, 0.5]
+          const float t = a / (a - b);                  // in [0, 0.5]
           EdgePoint ep;
           ep.pixel = {x, y};
           ep.pt = cv::Point2f(x + t * dir * sx, y + t * dir * sy);

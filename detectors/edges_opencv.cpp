@@ -137,7 +137,9 @@ void register_edges_opencv(Registry& r) {
     i.doc = "3x3 cv::Sobel gradient of the gray image, non-maximum suppression and threshold";
     i.origin = "opencv";
     i.params = sobel_params().schema();
-    i.check = [](const ParamSet& p, const std::string& path) { check_high(p, path, "threshold", "high_threshold", true); };
+    i.check = [](const ParamSet& p, const std::string& path) {
+      check_high(p, path, "threshold", "high_threshold", true);
+    };
     r.add<Edge2D>(i, [](const ParamSet& p) {
       const SobelOptions o = sobel_params().decode(p);
       return std::make_unique<Sobel>(o.threshold, o.high_threshold);

@@ -39,7 +39,8 @@ const ParamBinding<HarrisOptions>& harris_params() {
   static const auto b =
       ParamBinding<HarrisOptions>()
           .number("sigma_d", &HarrisOptions::sigma_d, 0.3, 10.0, "derivative scale sigma_d (px)")
-          .number("sigma_i", &HarrisOptions::sigma_i, 0.5, 20.0, "integration scale sigma_i of the Gaussian window (px)")
+          .number("sigma_i", &HarrisOptions::sigma_i, 0.5, 20.0,
+                  "integration scale sigma_i of the Gaussian window (px)")
           .number("alpha", &HarrisOptions::alpha, 0.04, 0.06, "alpha in R = det(A) - alpha trace(A)^2")
           .number("region_scale", &HarrisOptions::region_scale, 0.5, 10.0,
                   "keypoint diameter = 2 * region_scale * sigma_i (px)")

@@ -24,7 +24,8 @@ const ParamBinding<HarrisOpenCvOptions>& harris_opencv_params() {
   using O = HarrisOpenCvOptions;
   static const auto b =
       ParamBinding<O>()
-          .integer("block_size", &O::block_size, 2, 31, "side of the box window (px); even sizes shift corners by 0.5 px")
+          .integer("block_size", &O::block_size, 2, 31,
+                   "side of the box window (px); even sizes shift corners by 0.5 px")
           .integer("ksize", &O::ksize, 1, 7, "Sobel aperture: 1, 3, 5 or 7")
           .number("alpha", &O::alpha, 0.04, 0.06, "k in R = det(M) - k trace(M)^2")
           .number("keypoint_size", &O::keypoint_size, 1.0, 256.0, "fixed keypoint diameter reported (px)")

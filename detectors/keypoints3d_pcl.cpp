@@ -53,7 +53,8 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(const Cloud& c) {
 class Sift3D final : public Keypoint3D {
  public:
   Sift3D(double min_scale, int octaves, int scales, double contrast, double curvature_radius)
-      : min_scale_(min_scale), octaves_(octaves), scales_(scales), contrast_(contrast), curv_radius_(curvature_radius) {}
+      : min_scale_(min_scale), octaves_(octaves), scales_(scales), contrast_(contrast), curv_radius_(curvature_radius) {
+  }
   std::vector<int> detect(const Cloud& c, double mr) const override {
     auto pc = xyz(c);
     // Curvature: PCA over a radius (the input normals carry no curvature).
@@ -148,14 +149,13 @@ struct Sift3DOptions {
 
 const ParamBinding<Sift3DOptions>& sift3d_params() {
   using O = Sift3DOptions;
-  static const auto b =
-      ParamBinding<O>()
-          .number("min_scale", &O::min_scale, 0.5, 100.0, "smallest scale (mesh resolutions)")
-          .integer("octaves", &O::octaves, 1, 10, "number of octaves")
-          .integer("scales_per_octave", &O::scales_per_octave, 1, 10, "scales per octave")
-          .number("min_contrast", &O::min_contrast, 0.0, 1.0, "minimum |DoG| of curvature")
-          .number("curvature_radius", &O::curvature_radius, 1.0, 50.0,
-                  "radius of the curvature estimate (mesh resolutions)");
+  static const auto b = ParamBinding<O>()
+                            .number("min_scale", &O::min_scale, 0.5, 100.0, "smallest scale (mesh resolutions)")
+                            .integer("octaves", &O::octaves, 1, 10, "number of octaves")
+                            .integer("scales_per_octave", &O::scales_per_octave, 1, 10, "scales per octave")
+                            .number("min_contrast", &O::min_contrast, 0.0, 1.0, "minimum |DoG| of curvature")
+                            .number("curvature_radius", &O::curvature_radius, 1.0, 50.0,
+                                    "radius of the curvature estimate (mesh resolutions)");
   return b;
 }
 
@@ -172,8 +172,7 @@ const ParamBinding<Iss3DOptions>& iss3d_params() {
   static const auto b =
       ParamBinding<O>()
           .number("salient_radius", &O::salient_radius, 1.0, 100.0, "scatter-matrix radius (mesh resolutions)")
-          .number("non_max_radius", &O::non_max_radius, 1.0, 100.0,
-                  "non-maximum suppression radius (mesh resolutions)")
+          .number("non_max_radius", &O::non_max_radius, 1.0, 100.0, "non-maximum suppression radius (mesh resolutions)")
           .number("threshold21", &O::threshold21, 0.1, 1.0, "maximum ratio lambda2 / lambda1")
           .number("threshold32", &O::threshold32, 0.1, 1.0, "maximum ratio lambda3 / lambda2")
           .integer("min_neighbors", &O::min_neighbors, 1, 1000, "minimum neighbours within the salient radius");
@@ -204,8 +203,7 @@ void register_pcl_keypoints(Registry& r) {
     i.params = sift3d_params().schema();
     r.add<Keypoint3D>(i, [](const ParamSet& p) {
       const Sift3DOptions o = sift3d_params().decode(p);
-      return std::make_unique<Sift3D>(o.min_scale, o.octaves, o.scales_per_octave, o.min_contrast,
-                                      o.curvature_radius);
+      return std::make_unique<Sift3D>(o.min_scale, o.octaves, o.scales_per_octave, o.min_contrast, o.curvature_radius);
     });
   }
   {
@@ -216,8 +214,7 @@ void register_pcl_keypoints(Registry& r) {
     i.params = iss3d_params().schema();
     r.add<Keypoint3D>(i, [](const ParamSet& p) {
       const Iss3DOptions o = iss3d_params().decode(p);
-      return std::make_unique<Iss3D>(o.salient_radius, o.non_max_radius, o.threshold21, o.threshold32,
-                                     o.min_neighbors);
+      return std::make_unique<Iss3D>(o.salient_radius, o.non_max_radius, o.threshold21, o.threshold32, o.min_neighbors);
     });
   }
   {

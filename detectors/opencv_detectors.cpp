@@ -102,15 +102,14 @@ struct FastOptions {
 const ParamBinding<FastOptions>& fast_params() {
   using O = FastOptions;
   using T = cv::FastFeatureDetector::DetectorType;
-  static const auto b =
-      ParamBinding<O>()
-          .integer("threshold", &O::threshold, 1, 255, "intensity difference threshold")
-          .flag("nonmax", &O::nonmax, "non-maximum suppression")
-          .choice("type", &O::type,
-                  EnumTable<T>{{"5_8", cv::FastFeatureDetector::TYPE_5_8},
-                               {"7_12", cv::FastFeatureDetector::TYPE_7_12},
-                               {"9_16", cv::FastFeatureDetector::TYPE_9_16}},
-                  "segment test: contiguous pixels _ circle size");
+  static const auto b = ParamBinding<O>()
+                            .integer("threshold", &O::threshold, 1, 255, "intensity difference threshold")
+                            .flag("nonmax", &O::nonmax, "non-maximum suppression")
+                            .choice("type", &O::type,
+                                    EnumTable<T>{{"5_8", cv::FastFeatureDetector::TYPE_5_8},
+                                                 {"7_12", cv::FastFeatureDetector::TYPE_7_12},
+                                                 {"9_16", cv::FastFeatureDetector::TYPE_9_16}},
+                                    "segment test: contiguous pixels _ circle size");
   return b;
 }
 

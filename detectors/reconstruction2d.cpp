@@ -192,11 +192,13 @@ Reconstruction reconstruct(const EdgeMap& e, const ReconstructionOptions& o) {
       if (!all_short || between > 2 * o.min_segment) continue;
       const ReconSegment &a = seg(ka), &b = seg(kb);
       if (std::fabs(turn(a, b)) < o.corner_deg) continue;
-      const int mid = gap == 0 ? a.last : (a.last + (b.first < a.last ? b.first + static_cast<int>(pts.size()) - 1 : b.first)) / 2 %
-                                              (static_cast<int>(pts.size()) - 1);
+      const int mid = gap == 0 ? a.last
+                               : (a.last + (b.first < a.last ? b.first + static_cast<int>(pts.size()) - 1 : b.first)) /
+                                     2 % (static_cast<int>(pts.size()) - 1);
       const cv::Point2d pa = pts[a.first], pb = pts[b.last], v0 = pts[mid];
       auto energy = [&](cv::Point2d v) {
-        return line_gradient(e.gradient, pa, v) + line_gradient(e.gradient, v, pb) + o.energy_k / (1 + cv::norm(v - v0));
+        return line_gradient(e.gradient, pa, v) + line_gradient(e.gradient, v, pb) +
+               o.energy_k / (1 + cv::norm(v - v0));
       };
       cv::Point2d v = v0;
       double ev = energy(v);

@@ -40,16 +40,16 @@
 namespace fb {
 
 struct ReconstructionOptions {
-  int min_chain = 10;         // px
-  double epsilon = 1.0;       // Douglas-Peucker tolerance (px)
-  double kappa = 0.05;        // dynamic threshold tau = min(max_tau, kappa r) (px)
-  double max_tau = 1.0;       // px
-  int min_segment = 4;        // points of each segment combined into an arc
-  double max_turn_deg = 40;   // segments turning more are never one arc
-  double min_sagitta = 0.6;   // px
-  double corner_deg = 25;     // minimum turn of a corner between straight segments
-  double energy_k = 0.5;      // K of the energy (gray levels per px)
-  int max_steps = 20;         // hill-climbing steps per step size
+  int min_chain = 10;        // px
+  double epsilon = 1.0;      // Douglas-Peucker tolerance (px)
+  double kappa = 0.05;       // dynamic threshold tau = min(max_tau, kappa r) (px)
+  double max_tau = 1.0;      // px
+  int min_segment = 4;       // points of each segment combined into an arc
+  double max_turn_deg = 40;  // segments turning more are never one arc
+  double min_sagitta = 0.6;  // px
+  double corner_deg = 25;    // minimum turn of a corner between straight segments
+  double energy_k = 0.5;     // K of the energy (gray levels per px)
+  int max_steps = 20;        // hill-climbing steps per step size
 };
 
 struct ReconSegment {

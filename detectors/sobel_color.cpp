@@ -70,7 +70,8 @@ void register_sobel_color(Registry& r) {
   i.check = [](const ParamSet& p, const std::string& path) {
     const double hi = p.get_double("high_threshold");
     if (hi != 0 && hi <= p.get_double("threshold"))
-      throw InputError(path + ".high_threshold", "high_threshold must exceed threshold (or be 0 to disable hysteresis)");
+      throw InputError(path + ".high_threshold",
+                       "high_threshold must exceed threshold (or be 0 to disable hysteresis)");
   };
   r.add<Edge2D>(i, [](const ParamSet& p) {
     const SobelColorOptions o = sobel_color_params().decode(p);

@@ -75,8 +75,11 @@ Side read_featbench(const json& j, const std::string& path) {
     s.calibration_ms = prov["calibration"]["median_ms"].get<double>();
     s.calibration_workload = str_or(prov["calibration"], "workload");
   }
-  s.info = {{"format", "featbench"}, {"suite", s.suite_name}, {"suite_hash", s.suite_hash},
-            {"git_commit", str_or(prov, "git_commit")}, {"start_time", str_or(prov, "start_time")},
+  s.info = {{"format", "featbench"},
+            {"suite", s.suite_name},
+            {"suite_hash", s.suite_hash},
+            {"git_commit", str_or(prov, "git_commit")},
+            {"start_time", str_or(prov, "start_time")},
             {"cpu_model", prov.contains("machine") ? str_or(prov["machine"], "cpu_model") : ""},
             {"calibration_ms", s.calibration_ms ? json(*s.calibration_ms) : json(nullptr)}};
   std::set<std::string> seen;
@@ -87,7 +90,9 @@ Side read_featbench(const json& j, const std::string& path) {
     if (!r.is_object()) throw InputError(path, at + ": expected an object, got " + describe_value(r));
     for (const char* k : {"task", "label", "status"})
       if (!r.contains(k) || !r[k].is_string())
-        throw InputError(path, at + "." + k + ": " + (r.contains(k) ? "expected a string, got " + describe_value(r[k]) : std::string("missing")));
+        throw InputError(path, at + "." + k + ": " +
+                                   (r.contains(k) ? "expected a string, got " + describe_value(r[k])
+                                                  : std::string("missing")));
     Case c;
     c.label = r["label"];
     c.name = str_or(r, "case_id", at);
@@ -100,13 +105,18 @@ Side read_featbench(const json& j, const std::string& path) {
     json key = {{"task", r["task"]},
                 {"label", r["label"]},
                 {"components", comps.is_null() ? json::object() : comps},
-                {"dataset", {{"name", member(ds, "name")}, {"params", member(ds, "params")}, {"item", member(ds, "item")}}},
-                {"transform", {{"name", member(tr, "name")}, {"params", member(tr, "params")},
-                               {"level", member(tr, "level")}, {"target", member(tr, "target")}}}};
+                {"dataset",
+                 {{"name", member(ds, "name")}, {"params", member(ds, "params")}, {"item", member(ds, "item")}}},
+                {"transform",
+                 {{"name", member(tr, "name")},
+                  {"params", member(tr, "params")},
+                  {"level", member(tr, "level")},
+                  {"target", member(tr, "target")}}}};
     c.key = key.dump(-1, ' ', false, json::error_handler_t::replace);
     if (!seen.insert(c.key).second) throw InputError(path, at + ": duplicate case " + describe_value(json(c.name)));
     if (r.contains("metrics")) {
-      if (!r["metrics"].is_object()) throw InputError(path, at + ".metrics: expected an object, got " + describe_value(r["metrics"]));
+      if (!r["metrics"].is_object())
+        throw InputError(path, at + ".metrics: expected an object, got " + describe_value(r["metrics"]));
       for (auto it = r["metrics"].begin(); it != r["metrics"].end(); ++it) {
         if (it->is_number()) c.metrics[it.key()] = it->get<double>();
         else if (it->is_null()) c.metrics[it.key()] = std::nullopt;
@@ -119,7 +129,8 @@ Side read_featbench(const json& j, const std::string& path) {
       for (auto it = r["null_reasons"].begin(); it != r["null_reasons"].end(); ++it)
         if (it->is_string()) c.null_reasons[it.key()] = it->get<std::string>();
     if (r.contains("timing")) {
-      if (!r["timing"].is_object()) throw InputError(path, at + ".timing: expected an object, got " + describe_value(r["timing"]));
+      if (!r["timing"].is_object())
+        throw InputError(path, at + ".timing: expected an object, got " + describe_value(r["timing"]));
       for (auto it = r["timing"].begin(); it != r["timing"].end(); ++it) {
         Timing t;
         t.wall = samples_of(member(*it, "wall_ms"));
@@ -181,7 +192,8 @@ Side read_gbench(const json& j, const std::string& path) {
   // BM_Calibration (bench/bench_calibration.cpp) runs the report's calibration
   // workload: its median time is this file's calibration for --normalize.
   for (auto it = s.cases.begin(); it != s.cases.end(); ++it)
-    if ((it->name == "BM_Calibration" || it->name.rfind("BM_Calibration/", 0) == 0) && !it->timing["time"].wall.empty()) {
+    if ((it->name == "BM_Calibration" || it->name.rfind("BM_Calibration/", 0) == 0) &&
+        !it->timing["time"].wall.empty()) {
       std::vector<double> v = it->timing["time"].wall;
       std::sort(v.begin(), v.end());
       s.calibration_ms = v[v.size() / 2];
@@ -189,7 +201,9 @@ Side read_gbench(const json& j, const std::string& path) {
       s.cases.erase(it);
       break;
     }
-  s.info = {{"format", "gbench"}, {"executable", s.suite_name}, {"date", str_or(ctx, "date")},
+  s.info = {{"format", "gbench"},
+            {"executable", s.suite_name},
+            {"date", str_or(ctx, "date")},
             {"host_name", str_or(ctx, "host_name")},
             {"calibration_ms", s.calibration_ms ? json(*s.calibration_ms) : json(nullptr)}};
   return s;
@@ -452,9 +466,9 @@ void compare_timing(const Case& b, const Case& n, const GateRules& g, double fac
     } else if (rel > thr) {
       if (!testable) {
         f.status = "warning";
-        f.note = "median " + std::string(rb) + " beyond the " + fmt(100 * thr) + "% threshold, but too few repetitions to test (" +
-                 std::to_string(xs.size()) + " vs " + std::to_string(ys.size()) + ", need " +
-                 std::to_string(g.min_repetitions) + " per side)";
+        f.note = "median " + std::string(rb) + " beyond the " + fmt(100 * thr) +
+                 "% threshold, but too few repetitions to test (" + std::to_string(xs.size()) + " vs " +
+                 std::to_string(ys.size()) + ", need " + std::to_string(g.min_repetitions) + " per side)";
       } else if (significant) {
         f.status = warn_only ? "warning" : "regressed";
         f.fails = !warn_only;
@@ -488,10 +502,12 @@ CompareResult compare_documents(const json& base, const std::string& base_path, 
   out.base_info = bs.info;
   out.new_info = ns.info;
   if (opt.normalize) {
-    if (!bs.calibration_ms) throw InputError(base_path, "--normalize: no calibration (provenance.calibration.median_ms" +
-                                                            std::string(bs.format == "gbench" ? " or BM_Calibration" : "") + ")");
-    if (!ns.calibration_ms) throw InputError(new_path, "--normalize: no calibration (provenance.calibration.median_ms" +
-                                                           std::string(ns.format == "gbench" ? " or BM_Calibration" : "") + ")");
+    if (!bs.calibration_ms)
+      throw InputError(base_path, "--normalize: no calibration (provenance.calibration.median_ms" +
+                                      std::string(bs.format == "gbench" ? " or BM_Calibration" : "") + ")");
+    if (!ns.calibration_ms)
+      throw InputError(new_path, "--normalize: no calibration (provenance.calibration.median_ms" +
+                                     std::string(ns.format == "gbench" ? " or BM_Calibration" : "") + ")");
     if (bs.calibration_workload != ns.calibration_workload)
       throw InputError(new_path, "--normalize: calibration workload '" + ns.calibration_workload + "' differs from '" +
                                      bs.calibration_workload + "' in " + base_path);
@@ -549,8 +565,9 @@ CompareResult compare_documents(const json& base, const std::string& base_path, 
     compare_timing(b, n, g, out.normalize_factor, out);
     for (const auto& [k, t] : b.timing)
       if (n.timing.count(k)) {
-        const int reps = static_cast<int>(std::min((g.clock == "cpu" ? t.cpu : t.wall).size(),
-                                                   (g.clock == "cpu" ? n.timing.at(k).cpu : n.timing.at(k).wall).size()));
+        const int reps =
+            static_cast<int>(std::min((g.clock == "cpu" ? t.cpu : t.wall).size(),
+                                      (g.clock == "cpu" ? n.timing.at(k).cpu : n.timing.at(k).wall).size()));
         if (reps < min_reps) min_reps = reps, min_key = k;
       }
   }
@@ -566,10 +583,10 @@ CompareResult compare_documents(const json& base, const std::string& base_path, 
       out.findings.push_back(f);
     }
   if (min_reps < (1 << 30) && min_reps < kUTestRecommendedRepetitions)
-    out.notes.push_back("timing '" + min_key + "' has as few as " + std::to_string(min_reps) + " repetition(s); the U test needs " +
-                        std::to_string(g.min_repetitions) + " per side to run and " +
-                        std::to_string(kUTestRecommendedRepetitions) +
-                        " to be trustworthy (Google Benchmark's advice); run with --repetitions 10 to gate the timings that repeat");
+    out.notes.push_back(
+        "timing '" + min_key + "' has as few as " + std::to_string(min_reps) + " repetition(s); the U test needs " +
+        std::to_string(g.min_repetitions) + " per side to run and " + std::to_string(kUTestRecommendedRepetitions) +
+        " to be trustworthy (Google Benchmark's advice); run with --repetitions 10 to gate the timings that repeat");
   return out;
 }
 
@@ -582,8 +599,8 @@ json CompareResult::to_json() const {
   json items = json::array();
   for (const auto& f : findings) {
     counts[f.status] = counts.value(f.status, 0) + 1;
-    json j = {{"case", f.case_name}, {"label", f.label}, {"metric", f.metric}, {"kind", f.kind},
-              {"status", f.status}, {"fails", f.fails}, {"direction", f.direction}, {"note", f.note}};
+    json j = {{"case", f.case_name}, {"label", f.label}, {"metric", f.metric},       {"kind", f.kind},
+              {"status", f.status},  {"fails", f.fails}, {"direction", f.direction}, {"note", f.note}};
     j["base"] = f.base ? json(*f.base) : json(nullptr);
     j["new"] = f.now ? json(*f.now) : json(nullptr);
     if (f.base && f.now) {
@@ -593,9 +610,14 @@ json CompareResult::to_json() const {
     if (f.p_value) j["p_value"] = *f.p_value;
     items.push_back(j);
   }
-  json out = {{"passed", passed()}, {"format", format}, {"base", {{"path", base_path}, {"info", base_info}}},
-              {"new", {{"path", new_path}, {"info", new_info}}}, {"normalize_factor", normalize_factor},
-              {"notes", notes}, {"counts", counts}, {"findings", items}};
+  json out = {{"passed", passed()},
+              {"format", format},
+              {"base", {{"path", base_path}, {"info", base_info}}},
+              {"new", {{"path", new_path}, {"info", new_info}}},
+              {"normalize_factor", normalize_factor},
+              {"notes", notes},
+              {"counts", counts},
+              {"findings", items}};
   sanitise_non_finite(out);
   return out;
 }
@@ -630,8 +652,9 @@ std::string CompareResult::to_markdown() const {
   auto side = [&](const char* what, const std::string& p, const json& info) {
     os << "- " << what << ": " << md_escape(p);
     if (format == "featbench")
-      os << " — suite '" << md_escape(string_member(info, "suite")) << "' (" << md_escape(string_member(info, "suite_hash"))
-         << "), commit " << md_escape(string_member(info, "git_commit").substr(0, 12)) << ", "
+      os << " — suite '" << md_escape(string_member(info, "suite")) << "' ("
+         << md_escape(string_member(info, "suite_hash")) << "), commit "
+         << md_escape(string_member(info, "git_commit").substr(0, 12)) << ", "
          << md_escape(string_member(info, "start_time"));
     else
       os << " — Google Benchmark, " << md_escape(string_member(info, "executable")) << ", "
@@ -640,17 +663,19 @@ std::string CompareResult::to_markdown() const {
   };
   side("base", base_path, base_info);
   side("new", new_path, new_info);
-  os << "\n" << failing << " failing the gate; " << counts["regressed"] << " regressed, " << counts["improved"]
-     << " improved, " << counts["unchanged"] << " unchanged, " << counts["changed"] << " changed (not gated), "
-     << counts["warning"] << " warnings, " << counts["missing"] << " missing in NEW, " << counts["new"]
-     << " only in NEW, " << counts["failed"] << " failed.\n";
+  os << "\n"
+     << failing << " failing the gate; " << counts["regressed"] << " regressed, " << counts["improved"] << " improved, "
+     << counts["unchanged"] << " unchanged, " << counts["changed"] << " changed (not gated), " << counts["warning"]
+     << " warnings, " << counts["missing"] << " missing in NEW, " << counts["new"] << " only in NEW, "
+     << counts["failed"] << " failed.\n";
   for (const auto& n : notes) os << "\n> **Note:** " << md_escape(n) << "\n";
   auto section = [&](const std::string& title, auto pred) {
     std::vector<const Finding*> sel;
     for (const auto& f : findings)
       if (pred(f)) sel.push_back(&f);
     if (sel.empty()) return;
-    os << "\n### " << title << " (" << sel.size() << ")\n\n| case | metric | base → new | change | note |\n| --- | --- | --- | --- | --- |\n";
+    os << "\n### " << title << " (" << sel.size()
+       << ")\n\n| case | metric | base → new | change | note |\n| --- | --- | --- | --- | --- |\n";
     const size_t limit = 200;
     for (size_t i = 0; i < sel.size() && i < limit; ++i) {
       const Finding& f = *sel[i];

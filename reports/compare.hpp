@@ -18,11 +18,11 @@ using json = nlohmann::json;
 
 // One per-metric rule of the rules file: first match wins (in file order).
 struct MetricRule {
-  std::string match;                        // glob on the metric name ("repeatability", "timing.detect_*", "n_*")
-  std::string label = "*";                  // glob on the task label (featbench) or "gbench"
-  std::optional<std::string> direction;     // "higher" | "lower" | "none" (none: not gated)
-  std::optional<double> abs, rel;           // allowed change: max(abs, rel * |base|) (timings: rel only)
-  std::optional<std::string> on_regression; // "fail" | "warn"
+  std::string match;                         // glob on the metric name ("repeatability", "timing.detect_*", "n_*")
+  std::string label = "*";                   // glob on the task label (featbench) or "gbench"
+  std::optional<std::string> direction;      // "higher" | "lower" | "none" (none: not gated)
+  std::optional<double> abs, rel;            // allowed change: max(abs, rel * |base|) (timings: rel only)
+  std::optional<std::string> on_regression;  // "fail" | "warn"
 };
 
 struct GateRules {
@@ -30,16 +30,16 @@ struct GateRules {
   // max(abs, rel * |base|) is "unchanged"; beyond it, a worse value regresses.
   double quality_abs = 1e-9;
   double quality_rel = 0.0;
-  bool quality_any_change = false;   // "fail_on": "any-change": every change fails, improvements and counts too
+  bool quality_any_change = false;  // "fail_on": "any-change": every change fails, improvements and counts too
   // Timings: regressed when the median is more than `timing_rel` slower AND the
   // samples differ (two-sided Mann–Whitney U, p < alpha).
   double timing_rel = 0.10;
   double alpha = 0.05;
-  std::string clock = "wall";        // "wall" | "cpu"
+  std::string clock = "wall";                 // "wall" | "cpu"
   std::string timing_on_regression = "fail";  // "fail" | "warn"
-  int min_repetitions = 4;           // below this per side the test is not run (warning)
-  std::string missing_case = "fail"; // case in BASE, absent from NEW: "fail" | "warn"
-  std::string failed_case = "fail";  // ok in BASE, failed in NEW: "fail" | "warn"
+  int min_repetitions = 4;                    // below this per side the test is not run (warning)
+  std::string missing_case = "fail";          // case in BASE, absent from NEW: "fail" | "warn"
+  std::string failed_case = "fail";           // ok in BASE, failed in NEW: "fail" | "warn"
   std::vector<MetricRule> metrics;
 
   // Reads and validates a rules object; throws InputError "<file>: <json path>: ...".
@@ -56,8 +56,8 @@ struct CompareOptions {
 struct Finding {
   std::string case_name;  // case_id (featbench) or run_name (gbench)
   std::string label;
-  std::string metric;     // metric name, "timing.<key>", or "" for a case-level finding
-  std::string kind;       // "quality" | "timing" | "case"
+  std::string metric;  // metric name, "timing.<key>", or "" for a case-level finding
+  std::string kind;    // "quality" | "timing" | "case"
   // "regressed" | "improved" | "unchanged" | "changed" (not gated or any-change) |
   // "warning" | "missing" (BASE only) | "new" (NEW only) | "failed"
   std::string status;

@@ -75,13 +75,15 @@ std::string html_report(const json& report, const std::string& source, const Htm
   if (!member(report, "records").is_array()) throw InputError(source, "$.records: missing or not an array");
   std::ostringstream os;
   const std::string suite = string_member(member(report, "suite"), "name");
-  os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>featbench report: "
-     << esc(suite) << "</title>\n<style>\n" << kCss << "\n</style>\n</head>\n<body>\n";
+  os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>featbench report: " << esc(suite)
+     << "</title>\n<style>\n"
+     << kCss << "\n</style>\n</head>\n<body>\n";
   const json& summary = member(report, "summary");
   auto count = [](const json& v) { return v.is_number_integer() ? v.dump() : std::string("?"); };
   const std::string cases = count(member(summary, "cases")), failed_n = count(member(summary, "failed"));
   os << "<h1>featbench report: suite '" << esc(suite) << "'</h1>\n<p>" << esc(source) << ": " << cases
-     << " cases, <span class=\"" << (failed_n != "0" ? "fb-failed" : "") << "\">" << failed_n << " failed</span>.</p>\n";
+     << " cases, <span class=\"" << (failed_n != "0" ? "fb-failed" : "") << "\">" << failed_n
+     << " failed</span>.</p>\n";
 
   // Provenance, flattened.
   os << "<h2 id=\"provenance\">Provenance</h2>\n<table class=\"fb-table fb-provenance\">\n<tbody>\n";
@@ -94,7 +96,8 @@ std::string html_report(const json& report, const std::string& source, const Htm
     }
   };
   flat("", member(report, "provenance"));
-  if (report.contains("suite")) os << "<tr><th>suite.hash</th><td>" << esc(string_member(report["suite"], "hash")) << "</td></tr>\n";
+  if (report.contains("suite"))
+    os << "<tr><th>suite.hash</th><td>" << esc(string_member(report["suite"], "hash")) << "</td></tr>\n";
   os << "</tbody>\n</table>\n";
 
   // Summary per task label: components x headline metrics (mean) and median times.
@@ -132,7 +135,8 @@ std::string html_report(const json& report, const std::string& source, const Htm
       for (const auto& k : keys) {
         t.metric = "timing." + k;
         try {
-          os << "<p>" << esc(k) << ": median wall time per call (ms)</p>\n" << render_pivot(make_pivot(report, t), "html", 3);
+          os << "<p>" << esc(k) << ": median wall time per call (ms)</p>\n"
+             << render_pivot(make_pivot(report, t), "html", 3);
         } catch (const InputError&) {
         }
       }
@@ -175,12 +179,14 @@ std::string html_report(const json& report, const std::string& source, const Htm
   os << "<h2 id=\"failed\">Failed cases</h2>\n";
   std::vector<std::pair<std::string, std::vector<std::string>>> failed;
   for (const auto& r : report["records"])
-    if (string_member(r, "status") != "ok") failed.push_back({string_member(r, "case_id"), {string_member(r, "error")}});
+    if (string_member(r, "status") != "ok")
+      failed.push_back({string_member(r, "case_id"), {string_member(r, "error")}});
   if (failed.empty()) {
     os << "<p>None: every case ran.</p>\n";
   } else {
     os << "<table class=\"fb-table fb-failed-cases\">\n<thead><tr><th>case</th><th>error</th></tr></thead>\n<tbody>\n";
-    for (const auto& [id, e] : failed) os << "<tr><th>" << esc(id) << "</th><td class=\"fb-failed\">" << esc(e[0]) << "</td></tr>\n";
+    for (const auto& [id, e] : failed)
+      os << "<tr><th>" << esc(id) << "</th><td class=\"fb-failed\">" << esc(e[0]) << "</td></tr>\n";
     os << "</tbody>\n</table>\n";
   }
   os << "</body>\n</html>\n";

@@ -13,9 +13,9 @@
 namespace fb {
 
 struct MannWhitneyResult {
-  double u1 = 0;         // U statistic of the first sample (scipy's `statistic`)
-  double p_value = 1;    // two-sided
-  bool exact = false;    // exact distribution (true) or normal approximation
+  double u1 = 0;       // U statistic of the first sample (scipy's `statistic`)
+  double p_value = 1;  // two-sided
+  bool exact = false;  // exact distribution (true) or normal approximation
 };
 
 // Throws std::invalid_argument when either sample is empty.

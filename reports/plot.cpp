@@ -93,9 +93,9 @@ std::string shell_quote(const std::string& s) {
 }  // namespace
 
 const std::vector<std::string>& plot_palette() {
-  static const std::vector<std::string> p = {"#0072b2", "#e69f00", "#009e73", "#d55e00", "#cc79a7", "#56b4e9",
-                                             "#f0e442", "#000000", "#4e79a7", "#f28e2b", "#59a14f", "#e15759",
-                                             "#b07aa1", "#9c755f"};
+  static const std::vector<std::string> p = {"#0072b2", "#e69f00", "#009e73", "#d55e00", "#cc79a7",
+                                             "#56b4e9", "#f0e442", "#000000", "#4e79a7", "#f28e2b",
+                                             "#59a14f", "#e15759", "#b07aa1", "#9c755f"};
   return p;
 }
 
@@ -172,7 +172,8 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
       const json& r = recs[i];
       if (string_member(r, "label") != tl || string_member(r, "status") != "ok" || !member(r, "curves").is_object())
         continue;
-      const std::string where = dimension_value(r, "item", labels[i]) + "--" + dimension_value(r, "transform@level", labels[i]);
+      const std::string where =
+          dimension_value(r, "item", labels[i]) + "--" + dimension_value(r, "transform@level", labels[i]);
       for (auto it = r["curves"].begin(); it != r["curves"].end(); ++it) {
         const json& c = *it;
         const std::string at = json_path_member(json_path_index("$.records", i) + ".curves", it.key());
@@ -278,10 +279,12 @@ std::string gnuplot_script(const Figure& f, bool svg, bool png) {
   plot << "\n";
   if (svg)
     os << "set terminal svg size 800,480 dynamic enhanced font 'Sans,13' background '#ffffff'\nset output "
-       << sq(f.name + ".svg") << "\n" << plot.str() << "set output\n";
+       << sq(f.name + ".svg") << "\n"
+       << plot.str() << "set output\n";
   if (png)
     os << "set terminal pngcairo size 1000,600 enhanced font 'Sans,12' background '#ffffff'\nset output "
-       << sq(f.name + ".png") << "\n" << plot.str() << "set output\n";
+       << sq(f.name + ".png") << "\n"
+       << plot.str() << "set output\n";
   return os.str();
 }
 
@@ -303,9 +306,11 @@ bool gnuplot_available(const std::string& exe) {
   return std::system(("command -v " + shell_quote(exe) + " >/dev/null 2>&1").c_str()) == 0;
 }
 
-std::vector<std::string> render_figures(const std::vector<Figure>& figs, const std::string& dir, const PlotOptions& opt) {
+std::vector<std::string> render_figures(const std::vector<Figure>& figs, const std::string& dir,
+                                        const PlotOptions& opt) {
   if (!gnuplot_available(opt.gnuplot))
-    throw InputError(opt.gnuplot, "not found: plots need gnuplot (Debian: apt-get install gnuplot-nox; scripts/setup.sh installs it)");
+    throw InputError(opt.gnuplot, "not found: plots need gnuplot (Debian: apt-get install gnuplot-nox; "
+                                  "scripts/setup.sh installs it)");
   ::mkdir(dir.c_str(), 0755);
   struct stat st;
   if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw InputError(dir, "cannot create the output folder");

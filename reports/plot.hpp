@@ -22,7 +22,7 @@ struct PlotOptions {
   std::vector<std::string> metrics;  // empty: each task's headline metrics
   std::string agg = "mean";          // over dataset items: "mean" | "median"
   bool svg = true, png = true;
-  std::string gnuplot = "gnuplot";   // executable
+  std::string gnuplot = "gnuplot";  // executable
 };
 
 struct Series {
@@ -51,7 +51,8 @@ std::string gnuplot_data(const Figure& f);
 
 // Writes <dir>/<name>.{gp,dat} and runs gnuplot in `dir`; returns the image
 // paths. Throws InputError when gnuplot is missing or fails (README: plot).
-std::vector<std::string> render_figures(const std::vector<Figure>& figs, const std::string& dir, const PlotOptions& opt);
+std::vector<std::string> render_figures(const std::vector<Figure>& figs, const std::string& dir,
+                                        const PlotOptions& opt);
 
 bool gnuplot_available(const std::string& exe = "gnuplot");
 

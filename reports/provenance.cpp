@@ -54,27 +54,34 @@ json provenance(std::uint64_t seed, int threads, int repetitions, const std::str
   else dirty = !run_command("git -C '" + src + "' status --porcelain --untracked-files=no 2>/dev/null").empty();
   char host[256] = "unknown";
   ::gethostname(host, sizeof host - 1);
-  return json{
-      {"featbench_version", featbench_version()},
-      {"git_commit", commit},
-      {"git_dirty", dirty},
-      {"build", {{"type", build_type()}, {"compiler", build_compiler()}, {"cxx_flags", build_cxx_flags()},
-                 {"configured_commit", build_git_commit()}}},
-      {"machine", {{"cpu_model", cpu_model()}, {"hardware_threads", static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN))},
-                   {"hostname", host}}},
-      {"libraries", {{"opencv", CV_VERSION}, {"pcl", PCL_VERSION_PRETTY}, {"cgal", CGAL_VERSION_STR},
-                     {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
-                                   std::to_string(EIGEN_MINOR_VERSION)},
-                     {"tbb", TBB_VERSION_STRING},
-                     {"nlohmann_json", std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
-                                           std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
-                                           std::to_string(NLOHMANN_JSON_VERSION_PATCH)}}},
-      {"threads", threads},
-      {"repetitions", repetitions},
-      {"seed", seed},
-      {"suite_hash", suite_hash},
-      {"start_time", start},
-      {"end_time", end}};
+  return json{{"featbench_version", featbench_version()},
+              {"git_commit", commit},
+              {"git_dirty", dirty},
+              {"build",
+               {{"type", build_type()},
+                {"compiler", build_compiler()},
+                {"cxx_flags", build_cxx_flags()},
+                {"configured_commit", build_git_commit()}}},
+              {"machine",
+               {{"cpu_model", cpu_model()},
+                {"hardware_threads", static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN))},
+                {"hostname", host}}},
+              {"libraries",
+               {{"opencv", CV_VERSION},
+                {"pcl", PCL_VERSION_PRETTY},
+                {"cgal", CGAL_VERSION_STR},
+                {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                              std::to_string(EIGEN_MINOR_VERSION)},
+                {"tbb", TBB_VERSION_STRING},
+                {"nlohmann_json", std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
+                                      std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
+                                      std::to_string(NLOHMANN_JSON_VERSION_PATCH)}}},
+              {"threads", threads},
+              {"repetitions", repetitions},
+              {"seed", seed},
+              {"suite_hash", suite_hash},
+              {"start_time", start},
+              {"end_time", end}};
 }
 
 }  // namespace fb

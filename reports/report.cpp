@@ -51,16 +51,21 @@ OutputPath inspect_output(const std::string& path) {
   struct stat st {};
   if (::lstat(path.c_str(), &st) == 0) {
     if (S_ISLNK(st.st_mode))
-      throw std::runtime_error(path + ": is a symbolic link; give the file it points to (featbench replaces the file, it does not write through links)");
-    if (!S_ISREG(st.st_mode)) throw std::runtime_error(path + ": exists and is not a regular file (a device, folder or pipe); refusing to replace it");
+      throw std::runtime_error(path + ": is a symbolic link; give the file it points to (featbench replaces the file, "
+                                      "it does not write through links)");
+    if (!S_ISREG(st.st_mode))
+      throw std::runtime_error(path +
+                               ": exists and is not a regular file (a device, folder or pipe); refusing to replace it");
     o.exists = true;
     o.mode = st.st_mode & 07777;
   } else if (errno != ENOENT) {
     throw std::runtime_error(path + ": cannot inspect (" + std::string(std::strerror(errno)) + ")");
   }
   struct stat ds {};
-  if (::stat(o.dir.c_str(), &ds) != 0 || !S_ISDIR(ds.st_mode)) throw std::runtime_error(path + ": folder " + o.dir + " does not exist");
-  if (::access(o.dir.c_str(), W_OK | X_OK) != 0) throw std::runtime_error(path + ": folder " + o.dir + " is not writable");
+  if (::stat(o.dir.c_str(), &ds) != 0 || !S_ISDIR(ds.st_mode))
+    throw std::runtime_error(path + ": folder " + o.dir + " does not exist");
+  if (::access(o.dir.c_str(), W_OK | X_OK) != 0)
+    throw std::runtime_error(path + ": folder " + o.dir + " is not writable");
   return o;
 }
 
@@ -135,7 +140,8 @@ void write_text_atomic(const std::string& path, const std::string& text) {
 
 json read_report(const std::string& path) {
   json j = parse_json_file(path, "report");
-  if (!j.is_object() || !j.contains("schema_version")) throw InputError(path, "not a featbench report (no schema_version)");
+  if (!j.is_object() || !j.contains("schema_version"))
+    throw InputError(path, "not a featbench report (no schema_version)");
   if (!j["schema_version"].is_number_integer() || j["schema_version"].get<long long>() != kReportSchemaVersion)
     throw InputError(path, "$.schema_version: " + describe_value(j["schema_version"]) + " is not supported (expected " +
                                std::to_string(kReportSchemaVersion) + ")");

@@ -29,7 +29,8 @@ const json kNull;
 
 bool plain_identifier(const std::string& k) {
   if (k.empty() || !(std::isalpha(static_cast<unsigned char>(k[0])) || k[0] == '_')) return false;
-  return std::all_of(k.begin(), k.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+  return std::all_of(k.begin(), k.end(),
+                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
 }
 
 // Cuts `s` to at most `n` bytes without splitting a UTF-8 sequence.
@@ -260,9 +261,11 @@ void validate_gbench(const json& doc, const std::string& file) {
       typed(b, at, "time_unit", "string", false);
       const std::string u = b["time_unit"];
       if (u != "ns" && u != "us" && u != "ms" && u != "s")
-        throw bad(at + ".time_unit", "expected one of \"ns\", \"us\", \"ms\", \"s\", got " + describe_value(b["time_unit"]));
+        throw bad(at + ".time_unit",
+                  "expected one of \"ns\", \"us\", \"ms\", \"s\", got " + describe_value(b["time_unit"]));
     }
-    const bool timed = b.value("run_type", std::string("iteration")) != "aggregate" && !b.value("error_occurred", false);
+    const bool timed =
+        b.value("run_type", std::string("iteration")) != "aggregate" && !b.value("error_occurred", false);
     for (const char* k : {"real_time", "cpu_time"}) typed(b, at, k, "number", timed);
   }
 }

@@ -57,7 +57,16 @@ std::string latex_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '&': case '%': case '$': case '#': case '_': case '{': case '}': o += '\\'; o += c; break;
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}':
+        o += '\\';
+        o += c;
+        break;
       case '~': o += "\\textasciitilde{}"; break;
       case '^': o += "\\textasciicircum{}"; break;
       case '\\': o += "\\textbackslash{}"; break;
@@ -119,7 +128,14 @@ std::string markdown_escape(const std::string& s) {
       case '&': o += "&amp;"; break;
       case '<': o += "&lt;"; break;
       case '>': o += "&gt;"; break;
-      case '|': case '[': case ']': case '`': case '\\': o += '\\'; o += c; break;
+      case '|':
+      case '[':
+      case ']':
+      case '`':
+      case '\\':
+        o += '\\';
+        o += c;
+        break;
       default: o += is_control(c) ? ' ' : c;
     }
   }
@@ -229,7 +245,8 @@ std::vector<std::string> component_labels(const json& records) {
       for (auto it = r["components"].begin(); it != r["components"].end(); ++it) {
         auto& m = seen[{it.key(), string_member(*it, "name")}];
         const json p = params_of(*it);
-        for (auto pi = p.begin(); pi != p.end(); ++pi) m[pi.key()].insert(pi->dump(-1, ' ', false, json::error_handler_t::replace));
+        for (auto pi = p.begin(); pi != p.end(); ++pi)
+          m[pi.key()].insert(pi->dump(-1, ' ', false, json::error_handler_t::replace));
       }
   std::vector<std::string> out;
   for (const auto& r : records) {
@@ -241,7 +258,9 @@ std::vector<std::string> component_labels(const json& records) {
         const json p = params_of(*it);
         for (const auto& [k, vals] : seen[{it.key(), name}])
           if (vals.size() > 1 && p.contains(k))
-            extra += (extra.empty() ? "" : ",") + k + "=" + (p[k].is_string() ? p[k].get<std::string>() : p[k].dump(-1, ' ', false, json::error_handler_t::replace));
+            extra += (extra.empty() ? "" : ",") + k + "=" +
+                     (p[k].is_string() ? p[k].get<std::string>()
+                                       : p[k].dump(-1, ' ', false, json::error_handler_t::replace));
         label += (label.empty() ? "" : " + ") + name + (extra.empty() ? "" : "[" + extra + "]");
       }
     out.push_back(label);
@@ -287,7 +306,8 @@ std::string dimension_value(const json& r, const std::string& dim, const std::st
 
 void sort_values(std::vector<std::string>& v) {
   double d;
-  const bool numeric = std::all_of(v.begin(), v.end(), [&](const std::string& s) { return s == "real" || is_number(s, &d); });
+  const bool numeric =
+      std::all_of(v.begin(), v.end(), [&](const std::string& s) { return s == "real" || is_number(s, &d); });
   if (numeric) {
     std::sort(v.begin(), v.end(), [](const std::string& a, const std::string& b) {
       double x, y;

@@ -21,14 +21,14 @@ using json = nlohmann::json;
 // "detector", "transform", "level", "transform@level", "item", "dataset",
 // "label", "task".
 struct TableOptions {
-  std::string metric;              // a metric name, or "timing.<key>" (median wall ms per call)
+  std::string metric;  // a metric name, or "timing.<key>" (median wall ms per call)
   std::string rows = "component";
   std::string cols = "transform@level";
-  std::string agg = "mean";        // "mean" | "median"
-  std::string format = "md";       // "md" | "latex" | "csv" | "html"
+  std::string agg = "mean";                                // "mean" | "median"
+  std::string format = "md";                               // "md" | "latex" | "csv" | "html"
   std::vector<std::pair<std::string, std::string>> where;  // dimension = glob; all must hold
   int precision = 3;
-  void check() const;              // throws InputError naming the option
+  void check() const;  // throws InputError naming the option
 };
 
 struct Pivot {
@@ -71,8 +71,9 @@ std::vector<std::string> headline_metrics(const json& report, const std::string&
 // Escaping of text taken from a report (labels, case ids, component and
 // metric names) for each output format. Reports are untrusted: none of these
 // lets the text add markup, a link, a table row or a formula.
-std::string html_escape(const std::string& s);      // < > & " '
-std::string markdown_escape(const std::string& s);  // HTML-escaped; | [ ] ` \ backslash-escaped; control characters -> space
-std::string csv_escape(const std::string& s);       // RFC 4180 quoting; = + - @ tab CR first -> ' prefix (not plain numbers)
+std::string html_escape(const std::string& s);  // < > & " '
+std::string markdown_escape(
+    const std::string& s);                     // HTML-escaped; | [ ] ` \ backslash-escaped; control characters -> space
+std::string csv_escape(const std::string& s);  // RFC 4180 quoting; = + - @ tab CR first -> ' prefix (not plain numbers)
 
 }  // namespace fb

@@ -13,6 +13,7 @@ packages=(
   libpcl-dev libcgal-dev libeigen3-dev
   nlohmann-json3-dev libbenchmark-dev libgtest-dev libgmock-dev libtbb-dev libcli11-dev libopenblas-dev libnanoflann-dev libmaxflow-dev libvalijson-dev
   gnuplot-nox chromium
+  clang-format-14
 )
 
 # FEATBENCH_EXTRA_PACKAGES: more packages for a special build (scripts/sanitize.sh: clang).

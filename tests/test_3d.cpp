@@ -61,9 +61,11 @@ TEST(Clouds, EstimatedNormalsAreAccurateOnSmoothShapes) {
 TEST(Clouds, NormalsTakeRadiusOrKnnNeverBoth) {
   const Registry& r = builtin_registry();
   EXPECT_THROW(r.resolve(json{{"name", "normals.pcl"}, {"params", {{"k", 10}}}}, "normals3d", "$"), InputError);
-  EXPECT_THROW(r.resolve(json{{"name", "normals.pcl"}, {"params", {{"neighbourhood", "knn"}, {"radius", 3}}}}, "normals3d", "$"),
+  EXPECT_THROW(r.resolve(json{{"name", "normals.pcl"}, {"params", {{"neighbourhood", "knn"}, {"radius", 3}}}},
+                         "normals3d", "$"),
                InputError);
-  EXPECT_NO_THROW(r.resolve(json{{"name", "normals.pcl"}, {"params", {{"neighbourhood", "knn"}, {"k", 10}}}}, "normals3d", "$"));
+  EXPECT_NO_THROW(
+      r.resolve(json{{"name", "normals.pcl"}, {"params", {{"neighbourhood", "knn"}, {"k", 10}}}}, "normals3d", "$"));
 }
 
 std::string temp(const std::string& name, const std::string& text) {
@@ -92,8 +94,8 @@ TEST(Loaders, ReadRealScansAndRejectBadFiles) {
   EXPECT_NE(message("/nonexistent/x.ply").find("/nonexistent/x.ply"), std::string::npos);
   EXPECT_NE(message(temp("garbage.ply", "this is not a ply file\n")).find("garbage.ply"), std::string::npos);
   EXPECT_NE(message(temp("x.xyz", "1 2 3\n")).find("unknown point cloud format"), std::string::npos);
-  const std::string truncated =
-      "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1 1\n";
+  const std::string truncated = "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty "
+                                "float z\nend_header\n0 0 0\n1 1 1\n";
   EXPECT_FALSE(message(temp("truncated.ply", truncated)).empty());
   // Non-finite coordinates are dropped and counted, never passed on.
   const std::string with_nan =
@@ -154,8 +156,10 @@ TEST(Lsh, InvariantToYawNotToTilt) {
   double worst_yaw = 0, mean_tilt = 0;
   for (size_t k = 0; k < kps.size(); ++k) {
     ASSERT_TRUE(a.valid[k]);
-    worst_yaw = std::max(worst_yaw, cv::norm(a.descriptors.row(static_cast<int>(k)), yaw.descriptors.row(static_cast<int>(k)), cv::NORM_INF));
-    mean_tilt += cv::norm(a.descriptors.row(static_cast<int>(k)), tilt.descriptors.row(static_cast<int>(k)), cv::NORM_L1);
+    worst_yaw = std::max(worst_yaw, cv::norm(a.descriptors.row(static_cast<int>(k)),
+                                             yaw.descriptors.row(static_cast<int>(k)), cv::NORM_INF));
+    mean_tilt +=
+        cv::norm(a.descriptors.row(static_cast<int>(k)), tilt.descriptors.row(static_cast<int>(k)), cv::NORM_L1);
   }
   mean_tilt /= kps.size();
   EXPECT_LT(worst_yaw, 1e-6);
@@ -235,15 +239,21 @@ TEST(Tasks3D, SuiteErrorsNameThePath) {
     return std::string();
   };
   EXPECT_NE(err(R"({"tasks": [{"task": "repeatability3d", "detectors": ["sift3d"], "dataset": "shapes3d",
-                   "transforms": [{"name": "rigid", "levels": [10]}]}]})").find("closest: sift3d.pcl"), std::string::npos);
+                   "transforms": [{"name": "rigid", "levels": [10]}]}]})")
+                .find("closest: sift3d.pcl"),
+            std::string::npos);
   EXPECT_NE(err(R"({"tasks": [{"task": "repeatability3d", "detectors": ["iss3d.pcl"], "dataset": "shapes3d",
-                   "transforms": [{"name": "rigid", "levels": [200]}]}]})").find("$.tasks[0].transforms[0].levels[0]"),
+                   "transforms": [{"name": "rigid", "levels": [200]}]}]})")
+                .find("$.tasks[0].transforms[0].levels[0]"),
             std::string::npos);
   EXPECT_NE(err(R"({"tasks": [{"task": "matching3d", "detectors": ["iss3d.pcl"], "descriptors": ["lsh"],
                    "dataset": {"name": "shapes3d", "params": {"shapes": "cube"}}, "transforms": [{"name": "rigid", "levels": [1]}]}]})")
-                .find("unknown shape 'cube'"), std::string::npos);
+                .find("unknown shape 'cube'"),
+            std::string::npos);
   EXPECT_NE(err(R"({"tasks": [{"task": "recognition3d", "descriptors": ["vfh.pcl"],
-                   "dataset": {"name": "shapes3d", "params": {"shapes": "box"}}}]})").find("at least two objects"), std::string::npos);
+                   "dataset": {"name": "shapes3d", "params": {"shapes": "box"}}}]})")
+                .find("at least two objects"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -82,7 +82,8 @@ std::string pcd_ascii(const std::vector<Eigen::Vector3d>& pts) {
   std::ostringstream os;
   os.precision(9);
   os << kPcdHeader << "ascii\n";
-  for (const auto& p : pts) os << static_cast<float>(p.x()) << " " << static_cast<float>(p.y()) << " " << static_cast<float>(p.z()) << "\n";
+  for (const auto& p : pts)
+    os << static_cast<float>(p.x()) << " " << static_cast<float>(p.y()) << " " << static_cast<float>(p.z()) << "\n";
   return os.str();
 }
 
@@ -148,45 +149,96 @@ std::vector<BadCloud> bad_clouds() {
       {"tiny", "tiny.ply", ply_ascii(pts, "float", 1e-30), {"mesh resolution"}},
       {"small", "small.ply", ply_ascii(pts, "double", 1e-15), {"mesh resolution", "at least 1e-15"}},
       {"huge", "huge.ply", ply_ascii(pts, "float", 1e30), {"point 1", "beyond +-1e+15"}},
-      {"beyond_float", "beyond.ply", ply_ascii(pts, "float", 1e39), {"ply:8", "property 'z' (float32): beyond float range"}},
-      {"only_x", "onlyx.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n2\n3\n",
+      {"beyond_float",
+       "beyond.ply",
+       ply_ascii(pts, "float", 1e39),
+       {"ply:8", "property 'z' (float32): beyond float range"}},
+      {"only_x",
+       "onlyx.ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n2\n3\n",
        {"no y, z property"}},
-      {"garbage_body", "garbage.ply", replaced(ply, "end_header\n", "end_header\nabc def ghi\n"),
+      {"garbage_body",
+       "garbage.ply",
+       replaced(ply, "end_header\n", "end_header\nabc def ghi\n"),
        {"ply:8", "'abc' for property 'x'", "not a number"}},
-      {"binary_garbage", "garbage2.ply", replaced(ply_ascii(pts).substr(0, ply.find("end_header\n") + 11), "ascii", "binary_little_endian") + "\x01\x02garbage",
+      {"binary_garbage",
+       "garbage2.ply",
+       replaced(ply_ascii(pts).substr(0, ply.find("end_header\n") + 11), "ascii", "binary_little_endian") +
+           "\x01\x02garbage",
        {"500 vertex elements", "cannot hold them"}},
-      {"short_line", "short.ply", replaced(ply, "end_header\n", "end_header\n1 2\n"), {"ply:8", "too few values", "'z'"}},
+      {"short_line",
+       "short.ply",
+       replaced(ply, "end_header\n", "end_header\n1 2\n"),
+       {"ply:8", "too few values", "'z'"}},
       {"long_line", "long.ply", replaced(ply, "end_header\n", "end_header\n1 2 3 4\n"), {"ply:8", "more values"}},
-      {"truncated", "truncated.ply", ply.substr(0, ply.rfind('\n', ply.size() / 2) + 1),
+      {"truncated",
+       "truncated.ply",
+       ply.substr(0, ply.rfind('\n', ply.size() / 2) + 1),
        {"truncated: the data ends after", "of the 500 vertex elements"}},
       {"cut_mid_line", "cut.ply", ply.substr(0, ply.size() / 2), {"too few values"}},
       {"trailing_data", "trailing.ply", ply + "1 2 3\n", {"ply:508", "data after the last"}},
-      {"unknown_type", "type.ply", replaced(ply, "property float y", "property quad y"), {"ply:5", "unknown property type 'quad'"}},
-      {"no_end_header", "noend.ply", replaced(ply, "end_header\n", ""), {"ply:7", "unexpected PLY header line", "(data before end_header?)"}},
-      {"partial_normals", "normals.ply", replaced(ply, "property float z\n", "property float z\nproperty float nx\n"),
+      {"unknown_type",
+       "type.ply",
+       replaced(ply, "property float y", "property quad y"),
+       {"ply:5", "unknown property type 'quad'"}},
+      {"no_end_header",
+       "noend.ply",
+       replaced(ply, "end_header\n", ""),
+       {"ply:7", "unexpected PLY header line", "(data before end_header?)"}},
+      {"partial_normals",
+       "normals.ply",
+       replaced(ply, "property float z\n", "property float z\nproperty float nx\n"),
        {"incomplete normals"}},
-      {"pcd_only_xy", "xy.pcd", "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2\n3 4\n5 6\n",
+      {"pcd_only_xy",
+       "xy.pcd",
+       "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2\n3 4\n5 "
+       "6\n",
        {"no z field"}},
-      {"pcd_no_data", "nodata.pcd", replaced(pcd, "DATA ascii\n", ""), {"pcd:11", "unexpected PCD header line", "(data before a DATA line?)"}},
-      {"pcd_no_data_at_all", "nodata2.pcd", std::string(kPcdHeader).substr(0, std::string(kPcdHeader).find("DATA ")),
+      {"pcd_no_data",
+       "nodata.pcd",
+       replaced(pcd, "DATA ascii\n", ""),
+       {"pcd:11", "unexpected PCD header line", "(data before a DATA line?)"}},
+      {"pcd_no_data_at_all",
+       "nodata2.pcd",
+       std::string(kPcdHeader).substr(0, std::string(kPcdHeader).find("DATA ")),
        {"no DATA line"}},
-      {"pcd_huge_width", "wide.pcd", replaced(replaced(bin, "WIDTH 500", "WIDTH 4000000000"), "POINTS 500", "POINTS 4000000000"),
+      {"pcd_huge_width",
+       "wide.pcd",
+       replaced(replaced(bin, "WIDTH 500", "WIDTH 4000000000"), "POINTS 500", "POINTS 4000000000"),
        {"4000000000 points", "cannot hold them"}},
-      {"pcd_negative_width", "neg.pcd", replaced(bin, "WIDTH 500", "WIDTH -5"), {"pcd:7", "WIDTH must be a non-negative integer, got '-5'"}},
-      {"pcd_huge_height", "tall.pcd", replaced(replaced(bin, "HEIGHT 1", "HEIGHT 3000000000"), "POINTS 500", "POINTS 1500000000000"),
+      {"pcd_negative_width",
+       "neg.pcd",
+       replaced(bin, "WIDTH 500", "WIDTH -5"),
+       {"pcd:7", "WIDTH must be a non-negative integer, got '-5'"}},
+      {"pcd_huge_height",
+       "tall.pcd",
+       replaced(replaced(bin, "HEIGHT 1", "HEIGHT 3000000000"), "POINTS 500", "POINTS 1500000000000"),
        {"1500000000000 points", "cannot hold them"}},
-      {"pcd_points_mismatch", "mismatch.pcd", replaced(bin, "POINTS 500", "POINTS 400"), {"pcd:10", "differs from WIDTH x HEIGHT"}},
+      {"pcd_points_mismatch",
+       "mismatch.pcd",
+       replaced(bin, "POINTS 500", "POINTS 400"),
+       {"pcd:10", "differs from WIDTH x HEIGHT"}},
       {"pcd_odd_type", "odd.pcd", replaced(bin, "TYPE F F F", "TYPE F X F"), {"pcd:5", "field 'y' has TYPE 'X'"}},
-      {"pcd_odd_size", "size3.pcd", replaced(bin, "SIZE 4 4 4", "SIZE 4 3 4"), {"pcd:5", "field 'y' has TYPE 'F' with SIZE 3"}},
-      {"pcd_garbage", "garbage.pcd", replaced(pcd, "DATA ascii\n", "DATA ascii\nzzz qqq www\n"), {"pcd:12", "'zzz' for field 'x'"}},
+      {"pcd_odd_size",
+       "size3.pcd",
+       replaced(bin, "SIZE 4 4 4", "SIZE 4 3 4"),
+       {"pcd:5", "field 'y' has TYPE 'F' with SIZE 3"}},
+      {"pcd_garbage",
+       "garbage.pcd",
+       replaced(pcd, "DATA ascii\n", "DATA ascii\nzzz qqq www\n"),
+       {"pcd:12", "'zzz' for field 'x'"}},
       {"pcd_short_binary", "short.pcd", bin.substr(0, bin.size() - 6), {"cannot hold them"}},
       {"pcd_long_binary", "long.pcd", bin + "xx", {"6002 bytes", "need 6000"}},
       {"pcd_zero_compressed", "zero.pcd", zero_compressed, {"binary_compressed data of size 0"}},
-      {"pcd_compressed_beyond_file", "cbeyond.pcd",
+      {"pcd_compressed_beyond_file",
+       "cbeyond.pcd",
        std::string(kPcdHeader) + "binary_compressed\n" + std::string("\xff\xff\x00\x00\x70\x17\x00\x00", 8) + "abc",
        {"declares 65535 bytes", "truncated"}},
-      {"pcd_compressed_corrupt", "ccorrupt.pcd",
-       std::string(kPcdHeader) + "binary_compressed\n" + std::string("\x04\x00\x00\x00\x70\x17\x00\x00", 8) + "\x1f" "abc",
+      {"pcd_compressed_corrupt",
+       "ccorrupt.pcd",
+       std::string(kPcdHeader) + "binary_compressed\n" + std::string("\x04\x00\x00\x00\x70\x17\x00\x00", 8) +
+           "\x1f"
+           "abc",
        {"LZF decoding failed"}},
       {"unknown_extension", "cloud.xyz", "1 2 3\n", {"unknown point cloud format 'xyz'"}},
   };
@@ -220,8 +272,9 @@ TEST(CloudFiles, HeaderCheckReadsCountsAndTypes) {
   EXPECT_EQ(i.format, "PCD binary_compressed");
   EXPECT_EQ(i.points, 500u);
   EXPECT_FALSE(i.has_normals);
-  EXPECT_NE(input_error([&] { check_cloud_file(temp_file("hdr-odd.pcd", replaced(pcd_ascii(pts), "TYPE F F F", "TYPE F F Q"))); })
-                .find("field 'z' has TYPE 'Q'"),
+  EXPECT_NE(input_error([&] {
+              check_cloud_file(temp_file("hdr-odd.pcd", replaced(pcd_ascii(pts), "TYPE F F F", "TYPE F F Q")));
+            }).find("field 'z' has TYPE 'Q'"),
             std::string::npos);
 }
 
@@ -237,8 +290,9 @@ TEST(CloudFiles, EveryEncodingAndTypeLoadsTheSamePoints) {
     EXPECT_EQ(dropped, 0u) << name;
     return c.points;
   };
-  std::string ply_double_le = "ply\nformat binary_little_endian 1.0\nelement vertex 500\nproperty double x\nproperty double y\n"
-                              "property double z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string ply_double_le =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 500\nproperty double x\nproperty double y\n"
+      "property double z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
   std::string ply_double_be = replaced(ply_double_le, "little", "big");
   for (const auto& p : pts)
     for (int k = 0; k < 3; ++k) {
@@ -259,15 +313,18 @@ TEST(CloudFiles, EveryEncodingAndTypeLoadsTheSamePoints) {
   EXPECT_EQ(points_of("b.pcd", std::string(kPcdHeader) + "binary\n" + float_bytes(pts)), expect);
   EXPECT_EQ(points_of("c.pcd", pcd_compressed(pts)), expect);
   // A face element truncated in a binary PLY is refused, not ignored.
-  EXPECT_NE(input_error([&] { points_of("dle-trunc.ply", ply_double_le + face.substr(0, 7)); }).find("truncated"), std::string::npos);
+  EXPECT_NE(input_error([&] { points_of("dle-trunc.ply", ply_double_le + face.substr(0, 7)); }).find("truncated"),
+            std::string::npos);
   // Integer coordinates (uchar) are exact.
-  std::string u = "ply\nformat ascii 1.0\nelement vertex 4\nproperty uchar x\nproperty uchar y\nproperty uchar z\nend_header\n"
-                  "0 0 0\n255 0 0\n0 255 0\n0 0 7\n";
+  std::string u =
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty uchar x\nproperty uchar y\nproperty uchar z\nend_header\n"
+      "0 0 0\n255 0 0\n0 255 0\n0 0 7\n";
   const auto up = points_of("u.ply", u);
   ASSERT_EQ(up.size(), 4u);
   EXPECT_EQ(up[1], Eigen::Vector3f(255, 0, 0));
   EXPECT_EQ(up[3], Eigen::Vector3f(0, 0, 7));
-  EXPECT_NE(input_error([&] { points_of("u256.ply", replaced(u, "0 0 7", "0 0 256")); }).find("out of range for uint8"), std::string::npos);
+  EXPECT_NE(input_error([&] { points_of("u256.ply", replaced(u, "0 0 7", "0 0 256")); }).find("out of range for uint8"),
+            std::string::npos);
 }
 
 // Clouds near the limits load: 3 distinct points, mesh resolutions 1.6e-13 and
@@ -285,8 +342,9 @@ TEST(CloudFiles, CloudsAtTheLimitsAreAccepted) {
     const double mr = check_cloud(c, "x");
     EXPECT_NEAR(mr / scale, mesh_resolution(load_cloud_file(temp_file("unit.ply", ply_ascii(pts)), &d)), 1e-6);
   }
-  EXPECT_NE(input_error([&] { make<CloudDataset>("opencv-doc-3d", {{"files", "viz/data/bunny.ply"}, {"max_points", 2}}); })
-                .find("$.params.max_points"),
+  EXPECT_NE(input_error([&] {
+              make<CloudDataset>("opencv-doc-3d", {{"files", "viz/data/bunny.ply"}, {"max_points", 2}});
+            }).find("$.params.max_points"),
             std::string::npos);
 }
 
@@ -339,7 +397,9 @@ TEST(ImageFiles, TruncatedOrCorruptFilesAreRefused) {
   ASSERT_FALSE(cv::imread(cut).empty());
   std::string m = input_error([&] { read_image(cut); });
   EXPECT_EQ(m.rfind(cut + ": truncated JPEG", 0), 0u) << m;
-  EXPECT_NE(input_error([&] { read_image(temp_file("cut2.jpg", jpg.substr(0, jpg.size() - 2))); }).find("truncated JPEG"),
+  EXPECT_NE(input_error([&] {
+              read_image(temp_file("cut2.jpg", jpg.substr(0, jpg.size() - 2)));
+            }).find("truncated JPEG"),
             std::string::npos);
   // Bytes after the end-of-image marker are not the image's: accepted.
   const cv::Mat whole = read_image(temp_file("tail.jpg", jpg + "trailing bytes"));
@@ -352,10 +412,14 @@ TEST(ImageFiles, TruncatedOrCorruptFilesAreRefused) {
   const std::string png = png_bytes(test_image({200, 150}));
   EXPECT_NE(input_error([&] { read_image(temp_file("cut.png", png.substr(0, png.size() / 2))); }).find("truncated PNG"),
             std::string::npos);
-  EXPECT_NE(input_error([&] { read_image(temp_file("cut2.png", png.substr(0, png.size() - 4))); }).find("truncated PNG"),
+  EXPECT_NE(input_error([&] {
+              read_image(temp_file("cut2.png", png.substr(0, png.size() - 4)));
+            }).find("truncated PNG"),
             std::string::npos);
-  EXPECT_NE(input_error([&] { read_image(temp_file("text.jpg", "hello")); }).find("cannot decode image"), std::string::npos);
-  EXPECT_NE(input_error([&] { read_image(temp_file("empty.png", "")); }).find("cannot decode image"), std::string::npos);
+  EXPECT_NE(input_error([&] { read_image(temp_file("text.jpg", "hello")); }).find("cannot decode image"),
+            std::string::npos);
+  EXPECT_NE(input_error([&] { read_image(temp_file("empty.png", "")); }).find("cannot decode image"),
+            std::string::npos);
   const ImageHeader h = check_image_file(temp_file("ok.png", png));
   EXPECT_EQ(h.format, "PNG");
   EXPECT_EQ(cv::Size(h.width, h.height), cv::Size(200, 150));
@@ -378,8 +442,9 @@ TEST(ImageFiles, ImagesBelowTheMinimumSizeAreRefusedByCheckAndLoad) {
                                          {{3, 5000}, 800, "image is 3x5000, 0x800 after max_side 800;"},
                                          {{40, 1000}, 800, "image is 40x1000, 32x800 after max_side 800"},
                                          {{100, 100}, 31, "100x100, 31x31 after max_side 31"}}) {
-    const std::string p = temp_file("small" + std::to_string(c.size.width) + "x" + std::to_string(c.size.height) + ".png",
-                                    png_bytes(test_image(c.size)));
+    const std::string p =
+        temp_file("small" + std::to_string(c.size.width) + "x" + std::to_string(c.size.height) + ".png",
+                  png_bytes(test_image(c.size)));
     const auto ds = make<ImageDataset>("opencv-doc", {{"images", p}, {"max_side", c.max_side}});
     const std::string m = input_error([&] { ds->check(); });
     if (c.expect.find("32x800") != std::string::npos) {
@@ -423,13 +488,18 @@ TEST(BadSuites, MalformedJsonIsLocatedOnce) {
 }
 
 TEST(BadSuites, NonStringNamesAreRefused) {
-  EXPECT_EQ(suite_error(replaced(kSuite, "\"name\": \"t\"", "\"name\": 5")), "s.json: $.name: expected a string, got 5");
-  EXPECT_EQ(suite_error(replaced(kSuite, "\"name\": \"t\"", "\"name\": [\"t\"]")), "s.json: $.name: expected a string, got [\"t\"]");
-  EXPECT_EQ(suite_error(replaced(kSuite, "\"name\": \"t\"", "\"description\": {}")), "s.json: $.description: expected a string, got {}");
-  EXPECT_EQ(suite_error(replaced(kSuite, "\"repeatability2d\"", "7")), "s.json: $.tasks[0].task: expected a string, got 7");
+  EXPECT_EQ(suite_error(replaced(kSuite, "\"name\": \"t\"", "\"name\": 5")),
+            "s.json: $.name: expected a string, got 5");
+  EXPECT_EQ(suite_error(replaced(kSuite, "\"name\": \"t\"", "\"name\": [\"t\"]")),
+            "s.json: $.name: expected a string, got [\"t\"]");
+  EXPECT_EQ(suite_error(replaced(kSuite, "\"name\": \"t\"", "\"description\": {}")),
+            "s.json: $.description: expected a string, got {}");
+  EXPECT_EQ(suite_error(replaced(kSuite, "\"repeatability2d\"", "7")),
+            "s.json: $.tasks[0].task: expected a string, got 7");
   EXPECT_EQ(suite_error(replaced(kSuite, "\"harris\"", "{\"name\": null}")),
             "s.json: $.tasks[0].detectors[0].name: expected a string, got null");
-  EXPECT_EQ(suite_error(replaced(kSuite, "\"synthetic2d\"", "true")), "s.json: $.tasks[0].dataset.name: expected a string, got true");
+  EXPECT_EQ(suite_error(replaced(kSuite, "\"synthetic2d\"", "true")),
+            "s.json: $.tasks[0].dataset.name: expected a string, got true");
 }
 
 TEST(BadSuites, DeepNestingIsRefusedBeforeAnythingRecurses) {
@@ -441,7 +511,8 @@ TEST(BadSuites, DeepNestingIsRefusedBeforeAnythingRecurses) {
             "s.json: line 1, column 106: JSON nested deeper than 64 levels");
   // Brackets inside strings are text, and 64 levels are allowed.
   const std::string d64 = std::string(63, '[') + std::string(63, ']');  // 64 with the suite's {
-  const std::string m = suite_error(replaced(kSuite, "\"name\": \"t\"", "\"name\": \"[[[[\\\"[[[[\", \"seed\": " + d64));
+  const std::string m =
+      suite_error(replaced(kSuite, "\"name\": \"t\"", "\"name\": \"[[[[\\\"[[[[\", \"seed\": " + d64));
   EXPECT_NE(m.find("$.seed: expected a non-negative integer"), std::string::npos) << m;
 }
 
@@ -500,8 +571,9 @@ TEST(BadSuites, WorkBeyondTheLimitsNeedsAllowLarge) {
 TEST(BadSuites, RelativeDataPathsStayUnderTheDataRoot) {
   for (const char* ds : {R"({"name": "opencv-doc", "params": {"images": "../../../../etc/passwd"}})",
                          R"({"name": "opencv-doc", "params": {"images": "graf1.png, sub/../../x.png"}})"}) {
-    const std::string suite = std::string(R"({"tasks": [{"task": "repeatability2d", "detectors": ["harris"], "dataset": )") +
-                              ds + R"(, "transforms": [{"name": "rotation", "levels": [10]}]}]})";
+    const std::string suite =
+        std::string(R"({"tasks": [{"task": "repeatability2d", "detectors": ["harris"], "dataset": )") + ds +
+        R"(, "transforms": [{"name": "rotation", "levels": [10]}]}]})";
     const std::string m = input_error([&] {
       Suite s = parse_suite(suite, "s.json", builtin_registry());
       for (auto& t : s.tasks) t.plan->check_data();
@@ -521,13 +593,18 @@ TEST(BadInputCli, ValidateAndRunRefuseBadDataFilesBeforeAnyCase) {
   const auto pts = sphere_points();
   const std::string cloud = temp_file("cli-dup.ply", ply_ascii(std::vector<Eigen::Vector3d>(20, pts[3])));
   const std::string image = temp_file("cli-cut.jpg", read_all(opencv_doc_dir() + "/data/leuvenA.jpg").substr(0, 30000));
-  const std::string s3 = temp_file("cli-3d.json", R"({"tasks": [{"task": "repeatability3d", "detectors": ["iss3d.pcl"],
-    "dataset": {"name": "opencv-doc-3d", "params": {"files": ")" + cloud + R"("}}, "transforms": [{"name": "rigid", "levels": [10]}]}]})");
-  const std::string s2 = temp_file("cli-2d.json", replaced(kSuite, R"({"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}})",
-                                                           R"({"name": "opencv-doc", "params": {"images": ")" + image + R"("}})"));
+  const std::string s3 =
+      temp_file("cli-3d.json", R"({"tasks": [{"task": "repeatability3d", "detectors": ["iss3d.pcl"],
+    "dataset": {"name": "opencv-doc-3d", "params": {"files": ")" +
+                                   cloud + R"("}}, "transforms": [{"name": "rigid", "levels": [10]}]}]})");
+  const std::string s2 =
+      temp_file("cli-2d.json",
+                replaced(kSuite, R"({"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}})",
+                         R"({"name": "opencv-doc", "params": {"images": ")" + image + R"("}})"));
   const std::string report = ::testing::TempDir() + "badinput-never.json";
-  for (const auto& [suite, file, what] : {std::tuple<std::string, std::string, std::string>{s3, cloud, "all points coincide"},
-                                          {s2, image, "truncated JPEG"}}) {
+  for (const auto& [suite, file, what] :
+       {std::tuple<std::string, std::string, std::string>{s3, cloud, "all points coincide"},
+        {s2, image, "truncated JPEG"}}) {
     std::string out;
     EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " validate " + suite, &out), 2) << out;
     EXPECT_EQ(out.rfind("featbench: error: " + file + ": ", 0), 0u) << out;

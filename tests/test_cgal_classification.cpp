@@ -23,9 +23,10 @@ namespace {
 const ScanSplit& tiny_split() {
   static const ScanSplit split = [] {
     const auto& reg = builtin_registry();
-    const auto d = reg.create<ScanDataset>(reg.resolve(
-        json{{"name", "simulated-scans"}, {"params", {{"size", "tiny"}, {"train_scenes", 1}, {"test_scenes", 2}}}},
-        "scanset3d", "$"));
+    const auto d = reg.create<ScanDataset>(
+        reg.resolve(json{{"name", "simulated-scans"},
+                         {"params", {{"size", "tiny"}, {"train_scenes", 1}, {"test_scenes", 2}}}},
+                    "scanset3d", "$"));
     return d->load(1);
   }();
   return split;
@@ -172,7 +173,7 @@ class Throwing final : public SceneClassifier {
 
 TEST(Classification3D, PeersGetRecordsOfTheirOwn) {
   const Registry reg = fbtest::builtin_plus<SceneClassifier, Throwing>("throwing", "test peer that throws",
-                                                                     json{{"role", kRoleSceneClassifier}});
+                                                                       json{{"role", kRoleSceneClassifier}});
   const char* text = R"({"name": "peers", "seed": 1, "repetitions": 1, "tasks": [{"task": "classification3d",
     "dataset": {"name": "simulated-scans", "params": {"size": "tiny", "train_scenes": 1, "test_scenes": 1}},
     "peers": [{"name": "cgal.random-forest", "params": {"trees": 10}}, "throwing"]}]})";

@@ -123,8 +123,8 @@ TEST(RangeScan, ReconstructionAdjacencyIsSymmetricAndEdgesAreShort) {
 
 TEST(RangeScan, ScenesAreDeterministicAndHoldEveryClass) {
   const auto& reg = builtin_registry();
-  const auto d = reg.create<ScanDataset>(reg.resolve(json{{"name", "simulated-scans"}, {"params", {{"size", "tiny"}}}},
-                                                     "scanset3d", "$"));
+  const auto d = reg.create<ScanDataset>(
+      reg.resolve(json{{"name", "simulated-scans"}, {"params", {{"size", "tiny"}}}}, "scanset3d", "$"));
   const ScanSplit a = d->load(5), b = d->load(5), c = d->load(6);
   ASSERT_EQ(a.train.size(), 2u);
   ASSERT_EQ(a.test.size(), 2u);
@@ -231,10 +231,10 @@ TEST_P(AlphaExpansionSolvers, WithinTheFactorTwoPottsBoundOfTheBruteForceOptimum
   }
   EXPECT_GT(strictly_better_than_init, 5);  // the smoothness term matters on these graphs
 }
-INSTANTIATE_TEST_SUITE_P(All, AlphaExpansionSolvers, ::testing::Values(Solver::Bk, Solver::Cgal, Solver::CgalRounded),
-                         [](const auto& info) {
-                           return std::string(info.param == Solver::Bk ? "Bk" : info.param == Solver::Cgal ? "Cgal" : "CgalRounded");
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    All, AlphaExpansionSolvers, ::testing::Values(Solver::Bk, Solver::Cgal, Solver::CgalRounded), [](const auto& info) {
+      return std::string(info.param == Solver::Bk ? "Bk" : info.param == Solver::Cgal ? "Cgal" : "CgalRounded");
+    });
 
 // The native loop and CGAL's run the same moves (labels in order, optimal
 // expansion moves); they can part only where a move has several minimum
@@ -344,14 +344,16 @@ TEST(Classification3D, MrfBeatsCodebookKnnAloneOnTinyScenes) {
   const double oa_knn = recs[0]["metrics"]["overall_accuracy"], oa_mrf = recs[1]["metrics"]["overall_accuracy"];
   const double miou_knn = recs[0]["metrics"]["mean_iou"], miou_mrf = recs[1]["metrics"]["mean_iou"];
   std::cout << "[tiny] OA knn " << oa_knn << " mrf " << oa_mrf << " mmm " << recs[2]["metrics"]["overall_accuracy"]
-            << " segments " << recs[2]["metrics"]["test_segments"] << " objects " << recs[2]["metrics"]["object_entries"] << "  mIoU knn " << miou_knn << " mrf " << miou_mrf
+            << " segments " << recs[2]["metrics"]["test_segments"] << " objects "
+            << recs[2]["metrics"]["object_entries"] << "  mIoU knn " << miou_knn << " mrf " << miou_mrf
             << "  test polygons " << recs[0]["metrics"]["test_polygons"] << "  energy "
             << recs[1]["metrics"]["energy_initial"] << " -> " << recs[1]["metrics"]["energy_final"] << "\n";
   for (int k = 0; k < kScanClasses; ++k) {
     const std::string c = scan_class_name(k);
-    std::cout << "  " << c << " recall " << recs[0]["metrics"]["recall." + c] << " -> " << recs[1]["metrics"]["recall." + c]
-              << " -> " << recs[2]["metrics"]["recall." + c] << "  precision " << recs[0]["metrics"]["precision." + c]
-              << " -> " << recs[1]["metrics"]["precision." + c] << " -> " << recs[2]["metrics"]["precision." + c] << "\n";
+    std::cout << "  " << c << " recall " << recs[0]["metrics"]["recall." + c] << " -> "
+              << recs[1]["metrics"]["recall." + c] << " -> " << recs[2]["metrics"]["recall." + c] << "  precision "
+              << recs[0]["metrics"]["precision." + c] << " -> " << recs[1]["metrics"]["precision." + c] << " -> "
+              << recs[2]["metrics"]["precision." + c] << "\n";
   }
   // Measured at seed 1 (tiny, 2 train + 2 test scenes, 22746 test polygons):
   // OA 0.913 (kNN) -> 0.927 (+MRF) -> 0.946 (MMM); car recall 0.006 -> 0.000
@@ -421,7 +423,8 @@ TEST(Classification3D, MetricsAgreeWithCgalEvaluation) {
     EXPECT_NEAR(m["recall." + c].get<double>(), ev.recall(labels[k]), 1e-6) << c;
     EXPECT_NEAR(m["iou." + c].get<double>(), ev.intersection_over_union(labels[k]), 1e-6) << c;
     for (int j = 0; j < 5; ++j)
-      EXPECT_EQ(rec["confusion"]["matrix"][k][j].get<double>(), static_cast<double>(ev.confusion(labels[j], labels[k])));
+      EXPECT_EQ(rec["confusion"]["matrix"][k][j].get<double>(),
+                static_cast<double>(ev.confusion(labels[j], labels[k])));
   }
   EXPECT_TRUE(m["iou.person"].is_null());
   // The pure function the record is written from (harness/metrics/classification.hpp).
@@ -446,6 +449,6 @@ TEST(Classification3D, BadInputNamesItsPath) {
   EXPECT_NE(err(head + R"("objects": "object-features"}]})").find("$.tasks[0].objects"), std::string::npos);
   EXPECT_NE(err(head + R"("classifier": "mrf.alpha-expansion"}]})").find("$.tasks[0].classifier"), std::string::npos);
   EXPECT_NE(err(head + R"("smoothers": ["knn-codebook"]}]})").find("$.tasks[0].smoothers[0]"), std::string::npos);
-  EXPECT_NE(err(head + R"("smoothers": [{"name": "mrf.alpha-expansion", "params": {"phi_l": 0.05}}]}]})")
-                .find("phi_l"), std::string::npos);
+  EXPECT_NE(err(head + R"("smoothers": [{"name": "mrf.alpha-expansion", "params": {"phi_l": 0.05}}]}]})").find("phi_l"),
+            std::string::npos);
 }

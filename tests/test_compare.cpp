@@ -96,7 +96,8 @@ CompareResult cmp(const json& a, const json& b, const GateRules& g = {}) {
 }
 
 int count(const CompareResult& r, const std::string& status) {
-  return static_cast<int>(std::count_if(r.findings.begin(), r.findings.end(), [&](const Finding& f) { return f.status == status; }));
+  return static_cast<int>(
+      std::count_if(r.findings.begin(), r.findings.end(), [&](const Finding& f) { return f.status == status; }));
 }
 
 TEST(Compare, ASeededReportAgainstItselfPasses) {
@@ -147,12 +148,15 @@ TEST(Compare, ALoweredRepeatabilityFailsNamingTheCase) {
 TEST(Compare, RulesOverrideToleranceAndDirection) {
   json n = seeded_report();
   n["records"][2]["metrics"]["repeatability"] = n["records"][2]["metrics"]["repeatability"].get<double>() - 0.01;
-  const GateRules loose = GateRules::from_json(json::parse(R"({"metrics": [{"match": "repeat*", "abs": 0.02}]})"), "r.json");
+  const GateRules loose =
+      GateRules::from_json(json::parse(R"({"metrics": [{"match": "repeat*", "abs": 0.02}]})"), "r.json");
   EXPECT_TRUE(cmp(seeded_report(), n, loose).passed());
-  const GateRules off = GateRules::from_json(json::parse(R"({"metrics": [{"match": "repeatability", "direction": "none"}]})"), "r.json");
+  const GateRules off =
+      GateRules::from_json(json::parse(R"({"metrics": [{"match": "repeatability", "direction": "none"}]})"), "r.json");
   EXPECT_TRUE(cmp(seeded_report(), n, off).passed());
   const GateRules other_label =
-      GateRules::from_json(json::parse(R"({"metrics": [{"match": "repeatability", "label": "x*", "abs": 1}]})"), "r.json");
+      GateRules::from_json(json::parse(R"({"metrics": [{"match": "repeatability", "label": "x*", "abs": 1}]})"),
+                           "r.json");
   EXPECT_FALSE(cmp(seeded_report(), n, other_label).passed());
   try {
     GateRules::from_json(json::parse(R"({"metrics": [{"match": "a", "tolerance": 1}]})"), "rules.json");
@@ -256,12 +260,23 @@ json gbench(double factor, int reps = 10) {
   for (const char* name : {"BM_Detect/harris/320", "BM_Calibration/iterations:1"})  // names as bench/ writes them
     for (int i = 0; i < reps; ++i) {
       const double t = (std::string(name).rfind("BM_Calibration", 0) == 0 ? 20.0 : 3.0 * factor) * (1.0 + 0.001 * i);
-      bs.push_back({{"name", name}, {"run_name", name}, {"run_type", "iteration"}, {"repetitions", reps},
-                    {"repetition_index", i}, {"iterations", 100}, {"real_time", t * 1e6}, {"cpu_time", t * 1e6},
+      bs.push_back({{"name", name},
+                    {"run_name", name},
+                    {"run_type", "iteration"},
+                    {"repetitions", reps},
+                    {"repetition_index", i},
+                    {"iterations", 100},
+                    {"real_time", t * 1e6},
+                    {"cpu_time", t * 1e6},
                     {"time_unit", "ns"}});
     }
-  bs.push_back({{"name", "BM_Detect/harris/320_mean"}, {"run_name", "BM_Detect/harris/320"}, {"run_type", "aggregate"},
-                {"aggregate_name", "mean"}, {"real_time", 1.0}, {"cpu_time", 1.0}, {"time_unit", "ns"}});
+  bs.push_back({{"name", "BM_Detect/harris/320_mean"},
+                {"run_name", "BM_Detect/harris/320"},
+                {"run_type", "aggregate"},
+                {"aggregate_name", "mean"},
+                {"real_time", 1.0},
+                {"cpu_time", 1.0},
+                {"time_unit", "ns"}});
   return {{"context", {{"date", "2024-01-01"}, {"executable", "featbench_bench"}}}, {"benchmarks", bs}};
 }
 

@@ -57,7 +57,8 @@ TEST(PatchDescriptors, ZnccIsInvariantToAffineIntensityAndSsdIsNot) {
   EXPECT_GT(textured, 10);
   EXPECT_LT(worst, 0.01);
   double rms = 0;
-  for (int i = 0; i < sa.descriptors.rows; ++i) rms += cv::norm(sa.descriptors.row(i), sb.descriptors.row(i), cv::NORM_L2SQR);
+  for (int i = 0; i < sa.descriptors.rows; ++i)
+    rms += cv::norm(sa.descriptors.row(i), sb.descriptors.row(i), cv::NORM_L2SQR);
   rms = std::sqrt(rms / (sa.descriptors.rows * sa.descriptors.cols));
   EXPECT_GT(rms, 20.0);  // the SSD sees the change (mean shift alone is tens of gray levels)
 }
@@ -118,7 +119,13 @@ TEST(Matching, Knn2MatchesNaiveReferenceForL2AndHamming) {
       int j1 = -1;
       for (int j = 0; j < tr.rows; ++j) {
         const float d = descriptor_distance(q, i, tr, j, t);
-        if (d < b1) { b2 = b1; b1 = d; j1 = j; } else if (d < b2) { b2 = d; }
+        if (d < b1) {
+          b2 = b1;
+          b1 = d;
+          j1 = j;
+        } else if (d < b2) {
+          b2 = d;
+        }
       }
       EXPECT_NEAR(k.d1[i], b1, 1e-3f * std::max(1.f, b1));
       EXPECT_NEAR(k.d2[i], b2, 1e-3f * std::max(1.f, b2));
@@ -141,12 +148,13 @@ json run_matching(const std::string& pairs, const std::string& transforms, const
   return run_suite(s, rs, false).report;
 }
 
-double metric(const json& report, const std::string& detector, const std::string& descriptor, const std::string& transform,
-              double level, const std::string& name) {
+double metric(const json& report, const std::string& detector, const std::string& descriptor,
+              const std::string& transform, double level, const std::string& name) {
   double sum = 0;
   int n = 0;
   for (const auto& r : report["records"]) {
-    if (r["components"]["detector"]["name"] != detector || r["components"]["descriptor"]["name"] != descriptor) continue;
+    if (r["components"]["detector"]["name"] != detector || r["components"]["descriptor"]["name"] != descriptor)
+      continue;
     if (r["transform"]["name"] != transform || r["transform"]["level"] != level) continue;
     EXPECT_EQ(r["status"], "ok") << r["error"];
     if (r["metrics"][name].is_number()) sum += r["metrics"][name].get<double>();
@@ -159,8 +167,9 @@ double metric(const json& report, const std::string& detector, const std::string
 const char* kShapes = R"({"name": "synthetic2d", "params": {"count": 2, "kind": "shapes"}})";
 
 TEST(Invariance, ZnccSurvivesIlluminationChangeWhileSsdDegrades) {
-  const json r = run_matching(R"([{"detector": "harris", "descriptor": "zncc"}, {"detector": "harris", "descriptor": "ssd"}])",
-                              R"([{"name": "illumination", "levels": [0.5, 1.0], "params": {"offset": 40}}])", kShapes);
+  const json r =
+      run_matching(R"([{"detector": "harris", "descriptor": "zncc"}, {"detector": "harris", "descriptor": "ssd"}])",
+                   R"([{"name": "illumination", "levels": [0.5, 1.0], "params": {"offset": 40}}])", kShapes);
   // Recall at ratio 0.8, gain 0.5 and offset 40 (no saturation): measured
   // ZNCC 1.00, SSD 0.22; average precision ZNCC 1.00, SSD 0.65.
   const double z = metric(r, "harris", "zncc", "illumination", 0.5, "recall");
@@ -242,10 +251,12 @@ TEST(Matching2D, SuiteErrorsNameThePath) {
     }
     return std::string();
   };
-  EXPECT_NE(err(R"({"tasks": [{"task": "matching2d", "detectors": ["harris"], "descriptors": ["sift"], "dataset": "graffiti"}]})")
-                .find("$.tasks[0].descriptors[0]"),
-            std::string::npos);
-  EXPECT_NE(err(R"({"tasks": [{"task": "matching2d", "detectors": ["harris"], "dataset": "graffiti"}]})").find("go together"),
+  EXPECT_NE(
+      err(R"({"tasks": [{"task": "matching2d", "detectors": ["harris"], "descriptors": ["sift"], "dataset": "graffiti"}]})")
+          .find("$.tasks[0].descriptors[0]"),
+      std::string::npos);
+  EXPECT_NE(err(R"({"tasks": [{"task": "matching2d", "detectors": ["harris"], "dataset": "graffiti"}]})")
+                .find("go together"),
             std::string::npos);
   EXPECT_NE(err(R"({"tasks": [{"task": "matching2d", "pairs": [{"detector": "harris"}], "dataset": "graffiti"}]})")
                 .find("$.tasks[0].pairs[0]"),

@@ -167,9 +167,10 @@ class InPlace final : public Transform2D {
 };
 
 TEST(InputGuard, AComponentThatWritesIntoItsInputFailsTheRun) {
-  const Registry reg = fbtest::builtin_plus<Transform2D, InPlace>(
-      "in-place-blur", "test transform that writes into its input",
-      json{{"level", {{"unit", "x"}, {"min", 0}, {"max", 1}, {"identity", 0}}}});
+  const Registry reg =
+      fbtest::builtin_plus<Transform2D, InPlace>("in-place-blur", "test transform that writes into its input",
+                                                 json{{"level",
+                                                       {{"unit", "x"}, {"min", 0}, {"max", 1}, {"identity", 0}}}});
   const std::string text = R"({"tasks": [{"task": "repeatability2d", "detectors": ["harris"],
     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
     "transforms": [{"name": "rotation", "levels": [10]}, {"name": "in-place-blur", "levels": [1]}]}]})";
@@ -181,12 +182,14 @@ TEST(InputGuard, AComponentThatWritesIntoItsInputFailsTheRun) {
     run_suite(s, rs, false);
     FAIL() << "the run should have been refused";
   } catch (const std::logic_error& e) {
-    EXPECT_NE(std::string(e.what()).find("transform in-place-blur wrote into its input"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("transform in-place-blur wrote into its input"), std::string::npos)
+        << e.what();
   }
   // The flag does not leak into the next run.
   Suite ok = parse_suite(R"({"tasks": [{"task": "repeatability2d", "detectors": ["harris"],
     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
-    "transforms": [{"name": "rotation", "levels": [10]}]}]})", "t.json", reg);
+    "transforms": [{"name": "rotation", "levels": [10]}]}]})",
+                         "t.json", reg);
   EXPECT_EQ(run_suite(ok, rs, false).failed, 0u);
 }
 

@@ -64,7 +64,8 @@ TEST(EdgeEval, OneToOneMatchingIsMaximum) {
   // Two detections on one true pixel: only one matches (precision 1/2).
   cv::Mat truth = cv::Mat::zeros(10, 10, CV_8U);
   truth.at<uchar>(5, 5) = 1;
-  const EdgeScore s = evaluate_edges(from_pixels(truth.size(), {{5, 5}, {5, 6}}), truth, cv::Mat(), 2.0, 1.0 / 9, false);
+  const EdgeScore s =
+      evaluate_edges(from_pixels(truth.size(), {{5, 5}, {5, 6}}), truth, cv::Mat(), 2.0, 1.0 / 9, false);
   EXPECT_DOUBLE_EQ(s.all.precision, 0.5);
   EXPECT_DOUBLE_EQ(s.all.recall, 1.0);
 }
@@ -108,7 +109,8 @@ TEST(EdgeDataset, IsoluminantColoursHaveTheBackgroundsGrayValue) {
       ++iso;
       EXPECT_EQ(gray_of(s.color), gray_of(it.background));
       EXPECT_GE(cv::norm(cv::Vec3d(s.color[0], s.color[1], s.color[2]) -
-                         cv::Vec3d(it.background[0], it.background[1], it.background[2])), 80.0);
+                         cv::Vec3d(it.background[0], it.background[1], it.background[2])),
+                80.0);
     } else {
       EXPECT_EQ(std::abs(gray_of(s.color) - gray_of(it.background)), 40);
     }
@@ -190,7 +192,8 @@ TEST(EdgeClaims, LargerSigmaGivesMoreRecallAtEqualPrecisionUnderNoise) {
     return best;
   };
   const double r1 = best_recall(1.0), r2 = best_recall(2.0);
-  std::cout << "[ measured ] cumani at noise 32, recall at precision >= 0.9: sigma 1 " << r1 << ", sigma 2 " << r2 << "\n";
+  std::cout << "[ measured ] cumani at noise 32, recall at precision >= 0.9: sigma 1 " << r1 << ", sigma 2 " << r2
+            << "\n";
   EXPECT_GT(r2, r1 + 0.2);
   EXPECT_GT(r2, 0.9);
 }
@@ -316,9 +319,11 @@ TEST(Edges2DTask, BadInputNamesThePath) {
        "$.tasks[0].detectors[0].params.high_threshold"},
       {R"({"task": "edges2d", "detectors": [{"name": "canny.opencv", "params": {"low_threshold": 9}}], )" + ds + "}",
        "high_threshold"},
-      {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + R"(, "transforms": [{"name": "rotation", "levels": [10]}]})",
+      {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds +
+           R"(, "transforms": [{"name": "rotation", "levels": [10]}]})",
        "$.tasks[0].transforms[0].name: edges2d takes photometric transforms only"},
-      {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + R"(, "transforms": [{"name": "noise", "levels": [500]}]})",
+      {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds +
+           R"(, "transforms": [{"name": "noise", "levels": [500]}]})",
        "$.tasks[0].transforms[0].levels[0]"},
       {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + R"(, "transforms": []})", "$.tasks[0].transforms"},
       {R"({"task": "edges2d", "detectors": ["cumani"], )" + ds + R"(, "options": {"tolerance": 2}})",

@@ -62,8 +62,10 @@ TEST(Homography, JacobianMatchesFiniteDifferences) {
   const cv::Point2d p(321.5, 210.25);
   const cv::Matx22d J = homography_jacobian(H, p);
   const double h = 1e-4;
-  const cv::Point2d dx = (apply_homography(H, p + cv::Point2d(h, 0)) - apply_homography(H, p - cv::Point2d(h, 0))) / (2 * h);
-  const cv::Point2d dy = (apply_homography(H, p + cv::Point2d(0, h)) - apply_homography(H, p - cv::Point2d(0, h))) / (2 * h);
+  const cv::Point2d dx =
+      (apply_homography(H, p + cv::Point2d(h, 0)) - apply_homography(H, p - cv::Point2d(h, 0))) / (2 * h);
+  const cv::Point2d dy =
+      (apply_homography(H, p + cv::Point2d(0, h)) - apply_homography(H, p - cv::Point2d(0, h))) / (2 * h);
   EXPECT_NEAR(J(0, 0), dx.x, 1e-7);
   EXPECT_NEAR(J(1, 0), dx.y, 1e-7);
   EXPECT_NEAR(J(0, 1), dy.x, 1e-7);

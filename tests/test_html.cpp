@@ -44,13 +44,14 @@ TEST(Html, SelfContainedPageWithEverySection) {
   HtmlOptions o;
   o.plots = gnuplot_available();
   const std::string page = html_report(small(), "small-report.json", o);
-  for (const char* s : {"id=\"provenance\"", "id=\"summary\"", "id=\"confusion\"", "id=\"failed\"", "synthetic failure for the test",
-                        "fnv1a64:0123456789abcdef", "harris[sigma_i=1.5]", "<style>"})
+  for (const char* s : {"id=\"provenance\"", "id=\"summary\"", "id=\"confusion\"", "id=\"failed\"",
+                        "synthetic failure for the test", "fnv1a64:0123456789abcdef", "harris[sigma_i=1.5]", "<style>"})
     EXPECT_NE(page.find(s), std::string::npos) << s;
   // No fetched resource: no src=, no link, no http(s) URL outside SVG namespace declarations.
   EXPECT_EQ(page.find("src="), std::string::npos);
   EXPECT_EQ(page.find("<link"), std::string::npos);
-  std::string stripped = std::regex_replace(page, std::regex("xmlns(:xlink)?=\"http://www\\.w3\\.org/[0-9]+/(svg|xlink)\""), "");
+  std::string stripped =
+      std::regex_replace(page, std::regex("xmlns(:xlink)?=\"http://www\\.w3\\.org/[0-9]+/(svg|xlink)\""), "");
   EXPECT_EQ(stripped.find("http://"), std::string::npos);
   EXPECT_EQ(stripped.find("https://"), std::string::npos);
   EXPECT_EQ(count_of(page, "<table"), 7u);  // provenance, 4 summary pivots, confusion, failed cases
@@ -94,12 +95,14 @@ TEST(Html, HeadlessChromiumRendersTablesAndFigures) {
   const int rc = fbtest::run_shell("timeout 120 " + exe +
                                        " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
                                        " --disable-background-networking --disable-component-update --disable-sync"
-                                       " --disable-dev-shm-usage --user-data-dir='" + dir + "/profile' --dump-dom 'file://" +
-                                       dir + "/report.html'",
+                                       " --disable-dev-shm-usage --user-data-dir='" +
+                                       dir + "/profile' --dump-dom 'file://" + dir + "/report.html'",
                                    &out);
   ASSERT_EQ(rc, 0) << out;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(out, m, std::regex("tables=([0-9]+) shown=([0-9]+) svgs=([0-9]+) shown=([0-9]+) series=([0-9]+)")))
+  ASSERT_TRUE(
+      std::regex_search(out, m,
+                        std::regex("tables=([0-9]+) shown=([0-9]+) svgs=([0-9]+) shown=([0-9]+) series=([0-9]+)")))
       << out.substr(0, 2000);
   EXPECT_EQ(m[1], "7");
   EXPECT_EQ(m[2], "7");
@@ -113,7 +116,11 @@ TEST(Html, HeadlessChromiumRendersTablesAndFigures) {
 TEST(Html, CliWritesThePage) {
   const std::string out_file = ::testing::TempDir() + "fb-cli.html";
   std::string out;
-  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " html " + std::string(FB_TEST_DATA) + "/small-report.json --no-plots --out " + out_file, &out), 0) << out;
+  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " html " + std::string(FB_TEST_DATA) +
+                                  "/small-report.json --no-plots --out " + out_file,
+                              &out),
+            0)
+      << out;
   std::ifstream in(out_file);
   std::stringstream ss;
   ss << in.rdbuf();

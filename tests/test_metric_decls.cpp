@@ -96,8 +96,8 @@ TEST(MetricDecls, EveryEmittedMetricIsDeclared) {
       const json& m = declared(task);
       for (const char* field : {"metrics", "null_reasons"})
         for (auto it = r[field].begin(); it != r[field].end(); ++it) {
-          EXPECT_TRUE(m.contains(it.key())) << task << " emits undeclared " << field << " '" << it.key() << "' ("
-                                            << r["case_id"] << ")";
+          EXPECT_TRUE(m.contains(it.key()))
+              << task << " emits undeclared " << field << " '" << it.key() << "' (" << r["case_id"] << ")";
           ++checked;
         }
     }
@@ -120,7 +120,9 @@ TEST(MatchingMetrics, MaximumMatchingBeatsTheGreedyAssignment) {
 
 TEST(MatchingMetrics, AveragePrecisionIsTheMeanPrecisionAtEachCreditedMatch) {
   // Ranking: correct (A0,B0), wrong, correct duplicate of A0 (not credited), correct (A1,B1).
-  const std::vector<Candidate> ranked = {{0.1f, 0, 0, true}, {0.2f, 2, 1, false}, {0.3f, 0, 2, true},
+  const std::vector<Candidate> ranked = {{0.1f, 0, 0, true},
+                                         {0.2f, 2, 1, false},
+                                         {0.3f, 0, 2, true},
                                          {0.4f, 1, 1, true}};
   const RankingCounts c = count_ranking(ranked, 3, 3);
   EXPECT_EQ(c.correct_at, (std::vector<int>{0, 1, 1, 2, 3}));

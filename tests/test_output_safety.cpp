@@ -165,7 +165,7 @@ TEST(OutputSafety, KillNineNeverLeavesAPartialOrDamagedReport) {
   const std::string out = d + "/r.json";
   std::string log;
   ASSERT_EQ(fbtest::run_shell(fbtest::cli() + " run " + suite + " --quiet --out " + out, &log), 0) << log;
-  std::mt19937 rng(12345);  // seeded: the same kill times each run
+  std::mt19937 rng(12345);                              // seeded: the same kill times each run
   std::uniform_int_distribution<int> delay_ms(0, 400);  // the run takes about 0.5 s
   int killed = 0;
   for (int k = 0; k < 16; ++k) {

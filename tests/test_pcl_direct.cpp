@@ -75,13 +75,13 @@ const float* fpfh_h(const pcl::FPFHSignature33& s) { return s.histogram; }
 const float* pfh_h(const pcl::PFHSignature125& s) { return s.histogram; }
 
 TEST(PclDirect, FpfhIsBitIdentical) {
-  expect_identical<pcl::FPFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33>, pcl::FPFHSignature33>("fpfh.pcl", 33,
-                                                                                                                 fpfh_h);
+  expect_identical<pcl::FPFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33>,
+                   pcl::FPFHSignature33>("fpfh.pcl", 33, fpfh_h);
 }
 
 TEST(PclDirect, PfhIsBitIdentical) {
-  expect_identical<pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125>, pcl::PFHSignature125>("pfh.pcl", 125,
-                                                                                                               pfh_h);
+  expect_identical<pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125>,
+                   pcl::PFHSignature125>("pfh.pcl", 125, pfh_h);
 }
 
 TEST(PclDirect, VfhIsBitIdentical) {

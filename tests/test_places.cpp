@@ -98,11 +98,16 @@ TEST(Places, ResultsDoNotDependOnThreads) {
 
 TEST(PlaceVotes, CleanViewsVoteForTheirPlace) {
   const Registry& reg = builtin_registry();
-  const auto ds = reg.create<PlaceDataset>(reg.resolve(
-      json{{"name", "synthetic-places"},
-           {"params", {{"places", 5}, {"test_routes", 1}, {"route_length", 30}, {"degraded_fraction", 0.0}, {"occluded_fraction", 0.0},
-                       {"boundary_frames", 0}, {"training_routes", 0}}}},
-      "dataset-places", "$"));
+  const auto ds = reg.create<PlaceDataset>(reg.resolve(json{{"name", "synthetic-places"},
+                                                            {"params",
+                                                             {{"places", 5},
+                                                              {"test_routes", 1},
+                                                              {"route_length", 30},
+                                                              {"degraded_fraction", 0.0},
+                                                              {"occluded_fraction", 0.0},
+                                                              {"boundary_frames", 0},
+                                                              {"training_routes", 0}}}},
+                                                       "dataset-places", "$"));
   const PlaceWorld w = ds->load(7);
   ASSERT_EQ(w.graph.size(), 5);
   ASSERT_EQ(w.exploration.frames.size(), 20u);
@@ -145,7 +150,8 @@ TEST(Places, BadInputNamesThePath) {
   EXPECT_NE(suite_error(suite(R"({"task": "places", "recognizers": ["hmm"], "filters": ["hmm"], )" + ds + "}"))
                 .find("$.tasks[0].recognizers[0]: hmm is a sequence filter, not a place recognizer"),
             std::string::npos);
-  EXPECT_NE(suite_error(suite(R"({"task": "places", "recognizers": ["place-votes"], "filters": ["place-votes"], )" + ds + "}"))
+  EXPECT_NE(suite_error(
+                suite(R"({"task": "places", "recognizers": ["place-votes"], "filters": ["place-votes"], )" + ds + "}"))
                 .find("$.tasks[0].filters[0]"),
             std::string::npos);
   EXPECT_NE(suite_error(suite(R"({"task": "places", "recognizers": ["place-votes"], "filters": ["hmm"]})"))
@@ -153,19 +159,34 @@ TEST(Places, BadInputNamesThePath) {
             std::string::npos);
   EXPECT_NE(suite_error(suite(R"({"task": "places", "filters": ["hmm"], )" + ds + "}")).find("missing \"recognizers\""),
             std::string::npos);
-  EXPECT_NE(suite_error(suite(R"({"task": "places", "recognizers": ["place-votes"], "filters": ["hmm"], "dataset": {"name": "synthetic-places", "params": {"dwell_min": 9, "dwell_max": 3}}})"))
-                .find("$.tasks[0].dataset.params.dwell_min"),
-            std::string::npos);
-  EXPECT_NE(suite_error(suite(R"({"task": "places", "recognizers": ["place-votes"], "filters": [{"name": "hmm", "params": {"epsilon": 0.1}}], )" + ds + "}"))
-                .find("$.tasks[0].filters[0].params.epsilon"),
-            std::string::npos);
-  EXPECT_NE(suite_error(suite(R"({"task": "places", "recognizers": [{"name": "place-votes", "params": {"ratio": 2}}], "filters": ["hmm"], )" + ds + "}"))
-                .find("$.tasks[0].recognizers[0].params.ratio"),
-            std::string::npos);
-  EXPECT_NE(suite_error(suite(R"({"task": "places", "recognizers": ["place-votes"], "filters": ["hmm"], "routes": 3, )" + ds + "}"))
+  EXPECT_NE(
+      suite_error(
+          suite(
+              R"({"task": "places", "recognizers": ["place-votes"], "filters": ["hmm"], "dataset": {"name": "synthetic-places", "params": {"dwell_min": 9, "dwell_max": 3}}})"))
+          .find("$.tasks[0].dataset.params.dwell_min"),
+      std::string::npos);
+  EXPECT_NE(
+      suite_error(
+          suite(
+              R"({"task": "places", "recognizers": ["place-votes"], "filters": [{"name": "hmm", "params": {"epsilon": 0.1}}], )" +
+              ds + "}"))
+          .find("$.tasks[0].filters[0].params.epsilon"),
+      std::string::npos);
+  EXPECT_NE(
+      suite_error(
+          suite(
+              R"({"task": "places", "recognizers": [{"name": "place-votes", "params": {"ratio": 2}}], "filters": ["hmm"], )" +
+              ds + "}"))
+          .find("$.tasks[0].recognizers[0].params.ratio"),
+      std::string::npos);
+  EXPECT_NE(suite_error(
+                suite(R"({"task": "places", "recognizers": ["place-votes"], "filters": ["hmm"], "routes": 3, )" + ds +
+                      "}"))
                 .find("$.tasks[0].routes: unknown key"),
             std::string::npos);
-  EXPECT_NE(suite_error(suite(R"({"task": "places", "recognizers": ["place-votes"], "filters": ["hmm"], "dataset": "graffiti"})"))
+  EXPECT_NE(suite_error(
+                suite(
+                    R"({"task": "places", "recognizers": ["place-votes"], "filters": ["hmm"], "dataset": "graffiti"})"))
                 .find("$.tasks[0].dataset"),
             std::string::npos);
 }

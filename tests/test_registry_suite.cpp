@@ -27,17 +27,18 @@ namespace {
 
 TEST(Registry, RegisteredNames) {
   const Registry& r = builtin_registry();
-  EXPECT_EQ(r.names("detector2d"), (std::vector<std::string>{"akaze.opencv", "brisk.opencv", "fast.opencv", "harris",
-                                                             "harris-laplace", "harris.opencv", "orb.opencv",
-                                                             "sift.opencv"}));
+  EXPECT_EQ(r.names("detector2d"),
+            (std::vector<std::string>{"akaze.opencv", "brisk.opencv", "fast.opencv", "harris", "harris-laplace",
+                                      "harris.opencv", "orb.opencv", "sift.opencv"}));
   EXPECT_EQ(r.names("descriptor2d"),
             (std::vector<std::string>{"brisk.opencv", "orb.opencv", "sift.opencv", "ssd", "zncc"}));
   EXPECT_EQ(r.names("transform2d"),
             (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
                                       "scale", "translation", "viewpoint"}));
   EXPECT_EQ(r.names("dataset2d"), (std::vector<std::string>{"graffiti", "opencv-doc", "synthetic2d"}));
-  EXPECT_EQ(r.names("task"), (std::vector<std::string>{"classification3d", "edges2d", "matching2d", "matching3d", "places",
-                                                       "recognition3d", "repeatability2d", "repeatability3d"}));
+  EXPECT_EQ(r.names("task"),
+            (std::vector<std::string>{"classification3d", "edges2d", "matching2d", "matching3d", "places",
+                                      "recognition3d", "repeatability2d", "repeatability3d"}));
   EXPECT_EQ(r.names("dataset3d"), (std::vector<std::string>{"opencv-doc-3d", "shapes3d"}));
   EXPECT_EQ(r.names("transform3d"),
             (std::vector<std::string>{"decimate", "noise3d", "outliers", "partial-view", "rigid", "voxel"}));
@@ -50,8 +51,8 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("edgeset2d"), (std::vector<std::string>{"synthetic-edges"}));
   EXPECT_EQ(r.names("dataset-places"), (std::vector<std::string>{"synthetic-places"}));
   EXPECT_EQ(r.names("classifier"), (std::vector<std::string>{"hmm", "place-votes"}));
-  EXPECT_EQ(r.names("classifier3d"), (std::vector<std::string>{"cgal.random-forest", "knn-codebook", "mrf.alpha-expansion",
-                                                               "object-features"}));
+  EXPECT_EQ(r.names("classifier3d"),
+            (std::vector<std::string>{"cgal.random-forest", "knn-codebook", "mrf.alpha-expansion", "object-features"}));
   EXPECT_EQ(r.names("scanset3d"), (std::vector<std::string>{"simulated-scans"}));
 }
 
@@ -70,10 +71,10 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
     kinds.insert(c->kind);
   }
   // The kinds the built-in registry has (tests/test_registry_suite.cpp's list of names checks the rest).
-  EXPECT_EQ(kinds, (std::set<std::string>{"classifier", "classifier3d", "dataset-places", "dataset2d", "dataset3d",
-                                          "descriptor2d", "descriptor3d", "detector2d", "detector3d", "edge2d",
-                                          "edgeset2d", "global3d", "normals3d", "scanset3d", "task", "transform2d",
-                                          "transform3d"}));
+  EXPECT_EQ(kinds,
+            (std::set<std::string>{"classifier", "classifier3d", "dataset-places", "dataset2d", "dataset3d",
+                                   "descriptor2d", "descriptor3d", "detector2d", "detector3d", "edge2d", "edgeset2d",
+                                   "global3d", "normals3d", "scanset3d", "task", "transform2d", "transform3d"}));
 }
 
 // Asking for the wrong interface of a kind is a sentence, at suite time and at build time.
@@ -147,28 +148,41 @@ INSTANTIATE_TEST_SUITE_P(
     Paths, BadSuite,
     ::testing::Values(
         BadCase{"malformed", R"({"tasks": [ {"task": "repeatability2d",, }]})", {"malformed JSON", "line 1, column"}},
-        BadCase{"unknown_detector", with("\"harris\"", "\"haris\""),
+        BadCase{"unknown_detector",
+                with("\"harris\"", "\"haris\""),
                 {"$.tasks[0].detectors[0]", "unknown detector2d 'haris'", "closest: harris"}},
-        BadCase{"unknown_param", with("\"threshold\": 30", "\"treshold\": 30"),
+        BadCase{"unknown_param",
+                with("\"threshold\": 30", "\"treshold\": 30"),
                 {"$.tasks[0].detectors[1].params.treshold", "unknown parameter", "closest: threshold"}},
-        BadCase{"wrong_type", with("\"threshold\": 30", "\"threshold\": \"30\""),
+        BadCase{"wrong_type",
+                with("\"threshold\": 30", "\"threshold\": \"30\""),
                 {"$.tasks[0].detectors[1].params.threshold", "expected int"}},
         BadCase{"fractional_int", with("\"threshold\": 30", "\"threshold\": 30.5"), {"expected int"}},
-        BadCase{"out_of_range", with("\"threshold\": 30", "\"threshold\": 300"),
+        BadCase{"out_of_range",
+                with("\"threshold\": 30", "\"threshold\": 300"),
                 {"$.tasks[0].detectors[1].params.threshold", "out of range [1, 255]"}},
-        BadCase{"level_out_of_range", with("[10, 20]", "[10, 200]"),
+        BadCase{"level_out_of_range",
+                with("[10, 20]", "[10, 200]"),
                 {"$.tasks[0].transforms[0].levels[1]", "out of range [-180, 180]"}},
-        BadCase{"unknown_transform", with("\"rotation\"", "\"rotate\""), {"$.tasks[0].transforms[0].name", "closest: rotation"}},
-        BadCase{"unknown_task", with("\"repeatability2d\"", "\"repeatability\""), {"$.tasks[0].task", "closest: repeatability2d"}},
-        BadCase{"unknown_task_key", with("\"detectors\"", "\"detector\""), {"$.tasks[0].detector", "closest: detectors"}},
+        BadCase{"unknown_transform",
+                with("\"rotation\"", "\"rotate\""),
+                {"$.tasks[0].transforms[0].name", "closest: rotation"}},
+        BadCase{"unknown_task",
+                with("\"repeatability2d\"", "\"repeatability\""),
+                {"$.tasks[0].task", "closest: repeatability2d"}},
+        BadCase{"unknown_task_key",
+                with("\"detectors\"", "\"detector\""),
+                {"$.tasks[0].detector", "closest: detectors"}},
         BadCase{"unknown_top_key", with("\"name\": \"t\"", "\"nme\": \"t\""), {"$.nme", "closest: name"}},
-        BadCase{"bad_option", with("\"detectors\"", "\"options\": {\"overlap_threshold\": 2}, \"detectors\""),
+        BadCase{"bad_option",
+                with("\"detectors\"", "\"options\": {\"overlap_threshold\": 2}, \"detectors\""),
                 {"$.tasks[0].options.overlap_threshold", "out of range"}},
         BadCase{"detector_as_transform", with("\"rotation\"", "\"harris\""), {"'harris' is a detector2d"}},
         BadCase{"no_tasks", R"({"tasks": []})", {"$.tasks", "non-empty"}},
         BadCase{"duplicate_detector", with("\"harris\",", "\"harris\", \"harris\","), {"listed twice"}},
         BadCase{"bad_seed", with("\"name\": \"t\"", "\"seed\": -4"), {"$.seed"}},
-        BadCase{"conflicting_params", with("\"harris\"", "{\"name\": \"harris\", \"params\": {\"top_n\": 5}}"),
+        BadCase{"conflicting_params",
+                with("\"harris\"", "{\"name\": \"harris\", \"params\": {\"top_n\": 5}}"),
                 {"$.tasks[0].detectors[0].params.top_n", "only applies"}}),
     [](const auto& info) { return info.param.name; });
 
@@ -190,7 +204,9 @@ TEST(Cli, ValidateExitCodes) {
   std::string out;
   EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " validate " + write_temp("good.json", kGood), &out), 0) << out;
   EXPECT_NE(out.find("4 case(s)"), std::string::npos) << out;
-  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " validate " + write_temp("bad.json", with("\"harris\"", "\"haris\"")), &out), 2);
+  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " validate " + write_temp("bad.json", with("\"harris\"", "\"haris\"")),
+                              &out),
+            2);
   EXPECT_NE(out.find("unknown detector2d 'haris'"), std::string::npos) << out;
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " validate /nonexistent/suite.json", &out), 2);
@@ -202,7 +218,8 @@ TEST(Cli, ValidateExitCodes) {
 TEST(Cli, BadSuiteWritesNoReport) {
   const std::string report = ::testing::TempDir() + "never.json";
   std::remove(report.c_str());
-  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " run " + write_temp("bad2.json", "{\"tasks\": 3}") + " --out " + report), 2);
+  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " run " + write_temp("bad2.json", "{\"tasks\": 3}") + " --out " + report),
+            2);
   std::ifstream in(report);
   EXPECT_FALSE(in.good());
 }

@@ -131,7 +131,10 @@ int brute_force_correspondences(const std::vector<cv::KeyPoint>& a, const std::v
     const Ellipse p = map_ellipse(e, H.inv());
     if (inside(e, sb) && inside(p, sa)) rb.push_back(p);
   }
-  struct P { double e; int i, j; };
+  struct P {
+    double e;
+    int i, j;
+  };
   std::vector<P> ps;
   for (size_t i = 0; i < ra.size(); ++i)
     for (size_t j = 0; j < rb.size(); ++j) {
@@ -140,11 +143,15 @@ int brute_force_correspondences(const std::vector<cv::KeyPoint>& a, const std::v
       const double err = overlap_error(scale_shape(ra[i], 30 / r), scale_shape(rb[j], 30 / r));
       if (err < 0.4) ps.push_back({err, static_cast<int>(i), static_cast<int>(j)});
     }
-  std::sort(ps.begin(), ps.end(), [](const P& x, const P& y) { return std::tie(x.e, x.i, x.j) < std::tie(y.e, y.i, y.j); });
+  std::sort(ps.begin(), ps.end(),
+            [](const P& x, const P& y) { return std::tie(x.e, x.i, x.j) < std::tie(y.e, y.i, y.j); });
   std::vector<char> ua(ra.size()), ub(rb.size());
   int n = 0;
   for (const auto& p : ps)
-    if (!ua[p.i] && !ub[p.j]) { ua[p.i] = ub[p.j] = 1; ++n; }
+    if (!ua[p.i] && !ub[p.j]) {
+      ua[p.i] = ub[p.j] = 1;
+      ++n;
+    }
   return n;
 }
 

@@ -28,7 +28,9 @@ const char* kSuite = R"({"name": "t", "seed": 5, "repetitions": 2, "tasks": [{"t
                  {"name": "viewpoint", "levels": [35]}]}]})";
 
 TEST(Report, NonFiniteValuesBecomeNull) {
-  json j = {{"a", std::numeric_limits<double>::quiet_NaN()}, {"b", {1.0, std::numeric_limits<double>::infinity()}}, {"c", 2.5}};
+  json j = {{"a", std::numeric_limits<double>::quiet_NaN()},
+            {"b", {1.0, std::numeric_limits<double>::infinity()}},
+            {"c", 2.5}};
   EXPECT_EQ(sanitise_non_finite(j), 2u);
   EXPECT_TRUE(j["a"].is_null());
   EXPECT_TRUE(j["b"][1].is_null());
@@ -58,7 +60,7 @@ TEST(Report, AtomicWriteLeavesNoTemporaryAndFailsCleanly) {
   ::mkdir(dir.c_str(), 0755);
   const std::string path = dir + "r.json";
   write_json_atomic(path, json{{"schema_version", 1}, {"x", 1}});
-  EXPECT_EQ(parse_json_file(path)["x"], 1);  // not a whole report: read_report would refuse it
+  EXPECT_EQ(parse_json_file(path)["x"], 1);                        // not a whole report: read_report would refuse it
   write_json_atomic(path, json{{"schema_version", 1}, {"x", 2}});  // replaces
   EXPECT_EQ(parse_json_file(path)["x"], 2);
   int files = 0;
@@ -86,10 +88,11 @@ TEST(Runner, ReportHasTheDocumentedFields) {
   const RunOutcome o = run_suite(s, rs, false);
   const json& j = o.report;
   EXPECT_EQ(j["schema_version"], kReportSchemaVersion);
-  for (const char* k : {"git_commit", "build", "machine", "libraries", "threads", "seed", "suite_hash", "start_time",
-                        "end_time"})
+  for (const char* k :
+       {"git_commit", "build", "machine", "libraries", "threads", "seed", "suite_hash", "start_time", "end_time"})
     EXPECT_TRUE(j["provenance"].contains(k)) << k;
-  for (const char* lib : {"opencv", "pcl", "cgal", "eigen"}) EXPECT_TRUE(j["provenance"]["libraries"].contains(lib)) << lib;
+  for (const char* lib : {"opencv", "pcl", "cgal", "eigen"})
+    EXPECT_TRUE(j["provenance"]["libraries"].contains(lib)) << lib;
   ASSERT_EQ(j["records"].size(), 3u * 2u * 3u);
   for (const auto& r : j["records"]) {
     EXPECT_EQ(r["status"], "ok") << r.dump();
@@ -219,7 +222,8 @@ class VanishingData final : public ImageDataset {
 };
 
 TEST(Runner, ADataFailureMidRunKeepsTheCasesAlreadyDone) {
-  const Registry reg = fbtest::builtin_plus<ImageDataset, VanishingData>("vanishing", "test dataset that fails when loaded");
+  const Registry reg =
+      fbtest::builtin_plus<ImageDataset, VanishingData>("vanishing", "test dataset that fails when loaded");
   const std::string text = R"({"tasks": [
     {"task": "repeatability2d", "label": "first", "detectors": ["harris"],
      "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
@@ -240,7 +244,8 @@ TEST(Runner, ADataFailureMidRunKeepsTheCasesAlreadyDone) {
       EXPECT_EQ(r["status"], "failed");
       EXPECT_EQ(r["case_id"], "broken/task-failed");
       EXPECT_EQ(r["dataset"]["name"], "vanishing");
-      EXPECT_NE(r["error"].get<std::string>().find("/data/img1.ppm: cannot read image"), std::string::npos) << r["error"];
+      EXPECT_NE(r["error"].get<std::string>().find("/data/img1.ppm: cannot read image"), std::string::npos)
+          << r["error"];
     } else {
       EXPECT_EQ(r["status"], "ok") << r["case_id"];
     }

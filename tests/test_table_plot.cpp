@@ -159,7 +159,8 @@ TEST(Plot, GnuplotDrawsOneSeriesGroupPerComponent) {
     EXPECT_EQ(png.substr(1, 3), "PNG");
   }
   std::string out;
-  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " plot " + data("small-report.json") + " --out " + dir + "2", &out), 0) << out;
+  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " plot " + data("small-report.json") + " --out " + dir + "2", &out), 0)
+      << out;
   EXPECT_NE(out.find("3 figure(s), 6 file(s)"), std::string::npos) << out;
 }
 

@@ -60,7 +60,8 @@ TEST_P(GeometricTransform, ContentFollowsTheHomography) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, GeometricTransform,
-                         ::testing::Values(GeoCase{"rotation", 30, json::object()}, GeoCase{"rotation", -75, json::object()},
+                         ::testing::Values(GeoCase{"rotation", 30, json::object()},
+                                           GeoCase{"rotation", -75, json::object()},
                                            GeoCase{"scale", 1.5, json::object()}, GeoCase{"scale", 0.8, json::object()},
                                            GeoCase{"viewpoint", 40, json::object()},
                                            GeoCase{"viewpoint", -30, {{"axis", "horizontal"}}},
@@ -95,8 +96,8 @@ TEST(Transforms, PhotometricTransformsKeepGeometry) {
   const auto sat = make("illumination")->apply(img, 3.0, 0);
   EXPECT_EQ(sat.image.at<cv::Vec3b>(10, 10)[0], 255);  // saturates
   const auto grad = make("illumination-gradient")->apply(img, 1.0, 0);
-  EXPECT_NEAR(grad.image.at<cv::Vec3b>(30, 0)[0], 50, 1);   // gain 0.5 at the left edge
-  EXPECT_NEAR(grad.image.at<cv::Vec3b>(30, 79)[0], 150, 1); // gain 1.5 at the right edge
+  EXPECT_NEAR(grad.image.at<cv::Vec3b>(30, 0)[0], 50, 1);    // gain 0.5 at the left edge
+  EXPECT_NEAR(grad.image.at<cv::Vec3b>(30, 79)[0], 150, 1);  // gain 1.5 at the right edge
   const auto blur = make("blur")->apply(img, 2.0, 0);
   EXPECT_EQ(blur.image.at<cv::Vec3b>(30, 40)[0], 100);  // flat stays flat
   const auto jpeg = make("jpeg")->apply(img, 50, 0);

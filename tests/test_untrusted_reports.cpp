@@ -93,9 +93,10 @@ bool gnuplot() { return gnuplot_available(); }
 TEST(UntrustedReports, SchemaUsesOnlyTheKeywordsTheCheckerWords) {
   // valijson implements draft 7; the messages are worded from these keywords
   // (reports/report_check.cpp: violation). A new keyword must be added there.
-  const std::set<std::string> keywords = {"$schema", "$id", "$defs", "$ref", "title", "description", "type", "const",
-                                          "enum", "required", "properties", "additionalProperties", "items",
-                                          "pattern", "minimum"};
+  const std::set<std::string> keywords = {"$schema", "$id",         "$defs",      "$ref",
+                                          "title",   "description", "type",       "const",
+                                          "enum",    "required",    "properties", "additionalProperties",
+                                          "items",   "pattern",     "minimum"};
   const json schema = json::parse(report_schema_text());
   EXPECT_EQ(schema, json::parse(slurp(std::string(FB_SOURCE_DIR) + "/reports/report.schema.json")))
       << "the embedded schema is stale: re-run cmake";
@@ -105,8 +106,7 @@ TEST(UntrustedReports, SchemaUsesOnlyTheKeywordsTheCheckerWords) {
       EXPECT_TRUE(keywords.count(it.key())) << at << ": keyword " << it.key();
       if (it.key() == "properties" || it.key() == "$defs")
         for (auto p = it->begin(); p != it->end(); ++p) walk(*p, at + "/" + it.key() + "/" + p.key());
-      else if (it.key() == "items" || it.key() == "additionalProperties")
-        walk(*it, at + "/" + it.key());
+      else if (it.key() == "items" || it.key() == "additionalProperties") walk(*it, at + "/" + it.key());
     }
   };
   walk(schema, "#");
@@ -226,7 +226,8 @@ TEST(UntrustedReports, EveryCommandRefusesAMistypedRecordWithExitTwo) {
     const std::string path = write_report(dir + "/r" + std::to_string(k++) + ".json", j);
     const std::string want = "featbench: error: " + path + ": " + c.message + "\n";
     for (const std::string& cmd :
-         {"table " + path, "table --confusion " + path, "plot " + path + " --out " + dir + "/fig", "html " + path + " --out " + dir + "/r.html",
+         {"table " + path, "table --confusion " + path, "plot " + path + " --out " + dir + "/fig",
+          "html " + path + " --out " + dir + "/r.html",
           k % 2 ? "compare " + good + " " + path : "compare " + path + " " + good}) {
       std::string out;
       EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " " + cmd, &out), 2) << cmd << "\n" << out;
@@ -249,9 +250,11 @@ TEST(UntrustedReports, OptionalKeysAreReadSafely) {
   std::string out;
   EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " table " + path, &out), 0) << out;
   EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " table --confusion " + path, &out), 0) << out;
-  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " html --no-plots " + path + " --out " + dir + "/r.html", &out), 0) << out;
+  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " html --no-plots " + path + " --out " + dir + "/r.html", &out), 0)
+      << out;
   EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " compare " + path + " " + path, &out), 0) << out;
-  if (gnuplot()) EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " plot " + path + " --out " + dir + "/fig", &out), 0) << out;
+  if (gnuplot())
+    EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " plot " + path + " --out " + dir + "/fig", &out), 0) << out;
 }
 
 json gbench_doc() {
@@ -267,7 +270,8 @@ TEST(UntrustedReports, GoogleBenchmarkFilesAreCheckedToo) {
   std::string out;
   EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " compare " + good + " " + good, &out), 0) << out;
   const std::vector<BadCase> cases = {
-      {[](json& j) { j["benchmarks"][0]["real_time"] = "x"; }, R"($.benchmarks[0].real_time: expected a number, got "x")"},
+      {[](json& j) { j["benchmarks"][0]["real_time"] = "x"; },
+       R"($.benchmarks[0].real_time: expected a number, got "x")"},
       {[](json& j) { j["benchmarks"][0].erase("cpu_time"); }, R"($.benchmarks[0]: missing required key "cpu_time")"},
       {[](json& j) { j["benchmarks"][0]["error_occurred"] = "yes"; },
        R"($.benchmarks[0].error_occurred: expected true or false, got "yes")"},
@@ -338,7 +342,8 @@ json with_payloads(const std::function<std::string(const std::string&)>& p) {
       json c = r["curves"]["recall_vs_1-precision"];
       c["x_label"] = xlabel;
       r["curves"] = {{curve, c}};
-      r["components"]["descriptor"]["name"] = p("descriptor") + r["components"]["descriptor"]["name"].get<std::string>();
+      r["components"]["descriptor"]["name"] =
+          p("descriptor") + r["components"]["descriptor"]["name"].get<std::string>();
     }
     if (r.contains("confusion")) {
       r["case_id"] = p("confusion-case");
@@ -378,9 +383,15 @@ TEST(UntrustedReports, PlotRunsNoCommandFromReportText) {
   const std::string marker = dir + "/MARK";
   const json j = with_payloads([&](const std::string& w) { return gnuplot_payload(marker, w); });
   const std::string path = write_json(dir + "/r.json", j);
-  ASSERT_EQ(fbtest::run_shell("cd '" + dir + "' && " + fbtest::cli() + " plot " + path + " --out " + dir + "/fig", &out), 0) << out;
+  ASSERT_EQ(fbtest::run_shell("cd '" + dir + "' && " + fbtest::cli() + " plot " + path + " --out " + dir + "/fig",
+                              &out),
+            0)
+      << out;
   EXPECT_NE(out.find("3 figure(s), 6 file(s)"), std::string::npos) << out;
-  ASSERT_EQ(fbtest::run_shell("cd '" + dir + "' && " + fbtest::cli() + " html " + path + " --out " + dir + "/r.html", &out), 0) << out;
+  ASSERT_EQ(fbtest::run_shell("cd '" + dir + "' && " + fbtest::cli() + " html " + path + " --out " + dir + "/r.html",
+                              &out),
+            0)
+      << out;
   // Nothing ran: no marker anywhere, and only the report, the figures and the page exist.
   EXPECT_EQ(list_dir(dir), (std::vector<std::string>{"fig", "r.html", "r.json"}));
   const auto figs = list_dir(dir + "/fig");
@@ -405,7 +416,8 @@ TEST(UntrustedReports, FigureFilesStayInTheOutputFolder) {
   json j = small();
   // Stems from labels: "../", "/" and ".." in every position, a leading "-" and
   // ".", one far over NAME_MAX, and two labels that sanitise to the same stem.
-  const std::vector<std::string> labels = {"../../escape", "/tmp/abs/..", "-e", ".hidden", std::string(600, 'L'), "a/b", "a_b"};
+  const std::vector<std::string> labels = {"../../escape",        "/tmp/abs/..", "-e", ".hidden",
+                                           std::string(600, 'L'), "a/b",         "a_b"};
   json recs = json::array();
   for (size_t k = 0; k < labels.size(); ++k)
     for (size_t i = 0; i < 12; ++i) {  // the syn records
@@ -434,8 +446,8 @@ TEST(UntrustedReports, FigureFilesStayInTheOutputFolder) {
   }
   EXPECT_EQ(figs.size(), labels.size() * 2);  // repeatability vs viewpoint, time vs input size
   std::string out;
-  ASSERT_EQ(fbtest::run_shell("mkdir -p '" + dir + "/a/b' && cd '" + dir + "/a/b' && " + fbtest::cli() + " plot " + path +
-                                  " --out out",
+  ASSERT_EQ(fbtest::run_shell("mkdir -p '" + dir + "/a/b' && cd '" + dir + "/a/b' && " + fbtest::cli() + " plot " +
+                                  path + " --out out",
                               &out),
             0)
       << out;
@@ -455,7 +467,8 @@ TEST(UntrustedReports, HtmlEscapesEveryText) {
   const std::string path = write_json(dir + "/r.json", j);
   std::string out;
   const std::string plots = gnuplot() ? "" : " --no-plots";
-  ASSERT_EQ(fbtest::run_shell(fbtest::cli() + " html" + plots + " " + path + " --out " + dir + "/r.html", &out), 0) << out;
+  ASSERT_EQ(fbtest::run_shell(fbtest::cli() + " html" + plots + " " + path + " --out " + dir + "/r.html", &out), 0)
+      << out;
   const std::string page = slurp(dir + "/r.html");
   EXPECT_EQ(page.find("<script"), std::string::npos);
   EXPECT_EQ(page.find("<img"), std::string::npos);
@@ -472,7 +485,8 @@ void expect_inert_markdown(const std::string& md, const std::string& what) {
   EXPECT_FALSE(std::regex_search(md, std::regex(R"((^|[^\\])`)"))) << what << ": an unescaped backquote";
   for (const auto& l : lines_of(md))
     // The payload's newline did not end the line: "injected" only ever follows an escaped pipe.
-    if (l.find("injected") != std::string::npos) EXPECT_NE(l.find(R"(\| injected \| row \|)"), std::string::npos) << what << ": " << l;
+    if (l.find("injected") != std::string::npos)
+      EXPECT_NE(l.find(R"(\| injected \| row \|)"), std::string::npos) << what << ": " << l;
 }
 
 std::string md_payload(const std::string& w) {
@@ -485,7 +499,8 @@ TEST(UntrustedReports, MarkdownCarriesNoMarkupLinksOrRows) {
   const json j = with_payloads(md_payload);
   const std::string path = write_json(dir + "/r.json", j);
   std::string out;
-  ASSERT_EQ(fbtest::run_shell(fbtest::cli() + " table " + path + " --rows component --cols transform@level", &out), 0) << out;
+  ASSERT_EQ(fbtest::run_shell(fbtest::cli() + " table " + path + " --rows component --cols transform@level", &out), 0)
+      << out;
   expect_inert_markdown(out, "table");
   const auto lines = lines_of(out);
   ASSERT_EQ(lines.size(), 2u + 3u) << out;  // header, rule, three components
@@ -496,7 +511,8 @@ TEST(UntrustedReports, MarkdownCarriesNoMarkupLinksOrRows) {
   };
   for (const auto& l : lines) EXPECT_EQ(cells(l), cells(lines[0])) << l;
   // The text survives, escaped: rendered it reads as written (newlines as spaces).
-  EXPECT_NE(out.find("&lt;img src=x onerror=alert(1)&gt; &lt;script&gt;alert(1)&lt;/script&gt; \\[x\\](javascript:alert(1))"),
+  EXPECT_NE(out.find("&lt;img src=x onerror=alert(1)&gt; &lt;script&gt;alert(1)&lt;/script&gt; "
+                     "\\[x\\](javascript:alert(1))"),
             std::string::npos)
       << out;
   EXPECT_NE(out.find(R"(a\|b \`c\` \\\|  \| injected \| row \| &amp;amp;)"), std::string::npos) << out;
@@ -510,7 +526,8 @@ TEST(UntrustedReports, MarkdownCarriesNoMarkupLinksOrRows) {
   worse["provenance"]["git_commit"] = md_payload("commit");
   worse["records"][12]["error"] = md_payload("error");
   const std::string wpath = write_json(dir + "/w.json", worse);
-  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " compare " + path + " " + wpath + " --md-out " + dir + "/c.md", &out), 1) << out;
+  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " compare " + path + " " + wpath + " --md-out " + dir + "/c.md", &out), 1)
+      << out;
   EXPECT_NE(out.find("FAIL"), std::string::npos);
   EXPECT_NE(out.find("regressed"), std::string::npos);
   expect_inert_markdown(out, "compare stdout");
@@ -519,7 +536,8 @@ TEST(UntrustedReports, MarkdownCarriesNoMarkupLinksOrRows) {
 
 TEST(UntrustedReports, CsvCellsAreNeverFormulas) {
   json j = small();
-  const std::vector<std::string> names = {"=HYPERLINK(\"http://x\",\"y\")", "+1+2", "-2+3", "@SUM(A1)", "\tx", "a,b\nc"};
+  const std::vector<std::string> names =
+      {"=HYPERLINK(\"http://x\",\"y\")", "+1+2", "-2+3", "@SUM(A1)", "\tx", "a,b\nc"};
   for (size_t i = 0; i < 12; ++i) j["records"][i]["components"]["detector"]["name"] = names[i / 2];
   j["records"][0]["transform"]["level"] = -5;
   j["records"][1]["transform"]["level"] = -5;
@@ -529,8 +547,8 @@ TEST(UntrustedReports, CsvCellsAreNeverFormulas) {
   t.cols = "level";
   t.format = "csv";
   const std::string csv = render_pivot(make_pivot(j, t), "csv", 3);
-  for (const std::string& want : {"\"'=HYPERLINK(\"\"http://x\"\",\"\"y\"\")\",", "\n'+1+2,", "\n'-2+3,", "\n'@SUM(A1),", "\n'\tx,",
-                                  "\n\"a,b\nc\","})
+  for (const std::string& want : {"\"'=HYPERLINK(\"\"http://x\"\",\"\"y\"\")\",", "\n'+1+2,", "\n'-2+3,",
+                                  "\n'@SUM(A1),", "\n'\tx,", "\n\"a,b\nc\","})
     EXPECT_NE(csv.find(want), std::string::npos) << want << " in\n" << csv;
   EXPECT_EQ(lines_of(csv)[0], "detector \\ level,-5,20,40");  // plain numbers stay numbers
   EXPECT_EQ(csv_escape("-0.25"), "-0.25");
@@ -553,7 +571,8 @@ TEST(UntrustedReports, LatexHasNoLiveCommand) {
   t.cols = "transform@level";
   const std::string tex = render_pivot(make_pivot(j, t), "latex", 3);
   EXPECT_EQ(tex.find("\\input"), std::string::npos) << tex;
-  EXPECT_NE(tex.find("\\textbackslash{}input\\{/etc/passwd\\}  {[}5cm{]}\\%\\$\\#\\_\\&\\textasciicircum{}\\textasciitilde{}\\{\\}"
+  EXPECT_NE(tex.find("\\textbackslash{}input\\{/etc/passwd\\}  "
+                     "{[}5cm{]}\\%\\$\\#\\_\\&\\textasciicircum{}\\textasciitilde{}\\{\\}"
                      "\\textless{}\\textgreater{}\\textbar{}"),
             std::string::npos)
       << tex;

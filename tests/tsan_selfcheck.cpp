@@ -5,9 +5,12 @@
 #include <vector>
 int main() {
   std::vector<int> v(1000, 1);  // written before the loop, read inside: ordered by the annotations
-  long sum = 0;                  // a real race
+  long sum = 0;                 // a real race
   std::vector<long> out(1000);
-  fb::parallel_for(size_t(0), v.size(), [&](size_t i) { out[i] = v[i] * 2; if (i % 100 == 0) sum += out[i]; /* RACE */ });
+  fb::parallel_for(size_t(0), v.size(), [&](size_t i) {
+    out[i] = v[i] * 2;
+    if (i % 100 == 0) sum += out[i]; /* RACE */
+  });
   long total = 0;
   for (long x : out) total += x;  // read after the loop: ordered
   std::printf("%ld %ld\n", total, sum);

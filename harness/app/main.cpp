@@ -80,8 +80,8 @@ class ListCommand final : public Command {
         for (const auto& p : c->params.specs()) {
           std::cout << "      " << p.name << " : " << to_string(p.type) << " = " << p.default_value.dump();
           if (p.min || p.max)
-            std::cout << "  in [" << (p.min ? json(*p.min).dump() : "-inf") << ", " << (p.max ? json(*p.max).dump() : "inf")
-                      << "]";
+            std::cout << "  in [" << (p.min ? json(*p.min).dump() : "-inf") << ", "
+                      << (p.max ? json(*p.max).dump() : "inf") << "]";
           if (!p.choices.empty()) std::cout << "  one of " << json(p.choices).dump();
           std::cout << "  -- " << p.doc << "\n";
         }
@@ -165,8 +165,8 @@ class ValidateCommand final : public Command {
 class CompareCommand final : public Command {
  public:
   explicit CompareCommand(CLI::App& app) {
-    sub_ = app.add_subcommand("compare",
-                              "regression gate: compare NEW against BASE (reports or Google Benchmark JSON)");
+    sub_ =
+        app.add_subcommand("compare", "regression gate: compare NEW against BASE (reports or Google Benchmark JSON)");
     sub_->add_option("base", base_, "baseline report (featbench JSON or Google Benchmark JSON)")->required();
     sub_->add_option("new", new_, "new report of the same kind")->required();
     sub_->add_option("--rules", rules_, "gate rules (JSON; README: The regression gate)");

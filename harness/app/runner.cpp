@@ -52,7 +52,8 @@ class InterruptWatch {
         const auto t0 = steady_clock::now();
         while (!done_ && steady_clock::now() - t0 < seconds(2)) std::this_thread::sleep_for(milliseconds(10));
         if (!done_) {
-          std::fprintf(stderr, "\nfeatbench: %s; running cases abandoned, no report written\n", Interrupted(sig).what());
+          std::fprintf(stderr, "\nfeatbench: %s; running cases abandoned, no report written\n",
+                       Interrupted(sig).what());
           std::fflush(stderr);
           _exit(kExitInterruptedBase + sig);
         }
@@ -86,8 +87,13 @@ json task_failure_record(const PlannedTask& t, const json& spec, const std::stri
   json rec = new_record(t.task, CaseId{t.label, "task-failed", "", ""});
   rec["components"] = json::object();
   json ds = spec.is_object() ? spec.value("dataset", json()) : json();
-  const std::string name = ds.is_string() ? ds.get<std::string>() : ds.is_object() && ds.contains("name") && ds["name"].is_string() ? ds["name"].get<std::string>() : "";
-  rec["dataset"] = {{"name", name}, {"params", ds.is_object() ? ds.value("params", json::object()) : json::object()}, {"item", ""}};
+  const std::string name = ds.is_string() ? ds.get<std::string>()
+                           : ds.is_object() && ds.contains("name") && ds["name"].is_string()
+                               ? ds["name"].get<std::string>()
+                               : "";
+  rec["dataset"] = {{"name", name},
+                    {"params", ds.is_object() ? ds.value("params", json::object()) : json::object()},
+                    {"item", ""}};
   rec["transform"] = {{"name", "none"}, {"params", json::object()}, {"level", nullptr}};
   fail_record(rec, "the task could not run (its other cases are missing): " + message);
   return rec;
@@ -129,7 +135,8 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
       // A task that fails as a whole (its data cannot be read after all, a
       // bug) fails its own block: the other tasks' cases are kept.
       const bool data = dynamic_cast<const InputError*>(&e) != nullptr;
-      done = {task_failure_record(t, suite.spec["tasks"][ti], (data ? "" : "internal error: ") + std::string(e.what()))};
+      done = {
+          task_failure_record(t, suite.spec["tasks"][ti], (data ? "" : "internal error: ") + std::string(e.what()))};
     }
     if (const int sig = interrupt_signal()) throw Interrupted(sig);
     for (auto& r : done) records.push_back(std::move(r));
@@ -160,8 +167,12 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
                      {"headline_metrics", t.headline}});
   out.report = json{{"schema_version", kReportSchemaVersion},
                     {"tool", "featbench"},
-                    {"suite", {{"name", suite.name}, {"source", suite.source}, {"hash", suite.hash}, {"tasks", tasks},
-                               {"spec", suite.spec}}},
+                    {"suite",
+                     {{"name", suite.name},
+                      {"source", suite.source},
+                      {"hash", suite.hash},
+                      {"tasks", tasks},
+                      {"spec", suite.spec}}},
                     {"provenance", prov},
                     {"summary", {{"cases", out.cases}, {"failed", out.failed}}},
                     {"records", records},
@@ -215,14 +226,15 @@ json summarise(const json& records) {
 std::string human_summary(const json& report, const Registry& reg) {
   std::ostringstream os;
   os << "featbench: suite '" << report["suite"]["name"].get<std::string>() << "', "
-     << report["summary"]["cases"].get<long>() << " cases, " << report["summary"]["failed"].get<long>()
-     << " failed, " << std::fixed << std::setprecision(1) << report["provenance"]["wall_s"].get<double>() << " s on "
+     << report["summary"]["cases"].get<long>() << " cases, " << report["summary"]["failed"].get<long>() << " failed, "
+     << std::fixed << std::setprecision(1) << report["provenance"]["wall_s"].get<double>() << " s on "
      << report["provenance"]["threads"].get<int>() << " threads\n";
   // A row's name: its components by role; the name column fits each task's longest.
   auto row_name = [](const json& c) {
     std::string name;
     for (const char* role : {"detector", "descriptor", "classifier", "objects", "smoother", "peer", "filter"})
-      if (c["components"].contains(role)) name += (name.empty() ? "" : " + ") + c["components"][role]["name"].get<std::string>();
+      if (c["components"].contains(role))
+        name += (name.empty() ? "" : " + ") + c["components"][role]["name"].get<std::string>();
     return name;
   };
   // Rows of one task with the same names (a component under several
@@ -246,7 +258,9 @@ std::string human_summary(const json& report, const Registry& reg) {
           differs |= !o.contains(role.key()) || !o[role.key()].contains("params") ||
                      o[role.key()]["params"].value(it.key(), json()) != *it;
         }
-        if (differs) extra += (extra.empty() ? "" : ",") + it.key() + "=" + (it->is_string() ? it->get<std::string>() : it->dump());
+        if (differs)
+          extra +=
+              (extra.empty() ? "" : ",") + it.key() + "=" + (it->is_string() ? it->get<std::string>() : it->dump());
       }
     }
     if (!extra.empty()) names[i] += " [" + extra + "]";
@@ -290,7 +304,8 @@ std::string human_summary(const json& report, const Registry& reg) {
     if (columns.contains("timing")) {
       const std::string tk = columns["timing"];
       std::ostringstream v;
-      if (c["timing"].contains(tk)) v << std::fixed << std::setprecision(2) << c["timing"][tk]["median_of_medians_ms"].get<double>();
+      if (c["timing"].contains(tk))
+        v << std::fixed << std::setprecision(2) << c["timing"][tk]["median_of_medians_ms"].get<double>();
       else v << "-";
       os << std::setw(11) << v.str();
     }

@@ -20,15 +20,18 @@ std::vector<std::string> over_limits(const Footprint& f) {
     return std::string(b);
   };
   if (f.image_pixels > L::image_pixels)
-    out.push_back("its largest image has " + num(f.image_pixels, "pixels") + ", over the limit of 16.8 M pixels (4096 x 4096)");
+    out.push_back("its largest image has " + num(f.image_pixels, "pixels") +
+                  ", over the limit of 16.8 M pixels (4096 x 4096)");
   if (f.cloud_points > L::cloud_points)
     out.push_back("its largest cloud has " + num(f.cloud_points, "points") + ", over the limit of 2.0 M points");
-  if (f.frames > L::frames) out.push_back("its world has " + num(f.frames, "frames") + ", over the limit of 20000 frames");
+  if (f.frames > L::frames)
+    out.push_back("its world has " + num(f.frames, "frames") + ", over the limit of 20000 frames");
   if (f.polygons > L::polygons)
     out.push_back("its scenes have up to " + num(f.polygons, "polygons") + ", over the limit of 3.0 M polygons");
   if (f.bytes > L::bytes) {
     char b[96];
-    std::snprintf(b, sizeof b, "it would hold about %.1f GiB at once, over the limit of 8 GiB", f.bytes / (1024.0 * 1024 * 1024));
+    std::snprintf(b, sizeof b, "it would hold about %.1f GiB at once, over the limit of 8 GiB",
+                  f.bytes / (1024.0 * 1024 * 1024));
     out.push_back(b);
   }
   if (f.cases > L::cases) out.push_back("it has " + num(f.cases, "cases") + ", over the limit of 100000 cases");
@@ -127,7 +130,7 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
   s.spec = parse_json_document(text, kMaxSuiteDepth);
   const json& j = s.spec;
   if (!j.is_object()) throw InputError("$", "a suite is a JSON object with \"tasks\"");
-  static const std::vector<std::string> keys = {"name",           "description", "seed",        "repetitions",
+  static const std::vector<std::string> keys = {"name",           "description", "seed", "repetitions",
                                                 "case_timeout_s", "allow_large", "tasks"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
@@ -136,7 +139,8 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
       if (!near.empty()) msg += " (closest: " + near[0] + ")";
       throw InputError("$." + it.key(), msg);
     }
-  if (j.contains("name") && !j["name"].is_string()) throw InputError("$.name", "expected a string, got " + j["name"].dump());
+  if (j.contains("name") && !j["name"].is_string())
+    throw InputError("$.name", "expected a string, got " + j["name"].dump());
   s.name = j.value("name", std::string("unnamed"));
   if (j.contains("description") && !j["description"].is_string())
     throw InputError("$.description", "expected a string, got " + j["description"].dump());
@@ -159,7 +163,8 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
   }
   bool allow_large = false;
   if (j.contains("allow_large")) {
-    if (!j["allow_large"].is_boolean()) throw InputError("$.allow_large", "expected true or false, got " + j["allow_large"].dump());
+    if (!j["allow_large"].is_boolean())
+      throw InputError("$.allow_large", "expected true or false, got " + j["allow_large"].dump());
     allow_large = j["allow_large"].get<bool>();
   }
   if (!j.contains("tasks")) throw InputError("$", "missing \"tasks\"");
@@ -170,11 +175,13 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
     const std::string p = "$.tasks[" + std::to_string(i) + "]";
     const json& t = ts[i];
     if (!t.is_object()) throw InputError(p, "expected a task object with \"task\"");
-    if (!t.contains("task")) throw InputError(p, "missing \"task\" (one of: " + [&] {
-      std::string a;
-      for (const auto& n : reg.names("task")) a += (a.empty() ? "" : ", ") + n;
-      return a;
-    }() + ")");
+    if (!t.contains("task"))
+      throw InputError(
+          p, "missing \"task\" (one of: " + [&] {
+            std::string a;
+            for (const auto& n : reg.names("task")) a += (a.empty() ? "" : ", ") + n;
+            return a;
+          }() + ")");
     json ref = {{"name", t["task"]}};
     if (t.contains("options")) ref["params"] = t["options"];
     PlannedTask pt;

@@ -30,7 +30,7 @@ struct Suite {
   std::uint64_t seed = 1;
   int repetitions = 3;
   double case_timeout_s = 600;  // "case_timeout_s": RunSettings::case_timeout_s
-  std::string hash;    // "fnv1a64:<hex>" of the canonical JSON
+  std::string hash;             // "fnv1a64:<hex>" of the canonical JSON
   std::vector<PlannedTask> tasks;
   size_t case_count() const;
 };

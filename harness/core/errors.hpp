@@ -6,11 +6,11 @@
 namespace fb {
 
 enum ExitCode : int {
-  kExitOk = 0,            // run finished, every case succeeded
-  kExitInternal = 1,      // unexpected internal error (a bug)
-  kExitBadInput = 2,      // bad command line, suite, data file or report: nothing ran
-  kExitCasesFailed = 3,   // run finished and the report is written, but some cases failed
-  kExitWriteFailed = 4,   // results could not be written (no report left behind)
+  kExitOk = 0,           // run finished, every case succeeded
+  kExitInternal = 1,     // unexpected internal error (a bug)
+  kExitBadInput = 2,     // bad command line, suite, data file or report: nothing ran
+  kExitCasesFailed = 3,  // run finished and the report is written, but some cases failed
+  kExitWriteFailed = 4,  // results could not be written (no report left behind)
   // Interrupted by SIGINT / SIGTERM: 128 + the signal (130, 143), as shells report
   // it; no report is written and an existing one at --out is left as it was.
   kExitInterruptedBase = 128,
@@ -48,7 +48,9 @@ inline void expects(bool ok, const char* what) {
 class Interrupted : public std::runtime_error {
  public:
   explicit Interrupted(int signal)
-      : std::runtime_error(std::string("interrupted by ") + (signal == 2 ? "SIGINT" : signal == 15 ? "SIGTERM" : "a signal")),
+      : std::runtime_error(std::string("interrupted by ") + (signal == 2    ? "SIGINT"
+                                                             : signal == 15 ? "SIGTERM"
+                                                                            : "a signal")),
         signal_(signal) {}
   int signal() const { return signal_; }
 

@@ -46,15 +46,15 @@ ParamSchema& ParamSchema::add_int(std::string name, int def, std::optional<doubl
   specs_.push_back({std::move(name), ParamType::Int, def, min, max, {}, std::move(doc)});
   return *this;
 }
-ParamSchema& ParamSchema::add_double(std::string name, double def, std::optional<double> min,
-                                     std::optional<double> max, std::string doc) {
+ParamSchema& ParamSchema::add_double(std::string name, double def, std::optional<double> min, std::optional<double> max,
+                                     std::string doc) {
   specs_.push_back({std::move(name), ParamType::Double, def, min, max, {}, std::move(doc)});
   return *this;
 }
 ParamSchema& ParamSchema::add_enum(std::string name, std::string def, std::vector<std::string> choices,
                                    std::string doc) {
-  specs_.push_back({std::move(name), ParamType::Enum, def, std::nullopt, std::nullopt, std::move(choices),
-                    std::move(doc)});
+  specs_.push_back(
+      {std::move(name), ParamType::Enum, def, std::nullopt, std::nullopt, std::move(choices), std::move(doc)});
   return *this;
 }
 ParamSchema& ParamSchema::add_string(std::string name, std::string def, std::string doc) {
@@ -118,11 +118,10 @@ ParamSet ParamSchema::resolve(const json& given, const std::string& path) const 
         case ParamType::Int: {
           if (!v.is_number_integer()) {
             // Accept 3.0 as 3, never 3.5.
-            if (v.is_number_float() && std::isfinite(v.get<double>()) && std::floor(v.get<double>()) == v.get<double>() &&
-                std::fabs(v.get<double>()) < 2e9)
+            if (v.is_number_float() && std::isfinite(v.get<double>()) &&
+                std::floor(v.get<double>()) == v.get<double>() && std::fabs(v.get<double>()) < 2e9)
               value = static_cast<int>(v.get<double>());
-            else
-              throw InputError(where, "expected int, got " + v.dump());
+            else throw InputError(where, "expected int, got " + v.dump());
           } else {
             if (v.get<long long>() > 2147483647LL || v.get<long long>() < -2147483648LL)
               throw InputError(where, "value " + v.dump() + " does not fit an int");
@@ -139,7 +138,8 @@ ParamSet ParamSchema::resolve(const json& given, const std::string& path) const 
           value = v;
           break;
         case ParamType::Enum: {
-          if (!v.is_string()) throw InputError(where, "expected one of the strings of " + json(s->choices).dump() + ", got " + v.dump());
+          if (!v.is_string())
+            throw InputError(where, "expected one of the strings of " + json(s->choices).dump() + ", got " + v.dump());
           auto c = std::find(s->choices.begin(), s->choices.end(), v.get<std::string>());
           if (c == s->choices.end())
             throw InputError(where, "value " + v.dump() + " is not one of " + json(s->choices).dump());
@@ -177,8 +177,7 @@ size_t edit_distance(const std::string& a, const std::string& b) {
   return prev[b.size()];
 }
 
-std::vector<std::string> closest_names(const std::string& name, const std::vector<std::string>& candidates,
-                                       size_t n) {
+std::vector<std::string> closest_names(const std::string& name, const std::vector<std::string>& candidates, size_t n) {
   std::vector<std::pair<size_t, std::string>> scored;
   for (const auto& c : candidates) {
     size_t d = edit_distance(name, c);

@@ -20,8 +20,8 @@ struct ParamSpec {
   std::string name;
   ParamType type = ParamType::Double;
   json default_value;
-  std::optional<double> min;  // inclusive
-  std::optional<double> max;  // inclusive
+  std::optional<double> min;         // inclusive
+  std::optional<double> max;         // inclusive
   std::vector<std::string> choices;  // Enum only
   std::string doc;
   json to_json() const;
@@ -48,7 +48,8 @@ class ParamSet {
 class ParamSchema {
  public:
   ParamSchema& add_bool(std::string name, bool def, std::string doc);
-  ParamSchema& add_int(std::string name, int def, std::optional<double> min, std::optional<double> max, std::string doc);
+  ParamSchema& add_int(std::string name, int def, std::optional<double> min, std::optional<double> max,
+                       std::string doc);
   ParamSchema& add_double(std::string name, double def, std::optional<double> min, std::optional<double> max,
                           std::string doc);
   ParamSchema& add_enum(std::string name, std::string def, std::vector<std::string> choices, std::string doc);

@@ -72,7 +72,8 @@ ComponentRef Registry::resolve(const json& j, const std::string& kind, const std
   } else if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it)
       if (it.key() != "name" && it.key() != "params")
-        throw InputError(path + "." + it.key(), "unknown key '" + it.key() + "' (a component takes \"name\" and \"params\")");
+        throw InputError(path + "." + it.key(),
+                         "unknown key '" + it.key() + "' (a component takes \"name\" and \"params\")");
     if (!j.contains("name")) throw InputError(path, "missing \"name\"");
     if (!j["name"].is_string()) throw InputError(path + ".name", "expected a string, got " + j["name"].dump());
     name = j["name"].get<std::string>();

@@ -60,10 +60,8 @@ class Registry {
   void add(ComponentInfo info, F make) {
     info.kind = Kind<I>::name;
     Factory<I> f;
-    if constexpr (std::is_invocable_v<F&, const ParamSet&, const Registry&>)
-      f = std::move(make);
-    else
-      f = [m = std::move(make)](const ParamSet& p, const Registry&) { return m(p); };
+    if constexpr (std::is_invocable_v<F&, const ParamSet&, const Registry&>) f = std::move(make);
+    else f = [m = std::move(make)](const ParamSet& p, const Registry&) { return m(p); };
     Erased erased = [f](const ParamSet& p, const Registry& r) { return std::shared_ptr<const void>(f(p, r)); };
     add_entry(std::move(info), std::type_index(typeid(I)), Kind<I>::what, std::any(std::move(f)), std::move(erased));
   }

@@ -86,7 +86,9 @@ void check_case_budget(double elapsed_s, int done, int reps) {
   const double b = case_budget();
   if (b <= 0 || elapsed_s <= b) return;
   char buf[200];
-  std::snprintf(buf, sizeof buf, "over the case time budget: %d of %d timed calls took %.1f s (budget %g s: --case-timeout or the suite's case_timeout_s)",
+  std::snprintf(buf, sizeof buf,
+                "over the case time budget: %d of %d timed calls took %.1f s (budget %g s: --case-timeout or the "
+                "suite's case_timeout_s)",
                 done, reps, elapsed_s, b);
   throw CaseTimeout(buf);
 }

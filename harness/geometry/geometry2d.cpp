@@ -34,8 +34,8 @@ cv::Point2d apply_homography(const cv::Matx33d& H, cv::Point2d p) {
 cv::Matx22d homography_jacobian(const cv::Matx33d& H, cv::Point2d p) {
   const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
   const cv::Point2d q = apply_homography(H, p);
-  return cv::Matx22d((H(0, 0) - q.x * H(2, 0)) / w, (H(0, 1) - q.x * H(2, 1)) / w,
-                     (H(1, 0) - q.y * H(2, 0)) / w, (H(1, 1) - q.y * H(2, 1)) / w);
+  return cv::Matx22d((H(0, 0) - q.x * H(2, 0)) / w, (H(0, 1) - q.x * H(2, 1)) / w, (H(1, 0) - q.y * H(2, 0)) / w,
+                     (H(1, 1) - q.y * H(2, 1)) / w);
 }
 
 Ellipse map_ellipse(const Ellipse& e, const cv::Matx33d& H) {
@@ -82,7 +82,7 @@ Param make_param(cv::Point2d c, const cv::Matx22d& N) {
   const double p = N(0, 0), q = N(0, 1), r = N(1, 1);
   const double mean = 0.5 * (p + r), diff = 0.5 * (p - r);
   const double rad = std::sqrt(diff * diff + q * q);
-  const double l1 = mean - rad, l2 = mean + rad;  // l1 <= l2 -> a >= b
+  const double l1 = mean - rad, l2 = mean + rad;                // l1 <= l2 -> a >= b
   const double phi = 0.5 * std::atan2(2 * q, p - r) + kPi / 2;  // direction of the smaller eigenvalue
   Param e;
   e.c = c;
@@ -161,13 +161,17 @@ std::vector<cv::Point2d> crossings_on_ellipse(const Param& e) {
   std::vector<cv::Point2d> out;
   const auto& u = unit_samples();
   auto at = [&](const cv::Point2d& cs) { return e.c + e.a * cs.x * e.e1 + e.b * cs.y * e.e2; };
-  auto g = [&](double t) { const cv::Point2d p = e.at(t); return p.dot(p) - 1.0; };
+  auto g = [&](double t) {
+    const cv::Point2d p = e.at(t);
+    return p.dot(p) - 1.0;
+  };
   cv::Point2d p0 = at(u[0]);
   double g0 = p0.dot(p0) - 1.0;
   for (int k = 1; k <= kSamples; ++k) {
     const cv::Point2d p1 = at(u[k]);
     const double g1 = p1.dot(p1) - 1.0;
-    if (in(g0) != in(g1)) out.push_back(e.at(bracketed_root(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0)));
+    if (in(g0) != in(g1))
+      out.push_back(e.at(bracketed_root(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0)));
     g0 = g1;
   }
   return out;

@@ -18,7 +18,8 @@ const char* kSrcPratt = "Pratt, Digital Image Processing (1978)";
 const char* kSrcBellaire = "Bellaire et al., SSIAI 1998, sec. III (detectors/reconstruction2d.hpp)";
 const char* kSrcTombari = "Tombari, Salti, Di Stefano, IJCV 102 (2013)";
 const char* kSrcPclMatch = "PCL features tutorial (seed 000): NN distance-ratio sweep, area under precision/recall";
-const char* kSrc3DMatch = "3DMatch (Zeng et al., CVPR 2017) / PPFNet (Deng et al., CVPR 2018): tau1 = epsilon, tau2 = 5%";
+const char* kSrc3DMatch =
+    "3DMatch (Zeng et al., CVPR 2017) / PPFNet (Deng et al., CVPR 2018): tau1 = epsilon, tau2 = 5%";
 const char* kSrcNormals = "featbench: angle to the dataset's analytic normals carried through the transform";
 const char* kSrcVfh = "PCL features tutorial (seed 000); Rusu et al., VFH, IROS 2010: top-1 / top-k retrieval";
 const char* kSrcSemantic3D = "Semantic3D metric (DESIGN.md); MMM seed: Agrawal, Nakazawa, Takemura, ICRA 2009";
@@ -40,17 +41,25 @@ const MetricTable& repeatability2d_metrics() {
   static const MetricTable t = {
       {"n_a", N, Unit::Count, "keypoints detected in image A (the item)", kSrcDiag},
       {"n_b", N, Unit::Count, "keypoints detected in image B (the transformed or paired image)", kSrcDiag},
-      {"n_a_common", N, Unit::Count, "regions of A in the common part (bbox inside A, projection's bbox inside B)", kSrcVgg},
+      {"n_a_common", N, Unit::Count, "regions of A in the common part (bbox inside A, projection's bbox inside B)",
+       kSrcVgg},
       {"n_b_common", N, Unit::Count, "regions of B in the common part", kSrcVgg},
-      {"correspondences", H, Unit::Count, "one-to-one region pairs with overlap error < overlap_threshold (0.4), 30 px normalisation, greedy by error", kSrcVgg},
+      {"correspondences", H, Unit::Count,
+       "one-to-one region pairs with overlap error < overlap_threshold (0.4), 30 px normalisation, greedy by error",
+       kSrcVgg},
       {"repeatability", H, Unit::Ratio, "correspondences / min(n_a_common, n_b_common); null when that is 0", kSrcVgg},
-      {"mean_overlap_error", L, Unit::Ratio, "mean overlap error 1 - |Ra n Rb| / |Ra u Rb| of the correspondences; null when none", kSrcVgg},
-      {"localisation_error_px", L, Unit::Px, "mean |H xa - xb| over the correspondences (image-B px); null when none", kSrcVgg},
+      {"mean_overlap_error", L, Unit::Ratio,
+       "mean overlap error 1 - |Ra n Rb| / |Ra u Rb| of the correspondences; null when none", kSrcVgg},
+      {"localisation_error_px", L, Unit::Px, "mean |H xa - xb| over the correspondences (image-B px); null when none",
+       kSrcVgg},
       {"point_n_a", N, Unit::Count, "points of A in the common part (= n_a_common)", kSrcSchmid},
       {"point_n_b", N, Unit::Count, "points of B in the common part (= n_b_common)", kSrcSchmid},
-      {"point_correspondences", H, Unit::Count, "one-to-one pairs with |H xa - xb| < point_tolerance (1.5 px), greedy by distance", kSrcSchmid},
-      {"point_repeatability", H, Unit::Ratio, "point_correspondences / min(point_n_a, point_n_b); null when that is 0", kSrcSchmid},
-      {"point_localisation_error_px", L, Unit::Px, "mean |H xa - xb| over the point correspondences; null when none", kSrcSchmid},
+      {"point_correspondences", H, Unit::Count,
+       "one-to-one pairs with |H xa - xb| < point_tolerance (1.5 px), greedy by distance", kSrcSchmid},
+      {"point_repeatability", H, Unit::Ratio, "point_correspondences / min(point_n_a, point_n_b); null when that is 0",
+       kSrcSchmid},
+      {"point_localisation_error_px", L, Unit::Px, "mean |H xa - xb| over the point correspondences; null when none",
+       kSrcSchmid},
   };
   return t;
 }
@@ -59,20 +68,37 @@ const MetricTable& matching2d_metrics() {
   static const MetricTable t = {
       {"n_a", N, Unit::Count, "keypoints of A the descriptor kept", kSrcDiag},
       {"n_b", N, Unit::Count, "keypoints of B the descriptor kept", kSrcDiag},
-      {"rejected_a", N, Unit::Count, "keypoints of A the descriptor removed (region leaves the image, or flat patch)", kSrcDiag},
+      {"rejected_a", N, Unit::Count, "keypoints of A the descriptor removed (region leaves the image, or flat patch)",
+       kSrcDiag},
       {"rejected_flat_a", N, Unit::Count, "of rejected_a, those removed for a zero-variance (ZNCC) patch", kSrcDiag},
       {"n_a_common", N, Unit::Count, "described keypoints of A in the common part", kSrcDescperf},
       {"n_b_common", N, Unit::Count, "described keypoints of B in the common part", kSrcDescperf},
-      {"correspondences", N, Unit::Count, "maximum one-to-one matching of region pairs with overlap error < overlap_threshold (0.5): the recall denominator", kSrcDescperf},
-      {"matching_score", H, Unit::Ratio, "correct NN matches (each B region credited once) / min(n_a_common, n_b_common); null when that is 0", kSrcDescperf},
-      {"average_precision", H, Unit::Ratio, "non-interpolated AP over the strategy's ranking (precision at each credited correct match) / correspondences; null when none", kSrcDescperf},
-      {"matches", N, Unit::Count, "matches at the operating point (ratio < 0.8, distance < threshold; every NN for nn/mutual)", kSrcDescperf},
-      {"correct_matches", H, Unit::Count, "operating-point matches whose region pair has overlap error < 0.5", kSrcDescperf},
-      {"precision", H, Unit::Ratio, "correct_matches / matches at the operating point; null when no match", kSrcDescperf},
-      {"recall", H, Unit::Ratio, "credited correct operating-point matches / correspondences; null when none", kSrcDescperf},
-      {"homography_inlier_ratio", H, Unit::Ratio, "cv::findHomography RANSAC inliers / operating-point matches; null with < 4 matches or no model", kSrcHPatches},
-      {"homography_corner_error_px", L, Unit::Px, "mean distance of A's four corners mapped by the estimate and by the true H; null as the inlier ratio", kSrcHPatches},
-      {"homography_success_{}px", H, Unit::Indicator, "1 when homography_corner_error_px <= {} px, else 0 (mean over cases: accuracy)", kSrcHPatches, kHomographyPx},
+      {"correspondences", N, Unit::Count,
+       "maximum one-to-one matching of region pairs with overlap error < overlap_threshold (0.5): the recall "
+       "denominator",
+       kSrcDescperf},
+      {"matching_score", H, Unit::Ratio,
+       "correct NN matches (each B region credited once) / min(n_a_common, n_b_common); null when that is 0",
+       kSrcDescperf},
+      {"average_precision", H, Unit::Ratio,
+       "non-interpolated AP over the strategy's ranking (precision at each credited correct match) / correspondences; "
+       "null when none",
+       kSrcDescperf},
+      {"matches", N, Unit::Count,
+       "matches at the operating point (ratio < 0.8, distance < threshold; every NN for nn/mutual)", kSrcDescperf},
+      {"correct_matches", H, Unit::Count, "operating-point matches whose region pair has overlap error < 0.5",
+       kSrcDescperf},
+      {"precision", H, Unit::Ratio, "correct_matches / matches at the operating point; null when no match",
+       kSrcDescperf},
+      {"recall", H, Unit::Ratio, "credited correct operating-point matches / correspondences; null when none",
+       kSrcDescperf},
+      {"homography_inlier_ratio", H, Unit::Ratio,
+       "cv::findHomography RANSAC inliers / operating-point matches; null with < 4 matches or no model", kSrcHPatches},
+      {"homography_corner_error_px", L, Unit::Px,
+       "mean distance of A's four corners mapped by the estimate and by the true H; null as the inlier ratio",
+       kSrcHPatches},
+      {"homography_success_{}px", H, Unit::Indicator,
+       "1 when homography_corner_error_px <= {} px, else 0 (mean over cases: accuracy)", kSrcHPatches, kHomographyPx},
   };
   return t;
 }
@@ -81,21 +107,30 @@ const MetricTable& matching3d_metrics() {
   static const MetricTable t = {
       {"model_keypoints", N, Unit::Count, "keypoints detected on the model", kSrcDiag},
       {"scene_keypoints", N, Unit::Count, "keypoints detected on the scene", kSrcDiag},
-      {"invalid_descriptors", N, Unit::Count, "model + scene keypoints with an invalid descriptor (NaN normal, empty neighbourhood), excluded", kSrcDiag},
-      {"possible_matches", N, Unit::Count, "valid scene keypoints with a moved model keypoint within epsilon (2) mesh resolutions", kSrcPclMatch},
+      {"invalid_descriptors", N, Unit::Count,
+       "model + scene keypoints with an invalid descriptor (NaN normal, empty neighbourhood), excluded", kSrcDiag},
+      {"possible_matches", N, Unit::Count,
+       "valid scene keypoints with a moved model keypoint within epsilon (2) mesh resolutions", kSrcPclMatch},
       {"matches", N, Unit::Count, "valid scene descriptors with a nearest valid model descriptor (L2)", kSrcPclMatch},
-      {"correct_matches", H, Unit::Count, "NN matches whose keypoints the true motion puts within epsilon mesh resolutions", kSrcPclMatch},
+      {"correct_matches", H, Unit::Count,
+       "NN matches whose keypoints the true motion puts within epsilon mesh resolutions", kSrcPclMatch},
       {"inlier_ratio", H, Unit::Ratio, "correct_matches / matches; null when no valid scene descriptor", kSrc3DMatch},
-      {"precision_recall_auc", H, Unit::Ratio, "AP over the NN distance-ratio ranking / possible_matches, capped at 1; null when possible_matches is 0", kSrcPclMatch},
-      {"feature_match_recall", H, Unit::Indicator, "1 when inlier_ratio > tau2 (0.05), else 0; mean over cases: FMR", kSrc3DMatch},
+      {"precision_recall_auc", H, Unit::Ratio,
+       "AP over the NN distance-ratio ranking / possible_matches, capped at 1; null when possible_matches is 0",
+       kSrcPclMatch},
+      {"feature_match_recall", H, Unit::Indicator, "1 when inlier_ratio > tau2 (0.05), else 0; mean over cases: FMR",
+       kSrc3DMatch},
   };
   return t;
 }
 
 const MetricTable& normals3d_metrics() {
   static const MetricTable t = {
-      {"{}normal_error_mean_deg", L, Unit::Degrees, "mean angle between estimated and reference normals (sign ignored); null without reference normals", kSrcNormals, kNormalPrefixes},
-      {"{}normal_error_p95_deg", L, Unit::Degrees, "95th percentile of that angle; null without reference normals", kSrcNormals, kNormalPrefixes},
+      {"{}normal_error_mean_deg", L, Unit::Degrees,
+       "mean angle between estimated and reference normals (sign ignored); null without reference normals", kSrcNormals,
+       kNormalPrefixes},
+      {"{}normal_error_p95_deg", L, Unit::Degrees, "95th percentile of that angle; null without reference normals",
+       kSrcNormals, kNormalPrefixes},
   };
   return t;
 }
@@ -109,8 +144,10 @@ const MetricTable& repeatability3d_metrics() {
       {"model_keypoints", N, Unit::Count, "keypoints detected on the model", kSrcDiag},
       {"scene_keypoints", N, Unit::Count, "keypoints detected on the scene", kSrcDiag},
       {"visible", N, Unit::Count, "moved model keypoints with a scene point within 1 mesh resolution", kSrcTombari},
-      {"absolute_repeatability", H, Unit::Count, "visible model keypoints with a scene keypoint within epsilon (1.5) mesh resolutions", kSrcTombari},
-      {"relative_repeatability", H, Unit::Ratio, "absolute_repeatability / visible; null when none is visible", kSrcTombari},
+      {"absolute_repeatability", H, Unit::Count,
+       "visible model keypoints with a scene keypoint within epsilon (1.5) mesh resolutions", kSrcTombari},
+      {"relative_repeatability", H, Unit::Ratio, "absolute_repeatability / visible; null when none is visible",
+       kSrcTombari},
   };
   return t;
 }
@@ -118,17 +155,32 @@ const MetricTable& repeatability3d_metrics() {
 const MetricTable& edges_metrics() {
   static const MetricTable t = {
       {"n_true{}", N, Unit::Count, "true edge pixels of the class", kSrcBsds, kEdgeClasses},
-      {"n_detected{}", N, Unit::Count, "detected pixels (after thinning) whose nearest true pixel is of the class", kSrcBsds, kEdgeClasses},
-      {"matched{}", H, Unit::Count, "true pixels of the class matched one to one within tolerance_px (2)", kSrcBsds, kEdgeClasses},
-      {"precision{}", H, Unit::Ratio, "matched detections / detections of the class; null when none detected", kSrcBsds, kEdgeClasses},
-      {"recall{}", H, Unit::Ratio, "matched true pixels / true pixels of the class; null when none true", kSrcBsds, kEdgeClasses},
+      {"n_detected{}", N, Unit::Count, "detected pixels (after thinning) whose nearest true pixel is of the class",
+       kSrcBsds, kEdgeClasses},
+      {"matched{}", H, Unit::Count, "true pixels of the class matched one to one within tolerance_px (2)", kSrcBsds,
+       kEdgeClasses},
+      {"precision{}", H, Unit::Ratio, "matched detections / detections of the class; null when none detected", kSrcBsds,
+       kEdgeClasses},
+      {"recall{}", H, Unit::Ratio, "matched true pixels / true pixels of the class; null when none true", kSrcBsds,
+       kEdgeClasses},
       {"f{}", H, Unit::Ratio, "2PR / (P + R), 0 when P + R = 0; null when P or R is null", kSrcBsds, kEdgeClasses},
-      {"fom{}", H, Unit::Ratio, "Pratt: sum over detections of 1 / (1 + alpha d^2) / max(n_true, n_detected), alpha = fom_alpha (1/9)", kSrcPratt, kEdgeClasses},
-      {"localisation_error{}_px", L, Unit::Px, "mean distance of matched detections' subpixel points from the true boundary tangent; null when none matched", kSrcBsds, kEdgeClasses},
-      {"straight_curved_accuracy", H, Unit::Ratio, "share of segment points near a true side whose straight/curved label is the side's; null when none", kSrcBellaire},
-      {"corner_recall", H, Unit::Ratio, "true corners with a refined corner within corner_radius_px (4), one to one nearest first; null when no true corner", kSrcBellaire},
-      {"corner_error_px", L, Unit::Px, "mean distance of the matched refined corners to the true corners; null when none found", kSrcBellaire},
-      {"corner_error_unrefined_px", L, Unit::Px, "the same distance for the corners before refinement; null when none found", kSrcBellaire},
+      {"fom{}", H, Unit::Ratio,
+       "Pratt: sum over detections of 1 / (1 + alpha d^2) / max(n_true, n_detected), alpha = fom_alpha (1/9)",
+       kSrcPratt, kEdgeClasses},
+      {"localisation_error{}_px", L, Unit::Px,
+       "mean distance of matched detections' subpixel points from the true boundary tangent; null when none matched",
+       kSrcBsds, kEdgeClasses},
+      {"straight_curved_accuracy", H, Unit::Ratio,
+       "share of segment points near a true side whose straight/curved label is the side's; null when none",
+       kSrcBellaire},
+      {"corner_recall", H, Unit::Ratio,
+       "true corners with a refined corner within corner_radius_px (4), one to one nearest first; null when no true "
+       "corner",
+       kSrcBellaire},
+      {"corner_error_px", L, Unit::Px,
+       "mean distance of the matched refined corners to the true corners; null when none found", kSrcBellaire},
+      {"corner_error_unrefined_px", L, Unit::Px,
+       "the same distance for the corners before refinement; null when none found", kSrcBellaire},
       {"n_corners_true", N, Unit::Count, "true polygon corners in the image", kSrcDiag},
       {"n_corners", N, Unit::Count, "corners the reconstruction found", kSrcDiag},
       {"n_segments", N, Unit::Count, "segments the reconstruction found", kSrcDiag},
@@ -142,8 +194,10 @@ const MetricTable& recognition3d_metrics() {
       {"database_views", N, Unit::Count, "described even-numbered views (the database)", kSrcDiag},
       {"query_views", N, Unit::Count, "described odd-numbered views (the queries)", kSrcDiag},
       {"failed_views", L, Unit::Count, "views whose descriptor threw or came back empty", kSrcDiag},
-      {"top1_accuracy", H, Unit::Ratio, "queries whose nearest database view (L2) is of the true object / query_views", kSrcVfh},
-      {"top5_accuracy", H, Unit::Ratio, "queries with the true object among the 5 nearest database views / query_views", kSrcVfh},
+      {"top1_accuracy", H, Unit::Ratio, "queries whose nearest database view (L2) is of the true object / query_views",
+       kSrcVfh},
+      {"top5_accuracy", H, Unit::Ratio, "queries with the true object among the 5 nearest database views / query_views",
+       kSrcVfh},
   };
   return t;
 }
@@ -157,17 +211,23 @@ const MetricTable& places_metrics() {
       {"occluded_frames", N, Unit::Count, "route frames mostly occluded by another place's texture", kSrcDiag},
       {"database_views", N, Unit::Count, "representative views in the recognizer's database", kSrcDiag},
       {"database_features", N, Unit::Count, "descriptors in the recognizer's database", kSrcDiag},
-      {"baum_welch_iterations", N, Unit::Count, "Baum-Welch iterations when the filter learned its transitions (else 0)", kSrcDiag},
-      {"single_view_accuracy", H, Unit::Ratio, "frames whose argmax_i C(i) is the true place; null on an empty route", kSrcKosecka},
-      {"forward_accuracy", H, Unit::Ratio, "frames whose filtered argmax P(L_t | o_1..t) is the true place", kSrcKosecka},
+      {"baum_welch_iterations", N, Unit::Count,
+       "Baum-Welch iterations when the filter learned its transitions (else 0)", kSrcDiag},
+      {"single_view_accuracy", H, Unit::Ratio, "frames whose argmax_i C(i) is the true place; null on an empty route",
+       kSrcKosecka},
+      {"forward_accuracy", H, Unit::Ratio, "frames whose filtered argmax P(L_t | o_1..t) is the true place",
+       kSrcKosecka},
       {"viterbi_accuracy", H, Unit::Ratio, "frames on which the most likely route (Viterbi) is right", kSrcKosecka},
       {"forward_gain", H, Unit::RatioDifference, "forward_accuracy - single_view_accuracy", kSrcKosecka},
       {"viterbi_gain", H, Unit::RatioDifference, "viterbi_accuracy - single_view_accuracy", kSrcKosecka},
-      {"single_view_accuracy_hard", H, Unit::Ratio, "single-view rate over boundary, degraded or occluded frames; null when none", kSrcKosecka},
+      {"single_view_accuracy_hard", H, Unit::Ratio,
+       "single-view rate over boundary, degraded or occluded frames; null when none", kSrcKosecka},
       {"forward_accuracy_hard", H, Unit::Ratio, "forward rate over the hard frames; null when none", kSrcKosecka},
       {"viterbi_accuracy_hard", H, Unit::Ratio, "Viterbi rate over the hard frames; null when none", kSrcKosecka},
-      {"single_view_boundary_error_share", N, Unit::Ratio, "share of single-view wrong frames that are boundary frames; null without error", kSrcDiag},
-      {"forward_boundary_error_share", N, Unit::Ratio, "share of forward wrong frames that are boundary frames; null without error", kSrcDiag},
+      {"single_view_boundary_error_share", N, Unit::Ratio,
+       "share of single-view wrong frames that are boundary frames; null without error", kSrcDiag},
+      {"forward_boundary_error_share", N, Unit::Ratio,
+       "share of forward wrong frames that are boundary frames; null without error", kSrcDiag},
   };
   return t;
 }
@@ -175,29 +235,39 @@ const MetricTable& places_metrics() {
 const MetricTable& classification_metrics() {
   static const std::vector<std::string> classes = scan_class_names();  // datasets/range_scan.hpp
   static const MetricTable t = {
-      {"precision.{}", H, Unit::Ratio, "c_ii / column i of confusion c[truth][predicted]; null when nothing predicted as {}", kSrcSemantic3D, classes},
+      {"precision.{}", H, Unit::Ratio,
+       "c_ii / column i of confusion c[truth][predicted]; null when nothing predicted as {}", kSrcSemantic3D, classes},
       {"recall.{}", H, Unit::Ratio, "c_ii / row i; null when no test polygon of class {}", kSrcSemantic3D, classes},
-      {"iou.{}", H, Unit::Ratio, "c_ii / (row i + column i - c_ii); null when {} is neither present nor predicted", kSrcSemantic3D, classes},
+      {"iou.{}", H, Unit::Ratio, "c_ii / (row i + column i - c_ii); null when {} is neither present nor predicted",
+       kSrcSemantic3D, classes},
       {"polygons.{}", N, Unit::Count, "test polygons of class {} (row i)", kSrcDiag, classes},
       {"overall_accuracy", H, Unit::Ratio, "trace(c) / sum(c); null without test polygon", kSrcSemantic3D},
-      {"mean_iou", H, Unit::Ratio, "mean of iou.<class> over classes present in truth or predictions (DESIGN.md: all classes)", kSrcSemantic3D},
+      {"mean_iou", H, Unit::Ratio,
+       "mean of iou.<class> over classes present in truth or predictions (DESIGN.md: all classes)", kSrcSemantic3D},
       {"train_scenes", N, Unit::Count, "training scenes", kSrcDiag},
       {"test_scenes", N, Unit::Count, "test scenes", kSrcDiag},
       {"train_polygons", N, Unit::Count, "polygons of the training scenes", kSrcDiag},
       {"test_polygons", N, Unit::Count, "polygons of the test scenes", kSrcDiag},
-      {"codebook_entries", N, Unit::Count, "entries of the polygon classifier's codebook (not on peer records)", kSrcDiag},
-      {"features", N, Unit::Count, "features per polygon a peer scene classifier trained on (peer records only)", kSrcDiag},
-      {"energy_initial", L, Unit::Energy, "MRF energy of the argmax labelling, summed over test scenes (smoother variants)", kSrcMrf},
-      {"energy_final", L, Unit::Energy, "MRF energy of the smoothed labelling, summed over test scenes (smoother variants)", kSrcMrf},
+      {"codebook_entries", N, Unit::Count, "entries of the polygon classifier's codebook (not on peer records)",
+       kSrcDiag},
+      {"features", N, Unit::Count, "features per polygon a peer scene classifier trained on (peer records only)",
+       kSrcDiag},
+      {"energy_initial", L, Unit::Energy,
+       "MRF energy of the argmax labelling, summed over test scenes (smoother variants)", kSrcMrf},
+      {"energy_final", L, Unit::Energy,
+       "MRF energy of the smoothed labelling, summed over test scenes (smoother variants)", kSrcMrf},
       {"expansion_cycles", N, Unit::Count, "most expansion cycles any test scene took (smoother variants)", kSrcDiag},
-      {"unconverged_scenes", L, Unit::Count, "test scenes where the solver stopped at max_cycles unconverged (smoother variants)", kSrcDiag},
+      {"unconverged_scenes", L, Unit::Count,
+       "test scenes where the solver stopped at max_cycles unconverged (smoother variants)", kSrcDiag},
       {"object_entries", N, Unit::Count, "training objects of the object classifier (object variants)", kSrcDiag},
       {"test_segments", N, Unit::Count, "connected groups found in the test scenes (object variants)", kSrcDiag},
   };
   return t;
 }
 
-const char* direction_name(Direction d) { return d == Direction::Higher ? "higher" : d == Direction::Lower ? "lower" : "none"; }
+const char* direction_name(Direction d) {
+  return d == Direction::Higher ? "higher" : d == Direction::Lower ? "lower" : "none";
+}
 
 const char* unit_name(Unit u) {
   switch (u) {

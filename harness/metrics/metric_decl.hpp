@@ -23,8 +23,8 @@ enum class Unit {
   Indicator,        // 0 or 1 per case; its mean over cases is a rate
   Px,               // image pixels
   Degrees,
-  Length,           // the cloud's own length unit
-  Energy,           // MRF energy (unitless sum)
+  Length,  // the cloud's own length unit
+  Energy,  // MRF energy (unitless sum)
 };
 
 // One metric a task may write into record["metrics"]. `name` is an exact name,
@@ -34,8 +34,8 @@ struct MetricDecl {
   std::string name;
   Direction direction;
   Unit unit;
-  std::string definition;  // one line, says when the value is null
-  std::string source;      // paper / protocol (DESIGN.md "Metric definitions")
+  std::string definition;              // one line, says when the value is null
+  std::string source;                  // paper / protocol (DESIGN.md "Metric definitions")
   std::vector<std::string> fill = {};  // empty: `name` is exact
 };
 using MetricTable = std::vector<MetricDecl>;
@@ -72,8 +72,7 @@ const MetricTable& places_metrics();           // metrics/places
 const MetricTable& recognition3d_metrics();    // metrics/recognition3d
 
 // Name-forming lists shared by the tables and the tasks that write the names.
-const std::vector<std::string>& edge_class_suffixes();         // {"", "_iso", "_ord"}
+const std::vector<std::string>& edge_class_suffixes();          // {"", "_iso", "_ord"}
 const std::vector<double>& homography_success_thresholds_px();  // {1, 3, 5}
 
 }  // namespace fb::metrics
-

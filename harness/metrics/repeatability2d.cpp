@@ -25,10 +25,13 @@ class Grid {
     if (pts.empty()) return;
     double x0 = pts[0].x, y0 = pts[0].y, x1 = x0, y1 = y0;
     for (const auto& p : pts) {
-      x0 = std::min(x0, p.x); y0 = std::min(y0, p.y);
-      x1 = std::max(x1, p.x); y1 = std::max(y1, p.y);
+      x0 = std::min(x0, p.x);
+      y0 = std::min(y0, p.y);
+      x1 = std::max(x1, p.x);
+      y1 = std::max(y1, p.y);
     }
-    ox_ = x0; oy_ = y0;
+    ox_ = x0;
+    oy_ = y0;
     nx_ = static_cast<int>((x1 - x0) / cell_) + 1;
     ny_ = static_cast<int>((y1 - y0) / cell_) + 1;
     start_.assign(static_cast<size_t>(nx_) * ny_ + 1, 0);

@@ -46,13 +46,13 @@ struct RepeatabilityResult {
   int n_a = 0, n_b = 0;                // keypoints detected
   int n_a_common = 0, n_b_common = 0;  // regions in the common part
   int correspondences = 0;
-  double repeatability = 0;            // NaN when min(n_a_common, n_b_common) == 0
-  double mean_overlap_error = 0;       // over correspondences; NaN when none
-  double localisation_error = 0;       // mean |H xa - xb| (px) over correspondences; NaN when none
-  int point_n_a = 0, point_n_b = 0;     // = n_a_common, n_b_common
+  double repeatability = 0;          // NaN when min(n_a_common, n_b_common) == 0
+  double mean_overlap_error = 0;     // over correspondences; NaN when none
+  double localisation_error = 0;     // mean |H xa - xb| (px) over correspondences; NaN when none
+  int point_n_a = 0, point_n_b = 0;  // = n_a_common, n_b_common
   int point_correspondences = 0;
-  double point_repeatability = 0;      // NaN when no point in the common part
-  double point_localisation_error = 0; // NaN when none
+  double point_repeatability = 0;            // NaN when no point in the common part
+  double point_localisation_error = 0;       // NaN when none
   std::vector<std::pair<int, int>> matches;  // region correspondences (index in A, index in B)
   long long candidate_pairs = 0;             // pairs whose overlap was computed exactly
 };

@@ -66,7 +66,8 @@ class Plan final : public TaskPlan {
   std::vector<Variant> variants() const {
     const std::string base = component_label(descriptor_ref) + "+" + component_label(classifier_ref);
     std::vector<Variant> v{{base, -1, false}};
-    for (size_t k = 0; k < smoothers.size(); ++k) v.push_back({base + "+" + component_label(smoothers[k]), int(k), false});
+    for (size_t k = 0; k < smoothers.size(); ++k)
+      v.push_back({base + "+" + component_label(smoothers[k]), int(k), false});
     if (objects_ref)
       for (size_t k = 0; k < smoothers.size(); ++k)
         v.push_back({base + "+" + component_label(*objects_ref) + "+" + component_label(smoothers[k]), int(k), true});
@@ -105,7 +106,9 @@ class Plan final : public TaskPlan {
     if (v.objects) rec["components"]["objects"] = objects_ref->to_json();
     return rec;
   }
-  json peer_record(size_t k) const { return record_for(component_label(peers[k]), {{"classifier", peers[k].to_json()}}); }
+  json peer_record(size_t k) const {
+    return record_for(component_label(peers[k]), {{"classifier", peers[k].to_json()}});
+  }
 
   // Confusion, per-class and overall metrics of labels[k] (one per polygon
   // of split.test[k]), and the scene/polygon counts.
@@ -142,7 +145,8 @@ class Plan final : public TaskPlan {
           throw std::logic_error(peers[k].name + ": " + std::to_string(labels.back().size()) + " labels for " +
                                  std::to_string(sc.polygons.size()) + " polygons");
         for (int l : labels.back())
-          if (l < 0 || l >= kScanClasses) throw std::logic_error(peers[k].name + ": label " + std::to_string(l) + " out of range");
+          if (l < 0 || l >= kScanClasses)
+            throw std::logic_error(peers[k].name + ": label " + std::to_string(l) + " out of range");
       }
       const Ms predict_ms = clk_pred.read();
       score(rec, split, labels);
@@ -253,8 +257,9 @@ class Plan final : public TaskPlan {
           if (v.objects) {
             rec["timing"]["objects_train"] = timing_of(objects_train);
             rec["timing"]["objects_predict"] = timing_of(objects_predict);
-            rec["timing"]["inference"] = timing_of({rec["timing"]["inference"]["wall_ms"]["median"].get<double>() + objects_predict.first,
-                                                    rec["timing"]["inference"]["cpu_ms"]["median"].get<double>() + objects_predict.second});
+            rec["timing"]["inference"] =
+                timing_of({rec["timing"]["inference"]["wall_ms"]["median"].get<double>() + objects_predict.first,
+                           rec["timing"]["inference"]["cpu_ms"]["median"].get<double>() + objects_predict.second});
             set_metric(rec, "object_entries", static_cast<double>(objects->entries()), "");
             set_metric(rec, "test_segments", static_cast<double>(segments), "");
           }
@@ -287,18 +292,20 @@ class Classification3D final : public Task {
   std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet&,
                                  const Registry& reg) const override {
     check_task_keys(spec, path, "classification3d",
-                    {"task", "label", "dataset", "descriptor", "classifier", "smoothers", "objects", "peers", "options"});
+                    {"task", "label", "dataset", "descriptor", "classifier", "smoothers", "objects", "peers",
+                     "options"});
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("classification3d"));
     if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
     plan->dataset_ref = reg.resolve(spec["dataset"], Kind<ScanDataset>::name, path + ".dataset");
     plan->dataset = reg.create<ScanDataset>(plan->dataset_ref);
-    plan->descriptor_ref = reg.resolve(
-        spec.value("descriptor", json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}),
-        Kind<Descriptor3D>::name, path + ".descriptor");
-    plan->classifier_ref = reg.resolve_as<PolygonClassifier>(spec.value("classifier", json("knn-codebook")),
-                                                             path + ".classifier");
+    plan->descriptor_ref =
+        reg.resolve(spec.value("descriptor",
+                               json{{"name", "lsh"}, {"params", {{"side", 0.8}, {"side_unit", "absolute"}}}}),
+                    Kind<Descriptor3D>::name, path + ".descriptor");
+    plan->classifier_ref =
+        reg.resolve_as<PolygonClassifier>(spec.value("classifier", json("knn-codebook")), path + ".classifier");
     if (spec.contains("smoothers")) {
       plan->smoothers = parse_component_list(spec, "smoothers", Kind<LabelSmoother>::name, path, reg, false);
       for (size_t k = 0; k < plan->smoothers.size(); ++k)
@@ -311,7 +318,8 @@ class Classification3D final : public Task {
     }
     if (spec.contains("objects")) {
       plan->objects_ref = reg.resolve_as<ObjectClassifier>(spec["objects"], path + ".objects");
-      if (plan->smoothers.empty()) throw InputError(path + ".objects", "object features need a smoother (\"smoothers\")");
+      if (plan->smoothers.empty())
+        throw InputError(path + ".objects", "object features need a smoother (\"smoothers\")");
     }
     return plan;
   }
@@ -342,8 +350,9 @@ void register_classification3d(Registry& r) {
           "mean IoU; classifier alone vs with each label smoother, and peer scene classifiers on the same scenes";
   i.origin = "native";
   i.extra["metrics"] = decls.directions();
-  i.extra["summary"] = {{"metrics", json::array({json::array({"overall_accuracy", "OA"}), json::array({"mean_iou", "mIoU"}),
-                                                 json::array({"recall.car", "car rec."})})},
+  i.extra["summary"] = {{"metrics",
+                         json::array({json::array({"overall_accuracy", "OA"}), json::array({"mean_iou", "mIoU"}),
+                                      json::array({"recall.car", "car rec."})})},
                         {"timing", "inference"}};
   i.extra["headline_metrics"] = {"overall_accuracy", "mean_iou"};
   r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Classification3D>(); });

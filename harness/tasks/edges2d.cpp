@@ -78,7 +78,8 @@ class Plan final : public TaskPlan {
       images.push_back({static_cast<int>(i), -1, 0, {}, "clean", ""});
       for (size_t t = 0; t < transforms.size(); ++t)
         for (double l : transforms[t].levels)
-          images.push_back({static_cast<int>(i), static_cast<int>(t), l, {}, transforms[t].ref.name + "@" + level_text(l), ""});
+          images.push_back(
+              {static_cast<int>(i), static_cast<int>(t), l, {}, transforms[t].ref.name + "@" + level_text(l), ""});
     }
     progress.add_total(static_cast<long>(images.size()));
     fb::parallel_for(size_t(0), images.size(), [&](size_t k) {
@@ -90,7 +91,8 @@ class Plan final : public TaskPlan {
         const TransformSpec& t = transforms[im.transform];
         try {
           const auto seed = mix_seed(s.seed, "transform:" + it.id + "/" + t.ref.key() + "@" + level_text(im.level));
-          TransformedImage ti = guarded("transform " + t.ref.name, it.image, [&] { return t.impl->apply(it.image, im.level, seed); });
+          TransformedImage ti =
+              guarded("transform " + t.ref.name, it.image, [&] { return t.impl->apply(it.image, im.level, seed); });
           if (cv::norm(cv::Mat(ti.H), cv::Mat(cv::Matx33d::eye())) > 1e-12)
             throw std::runtime_error("transform " + t.ref.name + " is not photometric");
           im.bgr = ti.image;
@@ -124,7 +126,10 @@ class Plan final : public TaskPlan {
         rec["transform"] = {{"name", "none"}, {"params", json::object()}, {"level", nullptr}};
       } else {
         const TransformSpec& t = transforms[im.transform];
-        rec["transform"] = {{"name", t.ref.name}, {"params", t.ref.params.values()}, {"level", im.level}, {"unit", t.level.unit}};
+        rec["transform"] = {{"name", t.ref.name},
+                            {"params", t.ref.params.values()},
+                            {"level", im.level},
+                            {"unit", t.level.unit}};
       }
       if (!im.error.empty()) {
         fail_record(rec, im.error);
@@ -265,14 +270,17 @@ class Edges2D final : public Task {
     if (spec.contains("transforms")) {
       const json& ts = spec["transforms"];
       if (!ts.is_array() || ts.empty())
-        throw InputError(path + ".transforms", "expected a non-empty array of photometric transforms (or leave it out)");
+        throw InputError(path + ".transforms",
+                         "expected a non-empty array of photometric transforms (or leave it out)");
       for (size_t i = 0; i < ts.size(); ++i)
         if (ts[i].is_object() && ts[i].contains("name") && ts[i]["name"].is_string() &&
-            std::find(kPhotometric.begin(), kPhotometric.end(), ts[i]["name"].get<std::string>()) == kPhotometric.end() &&
+            std::find(kPhotometric.begin(), kPhotometric.end(), ts[i]["name"].get<std::string>()) ==
+                kPhotometric.end() &&
             reg.find(ts[i]["name"].get<std::string>(), "transform2d"))
           throw InputError(path + ".transforms[" + std::to_string(i) + "].name",
                            "edges2d takes photometric transforms only (blur, noise, jpeg, illumination, "
-                           "illumination-gradient): '" + ts[i]["name"].get<std::string>() + "' moves the ground truth");
+                           "illumination-gradient): '" +
+                               ts[i]["name"].get<std::string>() + "' moves the ground truth");
       // The shared parser checks names, params and levels with the same messages as the other 2D tasks.
       json shim = {{"dataset", "synthetic2d"}, {"transforms", ts}};
       plan->transforms = parse_pair_source(shim, path, reg).transforms;
@@ -289,7 +297,8 @@ void register_edges2d(Registry& r) {
   i.name = "edges2d";
   i.doc = "edge detectors against exact edges: BSDS precision/recall/F, Pratt's FOM, localisation, isoluminant apart";
   i.origin = "native";
-  i.params.add_double("tolerance_px", 2.0, 0.0, 20.0, "a detected and a true edge pixel match within this distance (px)")
+  i.params
+      .add_double("tolerance_px", 2.0, 0.0, 20.0, "a detected and a true edge pixel match within this distance (px)")
       .add_double("fom_alpha", 1.0 / 9, 0.0, 10.0, "alpha of Pratt's figure of merit")
       .add_bool("thin", true, "thin the detector's map first (Guo-Hall), as BSDS does with bwmorph 'thin'")
       .add_bool("reconstruction", true, "also run the 2-D reconstruction and score segments and corners")
@@ -299,8 +308,7 @@ void register_edges2d(Registry& r) {
       .add_int("min_chain_px", 10, 2, 10000, "edge chains shorter than this are dropped (px)");
   i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"f", "F"}), json::array({"recall", "recall"}),
-                                                 json::array({"recall_iso", "recall-iso"}),
-                                                 json::array({"fom", "FOM"}),
+                                                 json::array({"recall_iso", "recall-iso"}), json::array({"fom", "FOM"}),
                                                  json::array({"corner_error_px", "corner-px"})})},
                         {"timing", "detect"}};
   i.extra["headline_metrics"] = {"f", "recall_iso", "fom"};

@@ -121,7 +121,8 @@ class Plan final : public TaskPlan {
       } else if (set.image_ok(im)) {
         try {
           const InputGuard guard("descriptor " + pairs[c].descriptor.name, set.image(im));
-          out.d = timed_repetitions(s.repetitions, out.wall, out.cpu, [&] { return descs[c]->compute(set.image(im), dk.kps); });
+          out.d = timed_repetitions(s.repetitions, out.wall, out.cpu,
+                                    [&] { return descs[c]->compute(set.image(im), dk.kps); });
           guard.check();
         } catch (const std::exception& e) {
           out.error = std::string("descriptor: ") + e.what();
@@ -216,8 +217,9 @@ class Plan final : public TaskPlan {
         op = opt.ratio;
         break;
       case Strategy::Threshold:
-        for_pairs_below(qa, tb, dt, static_cast<float>(2 * thr),
-                        [&](int i, int j, float d) { cand.push_back({d, i, j, is_correct(i, j)}); });
+        for_pairs_below(qa, tb, dt, static_cast<float>(2 * thr), [&](int i, int j, float d) {
+          cand.push_back({d, i, j, is_correct(i, j)});
+        });
         op = thr;
         break;
     }
@@ -292,14 +294,16 @@ class Plan final : public TaskPlan {
       set_metric(rec, "homography_success_" + std::to_string(static_cast<int>(px)) + "px",
                  std::isfinite(corner_err) && corner_err <= px ? 1.0 : 0.0, "");
 
-    rec["curves"] = {{"recall_vs_1-precision",
-                      {{"x", fp_v}, {"y", rec_v}, {"threshold", thr_v}, {"x_label", "1 - precision"},
-                       {"y_label", "recall"}}}};
+    rec["curves"] = {
+        {"recall_vs_1-precision",
+         {{"x", fp_v}, {"y", rec_v}, {"threshold", thr_v}, {"x_label", "1 - precision"}, {"y_label", "recall"}}}};
     json timing = json::object();
     timing["describe_a"] = timing_json(da.wall, da.cpu);
-    if (!da.d.keypoints.empty()) timing["describe_a"]["us_per_keypoint"] = 1e3 * median(da.wall) / da.d.keypoints.size();
+    if (!da.d.keypoints.empty())
+      timing["describe_a"]["us_per_keypoint"] = 1e3 * median(da.wall) / da.d.keypoints.size();
     timing["describe_b"] = timing_json(db.wall, db.cpu);
-    if (!db.d.keypoints.empty()) timing["describe_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.d.keypoints.size();
+    if (!db.d.keypoints.empty())
+      timing["describe_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.d.keypoints.size();
     timing["match"] = timing_json(mw, mc);
     // Input sizes for timing-versus-size plots (REPORT_FORMAT.md: timing).
     timing["describe_a"]["input_size"] = da.d.keypoints.size();
@@ -321,8 +325,10 @@ class Matching2D final : public Task {
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("matching2d"));
     const std::string st = o.get_string("strategy");
-    plan->opt.strategy = st == "nn" ? Strategy::NN : st == "ratio" ? Strategy::Ratio
-                         : st == "threshold" ? Strategy::Threshold : Strategy::Mutual;
+    plan->opt.strategy = st == "nn"          ? Strategy::NN
+                         : st == "ratio"     ? Strategy::Ratio
+                         : st == "threshold" ? Strategy::Threshold
+                                             : Strategy::Mutual;
     plan->opt.ratio = o.get_double("ratio");
     plan->opt.distance_threshold = o.get_double("distance_threshold");
     plan->opt.gt.overlap_threshold = o.get_double("overlap_threshold");
@@ -347,9 +353,10 @@ void register_matching2d(Registry& r) {
   i.name = "matching2d";
   i.doc = "descriptor matching under homographies: recall vs 1-precision, AP, matching score, RANSAC homography";
   i.origin = "native";
-  i.params.add_enum("strategy", "ratio", {"nn", "ratio", "threshold", "mutual"},
-                    "nn: nearest neighbour; ratio: NN distance ratio; threshold: every pair below a distance; "
-                    "mutual: mutual nearest neighbours")
+  i.params
+      .add_enum("strategy", "ratio", {"nn", "ratio", "threshold", "mutual"},
+                "nn: nearest neighbour; ratio: NN distance ratio; threshold: every pair below a distance; "
+                "mutual: mutual nearest neighbours")
       .add_double("ratio", 0.8, 0.05, 1.0, "operating point of the ratio strategy (d1/d2 below this)")
       .add_double("distance_threshold", 0.0, 0.0, std::nullopt,
                   "operating point of the threshold strategy (0: the descriptor's declared default)")
@@ -359,16 +366,18 @@ void register_matching2d(Registry& r) {
       .add_int("curve_points", 25, 2, 1000, "points stored per recall / 1-precision curve");
   i.check = [](const ParamSet& p, const std::string& path) {
     const std::string s = p.get_string("strategy");
-    if (s != "ratio" && p.given("ratio")) throw InputError(path + ".ratio", "'ratio' only applies with strategy \"ratio\"");
+    if (s != "ratio" && p.given("ratio"))
+      throw InputError(path + ".ratio", "'ratio' only applies with strategy \"ratio\"");
     if (s != "threshold" && p.given("distance_threshold"))
       throw InputError(path + ".distance_threshold", "'distance_threshold' only applies with strategy \"threshold\"");
   };
   i.extra["metrics"] = decls.directions();
   // Summary columns (metric, header), in order; an array of arrays, not an object.
-  i.extra["summary"] = {{"metrics", json::array({json::array({"matching_score", "m.score"}),
-                                                 json::array({"average_precision", "AP"}),
-                                                 json::array({"recall", "recall"}), json::array({"precision", "precision"}),
-                                                 json::array({"homography_success_3px", "H@3px"})})},
+  i.extra["summary"] = {{"metrics",
+                         json::array({json::array({"matching_score", "m.score"}),
+                                      json::array({"average_precision", "AP"}), json::array({"recall", "recall"}),
+                                      json::array({"precision", "precision"}),
+                                      json::array({"homography_success_3px", "H@3px"})})},
                         {"timing", "describe_b"}};
   i.extra["headline_metrics"] = {"matching_score", "average_precision"};
   r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Matching2D>(); });

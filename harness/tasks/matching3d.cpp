@@ -119,9 +119,11 @@ class Plan final : public TaskPlan {
       describe_cloud_pair(rec, src, set, p);
       const Described& da = described[c * n_img + p.item];
       const Described& db = described[c * n_img + nm + pi];
-      const std::string err = !m.error.empty() ? m.error : !p.error.empty() ? p.error
+      const std::string err = !m.error.empty()    ? m.error
+                              : !p.error.empty()  ? p.error
                               : !da.error.empty() ? "on the model: " + da.error
-                              : !db.error.empty() ? "on the scene: " + db.error : "";
+                              : !db.error.empty() ? "on the scene: " + db.error
+                                                  : "";
       if (!err.empty()) {
         fail_record(rec, err);
       } else {
@@ -133,7 +135,8 @@ class Plan final : public TaskPlan {
     return records;
   }
 
-  void evaluate(json& rec, const ModelCloud& m, const CloudPair& p, const Described& da, const Described& db, int reps) const {
+  void evaluate(json& rec, const ModelCloud& m, const CloudPair& p, const Described& da, const Described& db,
+                int reps) const {
     const double mr = m.item.mesh_resolution;
     const Eigen::Matrix3f R = p.scene.T.topLeftCorner<3, 3>();
     const Eigen::Vector3f t = p.scene.T.topRightCorner<3, 1>();
@@ -166,7 +169,8 @@ class Plan final : public TaskPlan {
       const float ratio = std::isinf(knn.d2[j]) ? 0.f : (knn.d2[j] > 0 ? knn.d1[j] / knn.d2[j] : 1.f);
       ms.push_back({ratio, j, ok});
     }
-    std::sort(ms.begin(), ms.end(), [](const M& a, const M& b) { return std::tie(a.ratio, a.j) < std::tie(b.ratio, b.j); });
+    std::sort(ms.begin(), ms.end(),
+              [](const M& a, const M& b) { return std::tie(a.ratio, a.j) < std::tie(b.ratio, b.j); });
     double ap = 0;
     int cum = 0;
     std::vector<double> xs, ys, th;
@@ -198,8 +202,8 @@ class Plan final : public TaskPlan {
                "no scene keypoint has a model keypoint within epsilon");
     set_metric(rec, "feature_match_recall", std::isfinite(inlier_ratio) && inlier_ratio > tau2 ? 1.0 : 0.0, "");
     set_normal_metrics(rec, "scene_", p.normal_error, p.normal_error.compared > 0);
-    rec["curves"] = {{"recall_vs_1-precision", {{"x", xs}, {"y", ys}, {"threshold", th}, {"x_label", "1 - precision"},
-                                                {"y_label", "recall"}}}};
+    rec["curves"] = {{"recall_vs_1-precision",
+                      {{"x", xs}, {"y", ys}, {"threshold", th}, {"x_label", "1 - precision"}, {"y_label", "recall"}}}};
     json timing = json::object();
     timing["detect_scene"] = timing_json(db.det_wall, db.det_cpu);
     timing["describe_model"] = timing_json(da.wall, da.cpu);
@@ -217,7 +221,8 @@ class Matching3D final : public Task {
   std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet& o,
                                  const Registry& reg) const override {
     check_task_keys(spec, path, "matching3d",
-                    {"task", "label", "detectors", "descriptors", "pairs", "dataset", "transforms", "normals", "options"});
+                    {"task", "label", "detectors", "descriptors", "pairs", "dataset", "transforms", "normals",
+                     "options"});
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("matching3d"));
@@ -241,7 +246,9 @@ void register_matching3d(Registry& r) {
   i.name = "matching3d";
   i.doc = "3D descriptor matching at keypoints: precision/recall by NN distance ratio, AUC, feature-match recall";
   i.origin = "native";
-  i.params.add_double("epsilon", 2.0, 0.1, 50.0, "a match is correct within this distance (mesh resolutions); tau1 of 3DMatch")
+  i.params
+      .add_double("epsilon", 2.0, 0.1, 50.0,
+                  "a match is correct within this distance (mesh resolutions); tau1 of 3DMatch")
       .add_double("tau2", 0.05, 0.0, 1.0, "feature-match recall: inlier ratio needed")
       .add_int("curve_points", 25, 2, 1000, "points stored per curve");
   i.extra["metrics"] = decls.directions();

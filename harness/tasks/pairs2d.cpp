@@ -87,8 +87,8 @@ std::vector<ParsedTransform> parse_transform_list(const json& spec, const std::s
     // Every level multiplies the cases; more than this is a generated list gone wrong.
     constexpr size_t kMaxLevels = 1000;
     if (lv.size() > kMaxLevels)
-      throw InputError(p + ".levels", std::to_string(lv.size()) + " levels; at most " + std::to_string(kMaxLevels) +
-                                          " per transform");
+      throw InputError(p + ".levels",
+                       std::to_string(lv.size()) + " levels; at most " + std::to_string(kMaxLevels) + " per transform");
     std::set<double> seen_levels;  // -0 and 0 count as the same level, as == has it
     for (size_t k = 0; k < lv.size(); ++k) {
       const std::string lp = p + ".levels[" + std::to_string(k) + "]";
@@ -201,8 +201,8 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
         } else {
           const TransformSpec& t = src.transforms[p.transform];
           const auto seed = mix_seed(s.seed, "transform:" + it.id + "/" + t.ref.key() + "@" + level_text(p.level));
-          TransformedImage ti = guarded("transform " + t.ref.name, it.image,
-                                        [&] { return t.impl->apply(it.image, p.level, seed); });
+          TransformedImage ti =
+              guarded("transform " + t.ref.name, it.image, [&] { return t.impl->apply(it.image, p.level, seed); });
           p.gray_b = to_gray(ti.image);
           p.H = ti.H;
         }
@@ -227,8 +227,8 @@ Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const
   return out;
 }
 
-std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, const Registry& reg,
-                                  const PairSet& set, int reps, Progress& progress) {
+std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, const Registry& reg, const PairSet& set,
+                                  int reps, Progress& progress) {
   std::vector<std::unique_ptr<Detector2D>> dets(detectors.size());
   std::vector<std::string> det_error(detectors.size());
   for (size_t d = 0; d < detectors.size(); ++d) {
@@ -257,7 +257,10 @@ void describe_pair(json& rec, const PairSource& src, const PairSet& set, const I
     rec["transform"] = {{"name", "real-pair"}, {"params", json::object()}, {"level", nullptr}, {"target", it.pair->id}};
   } else {
     const TransformSpec& t = src.transforms[p.transform];
-    rec["transform"] = {{"name", t.ref.name}, {"params", t.ref.params.values()}, {"level", p.level}, {"unit", t.level.unit}};
+    rec["transform"] = {{"name", t.ref.name},
+                        {"params", t.ref.params.values()},
+                        {"level", p.level},
+                        {"unit", t.level.unit}};
   }
 }
 

@@ -98,8 +98,8 @@ struct Detection {
 // `name` names the detector if it writes into `gray` (InputModified).
 Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const std::string& name);
 // Every detector on every image of the set, in parallel: result[d * n_images + k].
-std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, const Registry& reg,
-                                  const PairSet& set, int reps, Progress& progress);
+std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, const Registry& reg, const PairSet& set,
+                                  int reps, Progress& progress);
 
 // Fills a record's "dataset" and "transform" for pair `p`.
 void describe_pair(json& rec, const PairSource& src, const PairSet& set, const ImagePair& p);

@@ -86,7 +86,8 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
     ModelCloud& m = set.models[k];
     try {
       if (m.item.cloud.has_normals()) m.reference = m.item.cloud.normals;
-      estimate_normals(*src.normals, m.item.cloud, m.item.mesh_resolution, s.repetitions, m.normals_wall, m.normals_cpu);
+      estimate_normals(*src.normals, m.item.cloud, m.item.mesh_resolution, s.repetitions, m.normals_wall,
+                       m.normals_cpu);
       if (!m.reference.empty()) m.normal_error = normal_error(m.item.cloud.normals, m.reference);
     } catch (const std::exception& e) {
       m.error = std::string("normals failed: ") + e.what();
@@ -117,7 +118,8 @@ std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoin
       Detection3D& o = out[k];
       try {
         const InputGuard guard("3D detector", *c);
-        o.kps = timed_repetitions(reps, o.wall, o.cpu, [&] { return detectors[d]->detect(*c, set.mesh_resolution(im)); });
+        o.kps =
+            timed_repetitions(reps, o.wall, o.cpu, [&] { return detectors[d]->detect(*c, set.mesh_resolution(im)); });
         guard.check();
       } catch (const std::exception& e) {
         o.error = e.what();
@@ -132,7 +134,10 @@ void describe_cloud_pair(json& rec, const CloudSource& src, const CloudSet& set,
   const CloudItem& it = set.models[p.item].item;
   rec["dataset"] = {{"name", src.dataset_ref.name}, {"params", src.dataset_ref.params.values()}, {"item", it.id}};
   const Transform3DSpec& t = src.transforms[p.transform];
-  rec["transform"] = {{"name", t.ref.name}, {"params", t.ref.params.values()}, {"level", p.level}, {"unit", t.level.unit}};
+  rec["transform"] = {{"name", t.ref.name},
+                      {"params", t.ref.params.values()},
+                      {"level", p.level},
+                      {"unit", t.level.unit}};
 }
 
 void set_normal_metrics(json& rec, const std::string& prefix, const NormalError& e, bool has_reference) {

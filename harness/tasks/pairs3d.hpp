@@ -36,8 +36,8 @@ struct CloudSource {
 CloudSource parse_cloud_source(const json& spec, const std::string& path, const Registry& reg, bool need_transforms);
 
 struct ModelCloud {
-  CloudItem item;                           // normals replaced by the estimated ones
-  std::vector<Eigen::Vector3f> reference;   // the dataset's own normals (analytic), or empty
+  CloudItem item;                          // normals replaced by the estimated ones
+  std::vector<Eigen::Vector3f> reference;  // the dataset's own normals (analytic), or empty
   NormalError normal_error;
   std::vector<double> normals_wall, normals_cpu;
   std::string error;

@@ -109,8 +109,8 @@ class Plan final : public TaskPlan {
         try {
           const cv::Mat& gray = routes[ri]->frames[k].gray;  // (a structured binding cannot be captured in C++17)
           const InputGuard guard("place recognizer " + recognizers[r].name, gray);
-          scored[q].c = timed_repetitions(s.repetitions, scored[q].wall, scored[q].cpu,
-                                          [&] { return index[r]->scores(gray); });
+          scored[q].c =
+              timed_repetitions(s.repetitions, scored[q].wall, scored[q].cpu, [&] { return index[r]->scores(gray); });
           guard.check();
         } catch (const std::exception& e) {
           static std::mutex mu;
@@ -153,9 +153,8 @@ class Plan final : public TaskPlan {
           fail_record(rec, err);
         } else {
           try {
-            evaluate(rec, w, route, route_scores[w.training.size() + t], *model, *index[r],
-                     &scored[r * frames.size()], frames, w.training.size() + t, build_wall[r], build_cpu[r],
-                     s.repetitions);
+            evaluate(rec, w, route, route_scores[w.training.size() + t], *model, *index[r], &scored[r * frames.size()],
+                     frames, w.training.size() + t, build_wall[r], build_cpu[r], s.repetitions);
           } catch (const std::exception& e) {
             fail_record(rec, std::string("evaluation failed: ") + e.what());
           }

@@ -54,8 +54,9 @@ class Plan final : public TaskPlan {
 
   std::vector<json> run(const RunSettings& s, Progress& progress) override {
     const std::vector<CloudItem> items = dataset->load(mix_seed(s.seed, "dataset3d:" + dataset_ref.key()));
-    const auto partial = reg->create<Transform3D>(
-        reg->resolve(json{{"name", "partial-view"}, {"params", {{"elevation", elevation}}}}, Kind<Transform3D>::name, "$"));
+    const auto partial =
+        reg->create<Transform3D>(reg->resolve(json{{"name", "partial-view"}, {"params", {{"elevation", elevation}}}},
+                                              Kind<Transform3D>::name, "$"));
     // Views in the camera frame, with normals, once for every descriptor.
     std::vector<Cloud> clouds(items.size() * views);
     std::vector<double> mrs(clouds.size());
@@ -70,7 +71,8 @@ class Plan final : public TaskPlan {
       vw.index = v;
       try {
         const double az = 360.0 * v / views;
-        TransformedCloud tc = guarded("transform partial-view", it.cloud, [&] { return partial->apply(it.cloud, az, it.mesh_resolution, 0); });
+        TransformedCloud tc = guarded("transform partial-view", it.cloud,
+                                      [&] { return partial->apply(it.cloud, az, it.mesh_resolution, 0); });
         const Eigen::Vector3f vp = view_point(it.cloud, az, elevation, 3.0);
         Eigen::Vector3f centre = Eigen::Vector3f::Zero();
         for (const auto& p : it.cloud.points) centre += p;
@@ -103,7 +105,8 @@ class Plan final : public TaskPlan {
         if (vs[k].error.empty()) {
           try {
             const InputGuard guard("global descriptor " + dref.name, clouds[k]);
-            vs[k].desc = timed_repetitions(s.repetitions, vs[k].wall, vs[k].cpu, [&] { return g->compute(clouds[k], mrs[k]); });
+            vs[k].desc =
+                timed_repetitions(s.repetitions, vs[k].wall, vs[k].cpu, [&] { return g->compute(clouds[k], mrs[k]); });
             guard.check();
           } catch (const std::exception& e) {
             vs[k].error = e.what();
@@ -120,7 +123,9 @@ class Plan final : public TaskPlan {
     json rec = new_record("recognition3d", CaseId{label, component_label(dref), dataset_ref.name, ""});
     rec["components"] = {{"descriptor", dref.to_json()}, {"normals", normals_ref.to_json()}};
     rec["dataset"] = {{"name", dataset_ref.name}, {"params", dataset_ref.params.values()}, {"item", "all"}};
-    rec["transform"] = {{"name", "views"}, {"params", {{"views", views}, {"elevation", elevation}}}, {"level", nullptr}};
+    rec["transform"] = {{"name", "views"},
+                        {"params", {{"views", views}, {"elevation", elevation}}},
+                        {"level", nullptr}};
     std::vector<const View*> db, q;
     int failed = 0;
     for (const auto& v : vs) {
@@ -131,7 +136,8 @@ class Plan final : public TaskPlan {
       (v.index % 2 == 0 ? db : q).push_back(&v);
     }
     if (db.empty() || q.empty()) {
-      fail_record(rec, "no database or query view could be described" + (vs.empty() ? std::string() : ": " + vs[0].error));
+      fail_record(rec,
+                  "no database or query view could be described" + (vs.empty() ? std::string() : ": " + vs[0].error));
       return rec;
     }
     const size_t n_obj = items.size();
@@ -200,7 +206,8 @@ class Recognition3D final : public Task {
     if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
     plan->dataset_ref = reg.resolve(spec["dataset"], Kind<CloudDataset>::name, path + ".dataset");
     plan->dataset = reg.create<CloudDataset>(plan->dataset_ref);
-    plan->normals_ref = reg.resolve(spec.value("normals", json("normals.pcl")), Kind<Normals3D>::name, path + ".normals");
+    plan->normals_ref =
+        reg.resolve(spec.value("normals", json("normals.pcl")), Kind<Normals3D>::name, path + ".normals");
     plan->normals = reg.create<Normals3D>(plan->normals_ref);
     if (plan->dataset->count() < 2) throw InputError(path + ".dataset", "recognition needs at least two objects");
     return plan;
@@ -218,7 +225,8 @@ void register_recognition3d(Registry& r) {
   i.params.add_int("views", 12, 4, 360, "viewpoints per object, evenly in azimuth (even: database, odd: queries)")
       .add_double("elevation", 30.0, -80.0, 80.0, "viewpoint elevation (degrees)");
   i.extra["metrics"] = decls.directions();
-  i.extra["summary"] = {{"metrics", json::array({json::array({"top1_accuracy", "top-1"}), json::array({"top5_accuracy", "top-5"})})},
+  i.extra["summary"] = {{"metrics", json::array({json::array({"top1_accuracy", "top-1"}),
+                                                 json::array({"top5_accuracy", "top-5"})})},
                         {"timing", "describe_view"}};
   i.extra["headline_metrics"] = {"top1_accuracy"};
   r.add<Task>(i, [](const ParamSet&) { return std::make_unique<Recognition3D>(); });

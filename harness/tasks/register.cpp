@@ -5,13 +5,13 @@
 
 namespace fb {
 
-void register_repeatability2d(Registry& r);  // repeatability2d.cpp
-void register_matching2d(Registry& r);  // matching2d.cpp
-void register_repeatability3d(Registry& r);  // repeatability3d.cpp
-void register_matching3d(Registry& r);  // matching3d.cpp
-void register_recognition3d(Registry& r);  // recognition3d.cpp
-void register_edges2d(Registry& r);  // edges2d.cpp
-void register_places(Registry& r);  // places.cpp
+void register_repeatability2d(Registry& r);   // repeatability2d.cpp
+void register_matching2d(Registry& r);        // matching2d.cpp
+void register_repeatability3d(Registry& r);   // repeatability3d.cpp
+void register_matching3d(Registry& r);        // matching3d.cpp
+void register_recognition3d(Registry& r);     // recognition3d.cpp
+void register_edges2d(Registry& r);           // edges2d.cpp
+void register_places(Registry& r);            // places.cpp
 void register_classification3d(Registry& r);  // classification3d.cpp
 
 void register_tasks(Registry& r) {

@@ -114,7 +114,7 @@ class Repeatability2D final : public Task {
     plan->opt.point_tolerance = o.get_double("point_tolerance");
     plan->opt.candidate_radius = o.get_double("candidate_radius");
     plan->opt.common_part = o.get_string("common_part") == "opencv" ? RepeatabilityOptions::CommonPart::OpenCv
-                                                                     : RepeatabilityOptions::CommonPart::Vgg;
+                                                                    : RepeatabilityOptions::CommonPart::Vgg;
     plan->detectors = parse_component_list(spec, "detectors", Kind<Detector2D>::name, path, reg, true);
     plan->src = parse_pair_source(spec, path, reg);
     return plan;

@@ -94,9 +94,11 @@ class Plan final : public TaskPlan {
       describe_cloud_pair(rec, src, set, p);
       const Detection3D& da = det[d * n_img + p.item];
       const Detection3D& db = det[d * n_img + nm + pi];
-      const std::string err = !m.error.empty() ? m.error : !p.error.empty() ? p.error
+      const std::string err = !m.error.empty()    ? m.error
+                              : !p.error.empty()  ? p.error
                               : !da.error.empty() ? "detector on the model: " + da.error
-                              : !db.error.empty() ? "detector on the scene: " + db.error : "";
+                              : !db.error.empty() ? "detector on the scene: " + db.error
+                                                  : "";
       if (!err.empty()) {
         fail_record(rec, err);
       } else {
@@ -115,7 +117,9 @@ class Plan final : public TaskPlan {
         set_metric(rec, "relative_repeatability", r.relative, "no model keypoint is visible in the scene");
         set_normal_metrics(rec, "scene_", p.normal_error, p.normal_error.compared > 0);
         rec["curves"] = {{"repeatability_vs_epsilon",
-                          {{"x", r.eps}, {"y", r.relative_at}, {"x_label", "epsilon (mesh resolutions)"},
+                          {{"x", r.eps},
+                           {"y", r.relative_at},
+                           {"x_label", "epsilon (mesh resolutions)"},
                            {"y_label", "relative repeatability"}}}};
         json timing = json::object();
         timing["detect_model"] = timing_json(da.wall, da.cpu);
@@ -124,7 +128,8 @@ class Plan final : public TaskPlan {
         timing["detect_scene"]["input_size"] = p.scene.cloud.size();
         timing["detect_scene"]["input_unit"] = "points";
         timing["normals_scene"] = timing_json(p.normals_wall, p.normals_cpu);
-        timing["normals_scene"]["us_per_point"] = 1e3 * median(p.normals_wall) / std::max<size_t>(1, p.scene.cloud.size());
+        timing["normals_scene"]["us_per_point"] =
+            1e3 * median(p.normals_wall) / std::max<size_t>(1, p.scene.cloud.size());
         timing["evaluate"] = timing_json({ew}, {ec});
         rec["timing"] = timing;
       }
@@ -139,7 +144,8 @@ class Repeatability3D final : public Task {
  public:
   std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet& o,
                                  const Registry& reg) const override {
-    check_task_keys(spec, path, "repeatability3d", {"task", "label", "detectors", "dataset", "transforms", "normals", "options"});
+    check_task_keys(spec, path, "repeatability3d",
+                    {"task", "label", "detectors", "dataset", "transforms", "normals", "options"});
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("repeatability3d"));

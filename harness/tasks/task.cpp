@@ -54,8 +54,13 @@ std::string CaseId::str() const {
 json new_record(const std::string& task, const CaseId& id) {
   const std::string case_id = id.str();
   const std::string& label = id.label;
-  return json{{"case_id", case_id},       {"task", task},  {"label", label},       {"status", "ok"},
-              {"error", nullptr},         {"metrics", json::object()}, {"null_reasons", json::object()},
+  return json{{"case_id", case_id},
+              {"task", task},
+              {"label", label},
+              {"status", "ok"},
+              {"error", nullptr},
+              {"metrics", json::object()},
+              {"null_reasons", json::object()},
               {"timing", json::object()}};
 }
 
