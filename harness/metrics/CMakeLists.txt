@@ -5,6 +5,7 @@ add_library(featbench_metrics STATIC
   edges_eval.cpp
   normal_error.cpp
   matching.cpp
+  repeatability3d.cpp
   classification.cpp
 )
 target_link_libraries(featbench_metrics PUBLIC featbench_classifiers)

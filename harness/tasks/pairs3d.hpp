@@ -11,6 +11,7 @@
 #include "datasets/cloud3d.hpp"
 #include "descriptors/descriptor3d.hpp"
 #include "harness/metrics/normal_error.hpp"
+#include "harness/metrics/repeatability3d.hpp"
 #include "harness/tasks/pairs2d.hpp"
 #include "harness/tasks/task.hpp"
 #include "datasets/transforms3d.hpp"
@@ -78,20 +79,6 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
 // Estimates normals (timed over `reps`), returns the reference normals scored.
 void estimate_normals(const Normals3D& n, Cloud& c, double mr, int reps, std::vector<double>& wall,
                       std::vector<double>& cpu);
-
-// 3D keypoint repeatability (harness/tasks/repeatability3d.cpp): model
-// keypoints moved by T (model -> scene) are visible when a scene point lies
-// within 1 mesh resolution; they repeat when a scene keypoint lies within
-// epsilon mesh resolutions. relative_at[i] is the relative repeatability at eps[i].
-struct Repeatability3DResult {
-  int model_keypoints = 0, scene_keypoints = 0, visible = 0, absolute = 0;
-  double relative = 0;
-  std::vector<double> eps, relative_at;
-};
-Repeatability3DResult repeatability3d(const std::vector<Eigen::Vector3f>& model_kps,
-                                      const std::vector<Eigen::Vector3f>& scene_points,
-                                      const std::vector<Eigen::Vector3f>& scene_kps, const Eigen::Matrix4f& T,
-                                      double mr, double epsilon, const std::vector<double>& sweep);
 
 void describe_cloud_pair(json& rec, const CloudSource& src, const CloudSet& set, const CloudPair& p);
 void set_normal_metrics(json& rec, const std::string& prefix, const NormalError& e, bool has_reference);
