@@ -13,6 +13,7 @@
 #include "harness/app/suite.hpp"
 #include "harness/metrics/matching.hpp"
 #include "harness/metrics/metric_decl.hpp"
+#include "harness/metrics/places.hpp"
 #include "test_util.hpp"
 
 using namespace fb;
@@ -137,4 +138,17 @@ TEST(MatchingMetrics, HomographyCornerErrorIsTheMeanCornerDistance) {
   const cv::Matx33d shift(1, 0, 3, 0, 1, 4, 0, 0, 1);  // every corner moves by 5 px
   EXPECT_DOUBLE_EQ(homography_corner_error(I, I, cv::Size(640, 480)), 0.0);
   EXPECT_DOUBLE_EQ(homography_corner_error(shift, I, cv::Size(640, 480)), 5.0);
+}
+
+// Place recognition metrics (harness/metrics/places.hpp).
+TEST(PlacesMetrics, RatesSharesAndConfusion) {
+  const std::vector<int> truth = {0, 0, 1, 1, 2}, label = {0, 1, 1, 1, 0};
+  const std::vector<char> hard = {0, 1, 0, 0, 1};
+  EXPECT_DOUBLE_EQ(recognition_rate(truth, label), 3.0 / 5);
+  EXPECT_DOUBLE_EQ(recognition_rate(truth, label, hard), 0.0);
+  EXPECT_DOUBLE_EQ(error_share(truth, label, hard), 1.0);  // both wrong frames are hard
+  EXPECT_TRUE(std::isnan(recognition_rate({}, {})));
+  EXPECT_TRUE(std::isnan(error_share(truth, truth, hard)));
+  EXPECT_EQ(place_confusion(3, truth, label), (std::vector<std::vector<int>>{{1, 1, 0}, {0, 2, 0}, {1, 0, 0}}));
+  EXPECT_THROW(recognition_rate(truth, {0}), PreconditionError);
 }

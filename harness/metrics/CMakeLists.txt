@@ -6,6 +6,7 @@ add_library(featbench_metrics STATIC
   normal_error.cpp
   matching.cpp
   repeatability3d.cpp
+  places.cpp
   classification.cpp
 )
 target_link_libraries(featbench_metrics PUBLIC featbench_classifiers)

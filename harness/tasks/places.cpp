@@ -22,6 +22,7 @@
 #include <set>
 
 #include "harness/metrics/metric_decl.hpp"
+#include "harness/metrics/places.hpp"
 #include "classifiers/place_recognition.hpp"
 #include "harness/core/parallel.hpp"
 #include "datasets/places.hpp"
@@ -46,11 +47,7 @@ std::vector<ComponentRef> parse_classifier_list(const json& spec, const std::str
 }
 
 json confusion_json(const PlaceGraph& g, const std::vector<int>& truth, const std::vector<int>& label) {
-  const int n = g.size();
-  std::vector<std::vector<int>> m(n, std::vector<int>(n, 0));
-  for (size_t t = 0; t < truth.size(); ++t)
-    if (label[t] >= 0 && label[t] < n) ++m[truth[t]][label[t]];
-  return {{"classes", g.names}, {"matrix", m}};
+  return {{"classes", g.names}, {"matrix", place_confusion(g.size(), truth, label)}};
 }
 
 struct Scored {
@@ -200,26 +197,17 @@ class Plan final : public TaskPlan {
           scpu[rep] += scored[q].cpu[rep] / n_frames;
         }
 
+    std::vector<char> hard(n_frames), boundary(n_frames);
+    for (size_t k = 0; k < n_frames; ++k) {
+      const auto& f = route.frames[k];
+      hard[k] = f.boundary || f.degraded || f.occluded;
+      boundary[k] = f.boundary;
+    }
     auto rate = [&](const std::vector<int>& l, bool hard_only) {
-      int ok = 0, m = 0;
-      for (size_t k = 0; k < n_frames; ++k) {
-        const bool hard = route.frames[k].boundary || route.frames[k].degraded || route.frames[k].occluded;
-        if (hard_only && !hard) continue;
-        ++m;
-        ok += l[k] == truth[k];
-      }
-      return m > 0 ? static_cast<double>(ok) / m : kNaN;
+      return hard_only ? recognition_rate(truth, l, hard) : recognition_rate(truth, l);
     };
     // Share of a method's errors on boundary frames (NaN without errors).
-    auto boundary_share = [&](const std::vector<int>& l) {
-      int e = 0, b = 0;
-      for (size_t k = 0; k < n_frames; ++k)
-        if (l[k] != truth[k]) {
-          ++e;
-          b += route.frames[k].boundary;
-        }
-      return e > 0 ? static_cast<double>(b) / e : kNaN;
-    };
+    auto boundary_share = [&](const std::vector<int>& l) { return error_share(truth, l, boundary); };
     int n_boundary = 0, n_degraded = 0, n_occluded = 0;
     for (const auto& f : route.frames) {
       n_boundary += f.boundary;
