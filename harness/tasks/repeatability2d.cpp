@@ -11,12 +11,33 @@
 
 #include "harness/metrics/metric_decl.hpp"
 #include "harness/tasks/pairs2d.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/metrics/repeatability2d.hpp"
 #include "harness/core/util.hpp"
 
 namespace fb {
 namespace {
+
+// The task's options are RepeatabilityOptions (its defaults); ranges and docs here, once.
+const ParamBinding<RepeatabilityOptions>& repeatability2d_params() {
+  using O = RepeatabilityOptions;
+  using C = O::CommonPart;
+  static const auto b =
+      ParamBinding<O>()
+          .number("overlap_threshold", &O::overlap_threshold, 0.01, 1.0,
+                  "a correspondence needs overlap error below this")
+          .number("normalised_radius", &O::normalised_radius, 0.0, 1000.0,
+                  "scale region shapes so region A has this radius (px) before the overlap (0: off)")
+          .number("magnification", &O::magnification, 0.05, 20.0, "region radius = magnification * keypoint size / 2")
+          .number("point_tolerance", &O::point_tolerance, 0.01, 50.0, "point version: |H xa - xb| below this (px)")
+          .number("candidate_radius", &O::candidate_radius, 0.5, 100.0,
+                  "candidate pairs: centre distance below this times sqrt(a b) of region A (px)")
+          .choice("common_part", &O::common_part, EnumTable<C>{{"vgg", C::Vgg}, {"opencv", C::OpenCv}},
+                  "vgg: region inside its image and its projection inside the other; opencv: as "
+                  "cv::evaluateFeatureDetector");
+  return b;
+}
 
 class Plan final : public TaskPlan {
  public:
@@ -108,13 +129,7 @@ class Repeatability2D final : public Task {
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("repeatability2d"));
-    plan->opt.overlap_threshold = o.get_double("overlap_threshold");
-    plan->opt.normalised_radius = o.get_double("normalised_radius");
-    plan->opt.magnification = o.get_double("magnification");
-    plan->opt.point_tolerance = o.get_double("point_tolerance");
-    plan->opt.candidate_radius = o.get_double("candidate_radius");
-    plan->opt.common_part = o.get_string("common_part") == "opencv" ? RepeatabilityOptions::CommonPart::OpenCv
-                                                                    : RepeatabilityOptions::CommonPart::Vgg;
+    plan->opt = repeatability2d_params().decode(o);
     plan->detectors = parse_component_list(spec, "detectors", Kind<Detector2D>::name, path, reg, true);
     plan->src = parse_pair_source(spec, path, reg);
     return plan;
@@ -129,16 +144,7 @@ void register_repeatability2d(Registry& r) {
   i.name = "repeatability2d";
   i.doc = "detector repeatability under homographies: VGG region overlap and 1.5 px point distance";
   i.origin = "native";
-  i.params.add_double("overlap_threshold", 0.4, 0.01, 1.0, "a correspondence needs overlap error below this")
-      .add_double("normalised_radius", 30.0, 0.0, 1000.0,
-                  "scale region shapes so region A has this radius (px) before the overlap (0: off)")
-      .add_double("magnification", 1.0, 0.05, 20.0, "region radius = magnification * keypoint size / 2")
-      .add_double("point_tolerance", 1.5, 0.01, 50.0, "point version: |H xa - xb| below this (px)")
-      .add_double("candidate_radius", 4.0, 0.5, 100.0,
-                  "candidate pairs: centre distance below this times sqrt(a b) of region A (px)")
-      .add_enum("common_part", "vgg", {"vgg", "opencv"},
-                "vgg: region inside its image and its projection inside the other; opencv: as "
-                "cv::evaluateFeatureDetector");
+  i.params = repeatability2d_params().schema();
   i.extra["metrics"] = decls.directions();
   // Summary columns (metric, header), in order; an array of arrays, not an object.
   i.extra["summary"] = {{"metrics", json::array({json::array({"repeatability", "repeat."}),

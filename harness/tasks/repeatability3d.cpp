@@ -14,6 +14,7 @@
 
 #include "harness/metrics/metric_decl.hpp"
 #include "harness/tasks/pairs3d.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/core/util.hpp"
 
@@ -50,6 +51,18 @@ Repeatability3DResult repeatability3d(const std::vector<Eigen::Vector3f>& model_
 }
 
 namespace {
+
+struct Repeatability3DOptions {
+  double epsilon = 1.5;
+};
+
+// The default above; range (inclusive) and doc here, once.
+const ParamBinding<Repeatability3DOptions>& repeatability3d_params() {
+  using O = Repeatability3DOptions;
+  static const auto b = ParamBinding<O>().number("epsilon", &O::epsilon, 0.1, 20.0,
+                                                 "a model keypoint repeats within this distance (mesh resolutions)");
+  return b;
+}
 
 std::vector<Eigen::Vector3f> at(const Cloud& c, const std::vector<int>& idx) {
   std::vector<Eigen::Vector3f> out;
@@ -149,7 +162,7 @@ class Repeatability3D final : public Task {
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("repeatability3d"));
-    plan->epsilon = o.get_double("epsilon");
+    plan->epsilon = repeatability3d_params().decode(o).epsilon;
     plan->detectors = parse_component_list(spec, "detectors", Kind<Keypoint3D>::name, path, reg, true);
     plan->src = parse_cloud_source(spec, path, reg, true);
     return plan;
@@ -164,7 +177,7 @@ void register_repeatability3d(Registry& r) {
   i.name = "repeatability3d";
   i.doc = "3D keypoint repeatability under rigid motion, noise, resampling, outliers and partial views";
   i.origin = "native";
-  i.params.add_double("epsilon", 1.5, 0.1, 20.0, "a model keypoint repeats within this distance (mesh resolutions)");
+  i.params = repeatability3d_params().schema();
   i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"relative_repeatability", "rel.rep."}),
                                                  json::array({"absolute_repeatability", "abs.rep."}),
