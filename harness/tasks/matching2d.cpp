@@ -32,6 +32,7 @@
 
 #include "harness/metrics/metric_decl.hpp"
 #include "descriptors/descriptor2d.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/parallel.hpp"
 #include "descriptors/matching.hpp"
 #include "harness/tasks/pairs2d.hpp"
@@ -51,11 +52,42 @@ enum class Strategy { NN, Ratio, Threshold, Mutual };
 struct MatchOptions {
   Strategy strategy = Strategy::Ratio;
   double ratio = 0.8;
-  double distance_threshold = 0;  // 0: the descriptor's default
-  RepeatabilityOptions gt;        // overlap_threshold 0.5
+  double distance_threshold = 0.0;  // 0: the descriptor's default
+  double overlap_threshold = 0.5;   // ground truth (gt())
+  double magnification = 1.0;       // ground truth (gt())
   double ransac_threshold = 2.0;
   int curve_points = 25;
+  // The ground-truth region pairs' options: RepeatabilityOptions' defaults but these two.
+  RepeatabilityOptions gt() const {
+    RepeatabilityOptions g;
+    g.overlap_threshold = overlap_threshold;
+    g.magnification = magnification;
+    return g;
+  }
 };
+
+// The defaults above; ranges (inclusive) and docs here, once.
+const ParamBinding<MatchOptions>& matching2d_params() {
+  using O = MatchOptions;
+  using S = Strategy;
+  static const auto b =
+      ParamBinding<O>()
+          .choice("strategy", &O::strategy,
+                  EnumTable<S>{{"nn", S::NN}, {"ratio", S::Ratio}, {"threshold", S::Threshold}, {"mutual", S::Mutual}},
+                  "nn: nearest neighbour; ratio: NN distance ratio; threshold: every pair below a distance; "
+                  "mutual: mutual nearest neighbours")
+          .number("ratio", &O::ratio, 0.05, 1.0, "operating point of the ratio strategy (d1/d2 below this)")
+          .number("distance_threshold", &O::distance_threshold, 0.0, std::nullopt,
+                  "operating point of the threshold strategy (0: the descriptor's declared default)")
+          .number("overlap_threshold", &O::overlap_threshold, 0.01, 1.0,
+                  "ground truth: region pairs with overlap error below this")
+          .number("magnification", &O::magnification, 0.05, 20.0,
+                  "ground-truth region radius = magnification * size / 2")
+          .number("ransac_threshold", &O::ransac_threshold, 0.1, 50.0,
+                  "cv::findHomography RANSAC reprojection threshold (px)")
+          .integer("curve_points", &O::curve_points, 2, 1000, "points stored per recall / 1-precision curve");
+  return b;
+}
 
 struct ComponentPair {
   int detector;  // index into Plan::detectors
@@ -164,7 +196,7 @@ class Plan final : public TaskPlan {
   void evaluate(json& rec, const Descriptor2D& desc, const Description& da, const Description& db, cv::Size sa,
                 cv::Size sb, const cv::Matx33d& H, int reps) const {
     const DistanceType dt = desc.distance();
-    const RegionPairs rp = region_pairs(da.d.keypoints, db.d.keypoints, H, sa, sb, opt.gt);
+    const RegionPairs rp = region_pairs(da.d.keypoints, db.d.keypoints, H, sa, sb, opt.gt());
     const int na = static_cast<int>(rp.ia.size()), nb = static_cast<int>(rp.ib.size());
     const int n_gt = max_matching(na, nb, rp);
     std::unordered_set<long long> correct;
@@ -324,17 +356,7 @@ class Matching2D final : public Task {
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("matching2d"));
-    const std::string st = o.get_string("strategy");
-    plan->opt.strategy = st == "nn"          ? Strategy::NN
-                         : st == "ratio"     ? Strategy::Ratio
-                         : st == "threshold" ? Strategy::Threshold
-                                             : Strategy::Mutual;
-    plan->opt.ratio = o.get_double("ratio");
-    plan->opt.distance_threshold = o.get_double("distance_threshold");
-    plan->opt.gt.overlap_threshold = o.get_double("overlap_threshold");
-    plan->opt.gt.magnification = o.get_double("magnification");
-    plan->opt.ransac_threshold = o.get_double("ransac_threshold");
-    plan->opt.curve_points = o.get_int("curve_points");
+    plan->opt = matching2d_params().decode(o);
 
     DetectorDescriptorPairs dp =
         parse_detector_descriptor_pairs(spec, path, Kind<Detector2D>::name, Kind<Descriptor2D>::name, reg);
@@ -353,22 +375,12 @@ void register_matching2d(Registry& r) {
   i.name = "matching2d";
   i.doc = "descriptor matching under homographies: recall vs 1-precision, AP, matching score, RANSAC homography";
   i.origin = "native";
-  i.params
-      .add_enum("strategy", "ratio", {"nn", "ratio", "threshold", "mutual"},
-                "nn: nearest neighbour; ratio: NN distance ratio; threshold: every pair below a distance; "
-                "mutual: mutual nearest neighbours")
-      .add_double("ratio", 0.8, 0.05, 1.0, "operating point of the ratio strategy (d1/d2 below this)")
-      .add_double("distance_threshold", 0.0, 0.0, std::nullopt,
-                  "operating point of the threshold strategy (0: the descriptor's declared default)")
-      .add_double("overlap_threshold", 0.5, 0.01, 1.0, "ground truth: region pairs with overlap error below this")
-      .add_double("magnification", 1.0, 0.05, 20.0, "ground-truth region radius = magnification * size / 2")
-      .add_double("ransac_threshold", 2.0, 0.1, 50.0, "cv::findHomography RANSAC reprojection threshold (px)")
-      .add_int("curve_points", 25, 2, 1000, "points stored per recall / 1-precision curve");
+  i.params = matching2d_params().schema();
   i.check = [](const ParamSet& p, const std::string& path) {
-    const std::string s = p.get_string("strategy");
-    if (s != "ratio" && p.given("ratio"))
+    const Strategy s = matching2d_params().decode(p).strategy;
+    if (s != Strategy::Ratio && p.given("ratio"))
       throw InputError(path + ".ratio", "'ratio' only applies with strategy \"ratio\"");
-    if (s != "threshold" && p.given("distance_threshold"))
+    if (s != Strategy::Threshold && p.given("distance_threshold"))
       throw InputError(path + ".distance_threshold", "'distance_threshold' only applies with strategy \"threshold\"");
   };
   i.extra["metrics"] = decls.directions();

@@ -18,6 +18,7 @@
 
 #include "harness/metrics/metric_decl.hpp"
 #include "descriptors/matching.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/tasks/pairs3d.hpp"
 #include "harness/tasks/input_guard.hpp"
@@ -26,6 +27,23 @@
 
 namespace fb {
 namespace {
+
+struct Matching3DOptions {
+  double epsilon = 2.0;
+  double tau2 = 0.05;
+  int curve_points = 25;
+};
+
+// The defaults above; ranges (inclusive) and docs here, once.
+const ParamBinding<Matching3DOptions>& matching3d_params() {
+  using O = Matching3DOptions;
+  static const auto b = ParamBinding<O>()
+                            .number("epsilon", &O::epsilon, 0.1, 50.0,
+                                    "a match is correct within this distance (mesh resolutions); tau1 of 3DMatch")
+                            .number("tau2", &O::tau2, 0.0, 1.0, "feature-match recall: inlier ratio needed")
+                            .integer("curve_points", &O::curve_points, 2, 1000, "points stored per curve");
+  return b;
+}
 
 struct Described {
   std::vector<int> kps;  // keypoint indices (into the cloud) with a valid descriptor
@@ -226,9 +244,10 @@ class Matching3D final : public Task {
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("matching3d"));
-    plan->epsilon = o.get_double("epsilon");
-    plan->tau2 = o.get_double("tau2");
-    plan->curve_points = o.get_int("curve_points");
+    const Matching3DOptions opt = matching3d_params().decode(o);
+    plan->epsilon = opt.epsilon;
+    plan->tau2 = opt.tau2;
+    plan->curve_points = opt.curve_points;
     DetectorDescriptorPairs dp =
         parse_detector_descriptor_pairs(spec, path, Kind<Keypoint3D>::name, Kind<Descriptor3D>::name, reg);
     plan->detectors = std::move(dp.detectors);
@@ -246,11 +265,7 @@ void register_matching3d(Registry& r) {
   i.name = "matching3d";
   i.doc = "3D descriptor matching at keypoints: precision/recall by NN distance ratio, AUC, feature-match recall";
   i.origin = "native";
-  i.params
-      .add_double("epsilon", 2.0, 0.1, 50.0,
-                  "a match is correct within this distance (mesh resolutions); tau1 of 3DMatch")
-      .add_double("tau2", 0.05, 0.0, 1.0, "feature-match recall: inlier ratio needed")
-      .add_int("curve_points", 25, 2, 1000, "points stored per curve");
+  i.params = matching3d_params().schema();
   i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"precision_recall_auc", "AUC"}),
                                                  json::array({"inlier_ratio", "inliers"}),
