@@ -16,6 +16,7 @@
 
 #include "harness/metrics/metric_decl.hpp"
 #include "datasets/edges2d.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/parallel.hpp"
 #include "detectors/edge2d.hpp"
 #include "detectors/reconstruction2d.hpp"
@@ -27,6 +28,37 @@
 
 namespace fb {
 namespace {
+
+struct Edges2DOptions {
+  double tolerance_px = 2.0;
+  double fom_alpha = 1.0 / 9;
+  bool thin = true;
+  bool reconstruction = true;
+  double corner_radius_px = 4.0;
+  double polygon_epsilon_px = 1.0;
+  double circle_kappa = 0.05;
+  int min_chain_px = 10;
+};
+
+// The defaults above; ranges (inclusive) and docs here, once.
+const ParamBinding<Edges2DOptions>& edges2d_params() {
+  using O = Edges2DOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .number("tolerance_px", &O::tolerance_px, 0.0, 20.0,
+                  "a detected and a true edge pixel match within this distance (px)")
+          .number("fom_alpha", &O::fom_alpha, 0.0, 10.0, "alpha of Pratt's figure of merit")
+          .flag("thin", &O::thin, "thin the detector's map first (Guo-Hall), as BSDS does with bwmorph 'thin'")
+          .flag("reconstruction", &O::reconstruction, "also run the 2-D reconstruction and score segments and corners")
+          .number("corner_radius_px", &O::corner_radius_px, 0.5, 50.0,
+                  "a reconstructed corner matches a true one within this (px)")
+          .number("polygon_epsilon_px", &O::polygon_epsilon_px, 0.1, 20.0,
+                  "Douglas-Peucker tolerance of the polygonal approximation (px)")
+          .number("circle_kappa", &O::circle_kappa, 0.001, 1.0,
+                  "dynamic circle threshold: |d - r| <= min(1 px, kappa r)")
+          .integer("min_chain_px", &O::min_chain_px, 2, 10000, "edge chains shorter than this are dropped (px)");
+  return b;
+}
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const std::vector<std::string> kPhotometric = {"blur", "noise", "jpeg", "illumination", "illumination-gradient"};
@@ -255,14 +287,15 @@ class Edges2D final : public Task {
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("edges2d"));
-    plan->tolerance = o.get_double("tolerance_px");
-    plan->alpha = o.get_double("fom_alpha");
-    plan->corner_radius = o.get_double("corner_radius_px");
-    plan->with_reconstruction = o.get_bool("reconstruction");
-    plan->thin = o.get_bool("thin");
-    plan->ropt.epsilon = o.get_double("polygon_epsilon_px");
-    plan->ropt.kappa = o.get_double("circle_kappa");
-    plan->ropt.min_chain = o.get_int("min_chain_px");
+    const Edges2DOptions opt = edges2d_params().decode(o);
+    plan->tolerance = opt.tolerance_px;
+    plan->alpha = opt.fom_alpha;
+    plan->corner_radius = opt.corner_radius_px;
+    plan->with_reconstruction = opt.reconstruction;
+    plan->thin = opt.thin;
+    plan->ropt.epsilon = opt.polygon_epsilon_px;
+    plan->ropt.kappa = opt.circle_kappa;
+    plan->ropt.min_chain = opt.min_chain_px;
     plan->detectors = parse_component_list(spec, "detectors", Kind<Edge2D>::name, path, reg, true);
     if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
     plan->dataset_ref = reg.resolve(spec["dataset"], Kind<EdgeDataset>::name, path + ".dataset");
@@ -297,15 +330,7 @@ void register_edges2d(Registry& r) {
   i.name = "edges2d";
   i.doc = "edge detectors against exact edges: BSDS precision/recall/F, Pratt's FOM, localisation, isoluminant apart";
   i.origin = "native";
-  i.params
-      .add_double("tolerance_px", 2.0, 0.0, 20.0, "a detected and a true edge pixel match within this distance (px)")
-      .add_double("fom_alpha", 1.0 / 9, 0.0, 10.0, "alpha of Pratt's figure of merit")
-      .add_bool("thin", true, "thin the detector's map first (Guo-Hall), as BSDS does with bwmorph 'thin'")
-      .add_bool("reconstruction", true, "also run the 2-D reconstruction and score segments and corners")
-      .add_double("corner_radius_px", 4.0, 0.5, 50.0, "a reconstructed corner matches a true one within this (px)")
-      .add_double("polygon_epsilon_px", 1.0, 0.1, 20.0, "Douglas-Peucker tolerance of the polygonal approximation (px)")
-      .add_double("circle_kappa", 0.05, 0.001, 1.0, "dynamic circle threshold: |d - r| <= min(1 px, kappa r)")
-      .add_int("min_chain_px", 10, 2, 10000, "edge chains shorter than this are dropped (px)");
+  i.params = edges2d_params().schema();
   i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"f", "F"}), json::array({"recall", "recall"}),
                                                  json::array({"recall_iso", "recall-iso"}), json::array({"fom", "FOM"}),

@@ -17,6 +17,7 @@
 
 #include "harness/metrics/metric_decl.hpp"
 #include "harness/tasks/pairs3d.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/tasks/input_guard.hpp"
 #include "harness/core/timed.hpp"
@@ -24,6 +25,21 @@
 
 namespace fb {
 namespace {
+
+struct Recognition3DOptions {
+  int views = 12;
+  double elevation = 30.0;
+};
+
+// The defaults above; ranges (inclusive) and docs here, once.
+const ParamBinding<Recognition3DOptions>& recognition3d_params() {
+  using O = Recognition3DOptions;
+  static const auto b = ParamBinding<O>()
+                            .integer("views", &O::views, 4, 360,
+                                     "viewpoints per object, evenly in azimuth (even: database, odd: queries)")
+                            .number("elevation", &O::elevation, -80.0, 80.0, "viewpoint elevation (degrees)");
+  return b;
+}
 
 struct View {
   int object = 0, index = 0;
@@ -200,8 +216,9 @@ class Recognition3D final : public Task {
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
     plan->label = spec.value("label", std::string("recognition3d"));
-    plan->views = o.get_int("views");
-    plan->elevation = o.get_double("elevation");
+    const Recognition3DOptions opt = recognition3d_params().decode(o);
+    plan->views = opt.views;
+    plan->elevation = opt.elevation;
     plan->descriptors = parse_component_list(spec, "descriptors", Kind<Global3D>::name, path, reg, true);
     if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
     plan->dataset_ref = reg.resolve(spec["dataset"], Kind<CloudDataset>::name, path + ".dataset");
@@ -222,8 +239,7 @@ void register_recognition3d(Registry& r) {
   i.name = "recognition3d";
   i.doc = "object recognition from partial views by nearest global descriptor: top-1 / top-5 accuracy, confusion";
   i.origin = "native";
-  i.params.add_int("views", 12, 4, 360, "viewpoints per object, evenly in azimuth (even: database, odd: queries)")
-      .add_double("elevation", 30.0, -80.0, 80.0, "viewpoint elevation (degrees)");
+  i.params = recognition3d_params().schema();
   i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"top1_accuracy", "top-1"}),
                                                  json::array({"top5_accuracy", "top-5"})})},
