@@ -42,6 +42,9 @@ fi
 # ccache, with paths taken relative to the checkout: a second clone on the same
 # machine (CI's, a worktree) reuses the objects of the first.
 export CCACHE_BASEDIR="$root"
+# Debug-info builds (the sanitizer builds' -g1) would otherwise hash the build
+# directory too, and never hit across clones.
+export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-true}
 export CCACHE_MAXSIZE=${CCACHE_MAXSIZE:-8G}
 generator=()
 if [ ! -f "$build_dir/CMakeCache.txt" ]; then
