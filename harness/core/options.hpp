@@ -97,14 +97,6 @@ class ParamBinding {
     setters_.push_back([f, sub](const ParamSet& p, O& o) { o.*f = sub.decode(p); });
     return *this;
   }
-  // A parameter decoded by hand (a derived field, a value that needs a check
-  // of its own); its spec is written as ParamSchema would.
-  ParamBinding& custom(ParamSpec spec, std::function<void(const ParamSet&, O&)> set) {
-    schema_.add(std::move(spec));
-    setters_.push_back(std::move(set));
-    return *this;
-  }
-
   const ParamSchema& schema() const { return schema_; }
   // Starts from a default-constructed O: fields without a parameter keep their defaults.
   O decode(const ParamSet& p) const {

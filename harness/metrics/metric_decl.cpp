@@ -27,14 +27,19 @@ const char* kSrcMrf = "MMM seed (Agrawal et al., ICRA 2009): alpha-expansion MRF
 const char* kSrcKosecka = "Kosecka et al., CVPR 2003, as the seed (Robertson, Introduction to SLAM II) reports it";
 
 const std::vector<std::string> kEdgeClasses = {"", "_iso", "_ord"};
-const std::vector<std::string> kHomographyPx = {"1", "3", "5"};
 const std::vector<std::string> kNormalPrefixes = {"scene_"};
 }  // namespace
 
-const std::vector<std::string>& edge_class_suffixes() { return kEdgeClasses; }
 const std::vector<double>& homography_success_thresholds_px() {
-  static const std::vector<double> v = {1.0, 3.0, 5.0};  // names: std::to_string(int(px)) as today
+  static const std::vector<double> v = {1.0, 3.0, 5.0};
   return v;
+}
+
+// The names' part of each threshold: "1", "3", "5" (homography_success_1px, ...).
+std::vector<std::string> homography_px_names() {
+  std::vector<std::string> out;
+  for (double px : homography_success_thresholds_px()) out.push_back(std::to_string(static_cast<int>(px)));
+  return out;
 }
 
 const MetricTable& repeatability2d_metrics() {
@@ -98,7 +103,8 @@ const MetricTable& matching2d_metrics() {
        "mean distance of A's four corners mapped by the estimate and by the true H; null as the inlier ratio",
        kSrcHPatches},
       {"homography_success_{}px", H, Unit::Indicator,
-       "1 when homography_corner_error_px <= {} px, else 0 (mean over cases: accuracy)", kSrcHPatches, kHomographyPx},
+       "1 when homography_corner_error_px <= {} px, else 0 (mean over cases: accuracy)", kSrcHPatches,
+       homography_px_names()},
   };
   return t;
 }
@@ -306,10 +312,4 @@ json TaskMetrics::directions() const {
   for (const auto& [n, d] : by_name_) j[n] = direction_name(d->direction);
   return j;
 }
-std::vector<std::string> TaskMetrics::names() const {
-  std::vector<std::string> v;
-  for (const auto& [n, d] : by_name_) v.push_back(n);
-  return v;
-}
-
 }  // namespace fb::metrics

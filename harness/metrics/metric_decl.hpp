@@ -53,7 +53,6 @@ class TaskMetrics {
   // {name: direction} over every expanded name: ComponentInfo::extra["metrics"],
   // hence suite.tasks[].metrics and `list --json`, exactly as today.
   json directions() const;
-  std::vector<std::string> names() const;
 
  private:
   std::map<std::string, const MetricDecl*> by_name_;
@@ -71,8 +70,7 @@ const MetricTable& classification_metrics();   // metrics/classification (NB: cl
 const MetricTable& places_metrics();           // metrics/places
 const MetricTable& recognition3d_metrics();    // metrics/recognition3d
 
-// Name-forming lists shared by the tables and the tasks that write the names.
-const std::vector<std::string>& edge_class_suffixes();          // {"", "_iso", "_ord"}
+// The thresholds that form the homography_success_<N>px names, shared by the table and matching2d.
 const std::vector<double>& homography_success_thresholds_px();  // {1, 3, 5}
 
 }  // namespace fb::metrics

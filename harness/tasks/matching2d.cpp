@@ -322,7 +322,7 @@ class Plan final : public TaskPlan {
     }
     set_metric(rec, "homography_inlier_ratio", inlier_ratio, why);
     set_metric(rec, "homography_corner_error_px", corner_err, why);
-    for (double px : {1.0, 3.0, 5.0})
+    for (double px : metrics::homography_success_thresholds_px())
       set_metric(rec, "homography_success_" + std::to_string(static_cast<int>(px)) + "px",
                  std::isfinite(corner_err) && corner_err <= px ? 1.0 : 0.0, "");
 
