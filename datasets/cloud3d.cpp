@@ -233,6 +233,9 @@ class OpenCvDocScans final : public CloudDataset {
       std::string base = slash == std::string::npos ? files_[i] : files_[i].substr(slash + 1);
       it.id = base.substr(0, base.find_last_of('.'));
       it.object = 100 + static_cast<int>(i);
+      // A decimated cloud is not the file's: features computed elsewhere on
+      // the file would index other points, so it counts as generated.
+      if (!decimated) it.path = p;
       it.mesh_resolution =
           check_cloud(it.cloud, decimated ? p + " (decimated to " + std::to_string(it.cloud.size()) + " points)" : p);
       out.push_back(std::move(it));

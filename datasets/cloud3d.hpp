@@ -63,6 +63,7 @@ struct CloudItem {
   int object = 0;  // object identity (for recognition)
   double mesh_resolution = 0;
   size_t dropped = 0;  // non-finite points dropped when loading
+  std::string path;    // the file it was read from; empty when generated
 };
 
 class CloudDataset {

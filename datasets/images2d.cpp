@@ -476,7 +476,7 @@ class OpenCvDocImages final : public ImageDataset {
         const double s = static_cast<double>(max_side_) / side;
         cv::resize(img, img, cv::Size(), s, s, cv::INTER_AREA);
       }
-      out.push_back({stem(f), img, std::nullopt});
+      out.push_back({stem(f), img, std::nullopt, p});
     }
     return out;
   }
@@ -501,7 +501,8 @@ class Graffiti final : public ImageDataset {
   std::vector<ImageItem> load(std::uint64_t) const override {
     const std::string d = opencv_doc_dir() + "/data/";
     ImageItem item{"graf1", read_image(d + "graf1.png"),
-                   ImagePairGT{"graf3", read_image(d + "graf3.png"), read_homography(d + "H1to3p.xml")}};
+                   ImagePairGT{"graf3", read_image(d + "graf3.png"), read_homography(d + "H1to3p.xml"), d + "graf3.png"},
+                   d + "graf1.png"};
     check_image_size(d + "graf1.png", item.image.size(), 0);
     check_image_size(d + "graf3.png", item.pair->image.size(), 0);
     return {item};

@@ -18,12 +18,14 @@ struct ImagePairGT {
   std::string id;  // e.g. "graf3"
   cv::Mat image;   // BGR, 8 bit
   cv::Matx33d H;   // maps the item's image to this one
+  std::string path;  // the file it was read from
 };
 
 struct ImageItem {
   std::string id;
   cv::Mat image;                    // BGR, 8 bit
   std::optional<ImagePairGT> pair;  // a real second view with ground truth, if the dataset has one
+  std::string path;                 // the file it was read from; empty when generated
 };
 
 class ImageDataset {

@@ -6,11 +6,12 @@
 
 namespace fb {
 
-Described Descriptor2D::compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints) const {
+Described Descriptor2D::compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints,
+                               const InputSource& source) const {
   expects(!gray8.empty(), "describe: empty image");
   if (gray8.type() != CV_8UC1)
     precondition_failed("describe: expected an 8-bit single-channel image, got type " + std::to_string(gray8.type()));
-  Described d = describe(gray8, keypoints);
+  Described d = describe_from(gray8, keypoints, source);
   const size_t rows = static_cast<size_t>(d.descriptors.rows);
   if (rows != d.keypoints.size())
     precondition_failed("describe: " + std::to_string(rows) + " descriptor rows for " +

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "harness/core/kind.hpp"
+#include "harness/core/source.hpp"
 
 namespace fb {
 
@@ -34,7 +35,10 @@ class Descriptor2D {
   virtual ~Descriptor2D() = default;
   // Throws PreconditionError for an empty or non-CV_8UC1 image, and for an
   // implementation that breaks the contract above.
-  Described compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints) const;
+  // `source`: where the image came from (used only by descriptors that read
+  // features computed elsewhere).
+  Described compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints,
+                    const InputSource& source = {}) const;
   virtual DistanceType distance() const = 0;
   // A distance that separates matches from non-matches reasonably for this
   // descriptor (used as the default of the "threshold" matching strategy).
@@ -42,6 +46,12 @@ class Descriptor2D {
 
  protected:
   virtual Described describe(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints) const = 0;
+  // The same, for a descriptor that needs to know which image it is given;
+  // the default ignores the source.
+  virtual Described describe_from(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints,
+                                  const InputSource&) const {
+    return describe(gray8, keypoints);
+  }
 };
 
 template <>

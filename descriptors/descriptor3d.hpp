@@ -14,6 +14,7 @@
 #include "detectors/detector3d.hpp"
 #include "harness/geometry/cloud3d.hpp"
 #include "harness/core/kind.hpp"
+#include "harness/core/source.hpp"
 
 namespace fb {
 
@@ -28,10 +29,19 @@ struct Described3D {
 class Descriptor3D {
  public:
   virtual ~Descriptor3D() = default;
-  Described3D compute(const Cloud& surface, const std::vector<int>& keypoints, double mesh_res) const;
+  // `source`: where the cloud came from (used only by descriptors that read
+  // features computed elsewhere).
+  Described3D compute(const Cloud& surface, const std::vector<int>& keypoints, double mesh_res,
+                      const InputSource& source = {}) const;
 
  protected:
   virtual Described3D describe(const Cloud& surface, const std::vector<int>& keypoints, double mesh_res) const = 0;
+  // The same, for a descriptor that needs to know which cloud it is given;
+  // the default ignores the source.
+  virtual Described3D describe_from(const Cloud& surface, const std::vector<int>& keypoints, double mesh_res,
+                                    const InputSource&) const {
+    return describe(surface, keypoints, mesh_res);
+  }
 };
 
 class Global3D {

@@ -2,6 +2,7 @@
 add_library(featbench_detectors STATIC
   register.cpp
   detector2d.cpp
+  detector3d.cpp
   corner_selection.cpp
   harris.cpp
   harris_opencv.cpp

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "harness/core/kind.hpp"
+#include "harness/core/source.hpp"
 #include "harness/geometry/cloud3d.hpp"
 
 namespace fb {
@@ -18,11 +19,23 @@ class Normals3D {
   virtual std::vector<Eigen::Vector3f> estimate(const Cloud& c, double mesh_res) const = 0;
 };
 
+// Template method, as Detector2D: detect() calls find_from() (by default
+// find()) and checks the result.
 class Keypoint3D {
  public:
   virtual ~Keypoint3D() = default;
   // Indices of keypoints into c.points (c has normals). Sorted, unique.
-  virtual std::vector<int> detect(const Cloud& c, double mesh_res) const = 0;
+  // Throws PreconditionError for an implementation that returns an index out
+  // of range. `source`: where the cloud came from (used only by detectors
+  // that read keypoints computed elsewhere).
+  std::vector<int> detect(const Cloud& c, double mesh_res, const InputSource& source = {}) const;
+
+ protected:
+  // Keypoint indices into c.points, in any order, duplicates allowed.
+  virtual std::vector<int> find(const Cloud& c, double mesh_res) const = 0;
+  virtual std::vector<int> find_from(const Cloud& c, double mesh_res, const InputSource&) const {
+    return find(c, mesh_res);
+  }
 };
 
 template <>

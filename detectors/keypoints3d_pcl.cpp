@@ -55,7 +55,7 @@ class Sift3D final : public Keypoint3D {
   Sift3D(double min_scale, int octaves, int scales, double contrast, double curvature_radius)
       : min_scale_(min_scale), octaves_(octaves), scales_(scales), contrast_(contrast), curv_radius_(curvature_radius) {
   }
-  std::vector<int> detect(const Cloud& c, double mr) const override {
+  std::vector<int> find(const Cloud& c, double mr) const override {
     auto pc = xyz(c);
     // Curvature: PCA over a radius (the input normals carry no curvature).
     pcl::NormalEstimation<pcl::PointXYZ, pcl::PointNormal> ne;
@@ -91,7 +91,7 @@ class Iss3D final : public Keypoint3D {
  public:
   Iss3D(double salient, double nonmax, double t21, double t32, int min_nb)
       : salient_(salient), nonmax_(nonmax), t21_(t21), t32_(t32), min_nb_(min_nb) {}
-  std::vector<int> detect(const Cloud& c, double mr) const override {
+  std::vector<int> find(const Cloud& c, double mr) const override {
     auto pc = xyz(c);
     pcl::ISSKeypoint3D<pcl::PointXYZ, pcl::PointXYZ> iss;
     iss.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
@@ -116,7 +116,7 @@ class Iss3D final : public Keypoint3D {
 class Harris3D final : public Keypoint3D {
  public:
   Harris3D(double radius, double threshold) : radius_(radius), threshold_(threshold) {}
-  std::vector<int> detect(const Cloud& c, double mr) const override {
+  std::vector<int> find(const Cloud& c, double mr) const override {
     auto pc = xyz(c);
     pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
     for (const auto& n : c.normals) normals->push_back(pcl::Normal(n.x(), n.y(), n.z()));

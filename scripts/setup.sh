@@ -14,6 +14,7 @@ packages=(
   nlohmann-json3-dev libbenchmark-dev libgtest-dev libgmock-dev libtbb-dev libcli11-dev libopenblas-dev libnanoflann-dev libmaxflow-dev libvalijson-dev
   gnuplot-nox chromium
   clang-format-14
+  libzip-dev python3-opencv python3-numpy
 )
 
 # FEATBENCH_EXTRA_PACKAGES: more packages for a special build (scripts/sanitize.sh: clang).

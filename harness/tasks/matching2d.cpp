@@ -154,7 +154,7 @@ class Plan final : public TaskPlan {
         try {
           const InputGuard guard("descriptor " + pairs[c].descriptor.name, set.image(im));
           out.d = timed_repetitions(s.repetitions, out.wall, out.cpu,
-                                    [&] { return descs[c]->compute(set.image(im), dk.kps); });
+                                    [&] { return descs[c]->compute(set.image(im), dk.kps, set.source(im)); });
           guard.check();
         } catch (const std::exception& e) {
           out.error = std::string("descriptor: ") + e.what();

@@ -215,11 +215,41 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
   return set;
 }
 
-Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const std::string& name) {
+namespace {
+std::string file_stem(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+  const auto dot = base.find_last_of('.');
+  return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
+}
+}  // namespace
+
+InputSource PairSet::source(size_t k) const {
+  InputSource s;
+  if (k < items.size()) {
+    s.sequence = items[k].id;
+    s.path = items[k].path;
+    s.name = s.path.empty() ? items[k].id : file_stem(s.path);
+    return s;
+  }
+  const ImagePair& p = pairs[k - items.size()];
+  const ImageItem& it = items[p.item];
+  s.sequence = it.id;
+  if (p.transform < 0) {
+    s.path = it.pair->path;
+    s.name = s.path.empty() ? it.pair->id : file_stem(s.path);
+  } else {
+    s.name = p.id;
+  }
+  return s;
+}
+
+Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const std::string& name,
+                       const InputSource& source) {
   Detection out;
   try {
     InputGuard guard("detector " + name, gray);
-    out.kps = timed_repetitions(reps, out.wall, out.cpu, [&] { return d.detect(gray); });
+    out.kps = timed_repetitions(reps, out.wall, out.cpu, [&] { return d.detect(gray, source); });
     guard.check();
   } catch (const std::exception& e) {
     out.error = e.what();
@@ -244,7 +274,8 @@ std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, co
   fb::parallel_for(size_t(0), out.size(), [&](size_t k) {
     const size_t d = k / n, im = k % n;
     if (!dets[d]) out[k].error = det_error[d];
-    else if (set.image_ok(im)) out[k] = run_detector(*dets[d], set.image(im), reps, detectors[d].name);
+    else if (set.image_ok(im))
+      out[k] = run_detector(*dets[d], set.image(im), reps, detectors[d].name, set.source(im));
     progress.tick();
   });
   return out;

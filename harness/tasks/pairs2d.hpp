@@ -84,6 +84,8 @@ struct PairSet {
   size_t n_images() const { return items.size() + pairs.size(); }
   const cv::Mat& image(size_t k) const { return k < items.size() ? gray_a[k] : pairs[k - items.size()].gray_b; }
   bool image_ok(size_t k) const { return k < items.size() || pairs[k - items.size()].error.empty(); }
+  // Where image k came from (harness/core/source.hpp).
+  InputSource source(size_t k) const;
 };
 
 // Loads the dataset and builds every pair in parallel (one progress tick per image).
@@ -96,7 +98,8 @@ struct Detection {
 };
 // Runs the detector `reps` times (keypoints of the first run, canonical order).
 // `name` names the detector if it writes into `gray` (InputModified).
-Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const std::string& name);
+Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const std::string& name,
+                       const InputSource& source = {});
 // Every detector on every image of the set, in parallel: result[d * n_images + k].
 std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, const Registry& reg, const PairSet& set,
                                   int reps, Progress& progress);

@@ -103,6 +103,19 @@ const Cloud* CloudSet::cloud(size_t k) const {
   return p.error.empty() ? &p.scene.cloud : nullptr;
 }
 
+InputSource CloudSet::source(size_t k) const {
+  InputSource s;
+  if (k < models.size()) {
+    s.sequence = s.name = models[k].item.id;
+    s.path = models[k].item.path;
+    return s;
+  }
+  const CloudPair& p = pairs[k - models.size()];
+  s.sequence = models[p.item].item.id;
+  s.name = p.id;
+  return s;
+}
+
 double CloudSet::mesh_resolution(size_t k) const {
   return models[k < models.size() ? k : pairs[k - models.size()].item].item.mesh_resolution;
 }
@@ -119,7 +132,7 @@ std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoin
       try {
         const InputGuard guard("3D detector", *c);
         o.kps =
-            timed_repetitions(reps, o.wall, o.cpu, [&] { return detectors[d]->detect(*c, set.mesh_resolution(im)); });
+            timed_repetitions(reps, o.wall, o.cpu, [&] { return detectors[d]->detect(*c, set.mesh_resolution(im), set.source(im)); });
         guard.check();
       } catch (const std::exception& e) {
         o.error = e.what();

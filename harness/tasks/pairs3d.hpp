@@ -62,6 +62,8 @@ struct CloudSet {
   size_t n_clouds() const { return models.size() + pairs.size(); }
   const Cloud* cloud(size_t k) const;
   double mesh_resolution(size_t k) const;  // the model's, for scenes too
+  // Where cloud k came from (harness/core/source.hpp).
+  InputSource source(size_t k) const;
 };
 
 struct Detection3D {
