@@ -2,7 +2,9 @@
 # repetitions, footprints. Depends on nothing in the project.
 add_library(featbench_core STATIC
   ${CMAKE_BINARY_DIR}/generated/build_info.cpp
+  command.cpp
   params.cpp
+  process.cpp
   registry.cpp
   util.cpp
 )
