@@ -16,6 +16,8 @@
 #include <unistd.h>
 
 #include "harness/tasks/input_guard.hpp"
+#include "harness/core/command.hpp"
+#include "harness/core/process.hpp"
 #include "harness/core/timed.hpp"
 #include "harness/core/util.hpp"
 #include "reports/calibration.hpp"
@@ -28,9 +30,17 @@ namespace fb {
 namespace {
 std::atomic<int> g_signal{0};
 
+// The children of external commands run in process groups of their own, so
+// a terminal's Ctrl-C does not reach them: the first signal tells every
+// running command to end its group (SIGTERM, then SIGKILL: it returns within
+// the 2 s), and an exit before they returned kills the groups first.
 extern "C" void on_interrupt(int sig) {
   int expected = 0;
-  if (!g_signal.compare_exchange_strong(expected, sig)) _exit(kExitInterruptedBase + sig);  // second signal
+  if (!g_signal.compare_exchange_strong(expected, sig)) {  // second signal
+    kill_processes_now();
+    _exit(kExitInterruptedBase + sig);
+  }
+  cancel_processes();
 }
 
 // Cancels the running task's parallel loops on a signal; if they have not
@@ -55,6 +65,7 @@ class InterruptWatch {
           std::fprintf(stderr, "\nfeatbench: %s; running cases abandoned, no report written\n",
                        Interrupted(sig).what());
           std::fflush(stderr);
+          kill_processes_now();
           _exit(kExitInterruptedBase + sig);
         }
         return;
@@ -118,6 +129,7 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
     t.plan->check_data();
   }
   reset_input_violation();
+  reset_external_commands();
   set_case_budget(settings.case_timeout_s);
   for (size_t ti = 0; ti < suite.tasks.size(); ++ti) {
     auto& t = suite.tasks[ti];
@@ -155,6 +167,9 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   json prov = provenance(settings.seed, threads, settings.repetitions, suite.hash, start, iso8601_utc_now());
   prov["wall_s"] = wall_s;
   prov["case_timeout_s"] = settings.case_timeout_s;
+  // The external commands the run's components ran (template, program, an
+  // example command line, start-up cost); [] when none.
+  prov["external_commands"] = external_commands();
   // Machine speed for `compare --normalize`, measured after the cases so it
   // sees the machine in the state the cases ran in (about 0.1 s).
   prov["calibration"] = calibrate();

@@ -97,6 +97,7 @@ struct ComponentPair {
 struct Description {
   Described d;
   std::vector<double> wall, cpu;
+  ChildTiming child;
   std::string error;
 };
 
@@ -153,7 +154,7 @@ class Plan final : public TaskPlan {
       } else if (set.image_ok(im)) {
         try {
           const InputGuard guard("descriptor " + pairs[c].descriptor.name, set.image(im));
-          out.d = timed_repetitions(s.repetitions, out.wall, out.cpu,
+          out.d = timed_repetitions(s.repetitions, out.wall, out.cpu, &out.child,
                                     [&] { return descs[c]->compute(set.image(im), dk.kps, set.source(im)); });
           guard.check();
         } catch (const std::exception& e) {
@@ -330,10 +331,10 @@ class Plan final : public TaskPlan {
         {"recall_vs_1-precision",
          {{"x", fp_v}, {"y", rec_v}, {"threshold", thr_v}, {"x_label", "1 - precision"}, {"y_label", "recall"}}}};
     json timing = json::object();
-    timing["describe_a"] = timing_json(da.wall, da.cpu);
+    timing["describe_a"] = timing_json(da.wall, da.cpu, &da.child);
     if (!da.d.keypoints.empty())
       timing["describe_a"]["us_per_keypoint"] = 1e3 * median(da.wall) / da.d.keypoints.size();
-    timing["describe_b"] = timing_json(db.wall, db.cpu);
+    timing["describe_b"] = timing_json(db.wall, db.cpu, &db.child);
     if (!db.d.keypoints.empty())
       timing["describe_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.d.keypoints.size();
     timing["match"] = timing_json(mw, mc);

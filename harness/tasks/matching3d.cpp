@@ -50,6 +50,7 @@ struct Described {
   cv::Mat desc;          // their descriptors
   int invalid = 0, detected = 0;
   std::vector<double> det_wall, det_cpu, wall, cpu;
+  ChildTiming det_child, child;  // what the components' processes cost (external commands)
   std::string error;
 };
 
@@ -99,8 +100,9 @@ class Plan final : public TaskPlan {
       } else if (cl) {
         try {
           const InputGuard guard("3D descriptor " + pairs[c].descriptor.name, *cl);
-          Described3D d = timed_repetitions(s.repetitions, out.wall, out.cpu,
-                                            [&] { return descs[c]->compute(*cl, dk.kps, set.mesh_resolution(im), set.source(im)); });
+          Described3D d = timed_repetitions(s.repetitions, out.wall, out.cpu, &out.child, [&] {
+            return descs[c]->compute(*cl, dk.kps, set.mesh_resolution(im), set.source(im));
+          });
           guard.check();
           out.detected = static_cast<int>(dk.kps.size());
           std::vector<int> rows;
@@ -116,6 +118,7 @@ class Plan final : public TaskPlan {
           for (size_t i = 0; i < rows.size(); ++i) d.descriptors.row(rows[i]).copyTo(out.desc.row(static_cast<int>(i)));
           out.det_wall = dk.wall;
           out.det_cpu = dk.cpu;
+          out.det_child = dk.child;
         } catch (const std::exception& e) {
           out.error = std::string("descriptor: ") + e.what();
         }
@@ -223,9 +226,9 @@ class Plan final : public TaskPlan {
     rec["curves"] = {{"recall_vs_1-precision",
                       {{"x", xs}, {"y", ys}, {"threshold", th}, {"x_label", "1 - precision"}, {"y_label", "recall"}}}};
     json timing = json::object();
-    timing["detect_scene"] = timing_json(db.det_wall, db.det_cpu);
-    timing["describe_model"] = timing_json(da.wall, da.cpu);
-    timing["describe_scene"] = timing_json(db.wall, db.cpu);
+    timing["detect_scene"] = timing_json(db.det_wall, db.det_cpu, &db.det_child);
+    timing["describe_model"] = timing_json(da.wall, da.cpu, &da.child);
+    timing["describe_scene"] = timing_json(db.wall, db.cpu, &db.child);
     if (db.detected > 0) timing["describe_scene"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.detected;
     timing["describe_scene"]["input_size"] = db.detected;
     timing["describe_scene"]["input_unit"] = "keypoints";

@@ -94,6 +94,7 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
 struct Detection {
   std::vector<cv::KeyPoint> kps;
   std::vector<double> wall, cpu;
+  ChildTiming child;  // what the detector's processes cost (external commands)
   std::string error;
 };
 // Runs the detector `reps` times (keypoints of the first run, canonical order).

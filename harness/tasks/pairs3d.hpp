@@ -69,6 +69,7 @@ struct CloudSet {
 struct Detection3D {
   std::vector<int> kps;
   std::vector<double> wall, cpu;
+  ChildTiming child;  // what the detector's processes cost (external commands)
   std::string error;
 };
 // Every detector on every cloud of the set, timed over `reps`, in parallel:

@@ -101,8 +101,8 @@ class Plan final : public TaskPlan {
           set_metric(rec, "point_repeatability", r.point_repeatability, none);
           set_metric(rec, "point_localisation_error_px", r.point_localisation_error, nocorr);
           json timing = json::object();
-          timing["detect_a"] = timing_json(da.wall, da.cpu);
-          timing["detect_b"] = timing_json(db.wall, db.cpu);
+          timing["detect_a"] = timing_json(da.wall, da.cpu, &da.child);
+          timing["detect_b"] = timing_json(db.wall, db.cpu, &db.child);
           if (!db.kps.empty()) timing["detect_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.kps.size();
           timing["evaluate"] = timing_json({eval_wall}, {eval_cpu});
           // Input sizes for timing-versus-size plots (REPORT_FORMAT.md: timing).

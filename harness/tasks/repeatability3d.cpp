@@ -105,8 +105,8 @@ class Plan final : public TaskPlan {
                            {"x_label", "epsilon (mesh resolutions)"},
                            {"y_label", "relative repeatability"}}}};
         json timing = json::object();
-        timing["detect_model"] = timing_json(da.wall, da.cpu);
-        timing["detect_scene"] = timing_json(db.wall, db.cpu);
+        timing["detect_model"] = timing_json(da.wall, da.cpu, &da.child);
+        timing["detect_scene"] = timing_json(db.wall, db.cpu, &db.child);
         timing["detect_scene"]["us_per_point"] = 1e3 * median(db.wall) / std::max<size_t>(1, p.scene.cloud.size());
         timing["detect_scene"]["input_size"] = p.scene.cloud.size();
         timing["detect_scene"]["input_unit"] = "points";

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "harness/core/command.hpp"
 #include "harness/core/timed.hpp"
 #include "harness/core/util.hpp"
 
@@ -73,7 +74,7 @@ void set_metric(json& record, const std::string& name, double v, const std::stri
   }
 }
 
-json timing_json(const std::vector<double>& wall, const std::vector<double>& cpu) {
+json timing_json(const std::vector<double>& wall, const std::vector<double>& cpu, const ChildTiming* child) {
   auto stats = [](const std::vector<double>& v) {
     if (v.empty()) return json(nullptr);
     return json{{"median", median(v)},
@@ -81,7 +82,14 @@ json timing_json(const std::vector<double>& wall, const std::vector<double>& cpu
                 {"max", *std::max_element(v.begin(), v.end())},
                 {"samples", v}};
   };
-  return json{{"repetitions", wall.size()}, {"wall_ms", stats(wall)}, {"cpu_ms", stats(cpu)}};
+  json t{{"repetitions", wall.size()}, {"wall_ms", stats(wall)}, {"cpu_ms", stats(cpu)}};
+  if (child && child->any()) {
+    t["child_cpu_ms"] = stats(child->cpu_ms);
+    t["child_wall_ms"] = stats(child->wall_ms);
+    t["processes_per_call"] = wall.empty() ? 0.0 : static_cast<double>(child->processes) / wall.size();
+    t["process_start"] = process_start_json(child->start);
+  }
+  return t;
 }
 
 void fail_record(json& record, const std::string& message) {

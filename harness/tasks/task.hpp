@@ -11,6 +11,7 @@
 
 #include "harness/core/footprint.hpp"
 #include "harness/core/registry.hpp"
+#include "harness/core/timed.hpp"
 
 namespace fb {
 
@@ -83,8 +84,11 @@ struct CaseId {
 json new_record(const std::string& task, const CaseId& id);
 // Sets metrics[name] = v, or null plus null_reasons[name] = reason when v is not finite.
 void set_metric(json& record, const std::string& name, double v, const std::string& reason);
-// Timing entry from per-repetition samples.
-json timing_json(const std::vector<double>& wall_ms, const std::vector<double>& cpu_ms);
+// Timing entry from per-repetition samples. With `child` (a component that
+// ran processes: external commands), also child_cpu_ms, child_wall_ms,
+// processes_per_call and process_start (REPORT_FORMAT.md: timing).
+json timing_json(const std::vector<double>& wall_ms, const std::vector<double>& cpu_ms,
+                 const ChildTiming* child = nullptr);
 void fail_record(json& record, const std::string& message);
 // Writes the classification metrics (harness/metrics/classification.hpp) of
 // confusion matrix c[truth][predicted] over the range-scan classes
