@@ -7,6 +7,7 @@ add_library(featbench_datasets STATIC
   edges2d.cpp
   places.cpp
   cloud3d.cpp
+  cloud_write.cpp
   io3d_pcl.cpp
   transforms3d.cpp
   range_scan.cpp

@@ -52,6 +52,12 @@ CloudFileInfo check_cloud_file(const std::string& path);
 // check_cloud; non-finite points are dropped and counted in *dropped.
 Cloud load_cloud_file(const std::string& path, size_t* dropped);
 
+// Writes a cloud as a binary little-endian PLY (float x, y, z and, when the
+// cloud has normals, nx, ny, nz; NaN normals as they are), the file an
+// external command reads (datasets/cloud_write.cpp; load_cloud_file reads it
+// back bit-identically). Throws std::runtime_error when it cannot be written.
+void write_ply(const std::string& path, const Cloud& c);
+
 // Synthetic shapes with analytic normals, sampled uniformly by area, seeded.
 enum class Shape3D { Plane, Sphere, Cylinder, Box, Torus, Scene };
 const char* to_string(Shape3D s);
