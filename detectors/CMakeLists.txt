@@ -15,6 +15,7 @@ add_library(featbench_detectors STATIC
   sobel_color.cpp
   reconstruction2d.cpp
   keypoints3d_pcl.cpp
+  command.cpp
 )
 target_link_libraries(featbench_detectors PUBLIC featbench_datasets)
 target_compile_options(featbench_detectors PRIVATE -Wall -Wextra)

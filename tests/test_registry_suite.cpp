@@ -28,10 +28,10 @@ namespace {
 TEST(Registry, RegisteredNames) {
   const Registry& r = builtin_registry();
   EXPECT_EQ(r.names("detector2d"),
-            (std::vector<std::string>{"akaze.opencv", "brisk.opencv", "fast.opencv", "harris", "harris-laplace",
-                                      "harris.opencv", "orb.opencv", "sift.opencv"}));
+            (std::vector<std::string>{"akaze.opencv", "brisk.opencv", "command", "fast.opencv", "harris",
+                                      "harris-laplace", "harris.opencv", "orb.opencv", "sift.opencv"}));
   EXPECT_EQ(r.names("descriptor2d"),
-            (std::vector<std::string>{"brisk.opencv", "orb.opencv", "sift.opencv", "ssd", "zncc"}));
+            (std::vector<std::string>{"brisk.opencv", "command", "orb.opencv", "sift.opencv", "ssd", "zncc"}));
   EXPECT_EQ(r.names("transform2d"),
             (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
                                       "scale", "translation", "viewpoint"}));
@@ -43,8 +43,8 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("transform3d"),
             (std::vector<std::string>{"decimate", "noise3d", "outliers", "partial-view", "rigid", "voxel"}));
   EXPECT_EQ(r.names("normals3d"), (std::vector<std::string>{"normals.pcl"}));
-  EXPECT_EQ(r.names("detector3d"), (std::vector<std::string>{"harris3d.pcl", "iss3d.pcl", "sift3d.pcl"}));
-  EXPECT_EQ(r.names("descriptor3d"), (std::vector<std::string>{"fpfh.pcl", "lsh", "pfh.pcl", "shot.pcl"}));
+  EXPECT_EQ(r.names("detector3d"), (std::vector<std::string>{"command", "harris3d.pcl", "iss3d.pcl", "sift3d.pcl"}));
+  EXPECT_EQ(r.names("descriptor3d"), (std::vector<std::string>{"command", "fpfh.pcl", "lsh", "pfh.pcl", "shot.pcl"}));
   EXPECT_EQ(r.names("global3d"), (std::vector<std::string>{"vfh.pcl"}));
   EXPECT_EQ(r.names("edge2d"),
             (std::vector<std::string>{"canny.opencv", "cumani", "log", "sobel-color", "sobel.opencv"}));
@@ -57,14 +57,28 @@ TEST(Registry, RegisteredNames) {
 }
 
 // Every kind, every component: it resolves from its defaults, is documented,
-// and builds through the interface it was registered with.
+// and builds through the interface it was registered with. A component with
+// parameters the user must set (extra "required_params": an external
+// command's template) refuses its defaults, naming the parameter.
 TEST(Registry, EveryComponentBuildsFromItsDefaults) {
   const Registry& r = builtin_registry();
   std::set<std::string> kinds;
   for (const auto* c : r.list()) {
-    const ComponentRef ref = r.resolve(c->name, c->kind, "$");
     EXPECT_FALSE(c->doc.empty()) << c->name;
     for (const auto& p : c->params.specs()) EXPECT_FALSE(p.doc.empty()) << c->name << "." << p.name;
+    if (c->extra.contains("required_params")) {
+      for (const auto& p : c->extra["required_params"]) {
+        try {
+          r.resolve(c->name, c->kind, "$.x");
+          ADD_FAILURE() << c->kind << " " << c->name << " resolved without " << p;
+        } catch (const InputError& e) {
+          EXPECT_EQ(std::string(e.what()).rfind("$.x.params." + p.get<std::string>() + ": ", 0), 0u) << e.what();
+        }
+      }
+      kinds.insert(c->kind);
+      continue;
+    }
+    const ComponentRef ref = r.resolve(c->name, c->kind, "$");
     EXPECT_NE(r.build(ref, c->kind), nullptr) << c->kind << " " << c->name;
     EXPECT_NE(r.interface_of(c->name, c->kind), nullptr) << c->name;
     if (c->kind == "transform2d") EXPECT_TRUE(c->extra.contains("level")) << c->name;
