@@ -13,8 +13,8 @@
 // every field the detector gave them. Keypoints the command left out count
 // as rejected (rejected_border).
 // 3D: the command writes one row per handed keypoint, in order, or rows with
-// the keypoints' indices; a keypoint without a row, or a row with a
-// non-finite value, is an invalid descriptor (excluded from matching).
+// the keypoints' indices; a keypoint without a row is an invalid descriptor
+// (excluded from matching, as a descriptor at a NaN normal).
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -36,8 +36,9 @@ namespace {
 
 const EnumTable<FeatureFormat>& descriptor_output_formats() {
   // .npy holds one array (keypoints), so it cannot carry descriptors too.
-  static const EnumTable<FeatureFormat> t = {
-      {"npz", FeatureFormat::Npz}, {"opencv", FeatureFormat::OpenCV}, {"aff", FeatureFormat::Oxford}};
+  static const EnumTable<FeatureFormat> t = {{"npz", FeatureFormat::Npz},
+                                             {"opencv", FeatureFormat::OpenCV},
+                                             {"aff", FeatureFormat::Oxford}};
   return t;
 }
 
@@ -69,7 +70,8 @@ const ParamBinding<CommandDesc2DOptions>& command_desc2d_params() {
           .choice("keypoints_format", &O::keypoints_format, command_formats_2d(),
                   "how featbench writes {keypoints}: npz, npy (N x 4: x, y, size, angle), opencv, aff")
           .text("ext", &O::ext, "the extension of {out} (empty: npz, yml or aff, by format)")
-          .choice("distance", &O::distance, EnumTable<DistanceType>{{"l2", DistanceType::L2}, {"hamming", DistanceType::Hamming}},
+          .choice("distance", &O::distance,
+                  EnumTable<DistanceType>{{"l2", DistanceType::L2}, {"hamming", DistanceType::Hamming}},
                   "l2: float rows (uint8 rows are converted); hamming: uint8 rows of packed bits")
           .number("threshold", &O::threshold, 0.0, 1e12,
                   "the default distance of the `threshold` matching strategy (0: 1.0 for l2, as for unit-norm "
@@ -88,8 +90,7 @@ void check_command_desc2d(const ParamSet& p, const std::string& where) {
 class CommandDescriptor2D final : public Descriptor2D {
  public:
   explicit CommandDescriptor2D(const CommandDesc2DOptions& o)
-      : o_(o),
-        out_name_(command_file_name("out", o.ext, o.format)),
+      : o_(o), out_name_(command_file_name("out", o.ext, o.format)),
         kp_name_(command_file_name("keypoints", "", o.keypoints_format)),
         cmd_("descriptor2d", o.spec, kPlaceholders2D, example(out_name_, kp_name_)) {}
 
@@ -157,8 +158,8 @@ class CommandDescriptor2D final : public Descriptor2D {
     const double tol = o_.match_tolerance_px;
     for (size_t i = 0; i < back.size(); ++i) {
       const cv::KeyPoint& k = back[i];
-      auto lo = std::lower_bound(by_x.begin(), by_x.end(), k.pt.x - tol,
-                                 [&](int a, double x) { return kps[a].pt.x < x; });
+      auto lo =
+          std::lower_bound(by_x.begin(), by_x.end(), k.pt.x - tol, [&](int a, double x) { return kps[a].pt.x < x; });
       int best = -1, best_used = -1;
       double best_key = INFINITY, best_used_key = INFINITY;
       for (auto it = lo; it != by_x.end() && kps[*it].pt.x <= k.pt.x + tol; ++it) {
@@ -176,10 +177,10 @@ class CommandDescriptor2D final : public Descriptor2D {
       if (best < 0)
         throw bad("keypoint " + std::to_string(i + 1) + " of its output, (" + number_text(k.pt.x) + ", " +
                   number_text(k.pt.y) + "), " +
-                  (best_used >= 0 ? "was written twice (each handed keypoint is described at most once)"
-                                  : "is not one of the " + std::to_string(kps.size()) +
-                                        " keypoints it was handed (within match_tolerance_px " + number_text(tol) +
-                                        ")"));
+                  (best_used >= 0
+                       ? "was written twice (each handed keypoint is described at most once)"
+                       : "is not one of the " + std::to_string(kps.size()) +
+                             " keypoints it was handed (within match_tolerance_px " + number_text(tol) + ")"));
       used[best] = 1;
       out.keypoints.push_back(kps[best]);
     }
@@ -209,8 +210,8 @@ struct CommandDesc3DOptions {
   std::string ext;
 };
 
-const std::vector<std::string> kPlaceholders3D = {"cloud", "keypoints", "out", "dir", "name", "sequence",
-                                                  "mesh_resolution"};
+const std::vector<std::string> kPlaceholders3D = {"cloud",    "keypoints",      "out", "dir", "name",
+                                                  "sequence", "mesh_resolution"};
 
 const ParamBinding<CommandDesc3DOptions>& command_desc3d_params() {
   using O = CommandDesc3DOptions;
@@ -240,8 +241,7 @@ void check_command_desc3d(const ParamSet& p, const std::string& where) {
 class CommandDescriptor3D final : public Descriptor3D {
  public:
   explicit CommandDescriptor3D(const CommandDesc3DOptions& o)
-      : o_(o),
-        out_name_(command_file_name("out", o.ext, o.format)),
+      : o_(o), out_name_(command_file_name("out", o.ext, o.format)),
         kp_name_(command_file_name("keypoints", "", o.keypoints_format)),
         cmd_("descriptor3d", o.spec, kPlaceholders3D, example(out_name_, kp_name_)) {}
 
@@ -330,7 +330,7 @@ class CommandDescriptor3D final : public Descriptor3D {
       const float* src = d.ptr<float>(row[k]);
       bool finite = true;
       for (int j = 0; j < dim; ++j) finite &= std::isfinite(src[j]);
-      if (!finite) continue;  // an invalid descriptor, as a NaN normal gives one
+      if (!finite) continue;  // (the readers refuse non-finite values; kept for any reader that passes them)
       std::copy(src, src + dim, out.descriptors.ptr<float>(static_cast<int>(k)));
       out.valid[k] = 1;
     }

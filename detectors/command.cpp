@@ -53,24 +53,20 @@ const EnumTable<FeatureFormat>& command_formats_2d() {
 }
 
 const EnumTable<FeatureFormat>& command_formats_3d() {
-  static const EnumTable<FeatureFormat> t = {
-      {"text", FeatureFormat::Text}, {"npy", FeatureFormat::Npy}, {"npz", FeatureFormat::Npz}};
+  static const EnumTable<FeatureFormat> t = {{"text", FeatureFormat::Text},
+                                             {"npy", FeatureFormat::Npy},
+                                             {"npz", FeatureFormat::Npz}};
   return t;
 }
 
 std::string command_file_name(const std::string& stem, const std::string& ext, FeatureFormat f) {
   if (!ext.empty()) return stem + "." + ext;
   switch (f) {
-    case FeatureFormat::Npz:
-      return stem + ".npz";
-    case FeatureFormat::Npy:
-      return stem + ".npy";
-    case FeatureFormat::OpenCV:
-      return stem + ".yml";
-    case FeatureFormat::Oxford:
-      return stem + ".aff";
-    default:
-      return stem + ".txt";
+    case FeatureFormat::Npz: return stem + ".npz";
+    case FeatureFormat::Npy: return stem + ".npy";
+    case FeatureFormat::OpenCV: return stem + ".yml";
+    case FeatureFormat::Oxford: return stem + ".aff";
+    default: return stem + ".txt";
   }
 }
 
@@ -157,10 +153,8 @@ void check_command2d(const ParamSet& p, const std::string& where) {
 class CommandDetector2D final : public Detector2D {
  public:
   explicit CommandDetector2D(const Command2DOptions& o)
-      : format_(o.format),
-        out_name_(command_file_name("out", o.ext, o.format)),
-        affine_(o.format == FeatureFormat::Oxford),
-        cmd_("detector2d", o.spec, kPlaceholders2D, example(out_name_)) {}
+      : format_(o.format), out_name_(command_file_name("out", o.ext, o.format)),
+        affine_(o.format == FeatureFormat::Oxford), cmd_("detector2d", o.spec, kPlaceholders2D, example(out_name_)) {}
 
   bool provides_affine() const override { return affine_; }
   bool provides_scale() const override { return true; }  // whatever sizes the command writes
@@ -242,9 +236,7 @@ void check_command3d(const ParamSet& p, const std::string& where) {
 class CommandDetector3D final : public Keypoint3D {
  public:
   explicit CommandDetector3D(const Command3DOptions& o)
-      : format_(o.format),
-        out_name_(command_file_name("out", o.ext, o.format)),
-        snap_(o.snap_radius),
+      : format_(o.format), out_name_(command_file_name("out", o.ext, o.format)), snap_(o.snap_radius),
         cmd_("detector3d", o.spec, kPlaceholders3D, example(out_name_)) {}
 
  protected:

@@ -66,8 +66,8 @@ CommandTemplate::CommandTemplate(const std::string& text, const std::vector<std:
       size_t j = i + 1;
       while (j < text.size() && placeholder_char(text[j])) ++j;
       if (j >= text.size() || text[j] != '}' || j == i + 1)
-        fail(i, "a '{' that starts no placeholder (write {{ for a literal brace; placeholders: " +
-                    join_names(allowed) + ")");
+        fail(i, "a '{' that starts no placeholder (write {{ for a literal brace; placeholders: " + join_names(allowed) +
+                    ")");
       const std::string name = text.substr(i + 1, j - i - 1);
       if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
         fail(i, "unknown placeholder {" + name + "} (this component has " + join_names(allowed) + ")");
@@ -127,9 +127,11 @@ CommandTemplate::CommandTemplate(const std::string& text, const std::vector<std:
   }
   if (q != Q::None) fail(quote_at, std::string("an unclosed ") + (q == Q::Single ? "'" : "\""));
   end_word();
-  if (words_.empty()) throw InputError(where, "empty command (set the command to run, e.g. \"python3 mydet.py {image} {out}\")");
+  if (words_.empty())
+    throw InputError(where, "empty command (set the command to run, e.g. \"python3 mydet.py {image} {out}\")");
   for (const auto& p : words_.front())
-    if (p.placeholder) throw InputError(where, "the program (the first word of \"" + text + "\") cannot be a placeholder");
+    if (p.placeholder)
+      throw InputError(where, "the program (the first word of \"" + text + "\") cannot be a placeholder");
   program_ = words_.front().empty() ? std::string() : words_.front().front().text;
   if (program_.empty()) throw InputError(where, "the program (the first word of \"" + text + "\") is empty");
 }
@@ -239,8 +241,8 @@ std::vector<std::string> startup_argv(const ExternalCommand::Spec& spec, const s
   std::vector<std::string> argv = t.expand({});
   const std::string p = find_program(argv[0]);
   if (p.empty())
-    throw InputError(field(where, "startup_command"),
-                     "program '" + argv[0] + "' not found" + (argv[0].find('/') == std::string::npos ? " on PATH" : ""));
+    throw InputError(field(where, "startup_command"), "program '" + argv[0] + "' not found" +
+                                                          (argv[0].find('/') == std::string::npos ? " on PATH" : ""));
   argv[0] = p;
   return argv;
 }
@@ -262,14 +264,13 @@ double time_empty_calls(const std::vector<std::string>& argv, int* runs, const s
       o.timeout_s = 60;
       const ProcessResult res = run_process(argv, o);
       if (!res.ok())
-        throw std::runtime_error("the start-up command " + shell_join(argv) + " (" + what + ") failed" +
-                                 (res.end == ProcessResult::End::Exited
-                                      ? " with status " + std::to_string(res.exit_code)
-                                      : std::string()) +
-                                 [&] {
-                                   const std::string t = file_tail(o.stderr_path);
-                                   return t.empty() ? std::string() : "; stderr: " + t;
-                                 }());
+        throw std::runtime_error(
+            "the start-up command " + shell_join(argv) + " (" + what + ") failed" +
+            (res.end == ProcessResult::End::Exited ? " with status " + std::to_string(res.exit_code) : std::string()) +
+            [&] {
+              const std::string t = file_tail(o.stderr_path);
+              return t.empty() ? std::string() : "; stderr: " + t;
+            }());
     }
     if (r > 0) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     if (r == 1 && ms[0] > 250) *runs = 3;
@@ -356,18 +357,14 @@ void ExternalCommand::run(const std::map<std::string, std::string>& values, cons
   std::ostringstream msg;
   msg << "command " << short_;
   switch (res.end) {
-    case End::Exited:
-      msg << " exited with status " << res.exit_code << err;
-      break;
+    case End::Exited: msg << " exited with status " << res.exit_code << err; break;
     case End::Signalled:
       msg << " was killed by signal " << res.signal << " (" << signal_text(res.signal) << ")" << err;
       break;
     case End::TimedOut:
       msg << " timed out after " << timeout_s_ << " s (timeout_s); its process group was killed" << err;
       break;
-    case End::Cancelled:
-      msg << " was stopped: featbench was interrupted";
-      break;
+    case End::Cancelled: msg << " was stopped: featbench was interrupted"; break;
   }
   throw std::runtime_error(one_line_utf8(msg.str()));
 }

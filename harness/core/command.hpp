@@ -54,8 +54,8 @@ class ExternalCommand {
  public:
   // What a suite sets (the `command` components' common parameters).
   struct Spec {
-    std::string command;          // the template
-    double timeout_s = 60;        // per call; 0: none
+    std::string command;           // the template
+    double timeout_s = 60;         // per call; 0: none
     std::string startup = "auto";  // "auto", "none", or a command without placeholders
   };
   // Checks a spec without running anything: the template, the program on

@@ -181,10 +181,8 @@ ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOpt
   for (;;) {
     // Slices of at most 20 ms, so that a cancellation is seen at once.
     int slice = 20;
-    if (!term_sent && opt.timeout_s > 0)
-      slice = static_cast<int>(std::clamp(ms_between(now, deadline) + 1, 0.0, 20.0));
-    else if (term_sent && !kill_sent)
-      slice = static_cast<int>(std::clamp(ms_between(now, kill_at) + 1, 0.0, 20.0));
+    if (!term_sent && opt.timeout_s > 0) slice = static_cast<int>(std::clamp(ms_between(now, deadline) + 1, 0.0, 20.0));
+    else if (term_sent && !kill_sent) slice = static_cast<int>(std::clamp(ms_between(now, kill_at) + 1, 0.0, 20.0));
     const bool exited = waiter.wait(slice);
     now = std::chrono::steady_clock::now();
     if (exited) break;

@@ -17,19 +17,19 @@
 namespace fb {
 
 struct ProcessOptions {
-  std::string stdout_path;  // the child's stdout, created or truncated; empty: /dev/null
-  std::string stderr_path;  // the child's stderr, likewise
-  std::string cwd;          // its working directory; empty: featbench's
-  double timeout_s = 0;     // wall-clock limit of the call; 0: none
+  std::string stdout_path;    // the child's stdout, created or truncated; empty: /dev/null
+  std::string stderr_path;    // the child's stderr, likewise
+  std::string cwd;            // its working directory; empty: featbench's
+  double timeout_s = 0;       // wall-clock limit of the call; 0: none
   double kill_grace_s = 0.5;  // SIGTERM to SIGKILL, after a timeout or a cancellation
 };
 
 struct ProcessResult {
   enum class End { Exited, Signalled, TimedOut, Cancelled };
   End end = End::Exited;
-  int exit_code = -1;  // End::Exited
-  int signal = 0;      // End::Signalled: the signal that ended it
-  double wall_ms = 0;  // from the spawn to the exit being seen
+  int exit_code = -1;              // End::Exited
+  int signal = 0;                  // End::Signalled: the signal that ended it
+  double wall_ms = 0;              // from the spawn to the exit being seen
   double user_ms = 0, sys_ms = 0;  // wait4's usage: the child and the descendants it waited for
   bool ok() const { return end == End::Exited && exit_code == 0; }
   double cpu_ms() const { return user_ms + sys_ms; }
