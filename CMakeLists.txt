@@ -6,6 +6,13 @@ project(featbench VERSION 0.1.0 LANGUAGES C CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+# Every layer library is also linked into the shared libfeatbench.so (the
+# installed package, and what run-time plugins resolve against).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+# The plugin ABI (harness/core/version.hpp.in): bump when a public interface
+# changes in a way that breaks compiled plugins.
+set(FB_ABI_VERSION 1)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -97,6 +104,8 @@ add_subdirectory(harness/metrics)
 add_subdirectory(harness/tasks)
 add_subdirectory(reports)
 add_subdirectory(harness/app)
+
+include(cmake/install.cmake)
 
 enable_testing()
 add_subdirectory(tests)

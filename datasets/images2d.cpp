@@ -429,7 +429,7 @@ class Synthetic final : public ImageDataset {
       const SyntheticKind k = kind_ ? *kind_ : static_cast<SyntheticKind>(i % 3);
       const int ki = static_cast<int>(k);
       const std::uint64_t s = seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(i) * 0xBF58476D1CE4E5B9ULL + 1;
-      out.push_back({std::string(names[ki]) + "-" + std::to_string(i), synthetic_image(k, size_, s), std::nullopt});
+      out.push_back({std::string(names[ki]) + "-" + std::to_string(i), synthetic_image(k, size_, s), std::nullopt, {}});
     }
     return out;
   }
@@ -501,7 +501,8 @@ class Graffiti final : public ImageDataset {
   std::vector<ImageItem> load(std::uint64_t) const override {
     const std::string d = opencv_doc_dir() + "/data/";
     ImageItem item{"graf1", read_image(d + "graf1.png"),
-                   ImagePairGT{"graf3", read_image(d + "graf3.png"), read_homography(d + "H1to3p.xml"), d + "graf3.png"},
+                   ImagePairGT{"graf3", read_image(d + "graf3.png"), read_homography(d + "H1to3p.xml"),
+                               d + "graf3.png"},
                    d + "graf1.png"};
     check_image_size(d + "graf1.png", item.image.size(), 0);
     check_image_size(d + "graf3.png", item.pair->image.size(), 0);

@@ -15,9 +15,9 @@
 namespace fb {
 
 struct ImagePairGT {
-  std::string id;  // e.g. "graf3"
-  cv::Mat image;   // BGR, 8 bit
-  cv::Matx33d H;   // maps the item's image to this one
+  std::string id;    // e.g. "graf3"
+  cv::Mat image;     // BGR, 8 bit
+  cv::Matx33d H;     // maps the item's image to this one
   std::string path;  // the file it was read from
 };
 

@@ -7,7 +7,7 @@
 namespace fb {
 
 Described Descriptor2D::compute(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& keypoints,
-                               const InputSource& source) const {
+                                const InputSource& source) const {
   expects(!gray8.empty(), "describe: empty image");
   if (gray8.type() != CV_8UC1)
     precondition_failed("describe: expected an 8-bit single-channel image, got type " + std::to_string(gray8.type()));

@@ -39,9 +39,9 @@ Features2D read_features2d(const std::string& path, FeatureFormat format = Featu
 void write_features2d(const std::string& path, const Features2D& f, FeatureFormat format);
 
 struct Features3D {
-  std::vector<int> indices;            // keypoint indices into the cloud, or empty when given as coordinates
+  std::vector<int> indices;             // keypoint indices into the cloud, or empty when given as coordinates
   std::vector<Eigen::Vector3f> points;  // keypoint coordinates, or empty when given as indices
-  cv::Mat descriptors;                 // empty, or one CV_32F row per keypoint
+  cv::Mat descriptors;                  // empty, or one CV_32F row per keypoint
 };
 Features3D read_features3d(const std::string& path, FeatureFormat format = FeatureFormat::Auto);
 void write_features3d(const std::string& path, const Features3D& f, FeatureFormat format);

@@ -23,6 +23,7 @@ add_executable(featbench_tests
   test_untrusted_reports.cpp
   test_bad_input.cpp
   test_metric_decls.cpp
+  test_plugins.cpp
 )
 target_link_libraries(featbench_tests PRIVATE featbench_app GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree pcl_io)
 # The test files that call PCL directly (featbench's wrappers and its cloud reader against PCL).
@@ -33,3 +34,24 @@ add_dependencies(featbench_tests featbench)
 gtest_discover_tests(featbench_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 # The layering rule (tests/check_layers.cmake): a wrong-way #include fails CI.
 add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+
+# Run-time plugins for tests/test_plugins.cpp: the example's components as a
+# plugin (examples/own-detector, built here as a user builds it), and broken ones.
+include(${PROJECT_SOURCE_DIR}/cmake/featbench_plugin.cmake)
+featbench_add_plugin(fbtest_own_plugin ${PROJECT_SOURCE_DIR}/examples/own-detector/plugin.cpp
+  ${PROJECT_SOURCE_DIR}/examples/own-detector/own_components.cpp)
+featbench_add_plugin(fbtest_abi_plugin plugins/abi_mismatch.cpp)
+featbench_add_plugin(fbtest_dup_plugin plugins/duplicate.cpp)
+add_library(fbtest_not_plugin MODULE plugins/not_a_plugin.cpp)
+add_dependencies(featbench_tests fbtest_own_plugin fbtest_abi_plugin fbtest_dup_plugin fbtest_not_plugin)
+target_compile_definitions(featbench_tests PRIVATE
+  FB_OWN_PLUGIN="$<TARGET_FILE:fbtest_own_plugin>" FB_ABI_PLUGIN="$<TARGET_FILE:fbtest_abi_plugin>"
+  FB_DUP_PLUGIN="$<TARGET_FILE:fbtest_dup_plugin>" FB_NOT_PLUGIN="$<TARGET_FILE:fbtest_not_plugin>")
+
+# The installed package, consumed as a user does: cmake --install into a
+# temporary prefix, examples/own-detector configured and built against it
+# (user-owned main and plugin), a suite run with both, every installed header
+# compiled on its own.
+add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh
+  ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)

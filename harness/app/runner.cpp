@@ -155,6 +155,7 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   json prov = provenance(settings.seed, threads, settings.repetitions, suite.hash, start, iso8601_utc_now());
   prov["wall_s"] = wall_s;
   prov["case_timeout_s"] = settings.case_timeout_s;
+  prov["plugins"] = suite.plugins;
   // Machine speed for `compare --normalize`, measured after the cases so it
   // sees the machine in the state the cases ran in (about 0.1 s).
   prov["calibration"] = calibrate();

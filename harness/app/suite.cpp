@@ -130,8 +130,8 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
   s.spec = parse_json_document(text, kMaxSuiteDepth);
   const json& j = s.spec;
   if (!j.is_object()) throw InputError("$", "a suite is a JSON object with \"tasks\"");
-  static const std::vector<std::string> keys = {"name",           "description", "seed", "repetitions",
-                                                "case_timeout_s", "allow_large", "tasks"};
+  static const std::vector<std::string> keys = {"name",           "description", "seed",    "repetitions",
+                                                "case_timeout_s", "allow_large", "plugins", "tasks"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
       std::string msg = "unknown key '" + it.key() + "'";
@@ -160,6 +160,14 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
         j["repetitions"].get<long long>() > 1000)
       throw InputError("$.repetitions", "expected an integer in [1, 1000], got " + j["repetitions"].dump());
     s.repetitions = j["repetitions"].get<int>();
+  }
+  // Loaded before the suite is parsed (harness/app/plugins.hpp): only checked here.
+  if (j.contains("plugins")) {
+    const json& ps = j["plugins"];
+    if (!ps.is_array()) throw InputError("$.plugins", "expected an array of plugin files, got " + ps.dump());
+    for (size_t i = 0; i < ps.size(); ++i)
+      if (!ps[i].is_string() || ps[i].get<std::string>().empty())
+        throw InputError("$.plugins[" + std::to_string(i) + "]", "expected a plugin file name, got " + ps[i].dump());
   }
   bool allow_large = false;
   if (j.contains("allow_large")) {

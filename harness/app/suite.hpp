@@ -32,6 +32,8 @@ struct Suite {
   double case_timeout_s = 600;  // "case_timeout_s": RunSettings::case_timeout_s
   std::string hash;             // "fnv1a64:<hex>" of the canonical JSON
   std::vector<PlannedTask> tasks;
+  // The plugins loaded for this run (harness/app/plugins.hpp), for provenance.
+  json plugins = json::array();
   size_t case_count() const;
 };
 

@@ -4,8 +4,11 @@ add_library(featbench_core STATIC
   ${CMAKE_BINARY_DIR}/generated/build_info.cpp
   params.cpp
   registry.cpp
+  sha256.cpp
   util.cpp
 )
-target_include_directories(featbench_core PUBLIC ${PROJECT_SOURCE_DIR})
+# harness/core/version.hpp is generated (version.hpp.in) under generated/include.
+configure_file(version.hpp.in ${CMAKE_BINARY_DIR}/generated/include/harness/core/version.hpp @ONLY)
+target_include_directories(featbench_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated/include)
 target_link_libraries(featbench_core PUBLIC nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(featbench_core PRIVATE -Wall -Wextra)

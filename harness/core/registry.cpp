@@ -14,8 +14,29 @@ std::string ComponentRef::key() const { return name + params.values().dump(); }
 
 void Registry::add_entry(ComponentInfo info, std::type_index type, const char* what, std::any factory, Erased erased) {
   auto key = std::make_pair(info.kind, info.name);
+  if (!adding_origin_.empty()) {
+    if (entries_.count(key))
+      throw InputError(adding_origin_, "registers " + info.kind + " '" + info.name + "', which already exists (" +
+                                           entries_.at(key).info.origin + ")");
+    info.origin = adding_origin_;
+    added_.push_back(info.kind + " " + info.name);
+  }
   if (entries_.count(key)) throw std::logic_error("component registered twice: " + info.kind + " " + info.name);
   entries_.emplace(std::move(key), Entry{std::move(info), type, what, std::move(factory), std::move(erased)});
+}
+
+std::vector<std::string> Registry::add_from(const std::string& origin, const std::function<void(Registry&)>& add) {
+  if (origin.empty()) throw std::logic_error("add_from: empty origin");
+  adding_origin_ = origin;
+  added_.clear();
+  try {
+    add(*this);
+  } catch (...) {
+    adding_origin_.clear();
+    throw;
+  }
+  adding_origin_.clear();
+  return std::move(added_);
 }
 
 std::string Registry::wrong_interface(const Entry& e, const char* wanted) {

@@ -108,6 +108,16 @@ class Registry {
   std::vector<const ComponentInfo*> list(const std::string& kind = "") const;
   std::vector<std::string> names(const std::string& kind = "") const;
 
+  // Calls add(*this); every component it adds gets origin `origin`
+  // ("plugin:FILE"), and a name its kind already has is an InputError naming
+  // `origin` (a built-in component is never replaced). Returns "kind name" of
+  // each component added.
+  std::vector<std::string> add_from(const std::string& origin, const std::function<void(Registry&)>& add);
+  // What add_from() loaded, for the report's provenance: {"path", "sha256",
+  // "abi", "components"} per plugin (harness/app/plugins.cpp fills it).
+  void note_plugin(json info) { plugins_.push_back(std::move(info)); }
+  const json& plugins() const { return plugins_; }
+
  private:
   using Erased = std::function<std::shared_ptr<const void>(const ParamSet&, const Registry&)>;
   struct Entry {
@@ -121,6 +131,9 @@ class Registry {
   const Entry& entry(const std::string& name, const std::string& kind) const;
   static std::string wrong_interface(const Entry& e, const char* wanted);
   std::map<std::pair<std::string, std::string>, Entry> entries_;  // (kind, name)
+  std::string adding_origin_;                                     // non-empty inside add_from()
+  std::vector<std::string> added_;
+  json plugins_ = json::array();
 };
 
 }  // namespace fb

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <tuple>
 
 #include "harness/geometry/geometry2d.hpp"
@@ -96,22 +98,39 @@ std::vector<Pair> greedy_one_to_one(std::vector<Pair> pairs, size_t na, size_t n
   return out;
 }
 
+// Keypoint k's region: its affine shape when the detector gave one, else its circle.
+Ellipse region_of(const std::vector<cv::KeyPoint>& kps, const std::vector<AffineShape>& shapes, size_t k,
+                  double magnification) {
+  if (shapes.empty()) return keypoint_region(kps[k], magnification);
+  const AffineShape& s = shapes[k];
+  return {cv::Point2d(kps[k].pt.x, kps[k].pt.y), cv::Matx22d(s.a, s.b, s.b, s.c)};
+}
+
+void check_shapes(const std::vector<cv::KeyPoint>& kps, const std::vector<AffineShape>& shapes, const char* which) {
+  if (!shapes.empty() && shapes.size() != kps.size())
+    throw std::invalid_argument(std::string("region_pairs: ") + std::to_string(shapes.size()) + " affine shapes for " +
+                                std::to_string(kps.size()) + " keypoints of image " + which);
+}
+
 }  // namespace
 
 RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b, const cv::Matx33d& H,
-                         cv::Size size_a, cv::Size size_b, const RepeatabilityOptions& opt) {
+                         cv::Size size_a, cv::Size size_b, const RepeatabilityOptions& opt,
+                         const std::vector<AffineShape>& shapes_a, const std::vector<AffineShape>& shapes_b) {
+  check_shapes(a, shapes_a, "A");
+  check_shapes(b, shapes_b, "B");
   RegionPairs out;
   const cv::Matx33d Hinv = H.inv();
   std::vector<Ellipse> ra, rb_in_a;  // common-part regions, in the frame of image A
   for (size_t i = 0; i < a.size(); ++i) {
-    const Ellipse e = keypoint_region(a[i], opt.magnification);
+    const Ellipse e = region_of(a, shapes_a, i, opt.magnification);
     if (!bbox_inside(e, size_a)) continue;
     if (opt.common_part == RepeatabilityOptions::CommonPart::Vgg && !bbox_inside(map_ellipse(e, H), size_b)) continue;
     ra.push_back(e);
     out.ia.push_back(static_cast<int>(i));
   }
   for (size_t j = 0; j < b.size(); ++j) {
-    const Ellipse e = keypoint_region(b[j], opt.magnification);
+    const Ellipse e = region_of(b, shapes_b, j, opt.magnification);
     if (opt.common_part == RepeatabilityOptions::CommonPart::Vgg && !bbox_inside(e, size_b)) continue;
     const Ellipse p = map_ellipse(e, Hinv);
     if (!bbox_inside(p, size_a)) continue;
@@ -153,11 +172,12 @@ std::vector<std::pair<int, int>> one_to_one(const RegionPairs& rp) {
 
 RepeatabilityResult evaluate_repeatability(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b,
                                            const cv::Matx33d& H, cv::Size size_a, cv::Size size_b,
-                                           const RepeatabilityOptions& opt) {
+                                           const RepeatabilityOptions& opt, const std::vector<AffineShape>& shapes_a,
+                                           const std::vector<AffineShape>& shapes_b) {
   RepeatabilityResult res;
   res.n_a = static_cast<int>(a.size());
   res.n_b = static_cast<int>(b.size());
-  RegionPairs rp = region_pairs(a, b, H, size_a, size_b, opt);
+  RegionPairs rp = region_pairs(a, b, H, size_a, size_b, opt, shapes_a, shapes_b);
   const std::vector<int>& ia = rp.ia;
   const std::vector<int>& ib = rp.ib;
   res.n_a_common = static_cast<int>(ia.size());

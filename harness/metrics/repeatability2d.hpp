@@ -29,6 +29,8 @@
 // (its image-1 keypoints are never required to project into image 2).
 #include <opencv2/core.hpp>
 #include <utility>
+
+#include "detectors/detector2d.hpp"
 #include <vector>
 
 namespace fb {
@@ -69,14 +71,20 @@ struct RegionPairs {
   std::vector<P> pairs;
   long long candidate_pairs = 0;
 };
+// `shapes_a` / `shapes_b`: the affine regions of an affine detector (one per
+// keypoint, detectors/detector2d.hpp), scored as those ellipses; empty: each
+// keypoint is the circle of radius magnification * size / 2.
 RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b, const cv::Matx33d& H,
-                         cv::Size size_a, cv::Size size_b, const RepeatabilityOptions& opt);
+                         cv::Size size_a, cv::Size size_b, const RepeatabilityOptions& opt,
+                         const std::vector<AffineShape>& shapes_a = {}, const std::vector<AffineShape>& shapes_b = {});
 // Greedy one-to-one assignment of region pairs by increasing error; returns (i, j) pairs into ia, ib.
 std::vector<std::pair<int, int>> one_to_one(const RegionPairs& rp);
 
 // H maps image A to image B. Keypoints as produced by a Detector2D.
 RepeatabilityResult evaluate_repeatability(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b,
                                            const cv::Matx33d& H, cv::Size size_a, cv::Size size_b,
-                                           const RepeatabilityOptions& opt = {});
+                                           const RepeatabilityOptions& opt = {},
+                                           const std::vector<AffineShape>& shapes_a = {},
+                                           const std::vector<AffineShape>& shapes_b = {});
 
 }  // namespace fb

@@ -28,6 +28,8 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <map>
+#include <tuple>
 #include <unordered_set>
 
 #include "harness/metrics/metric_decl.hpp"
@@ -96,9 +98,29 @@ struct ComponentPair {
 
 struct Description {
   Described d;
+  std::vector<AffineShape> shapes;  // the detector's affine regions of the kept keypoints; else empty
   std::vector<double> wall, cpu;
   std::string error;
 };
+
+// The affine shapes of the keypoints a descriptor kept: each kept keypoint is
+// found among the detected ones by position and size. Empty (circles) when the
+// detector gave no shapes or the descriptor changed a keypoint's position or size.
+std::vector<AffineShape> kept_shapes(const std::vector<cv::KeyPoint>& detected, const std::vector<AffineShape>& shapes,
+                                     const std::vector<cv::KeyPoint>& kept) {
+  if (shapes.empty()) return {};
+  std::map<std::tuple<float, float, float>, size_t> at;
+  for (size_t i = 0; i < detected.size(); ++i)
+    at.emplace(std::make_tuple(detected[i].pt.x, detected[i].pt.y, detected[i].size), i);
+  std::vector<AffineShape> out;
+  out.reserve(kept.size());
+  for (const cv::KeyPoint& k : kept) {
+    const auto f = at.find(std::make_tuple(k.pt.x, k.pt.y, k.size));
+    if (f == at.end()) return {};
+    out.push_back(shapes[f->second]);
+  }
+  return out;
+}
 
 cv::Mat rows_of(const cv::Mat& m, const std::vector<int>& idx) {
   cv::Mat out(static_cast<int>(idx.size()), m.cols, m.type());
@@ -155,6 +177,7 @@ class Plan final : public TaskPlan {
           const InputGuard guard("descriptor " + pairs[c].descriptor.name, set.image(im));
           out.d = timed_repetitions(s.repetitions, out.wall, out.cpu,
                                     [&] { return descs[c]->compute(set.image(im), dk.kps, set.source(im)); });
+          out.shapes = kept_shapes(dk.kps, dk.shapes, out.d.keypoints);
           guard.check();
         } catch (const std::exception& e) {
           out.error = std::string("descriptor: ") + e.what();
@@ -196,7 +219,7 @@ class Plan final : public TaskPlan {
   void evaluate(json& rec, const Descriptor2D& desc, const Description& da, const Description& db, cv::Size sa,
                 cv::Size sb, const cv::Matx33d& H, int reps) const {
     const DistanceType dt = desc.distance();
-    const RegionPairs rp = region_pairs(da.d.keypoints, db.d.keypoints, H, sa, sb, opt.gt());
+    const RegionPairs rp = region_pairs(da.d.keypoints, db.d.keypoints, H, sa, sb, opt.gt(), da.shapes, db.shapes);
     const int na = static_cast<int>(rp.ia.size()), nb = static_cast<int>(rp.ib.size());
     const int n_gt = max_matching(na, nb, rp);
     std::unordered_set<long long> correct;

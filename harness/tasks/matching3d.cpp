@@ -99,8 +99,9 @@ class Plan final : public TaskPlan {
       } else if (cl) {
         try {
           const InputGuard guard("3D descriptor " + pairs[c].descriptor.name, *cl);
-          Described3D d = timed_repetitions(s.repetitions, out.wall, out.cpu,
-                                            [&] { return descs[c]->compute(*cl, dk.kps, set.mesh_resolution(im), set.source(im)); });
+          Described3D d = timed_repetitions(s.repetitions, out.wall, out.cpu, [&] {
+            return descs[c]->compute(*cl, dk.kps, set.mesh_resolution(im), set.source(im));
+          });
           guard.check();
           out.detected = static_cast<int>(dk.kps.size());
           std::vector<int> rows;

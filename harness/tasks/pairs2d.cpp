@@ -249,7 +249,9 @@ Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const
   Detection out;
   try {
     InputGuard guard("detector " + name, gray);
-    out.kps = timed_repetitions(reps, out.wall, out.cpu, [&] { return d.detect(gray, source); });
+    Regions2D r = timed_repetitions(reps, out.wall, out.cpu, [&] { return d.detect_regions(gray, source); });
+    out.kps = std::move(r.keypoints);
+    out.shapes = std::move(r.shapes);
     guard.check();
   } catch (const std::exception& e) {
     out.error = e.what();
@@ -274,8 +276,7 @@ std::vector<Detection> detect_all(const std::vector<ComponentRef>& detectors, co
   fb::parallel_for(size_t(0), out.size(), [&](size_t k) {
     const size_t d = k / n, im = k % n;
     if (!dets[d]) out[k].error = det_error[d];
-    else if (set.image_ok(im))
-      out[k] = run_detector(*dets[d], set.image(im), reps, detectors[d].name, set.source(im));
+    else if (set.image_ok(im)) out[k] = run_detector(*dets[d], set.image(im), reps, detectors[d].name, set.source(im));
     progress.tick();
   });
   return out;

@@ -93,6 +93,7 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
 
 struct Detection {
   std::vector<cv::KeyPoint> kps;
+  std::vector<AffineShape> shapes;  // an affine detector's regions, one per keypoint; else empty
   std::vector<double> wall, cpu;
   std::string error;
 };

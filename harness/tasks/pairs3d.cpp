@@ -131,8 +131,8 @@ std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoin
       Detection3D& o = out[k];
       try {
         const InputGuard guard("3D detector", *c);
-        o.kps =
-            timed_repetitions(reps, o.wall, o.cpu, [&] { return detectors[d]->detect(*c, set.mesh_resolution(im), set.source(im)); });
+        o.kps = timed_repetitions(reps, o.wall, o.cpu,
+                                  [&] { return detectors[d]->detect(*c, set.mesh_resolution(im), set.source(im)); });
         guard.check();
       } catch (const std::exception& e) {
         o.error = e.what();

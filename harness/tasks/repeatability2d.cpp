@@ -82,8 +82,8 @@ class Plan final : public TaskPlan {
       } else {
         try {
           Stopwatch sw;
-          const RepeatabilityResult r =
-              evaluate_repeatability(da.kps, db.kps, p.H, set.gray_a[p.item].size(), p.gray_b.size(), opt);
+          const RepeatabilityResult r = evaluate_repeatability(da.kps, db.kps, p.H, set.gray_a[p.item].size(),
+                                                               p.gray_b.size(), opt, da.shapes, db.shapes);
           const double eval_wall = sw.wall_ms(), eval_cpu = sw.cpu_ms();
           const char* none = "no region in the common part of one image";
           const char* nocorr = "no correspondence";

@@ -1,0 +1,25 @@
+#pragma once
+// featbench's public API in one include (installed as <featbench/featbench.hpp>):
+// the registry and parameters, every component interface, the task interface,
+// the plugin entry points and the command line.
+#include "harness/app/builtin.hpp"
+#include "harness/app/cli.hpp"
+#include "harness/core/errors.hpp"
+#include "harness/core/options.hpp"
+#include "harness/core/plugin.hpp"
+#include "harness/core/registry.hpp"
+#include "harness/core/version.hpp"
+#include "classifiers/place_recognition.hpp"
+#include "classifiers/scan_classifier.hpp"
+#include "classifiers/scene_classifier.hpp"
+#include "datasets/cloud3d.hpp"
+#include "datasets/images2d.hpp"
+#include "datasets/transforms2d.hpp"
+#include "datasets/transforms3d.hpp"
+#include "descriptors/descriptor2d.hpp"
+#include "descriptors/descriptor3d.hpp"
+#include "detectors/detector2d.hpp"
+#include "detectors/detector3d.hpp"
+#include "detectors/edge2d.hpp"
+#include "detectors/feature_io.hpp"
+#include "harness/tasks/task.hpp"

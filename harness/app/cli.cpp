@@ -1,0 +1,385 @@
+// featbench command line: list, run, validate, compare, table, plot, html;
+// one class per subcommand (its options, then run()), and run_cli() parsing and
+// mapping errors to exit codes in one place.
+// Exit codes: harness/core/errors.hpp (compare: 0 pass, 1 regression, 2 unusable input).
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "harness/app/cli.hpp"
+
+#include "harness/app/plugins.hpp"
+#include "harness/app/suite.hpp"
+#include "harness/core/build_info.hpp"
+#include "harness/core/errors.hpp"
+#include "harness/app/runner.hpp"
+#include "reports/compare.hpp"
+#include "reports/html.hpp"
+#include "reports/plot.hpp"
+#include "reports/table.hpp"
+#include "reports/report.hpp"
+
+namespace fb {
+namespace {
+
+// Writes a result file; a failure is exit 4 (kExitWriteFailed), with the reason.
+template <class F>
+int write_or_fail(F&& write) {
+  try {
+    write();
+  } catch (const std::exception& e) {
+    std::cerr << "featbench: " << e.what() << "\n";
+    return kExitWriteFailed;
+  }
+  return kExitOk;
+}
+
+class Command {
+ public:
+  virtual ~Command() = default;
+  bool chosen() const { return sub_ && sub_->parsed(); }
+  // Throws InputError (exit 2), Interrupted (128 + signal) or anything else (exit 1).
+  // The registry is mutable so that a command loads the plugins it is given.
+  virtual int run(Registry& reg) = 0;
+
+ protected:
+  CLI::App* sub_ = nullptr;
+};
+
+// --plugin FILE (repeatable) on a subcommand, and the "plugins" of its suite:
+// loaded into the registry before the suite is resolved (harness/app/plugins.hpp).
+class WithPlugins {
+ protected:
+  void add_plugin_option(CLI::App* sub) {
+    sub->add_option("--plugin", plugins_,
+                    "shared library adding components (repeatable; a bare name is searched in $FEATBENCH_PLUGIN_PATH)");
+  }
+  // Loads --plugin, then the suite's "plugins" (relative to the suite file).
+  json load_plugins(Registry& reg, const std::string& suite_path) const {
+    json loaded = json::array();
+    for (const auto& p : plugins_) loaded.push_back(load_plugin(p, "--plugin", reg));
+    if (!suite_path.empty())
+      for (const auto& [spec, where] : suite_plugin_list(suite_path)) loaded.push_back(load_plugin(spec, where, reg));
+    return loaded;
+  }
+  std::vector<std::string> plugins_;
+};
+
+class ListCommand final : public Command, WithPlugins {
+ public:
+  explicit ListCommand(CLI::App& app) {
+    sub_ = app.add_subcommand("list", "list every registered component with its parameters");
+    sub_->add_flag("--json", json_, "machine-readable output");
+    sub_->add_option("--kind", kind_, "only this kind (detector2d, transform2d, dataset2d, task)");
+    add_plugin_option(sub_);
+  }
+  int run(Registry& reg) override {
+    load_plugins(reg, "");
+    const auto comps = reg.list(kind_);
+    if (!kind_.empty() && comps.empty()) {
+      std::cerr << "featbench list: unknown kind '" << kind_ << "'\n";
+      return kExitBadInput;
+    }
+    if (json_) {
+      json a = json::array();
+      for (const auto* c : comps) a.push_back(c->to_json());
+      std::cout << json{{"components", a}}.dump(2) << "\n";
+      return kExitOk;
+    }
+    std::map<std::string, std::vector<const ComponentInfo*>> by_kind;
+    for (const auto* c : comps) by_kind[c->kind].push_back(c);
+    for (const auto& [k, cs] : by_kind) {
+      std::cout << k << ":\n";
+      for (const auto* c : cs) {
+        std::cout << "  " << c->name << "  (" << c->origin << ")  " << c->doc << "\n";
+        if (c->extra.contains("level")) {
+          const auto& l = c->extra["level"];
+          std::cout << "      level: " << l["unit"].get<std::string>() << " in [" << l["min"] << ", " << l["max"]
+                    << "], identity " << l["identity"] << "\n";
+        }
+        for (const auto& p : c->params.specs()) {
+          std::cout << "      " << p.name << " : " << to_string(p.type) << " = " << p.default_value.dump();
+          if (p.min || p.max)
+            std::cout << "  in [" << (p.min ? json(*p.min).dump() : "-inf") << ", "
+                      << (p.max ? json(*p.max).dump() : "inf") << "]";
+          if (!p.choices.empty()) std::cout << "  one of " << json(p.choices).dump();
+          std::cout << "  -- " << p.doc << "\n";
+        }
+      }
+    }
+    return kExitOk;
+  }
+
+ private:
+  bool json_ = false;
+  std::string kind_;
+};
+
+class RunCommand final : public Command, WithPlugins {
+ public:
+  explicit RunCommand(CLI::App& app) {
+    sub_ = app.add_subcommand("run", "run a suite (default: the embedded default suite) and write a JSON report");
+    sub_->add_option("suite", suite_path_, "suite file (JSON); omitted: the embedded default suite");
+    sub_->add_option("--out,-o", out_path_, "report file")->capture_default_str();
+    sub_->add_option("--threads,-j", threads_, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+    sub_->add_option("--seed", seed_, "override the suite's seed")->check(CLI::Range(0LL, 9223372036854775807LL));
+    sub_->add_option("--repetitions,-r", repetitions_, "override the suite's timed repetitions")
+        ->check(CLI::Range(1, 1000));
+    sub_->add_option("--case-timeout", case_timeout_,
+                     "budget in seconds of each timed series of component calls; past it the case fails (0: none; "
+                     "default: the suite's case_timeout_s, else 600)")
+        ->check(CLI::Range(0.0, 1e7));
+    sub_->add_flag("--quiet,-q", quiet_, "no progress or summary");
+    add_plugin_option(sub_);
+  }
+  int run(Registry& reg) override {
+    const json plugins = load_plugins(reg, suite_path_);
+    Suite s = suite_path_.empty() ? default_suite(reg) : load_suite_file(suite_path_, reg);
+    s.plugins = plugins;
+    RunSettings rs;
+    rs.seed = seed_ >= 0 ? static_cast<std::uint64_t>(seed_) : s.seed;
+    rs.repetitions = repetitions_ > 0 ? repetitions_ : s.repetitions;
+    rs.threads = threads_;
+    rs.case_timeout_s = case_timeout_ >= 0 ? case_timeout_ : s.case_timeout_s;
+    // A bad --out fails now, not after the whole run.
+    if (const int rc = write_or_fail([&] { check_output_path(out_path_); })) return rc;
+    install_interrupt_handlers();
+    RunOutcome o = run_suite(s, rs, !quiet_);
+    if (const int sig = interrupt_signal()) throw Interrupted(sig);
+    sanitise_non_finite(o.report);
+    if (const int rc = write_or_fail([&] { write_json_atomic(out_path_, o.report); })) return rc;
+    if (!quiet_) {
+      std::cout << human_summary(o.report, reg);
+      std::cout << "\nreport: " << out_path_ << "\n";
+    }
+    if (o.failed > 0) {
+      std::cerr << "featbench: " << o.failed << " of " << o.cases << " cases failed (see \"error\" in the report)\n";
+      return kExitCasesFailed;
+    }
+    return kExitOk;
+  }
+
+ private:
+  std::string suite_path_, out_path_ = "featbench-report.json";
+  int threads_ = 0, repetitions_ = 0;
+  double case_timeout_ = -1;
+  long long seed_ = -1;
+  bool quiet_ = false;
+};
+
+class ValidateCommand final : public Command, WithPlugins {
+ public:
+  explicit ValidateCommand(CLI::App& app) {
+    sub_ = app.add_subcommand("validate", "check a suite without running it");
+    sub_->add_option("suite", path_, "suite file (JSON)")->required();
+    add_plugin_option(sub_);
+  }
+  int run(Registry& reg) override {
+    load_plugins(reg, path_);
+    Suite s = load_suite_file(path_, reg);
+    for (auto& t : s.tasks) t.plan->check_data();
+    std::cout << path_ << ": ok: suite '" << s.name << "', " << s.tasks.size() << " task(s), " << s.case_count()
+              << " case(s)\n";
+    return kExitOk;
+  }
+
+ private:
+  std::string path_;
+};
+
+class CompareCommand final : public Command {
+ public:
+  explicit CompareCommand(CLI::App& app) {
+    sub_ =
+        app.add_subcommand("compare", "regression gate: compare NEW against BASE (reports or Google Benchmark JSON)");
+    sub_->add_option("base", base_, "baseline report (featbench JSON or Google Benchmark JSON)")->required();
+    sub_->add_option("new", new_, "new report of the same kind")->required();
+    sub_->add_option("--rules", rules_, "gate rules (JSON; README: The regression gate)");
+    sub_->add_flag("--normalize", normalize_, "scale NEW times by the calibration ratio (machine speed)");
+    sub_->add_option("--timing", timing_, "timing regressions: fail or warn (overrides the rules file)")
+        ->check(CLI::IsMember({"fail", "warn"}));
+    sub_->add_flag("--json", json_, "print the comparison as JSON instead of Markdown");
+    sub_->add_option("--json-out", json_out_, "also write the JSON comparison to this file");
+    sub_->add_option("--md-out", md_out_, "also write the Markdown summary to this file");
+  }
+  int run(Registry&) override {
+    CompareOptions opt;
+    if (!rules_.empty()) opt.rules = GateRules::load(rules_);
+    if (!timing_.empty()) opt.rules.timing_on_regression = timing_;
+    opt.normalize = normalize_;
+    const json b = load_comparable(base_), n = load_comparable(new_);
+    const CompareResult r = compare_documents(b, base_, n, new_, opt);
+    const json rj = r.to_json();
+    const std::string md = r.to_markdown();
+    std::cout << (json_ ? rj.dump(1) + "\n" : md);
+    const int rc = write_or_fail([&] {
+      if (!json_out_.empty()) write_json_atomic(json_out_, rj);
+      if (!md_out_.empty()) write_text_atomic(md_out_, md);
+    });
+    if (rc) return rc;
+    return r.passed() ? kExitOk : 1;
+  }
+
+ private:
+  std::string base_, new_, rules_, json_out_, md_out_, timing_;
+  bool json_ = false, normalize_ = false;
+};
+
+class TableCommand final : public Command {
+ public:
+  explicit TableCommand(CLI::App& app) {
+    sub_ = app.add_subcommand("table", "pivot table of a metric (or the confusion matrices) of a report");
+    sub_->add_option("report", report_, "featbench report")->required();
+    sub_->add_option("--metric,-m", o_.metric, "metric, or timing.<key> (default: the first headline metric)");
+    sub_->add_option("--rows", o_.rows,
+                     "row dimension: component, a role (detector), transform, level, transform@level, item, dataset, "
+                     "label")
+        ->capture_default_str();
+    sub_->add_option("--cols", o_.cols, "column dimension (as --rows)")->capture_default_str();
+    sub_->add_option("--agg", o_.agg, "mean or median over the cases of a cell")->capture_default_str();
+    sub_->add_option("--format,-f", o_.format, "md, latex, csv or html")->capture_default_str();
+    sub_->add_option("--where", where_, "DIM=GLOB filter, repeatable (e.g. transform=viewpoint)");
+    sub_->add_option("--precision", o_.precision, "decimals")->capture_default_str();
+    sub_->add_flag("--confusion", confusion_, "the confusion matrices of the records instead of a pivot");
+    sub_->add_option("--out,-o", out_, "write to this file instead of stdout");
+  }
+  int run(Registry&) override {
+    const json rep = read_report(report_);
+    for (const auto& w : where_) {
+      const auto eq = w.find('=');
+      if (eq == std::string::npos) throw InputError("--where " + w, "expected DIM=GLOB");
+      o_.where.emplace_back(w.substr(0, eq), w.substr(eq + 1));
+    }
+    std::string text;
+    if (confusion_) {
+      o_.check();
+      const auto cms = confusions(rep, o_.where);
+      if (cms.empty()) throw InputError(report_, "no record has a \"confusion\" matrix (after --where filters)");
+      text = render_confusions(cms, o_.format, o_.precision);
+    } else {
+      if (o_.metric.empty()) o_.metric = first_headline_metric(rep);
+      text = render_pivot(make_pivot(rep, o_), o_.format, o_.precision);
+    }
+    if (out_.empty()) {
+      std::cout << text;
+      return kExitOk;
+    }
+    return write_or_fail([&] { write_text_atomic(out_, text); });
+  }
+
+ private:
+  static std::string first_headline_metric(const json& rep) {
+    for (const auto& r : rep["records"]) {
+      const auto h = headline_metrics(rep, r.value("label", std::string()));
+      if (!h.empty()) return h[0];
+    }
+    throw InputError("--metric", "required: the report names no headline metric");
+  }
+  std::string report_, out_;
+  std::vector<std::string> where_;
+  bool confusion_ = false;
+  TableOptions o_;
+};
+
+class PlotCommand final : public Command {
+ public:
+  explicit PlotCommand(CLI::App& app) {
+    sub_ = app.add_subcommand("plot", "figures of a report (SVG and PNG, through gnuplot)");
+    sub_->add_option("report", report_, "featbench report")->required();
+    sub_->add_option("--out,-o", out_, "output folder")->required();
+    sub_->add_option("--metric,-m", o_.metrics, "metrics to plot against transform levels (default: headline metrics)");
+    sub_->add_option("--agg", o_.agg, "mean or median over dataset items")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"mean", "median"}));
+    sub_->add_option("--format", format_, "svg, png or svg,png")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"svg", "png", "svg,png", "png,svg"}));
+  }
+  int run(Registry&) override {
+    const json rep = read_report(report_);
+    o_.svg = format_.find("svg") != std::string::npos;
+    o_.png = format_.find("png") != std::string::npos;
+    const auto figs = make_figures(rep, o_);
+    if (figs.empty()) throw InputError(report_, "nothing to plot (no transform levels, curves or input sizes)");
+    const auto files = render_figures(figs, out_, o_);
+    std::cout << out_ << ": " << figs.size() << " figure(s), " << files.size() << " file(s)\n";
+    return kExitOk;
+  }
+
+ private:
+  std::string report_, out_, format_ = "svg,png";
+  PlotOptions o_;
+};
+
+class HtmlCommand final : public Command {
+ public:
+  explicit HtmlCommand(CLI::App& app) {
+    sub_ = app.add_subcommand("html", "one self-contained HTML page: provenance, tables, figures, failed cases");
+    sub_->add_option("report", report_, "featbench report")->required();
+    sub_->add_option("--out,-o", out_, "HTML file")->capture_default_str();
+    sub_->add_flag("--no-plots", no_plots_, "leave the figures out (no gnuplot needed)");
+  }
+  int run(Registry&) override {
+    const json rep = read_report(report_);
+    HtmlOptions ho;
+    ho.plots = !no_plots_;
+    const std::string page = html_report(rep, report_, ho);
+    if (const int rc = write_or_fail([&] { write_text_atomic(out_, page); })) return rc;
+    std::cout << out_ << "\n";
+    return kExitOk;
+  }
+
+ private:
+  std::string report_, out_ = "featbench-report.html";
+  bool no_plots_ = false;
+};
+
+}  // namespace
+
+int run_cli(int argc, char** argv, Registry& registry) {
+  CLI::App app{"featbench: benchmark and evaluation of feature detectors, descriptors and classifiers"};
+  app.set_version_flag("--version", featbench_version());
+  app.require_subcommand(1);
+  std::vector<std::unique_ptr<Command>> commands;
+  commands.push_back(std::make_unique<ListCommand>(app));
+  commands.push_back(std::make_unique<RunCommand>(app));
+  commands.push_back(std::make_unique<ValidateCommand>(app));
+  commands.push_back(std::make_unique<CompareCommand>(app));
+  commands.push_back(std::make_unique<TableCommand>(app));
+  commands.push_back(std::make_unique<PlotCommand>(app));
+  commands.push_back(std::make_unique<HtmlCommand>(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+
+  try {
+    for (const auto& c : commands)
+      if (c->chosen()) return c->run(registry);
+  } catch (const InputError& e) {
+    std::cerr << "featbench: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const Interrupted& e) {
+    std::cerr << "\nfeatbench: " << e.what() << "; no report written\n";
+    return kExitInterruptedBase + e.signal();
+  } catch (const std::exception& e) {
+    std::cerr << "featbench: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  return kExitInternal;
+}
+
+}  // namespace fb
