@@ -10,6 +10,7 @@
 #include "harness/app/builtin.hpp"
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
+#include "harness/core/errors.hpp"
 #include "harness/geometry/geometry2d.hpp"
 #include "harness/metrics/repeatability2d.hpp"
 #include "datasets/transforms2d.hpp"
@@ -223,3 +224,99 @@ INSTANTIATE_TEST_SUITE_P(SingleScale, IntegerTranslation, ::testing::Values("har
                          [](const auto& info) { return fbtest::param_name(info.param); });
 
 }  // namespace
+
+// Affine regions (AffineShape, the .aff convention) are scored as their
+// ellipses. Expectations from geometry, not from featbench: a circle of radius
+// r against the concentric ellipse of semi-axes r and r/2 inside it has
+// IoU = (pi r^2 / 2) / (pi r^2) = 0.5, an overlap error of exactly 0.5 (the
+// scale normalisation scales both alike and keeps it); an ellipse and its
+// exact image under an affine map overlap perfectly.
+TEST(Repeatability, AffineShapesAreScoredAsTheirEllipses) {
+  const cv::Size sz(400, 400);
+  const float r = 10;
+  const std::vector<cv::KeyPoint> a = {kp(200, 200, 2 * r)};
+  const std::vector<AffineShape> circle = {{1 / (r * r), 0, 1 / (r * r)}};
+  const std::vector<AffineShape> half = {{1 / (r * r), 0, 4 / (r * r)}};  // semi-axes r (x) and r/2 (y)
+  RepeatabilityOptions opt;
+  opt.overlap_threshold = 0.6;
+  const auto m = evaluate_repeatability(a, a, cv::Matx33d::eye(), sz, sz, opt, circle, half);
+  ASSERT_EQ(m.correspondences, 1);
+  EXPECT_NEAR(m.mean_overlap_error, 0.5, 1e-4);  // the intersection is computed to ~2e-5 (geometry2d)
+  opt.overlap_threshold = 0.4;                   // the standard threshold: 0.5 is over it
+  EXPECT_EQ(evaluate_repeatability(a, a, cv::Matx33d::eye(), sz, sz, opt, circle, half).correspondences, 0);
+  // The same keypoints without shapes are two equal circles: a perfect match.
+  EXPECT_NEAR(evaluate_repeatability(a, a, cv::Matx33d::eye(), sz, sz, opt).mean_overlap_error, 0.0, 1e-9);
+
+  // An anisotropic affinity maps a rotated ellipse onto another ellipse exactly:
+  // with the mapped shapes the error is 0; reduced to equal-area circles
+  // (what a circular detector reports) it is far from 0.
+  const cv::Matx33d H(1.6, 0.3, -60, -0.2, 0.7, 40, 0, 0, 1);
+  std::vector<cv::KeyPoint> ka, kb;
+  std::vector<AffineShape> sa, sb;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> pos(120, 260), ang(0, CV_PI), ax(4, 9);
+  for (int i = 0; i < 20; ++i) {
+    const double t = ang(rng), l1 = ax(rng), l2 = ax(rng) * 0.5;
+    const cv::Matx22d R(std::cos(t), -std::sin(t), std::sin(t), std::cos(t));
+    const cv::Matx22d M = R * cv::Matx22d(1 / (l1 * l1), 0, 0, 1 / (l2 * l2)) * R.t();
+    const cv::Point2d c(pos(rng), pos(rng));
+    ka.push_back(kp(static_cast<float>(c.x), static_cast<float>(c.y), static_cast<float>(2 * std::sqrt(l1 * l2))));
+    sa.push_back({static_cast<float>(M(0, 0)), static_cast<float>(M(0, 1)), static_cast<float>(M(1, 1))});
+    // x' = A x + t: the ellipse x^T M x <= 1 maps to x'^T (A^-T M A^-1) x' <= 1.
+    const cv::Matx22d A(H(0, 0), H(0, 1), H(1, 0), H(1, 1)), Ai = A.inv();
+    const cv::Matx22d Mb = Ai.t() * M * Ai;
+    const cv::Point2d cb = apply_homography(H, c);
+    const double area_scale = std::sqrt(std::fabs(cv::determinant(A)));
+    kb.push_back(
+        kp(static_cast<float>(cb.x), static_cast<float>(cb.y), ka.back().size * static_cast<float>(area_scale)));
+    sb.push_back({static_cast<float>(Mb(0, 0)), static_cast<float>(Mb(0, 1)), static_cast<float>(Mb(1, 1))});
+  }
+  RepeatabilityOptions std_opt;
+  std_opt.overlap_threshold = 0.99;  // every candidate pair counts, to read its error
+  const auto affine = evaluate_repeatability(ka, kb, H, sz, {500, 500}, std_opt, sa, sb);
+  ASSERT_GT(affine.correspondences, 10);
+  EXPECT_LT(affine.mean_overlap_error, 1e-4);  // float rounding of the shapes only
+  const auto circles = evaluate_repeatability(ka, kb, H, sz, {500, 500}, std_opt);
+  EXPECT_GT(circles.mean_overlap_error, 0.1);
+}
+
+namespace {
+// An affine detector returning fixed regions in a scrambled order.
+class FixedRegions final : public Detector2D {
+ public:
+  explicit FixedRegions(Regions2D r) : r_(std::move(r)) {}
+  bool provides_scale() const override { return true; }
+  bool provides_orientation() const override { return false; }
+  bool provides_affine() const override { return true; }
+
+ protected:
+  std::vector<cv::KeyPoint> find(const cv::Mat&) const override { return r_.keypoints; }
+  Regions2D find_regions(const cv::Mat&, const InputSource&) const override { return r_; }
+
+ private:
+  Regions2D r_;
+};
+}  // namespace
+
+// detect_regions() puts keypoints in canonical order and carries each shape
+// with its keypoint; a shape that is not an ellipse breaks the contract.
+TEST(Repeatability, DetectRegionsKeepsEachShapeWithItsKeypoint) {
+  Regions2D r;
+  for (int i = 0; i < 5; ++i) {
+    cv::KeyPoint k(cv::Point2f(10.f + i, 20.f), 4.f);
+    k.response = static_cast<float>((i * 3) % 5);  // scrambled strengths
+    r.keypoints.push_back(k);
+    r.shapes.push_back({1.f + i, 0.f, 1.f});  // a tells which keypoint it belongs to
+  }
+  const cv::Mat img(32, 32, CV_8UC1, cv::Scalar(0));
+  const Regions2D out = FixedRegions(r).detect_regions(img);
+  ASSERT_EQ(out.keypoints.size(), 5u);
+  for (size_t i = 0; i < out.keypoints.size(); ++i) {
+    if (i > 0) EXPECT_GE(out.keypoints[i - 1].response, out.keypoints[i].response);
+    EXPECT_FLOAT_EQ(out.shapes[i].a, 1.f + (out.keypoints[i].pt.x - 10.f));
+  }
+  r.shapes[2] = {1.f, 2.f, 1.f};  // det < 0
+  EXPECT_THROW(FixedRegions(r).detect_regions(img), PreconditionError);
+  r.shapes.pop_back();
+  EXPECT_THROW(FixedRegions(r).detect_regions(img), PreconditionError);
+}
