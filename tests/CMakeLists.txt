@@ -52,6 +52,15 @@ target_compile_definitions(featbench_tests PRIVATE
 # temporary prefix, examples/own-detector configured and built against it
 # (user-owned main and plugin), a suite run with both, every installed header
 # compiled on its own.
+# The example is compiled with this build's compiler and sanitizer flags (an
+# instrumented libfeatbench.so needs an instrumented program).
+set(_fb_example_flags "")
+if(FEATBENCH_SANITIZE STREQUAL "address")
+  set(_fb_example_flags "-fsanitize=address,undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1")
+elseif(FEATBENCH_SANITIZE STREQUAL "thread")
+  set(_fb_example_flags "-fsanitize=thread")
+endif()
 add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh
   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
+  ENVIRONMENT "FB_CXX=${CMAKE_CXX_COMPILER};FB_C=${CMAKE_C_COMPILER};FB_EXAMPLE_FLAGS=${_fb_example_flags}")

@@ -25,12 +25,13 @@ done
 ls "$prefix"/lib/libfeatbench.so* >/dev/null
 
 # 2. Each installed header on its own.
-cxx=${CXX:-c++}
+cxx=${FB_CXX:-${CXX:-c++}}
+flags=${FB_EXAMPLE_FLAGS:-}
 n=0
 while IFS= read -r h; do
   rel=${h#"$prefix/include/featbench/"}
   printf '#include "%s"\n' "$rel" >"$work/one.cpp"
-  "$cxx" -std=c++17 -fsyntax-only -I"$prefix/include" -I"$prefix/include/featbench" \
+  "$cxx" -std=c++17 -fsyntax-only $flags -I"$prefix/include" -I"$prefix/include/featbench" \
     -I/usr/include/opencv4 -I/usr/include/eigen3 "$work/one.cpp" \
     || { echo "install_consumer: installed header $rel does not compile on its own"; exit 1; }
   n=$((n + 1))
@@ -41,7 +42,8 @@ echo "install_consumer: $n installed headers compile on their own"
 launcher=()
 if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake -S "$src/examples/own-detector" -B "$work/example" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
-  "${launcher[@]}" >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; exit 1; }
+  -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_C_COMPILER="${FB_C:-${CC:-cc}}" -DCMAKE_CXX_FLAGS="$flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_MODULE_LINKER_FLAGS="$flags" "${launcher[@]}" >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/example" -j 2 >"$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
 
 # 4. The suite with the user's main, and with the installed featbench + the plugin.
