@@ -3,6 +3,7 @@ add_library(featbench_detectors STATIC
   register.cpp
   detector2d.cpp
   detector3d.cpp
+  feature_io.cpp
   corner_selection.cpp
   harris.cpp
   harris_opencv.cpp
@@ -17,6 +18,10 @@ add_library(featbench_detectors STATIC
   keypoints3d_pcl.cpp
 )
 target_link_libraries(featbench_detectors PUBLIC featbench_datasets)
+# libzip (Debian's libzip-dev) reads and writes the NumPy .npz archives of feature_io.cpp.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+target_link_libraries(featbench_detectors PRIVATE PkgConfig::LIBZIP)
 target_compile_options(featbench_detectors PRIVATE -Wall -Wextra)
 set_source_files_properties(keypoints3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
 target_link_libraries(featbench_detectors PRIVATE ${FB_PCL_LIBS})

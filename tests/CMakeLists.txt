@@ -24,6 +24,7 @@ add_executable(featbench_tests
   test_bad_input.cpp
   test_metric_decls.cpp
   test_plugins.cpp
+  test_feature_files.cpp
 )
 target_link_libraries(featbench_tests PRIVATE featbench_app GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree pcl_io)
 # The test files that call PCL directly (featbench's wrappers and its cloud reader against PCL).

@@ -1,0 +1,452 @@
+// Features computed elsewhere, read from files (detectors/feature_io.hpp):
+// every format round-trips through featbench's writers; files that NumPy
+// itself wrote (python3 -c "import numpy; numpy.savez_compressed(...)", the
+// reference for the .npy/.npz readers) read as the values numpy was given;
+// every malformed file gives one line naming the file, the line or array and
+// the problem. Fixtures are written here, never downloaded.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include "detectors/feature_io.hpp"
+#include "harness/core/errors.hpp"
+#include "test_util.hpp"
+
+using namespace fb;
+
+namespace {
+
+std::string tmp(const std::string& name) { return ::testing::TempDir() + "/featfiles-" + name; }
+
+void write_text(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+
+// The call throws InputError whose message is one line naming `path` and containing `what`.
+void expect_input_error(const std::function<void()>& call, const std::string& path, const std::string& what) {
+  try {
+    call();
+    ADD_FAILURE() << "no error; expected: " << what;
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(path), std::string::npos) << m;
+    EXPECT_NE(m.find(what), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << "not one line: " << m;
+  }
+}
+
+// Debian's interpreter, which python3-numpy is installed for (a python3
+// earlier on PATH, pyenv's say, may lack it).
+std::string python3() { return std::ifstream("/usr/bin/python3").good() ? "/usr/bin/python3" : "python3"; }
+
+bool have_numpy() { return fbtest::run_shell(python3() + " -c 'import numpy'") == 0; }
+
+// Runs a Python snippet with numpy imported as np (the file paths are passed in the snippet).
+void python(const std::string& code) {
+  std::string log;
+  const std::string script = tmp(std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".py");
+  write_text(script, "import numpy as np\n" + code + "\n");
+  ASSERT_EQ(fbtest::run_shell(python3() + " " + script, &log), 0) << log;
+}
+
+Features2D sample2d(int n, bool shapes, int desc_type) {
+  Features2D f;
+  for (int i = 0; i < n; ++i) {
+    cv::KeyPoint k(10.25f + 7.125f * i, 20.5f + 3.3f * i, 4.0f + i, i % 2 ? 33.5f : -1.f, 0.1f * i, i % 3, i);
+    f.regions.keypoints.push_back(k);
+    if (shapes) f.regions.shapes.push_back({0.04f + 0.001f * i, 0.005f * (i % 3), 0.02f + 0.002f * i});
+  }
+  if (desc_type >= 0) {
+    f.descriptors.create(n, 5, desc_type);
+    for (int i = 0; i < n; ++i)
+      for (int c = 0; c < 5; ++c) {
+        if (desc_type == CV_8U) f.descriptors.at<uchar>(i, c) = static_cast<uchar>(37 * i + 11 * c);
+        else f.descriptors.at<float>(i, c) = 0.5f * i - 0.25f * c + 1e-3f;
+      }
+  }
+  return f;
+}
+
+double equal_area_diameter(const AffineShape& s) {
+  return 2.0 / std::sqrt(std::sqrt(double(s.a) * s.c - double(s.b) * s.b));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- round trips
+
+TEST(FeatureFiles, OxfordRoundTripKeepsRegionsAndDescriptors) {
+  const Features2D f = sample2d(6, true, CV_32F);
+  const std::string p = tmp("rt.haraff");
+  write_features2d(p, f, FeatureFormat::Oxford);
+  const Features2D g = read_features2d(p);  // by extension
+  ASSERT_EQ(g.regions.keypoints.size(), 6u);
+  ASSERT_EQ(g.regions.shapes.size(), 6u);
+  for (size_t i = 0; i < 6; ++i) {
+    // %.9g round-trips a float exactly.
+    EXPECT_EQ(g.regions.keypoints[i].pt, f.regions.keypoints[i].pt);
+    EXPECT_EQ(g.regions.shapes[i].a, f.regions.shapes[i].a);
+    EXPECT_EQ(g.regions.shapes[i].b, f.regions.shapes[i].b);
+    EXPECT_EQ(g.regions.shapes[i].c, f.regions.shapes[i].c);
+    // size: the diameter of the circle of the ellipse's area; no orientation, no response.
+    EXPECT_NEAR(g.regions.keypoints[i].size, equal_area_diameter(f.regions.shapes[i]), 1e-4);
+    EXPECT_EQ(g.regions.keypoints[i].angle, -1.f);
+  }
+  ASSERT_EQ(g.descriptors.type(), CV_32F);
+  EXPECT_EQ(cv::norm(g.descriptors, f.descriptors, cv::NORM_INF), 0.0);
+}
+
+TEST(FeatureFiles, OxfordWithoutShapesWritesCirclesOfTheKeypointSize) {
+  Features2D f = sample2d(4, false, -1);
+  const std::string p = tmp("circles.aff");
+  write_features2d(p, f, FeatureFormat::Oxford);
+  const Features2D g = read_features2d(p);
+  ASSERT_EQ(g.regions.shapes.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(g.regions.keypoints[i].size, f.regions.keypoints[i].size, 1e-5 * f.regions.keypoints[i].size);
+    EXPECT_EQ(g.regions.shapes[i].b, 0.f);
+    EXPECT_EQ(g.regions.shapes[i].a, g.regions.shapes[i].c);
+  }
+  EXPECT_TRUE(g.descriptors.empty());
+  EXPECT_EQ(fbtest::slurp(p).substr(0, 4), "0\n4\n");
+}
+
+// The VGG detectors' own header: "1.0" (or 0) and five values a row, as
+// vlbenchmarks' readFramesFile.m reads them. Coordinates are read as written
+// (0-based, pixel centres at integers: vlbenchmarks writes MATLAB's
+// coordinates minus 1). The ellipse x^2/25 + y^2/4 = 1 has semi-axes 5 and 2:
+// the circle of its area has radius sqrt(10).
+TEST(FeatureFiles, OxfordVggHeaderOneMeansNoDescriptor) {
+  const std::string p = tmp("vgg.mser");
+  write_text(p, "1.0\n2\n100.5 200 0.04 0 0.25\n0 0 1 0.5 1\n");
+  const Features2D g = read_features2d(p);
+  ASSERT_EQ(g.regions.keypoints.size(), 2u);
+  EXPECT_TRUE(g.descriptors.empty());
+  EXPECT_EQ(g.regions.keypoints[0].pt, cv::Point2f(100.5f, 200.f));
+  EXPECT_NEAR(g.regions.keypoints[0].size, 2 * std::sqrt(10.0), 1e-5);
+  EXPECT_EQ(g.regions.keypoints[1].pt, cv::Point2f(0.f, 0.f));
+  write_text(p, "0\n1\n1 2 1 0 1\n");
+  EXPECT_EQ(read_features2d(p).regions.keypoints.size(), 1u);
+  // Dimension 1 with a value: a one-dimensional descriptor.
+  write_text(p, "1\n2\n1 2 1 0 1 7\n3 4 1 0 1 8\n");
+  const Features2D h = read_features2d(p);
+  ASSERT_EQ(h.descriptors.cols, 1);
+  EXPECT_EQ(h.descriptors.at<float>(1, 0), 8.f);
+}
+
+TEST(FeatureFiles, OpenCvRoundTripKeepsEveryKeypointField) {
+  for (const char* ext : {"yml", "json", "xml", "yaml.gz"})
+    for (int type : {CV_32F, CV_8U}) {
+      const Features2D f = sample2d(5, false, type);
+      const std::string p = tmp(std::string("rt.") + ext);
+      write_features2d(p, f, FeatureFormat::OpenCV);
+      const Features2D g = read_features2d(p);
+      ASSERT_EQ(g.regions.keypoints.size(), 5u) << ext;
+      for (size_t i = 0; i < 5; ++i) {
+        const cv::KeyPoint &a = f.regions.keypoints[i], &b = g.regions.keypoints[i];
+        EXPECT_EQ(a.pt, b.pt) << ext;
+        EXPECT_EQ(a.size, b.size);
+        EXPECT_EQ(a.angle, b.angle);
+        EXPECT_EQ(a.response, b.response);
+        EXPECT_EQ(a.octave, b.octave);
+        EXPECT_EQ(a.class_id, b.class_id);
+      }
+      EXPECT_TRUE(g.regions.shapes.empty());
+      ASSERT_EQ(g.descriptors.type(), type) << ext;
+      EXPECT_EQ(cv::norm(g.descriptors, f.descriptors, cv::NORM_INF), 0.0);
+    }
+}
+
+TEST(FeatureFiles, OpenCvReadsTheFlatLayoutAndAKeypointMatrix) {
+  const std::string p = tmp("flat.yml");
+  // OpenCV 2.x's layout: seven numbers a keypoint in one sequence.
+  write_text(p, "%YAML:1.0\n---\nkeypoints: [ 1.5, 2.5, 8., -1., 0.25, 0, -1, 3., 4., 6., 90., 1., 1, 2 ]\n");
+  const Features2D f = read_features2d(p);
+  ASSERT_EQ(f.regions.keypoints.size(), 2u);
+  EXPECT_EQ(f.regions.keypoints[1].pt, cv::Point2f(3.f, 4.f));
+  EXPECT_EQ(f.regions.keypoints[1].angle, 90.f);
+  // A matrix (what Python's cv2.FileStorage.write("keypoints", array) gives): the NumPy columns.
+  write_text(p, "%YAML:1.0\n---\nkeypoints: !!opencv-matrix\n   rows: 2\n   cols: 3\n   dt: f\n"
+                "   data: [ 1., 2., 5., 3., 4., 9. ]\n");
+  const Features2D g = read_features2d(p);
+  ASSERT_EQ(g.regions.keypoints.size(), 2u);
+  EXPECT_EQ(g.regions.keypoints[1].size, 9.f);
+}
+
+TEST(FeatureFiles, NpyAndNpzRoundTrip) {
+  Features2D f = sample2d(7, false, CV_32F);
+  const std::string p = tmp("rt.npz");
+  write_features2d(p, f, FeatureFormat::Npz);
+  const Features2D g = read_features2d(p);
+  ASSERT_EQ(g.regions.keypoints.size(), 7u);
+  for (size_t i = 0; i < 7; ++i) {
+    const cv::KeyPoint &a = f.regions.keypoints[i], &b = g.regions.keypoints[i];
+    EXPECT_EQ(a.pt, b.pt);
+    EXPECT_EQ(a.size, b.size);
+    EXPECT_EQ(a.angle, b.angle);        // N x 4: some keypoints have an orientation
+    EXPECT_EQ(a.response, b.response);  // "scores"
+  }
+  EXPECT_EQ(cv::norm(g.descriptors, f.descriptors, cv::NORM_INF), 0.0);
+  f = sample2d(3, false, CV_8U);
+  write_features2d(p, f, FeatureFormat::Npz);
+  EXPECT_EQ(read_features2d(p).descriptors.type(), CV_8U);
+
+  // .npy: keypoints only; N x 3 when no keypoint has an orientation.
+  Features2D k;
+  k.regions.keypoints = {cv::KeyPoint(1.f, 2.f, 3.f), cv::KeyPoint(4.f, 5.f, 6.f)};
+  const std::string q = tmp("rt.npy");
+  write_features2d(q, k, FeatureFormat::Npy);
+  const Features2D h = read_features2d(q);
+  ASSERT_EQ(h.regions.keypoints.size(), 2u);
+  EXPECT_EQ(h.regions.keypoints[1].size, 6.f);
+  EXPECT_EQ(h.regions.keypoints[1].angle, -1.f);
+  EXPECT_THROW(write_features2d(q, f, FeatureFormat::Npy), PreconditionError);
+}
+
+TEST(FeatureFiles, ThreeDRoundTrip) {
+  Features3D a;
+  a.indices = {4, 0, 17};
+  a.descriptors = (cv::Mat_<float>(3, 2) << 0.5f, 1.f, 2.25f, -3.f, 1e-7f, 8.f);
+  Features3D b;
+  b.points = {{0.125f, -2.f, 3.3f}, {1e-3f, 5.f, 6.f}};
+  for (auto [fmt, ext] : {std::pair{FeatureFormat::Text, "txt"}, std::pair{FeatureFormat::Npz, "npz"}})
+    for (const Features3D* f : {&a, &b}) {
+      const std::string p = tmp(std::string("rt3d.") + ext);
+      write_features3d(p, *f, fmt);
+      const Features3D g = read_features3d(p);
+      EXPECT_EQ(g.indices, f->indices) << ext;
+      EXPECT_EQ(g.points, f->points) << ext;
+      EXPECT_EQ(g.descriptors.rows, f->descriptors.rows);
+      if (!f->descriptors.empty()) {
+        EXPECT_EQ(cv::norm(g.descriptors, f->descriptors, cv::NORM_INF), 0.0);
+      }
+    }
+  const std::string p = tmp("rt3d.npy");
+  write_features3d(p, b, FeatureFormat::Npy);
+  EXPECT_EQ(read_features3d(p).points, b.points);
+  Features3D c;
+  c.indices = a.indices;
+  write_features3d(p, c, FeatureFormat::Npy);
+  EXPECT_EQ(read_features3d(p).indices, a.indices);
+  EXPECT_EQ(fbtest::slurp(tmp("rt3d.txt")).substr(0, 11), "points 2 0\n");
+}
+
+// ---------------------------------------------------------------- files NumPy wrote
+
+TEST(FeatureFiles, ReadsWhatNumpyWrote) {
+  if (!have_numpy()) GTEST_SKIP() << "python3-numpy is not installed (scripts/setup.sh installs it)";
+  const std::string d = ::testing::TempDir() + "/featfiles-";
+  python("k2 = np.array([[1.5, 2.5], [3.0, 4.0]], dtype=np.float64)\n"
+         "np.save('" +
+         d +
+         "np2.npy', k2)\n"
+         "k4 = np.array([[10, 20, 3, 90], [11, 21, 6, 0.5]], dtype=np.float32)\n"
+         "np.save('" +
+         d +
+         "np4.npy', k4)\n"
+         "desc = (np.arange(2 * 32) % 256).astype(np.uint8).reshape(2, 32)\n"
+         "sc = np.array([0.75, 0.25], dtype=np.float32)\n"
+         "np.savez('" +
+         d +
+         "stored.npz', keypoints=k4[:, :3], scores=sc, descriptors=desc)\n"
+         "fd = np.linspace(-1, 1, 2 * 128).astype(np.float32).reshape(2, 128)\n"
+         "np.savez_compressed('" +
+         d +
+         "deflated.npz', keypoints=k4, scores=sc, descriptors=fd)\n"
+         "np.save('" +
+         d +
+         "idx.npy', np.array([5, 2, 9], dtype=np.int64))\n"
+         "np.save('" +
+         d +
+         "idx1.npy', np.array([[5], [2]], dtype=np.int32))\n"
+         "np.savez_compressed('" +
+         d +
+         "pts.npz', keypoints=np.array([[0.5, 1, 2], [3, 4, 5.25]]),"
+         " descriptors=np.ones((2, 33)))\n"
+         "np.save('" +
+         d +
+         "fortran.npy', np.asfortranarray(np.zeros((3, 2), dtype=np.float32)))\n"
+         "np.save('" +
+         d +
+         "big.npy', np.zeros((3, 2), dtype='>f4'))\n"
+         "np.save('" +
+         d +
+         "ints.npy', np.zeros((3, 2), dtype=np.int32))\n"
+         "np.savez('" +
+         d + "nokp.npz', points=np.zeros((3, 2)))");
+  const Features2D a = read_features2d(d + "np2.npy");
+  ASSERT_EQ(a.regions.keypoints.size(), 2u);
+  EXPECT_EQ(a.regions.keypoints[0].pt, cv::Point2f(1.5f, 2.5f));
+  EXPECT_EQ(a.regions.keypoints[0].size, 7.f);  // KeypointColumns::default_size
+  const Features2D b = read_features2d(d + "np4.npy");
+  EXPECT_EQ(b.regions.keypoints[0].angle, 90.f);
+  EXPECT_EQ(b.regions.keypoints[1].size, 6.f);
+  KeypointColumns sigma;  // a sigma column, an orientation in radians
+  sigma.scale_to_size = 2;
+  sigma.radians = true;
+  const Features2D b2 = read_features2d(d + "np4.npy", FeatureFormat::Auto, sigma);
+  EXPECT_EQ(b2.regions.keypoints[1].size, 12.f);
+  EXPECT_NEAR(b2.regions.keypoints[1].angle, 0.5 * 180 / CV_PI, 1e-4);
+
+  const Features2D s = read_features2d(d + "stored.npz");  // numpy.savez: stored members
+  ASSERT_EQ(s.regions.keypoints.size(), 2u);
+  EXPECT_EQ(s.regions.keypoints[0].response, 0.75f);
+  EXPECT_EQ(s.regions.keypoints[0].angle, -1.f);
+  ASSERT_EQ(s.descriptors.type(), CV_8U);
+  ASSERT_EQ(s.descriptors.cols, 32);
+  EXPECT_EQ(s.descriptors.at<uchar>(1, 31), 63);
+  const Features2D c = read_features2d(d + "deflated.npz");  // savez_compressed: deflated members
+  ASSERT_EQ(c.descriptors.type(), CV_32F);
+  ASSERT_EQ(c.descriptors.cols, 128);
+  EXPECT_EQ(c.descriptors.at<float>(0, 0), -1.f);
+  EXPECT_EQ(c.descriptors.at<float>(1, 127), 1.f);
+  EXPECT_EQ(c.regions.keypoints[1].response, 0.25f);
+
+  EXPECT_EQ(read_features3d(d + "idx.npy").indices, (std::vector<int>{5, 2, 9}));
+  EXPECT_EQ(read_features3d(d + "idx1.npy").indices, (std::vector<int>{5, 2}));
+  const Features3D p = read_features3d(d + "pts.npz");
+  ASSERT_EQ(p.points.size(), 2u);
+  EXPECT_EQ(p.points[1], Eigen::Vector3f(3.f, 4.f, 5.25f));
+  EXPECT_EQ(p.descriptors.cols, 33);
+
+  expect_input_error([&] { read_features2d(d + "fortran.npy"); }, "fortran.npy",
+                     "Fortran-ordered array (3, 2): save it in C order (numpy.ascontiguousarray)");
+  expect_input_error([&] { read_features2d(d + "big.npy"); }, "big.npy", "big-endian dtype '>f4'");
+  expect_input_error([&] { read_features2d(d + "ints.npy"); }, "ints.npy",
+                     "keypoints of dtype '<i4': expected float32 or float64");
+  expect_input_error([&] { read_features2d(d + "nokp.npz"); }, "nokp.npz",
+                     "no array 'keypoints' in the archive (members: points.npy)");
+}
+
+// ---------------------------------------------------------------- malformed files
+
+TEST(FeatureFiles, MalformedOxfordFilesGiveOneLineNamingTheLine) {
+  const std::string p = tmp("bad.aff");
+  auto expect = [&](const std::string& text, const std::string& what) {
+    write_text(p, text);
+    expect_input_error([&] { read_features2d(p); }, p, what);
+  };
+  expect("", "empty file");
+  expect("abc\n1\n", "line 1: expected the descriptor dimension (a non-negative integer), got 'abc'");
+  expect("0\n-2\n", "line 2: expected the number of regions");
+  expect("0\n3\n1 2 1 0 1\n3 4 1 0 1\n", "truncated: 2 regions, the count line (line 2) declares 3");
+  expect("0\n1\n1 2 1 0 1\n3 4 1 0 1\n", "line 4: more regions than the 1 the count line (line 2) declares");
+  expect("0\n1\nnan 2 1 0 1\n", "line 3: value 1 is NaN");
+  expect("0\n1\n1 inf 1 0 1\n", "line 3: value 2 is infinite");
+  expect("0\n1\n1 2 1 0 x1\n", "line 3: value 5 'x1' is not a number");
+  expect("2\n2\n1 2 1 0 1 0.5 0.5\n1 2 1 0 1 0.5\n",
+         "line 4: 6 values where the rows above have 7 (descriptor dimension 1 instead of 2)");
+  expect("3\n1\n1 2 1 0 1 0.5 0.5\n", "line 3: expected 8 values (u v a b c and 3 descriptor values), got 7");
+  expect("0\n1\n1 2 1 2 1\n", "line 3: the ellipse [a b; b c] = [1 2; 2 1] is not positive definite");
+  expect("0\n1\n1 2 -1 0 -1\n", "is not positive definite");
+  expect_input_error([&] { read_features2d(tmp("missing.aff")); }, "missing.aff", "cannot read features file");
+  expect_input_error([&] { read_features2d(tmp("x.dat")); }, "x.dat", "cannot tell the features format");
+}
+
+TEST(FeatureFiles, MalformedNumpyFilesGiveOneLineNamingTheArray) {
+  Features2D f = sample2d(4, false, CV_32F);
+  const std::string npy = tmp("bad.npy"), npz = tmp("bad.npz");
+  write_features2d(npy, Features2D{f.regions, cv::Mat()}, FeatureFormat::Npy);
+  const std::string good = fbtest::slurp(npy);
+  write_text(npy, good.substr(0, good.size() - 5));
+  expect_input_error([&] { read_features2d(npy); }, npy,
+                     "truncated: shape (4, 4) of '<f4' needs 64 data bytes, the file has 59");
+  write_text(npy, good + "xy");
+  expect_input_error([&] { read_features2d(npy); }, npy, "2 bytes after the data of shape (4, 4)");
+  write_text(npy, "PK not numpy at all");
+  expect_input_error([&] { read_features2d(npy); }, npy, "not a NumPy .npy file");
+  std::string h = good;
+  h.replace(h.find("'shape'"), 7, "'shapf'");
+  write_text(npy, h);
+  expect_input_error([&] { read_features2d(npy); }, npy, "bad .npy header: unknown header key 'shapf'");
+  h = good;
+  h.replace(h.find("(4, 4)"), 6, "(2, 8)");
+  write_text(npy, h);
+  expect_input_error([&] { read_features2d(npy); }, npy,
+                     "shape (2, 8), expected N x 2, N x 3 or N x 4 (x, y[, scale[, orientation]])");
+  Features2D nan = f;
+  nan.regions.keypoints[2].pt.y = std::nanf("");
+  nan.descriptors = cv::Mat();
+  write_features2d(npy, nan, FeatureFormat::Npy);
+  expect_input_error([&] { read_features2d(npy); }, npy, "row 2: y is NaN");
+  nan.regions.keypoints[2].pt.y = 1;
+  nan.regions.keypoints[1].size = 0;
+  write_features2d(npy, nan, FeatureFormat::Npy);
+  expect_input_error([&] { read_features2d(npy); }, npy, "row 1: size is 0 (must be positive)");
+
+  write_features2d(npz, f, FeatureFormat::Npz);
+  const std::string zip = fbtest::slurp(npz);
+  write_text(npz, zip.substr(0, zip.size() / 2));
+  expect_input_error([&] { read_features2d(npz); }, npz, "not a readable .npz (zip) archive");
+  Features2D nand = f;
+  nand.descriptors.at<float>(3, 1) = INFINITY;
+  write_features2d(npz, nand, FeatureFormat::Npz);
+  expect_input_error([&] { read_features2d(npz); }, npz + ": array 'descriptors'",
+                     "descriptor row 3 column 1 is infinite");
+  if (have_numpy()) {
+    python("np.savez('" + npz + "', keypoints=np.zeros((3, 2)), scores=np.zeros(2))");
+    expect_input_error([&] { read_features2d(npz); }, npz + ": array 'scores'", "2 scores for 3 keypoints");
+    python("np.savez('" + npz + "', keypoints=np.zeros((3, 2)), descriptors=np.zeros((4, 8), dtype=np.float32))");
+    expect_input_error([&] { read_features2d(npz); }, npz + ": array 'descriptors'", "4 rows for 3 keypoints");
+    python("np.savez('" + npz + "', keypoints=np.zeros((3, 2)), descriptors=np.zeros((3, 8), dtype=np.int16))");
+    expect_input_error([&] { read_features2d(npz); }, npz + ": array 'descriptors'", "dtype '<i2' is not read");
+  }
+  // A flipped byte in a deflated member: libzip's CRC check.
+  std::string damaged = zip;
+  const size_t at = damaged.find("keypoints.npy") + 20;
+  damaged[at] = static_cast<char>(damaged[at] ^ 0x55);
+  write_text(npz, damaged);
+  EXPECT_THROW(read_features2d(npz), InputError);
+}
+
+TEST(FeatureFiles, MalformedOpenCvFilesGiveOneLine) {
+  const std::string p = tmp("bad.yml");
+  auto expect = [&](const std::string& text, const std::string& what) {
+    write_text(p, text);
+    expect_input_error([&] { read_features2d(p); }, p, what);
+  };
+  expect("%YAML:1.0\n---\nkeypoints: [ [ 1, 2, 3 ] ]\n",
+         "\"keypoints\"[0]: expected [x, y, size, angle, response, octave, class_id], got 3 values");
+  expect("%YAML:1.0\n---\nother: 1\n", "no \"keypoints\" node");
+  expect("%YAML:1.0\n---\nkeypoints: [ [ 1, .nan, 3, -1, 0, 0, -1 ] ]\n", "\"keypoints\"[0]: y is NaN");
+  expect("%YAML:1.0\n---\nkeypoints: [ 1, 2, 3 ]\n", "3 numbers: not a multiple of 7");
+  expect("%YAML:1.0\n---\nkeypoints: [ [ 1, 2, 3, -1, 0, 0, -1 ] ]\ndescriptors: !!opencv-matrix\n   rows: 2\n"
+         "   cols: 1\n   dt: f\n   data: [ 1., 2. ]\n",
+         "\"descriptors\": 2 rows for 1 keypoints");
+  expect("%YAML:1.0\n---\nkeypoints: [ [ 1, 2, 3, -1, 0, 0, -1 ]\n", "malformed OpenCV FileStorage file");
+}
+
+TEST(FeatureFiles, MalformedThreeDFilesGiveOneLine) {
+  const std::string p = tmp("bad3d.txt");
+  auto expect = [&](const std::string& text, const std::string& what) {
+    write_text(p, text);
+    expect_input_error([&] { read_features3d(p); }, p, what);
+  };
+  expect("3 0\n1\n", "line 1: expected the header \"indices N D\" or \"points N D\"");
+  expect("indices 3 0\n1\n2\n", "truncated: 2 rows, the header (line 1) declares 3");
+  expect("indices 1 0\n1\n2\n", "line 3: more rows than the 1 the header (line 1) declares");
+  expect("indices 1 0\n1.5\n", "line 2: index '1.5' is not a non-negative integer");
+  expect("points 1 0\n1 nan 2\n", "line 2: value 2 is NaN");
+  expect("points 2 2\n1 2 3 4 5\n1 2 3 4\n", "line 3: expected 5 values (x y z and 2 descriptor values), got 4");
+}
+
+// ---------------------------------------------------------------- path templates
+
+TEST(FeatureFiles, PathTemplates) {
+  InputSource file{"/data/oxford/graf/img3.ppm", "graf", "img3"};
+  EXPECT_EQ(expand_feature_template("{root}/{sequence}/{name}.aff", "feats", file), "feats/graf/img3.aff");
+  EXPECT_EQ(expand_feature_template("{dir}/{stem}.npz|{path}.d2-net", "", file),
+            "/data/oxford/graf/img3.npz|/data/oxford/graf/img3.ppm.d2-net");
+  EXPECT_EQ(expand_feature_template("{root}/x", "", file), "./x");
+  EXPECT_TRUE(template_needs_file("{dir}/{stem}.npz"));
+  EXPECT_FALSE(template_needs_file("{root}/{sequence}/{name}.npz"));
+  expect_input_error([] { check_feature_template("{root}/{image}.aff", "$.params.path"); }, "$.params.path",
+                     "unknown variable {image} in '{root}/{image}.aff' (known: {root} {sequence} {name} {path} {dir} "
+                     "{stem})");
+  expect_input_error([] { check_feature_template("{root/x", "$.params.path"); }, "$.params.path", "unclosed '{'");
+  const InputSource generated{"", "shapes-0", "rotation@30"};
+  EXPECT_EQ(expand_feature_template("{root}/{sequence}/{name}.npz", "out", generated), "out/shapes-0/rotation@30.npz");
+  expect_input_error([&] { expand_feature_template("{dir}/{stem}.npz", "", generated); },
+                     "shapes-0/rotation@30 (generated)", "featbench export-images SUITE --out DIR");
+}
