@@ -51,11 +51,15 @@ void BM_Describe(benchmark::State& state, std::string name) {
 }
 
 const bool registered = [] {
-  for (const auto& name : builtin_registry().names("descriptor2d"))
+  for (const auto* c : builtin_registry().list("descriptor2d")) {
+    // An external command needs its template; features.file reads features computed elsewhere.
+    if (c->extra.contains("required_params") || c->origin == "file") continue;
+    const std::string& name = c->name;
     benchmark::RegisterBenchmark(("BM_Describe/" + name).c_str(), BM_Describe, name)
         ->Arg(1000)
         ->Arg(5000)
         ->Unit(benchmark::kMillisecond);
+  }
   return true;
 }();
 

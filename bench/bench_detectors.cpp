@@ -46,12 +46,16 @@ void BM_Detect(benchmark::State& state, std::string name) {
 }
 
 const bool registered = [] {
-  for (const auto& name : builtin_registry().names("detector2d"))
+  for (const auto* c : builtin_registry().list("detector2d")) {
+    // An external command needs its template; features.file reads features computed elsewhere.
+    if (c->extra.contains("required_params") || c->origin == "file") continue;
+    const std::string& name = c->name;
     benchmark::RegisterBenchmark(("BM_Detect/" + name).c_str(), BM_Detect, name)
         ->Arg(320)
         ->Arg(640)
         ->Arg(1280)
         ->Unit(benchmark::kMillisecond);
+  }
   return true;
 }();
 

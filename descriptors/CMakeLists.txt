@@ -9,6 +9,7 @@ add_library(featbench_descriptors STATIC
   matching.cpp
   features3d_pcl.cpp
   lsh.cpp
+  features_file.cpp
 )
 target_link_libraries(featbench_descriptors PUBLIC featbench_detectors PRIVATE PkgConfig::OPENBLAS)
 target_compile_options(featbench_descriptors PRIVATE -Wall -Wextra)

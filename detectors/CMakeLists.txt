@@ -4,6 +4,7 @@ add_library(featbench_detectors STATIC
   detector2d.cpp
   detector3d.cpp
   feature_io.cpp
+  features_file.cpp
   corner_selection.cpp
   harris.cpp
   harris_opencv.cpp

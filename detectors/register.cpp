@@ -6,15 +6,16 @@
 
 namespace fb {
 
-void register_harris(Registry& r);            // harris.cpp: detector2d
-void register_harris_opencv(Registry& r);     // harris_opencv.cpp: detector2d
-void register_harris_laplace(Registry& r);    // harris_laplace.cpp: detector2d
-void register_opencv_detectors(Registry& r);  // opencv_detectors.cpp: detector2d: the OpenCV Feature2D wrappers
-void register_cumani(Registry& r);            // cumani.cpp: edge2d
-void register_edges_opencv(Registry& r);      // edges_opencv.cpp: edge2d
-void register_log_edges(Registry& r);         // log_edges.cpp: edge2d
-void register_sobel_color(Registry& r);       // sobel_color.cpp: edge2d
-void register_pcl_keypoints(Registry& r);     // keypoints3d_pcl.cpp: detector3d (PCL)
+void register_harris(Registry& r);                   // harris.cpp: detector2d
+void register_harris_opencv(Registry& r);            // harris_opencv.cpp: detector2d
+void register_harris_laplace(Registry& r);           // harris_laplace.cpp: detector2d
+void register_opencv_detectors(Registry& r);         // opencv_detectors.cpp: detector2d: the OpenCV Feature2D wrappers
+void register_cumani(Registry& r);                   // cumani.cpp: edge2d
+void register_edges_opencv(Registry& r);             // edges_opencv.cpp: edge2d
+void register_log_edges(Registry& r);                // log_edges.cpp: edge2d
+void register_sobel_color(Registry& r);              // sobel_color.cpp: edge2d
+void register_pcl_keypoints(Registry& r);            // keypoints3d_pcl.cpp: detector3d (PCL)
+void register_features_file_detectors(Registry& r);  // features_file.cpp: detector2d, detector3d: features.file
 
 void register_detectors(Registry& r) {
   register_harris(r);
@@ -26,6 +27,7 @@ void register_detectors(Registry& r) {
   register_log_edges(r);
   register_sobel_color(r);
   register_pcl_keypoints(r);
+  register_features_file_detectors(r);
 }
 
 }  // namespace fb

@@ -3,15 +3,21 @@
 // itself wrote (python3 -c "import numpy; numpy.savez_compressed(...)", the
 // reference for the .npy/.npz readers) read as the values numpy was given;
 // every malformed file gives one line naming the file, the line or array and
-// the problem. Fixtures are written here, never downloaded.
+// the problem. The features.file components find each input's file, give
+// affine regions, pair descriptors with the file's keypoints and map 3D
+// coordinates to the cloud. Fixtures are written here, never downloaded.
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <fstream>
 #include <functional>
 #include <string>
 
+#include "descriptors/descriptor2d.hpp"
+#include "descriptors/descriptor3d.hpp"
 #include "detectors/feature_io.hpp"
+#include "harness/app/builtin.hpp"
 #include "harness/core/errors.hpp"
 #include "test_util.hpp"
 
@@ -449,4 +455,180 @@ TEST(FeatureFiles, PathTemplates) {
   EXPECT_EQ(expand_feature_template("{root}/{sequence}/{name}.npz", "out", generated), "out/shapes-0/rotation@30.npz");
   expect_input_error([&] { expand_feature_template("{dir}/{stem}.npz", "", generated); },
                      "shapes-0/rotation@30 (generated)", "featbench export-images SUITE --out DIR");
+}
+
+// ---------------------------------------------------------------- the features.file components
+
+namespace {
+
+template <class I>
+std::unique_ptr<I> make(const std::string& name, const json& params = json::object()) {
+  const Registry& r = builtin_registry();
+  return r.create<I>(r.resolve(json{{"name", name}, {"params", params}}, Kind<I>::name, "$"));
+}
+
+std::string make_dir(const std::string& name) {
+  const std::string d = tmp(name);
+  fbtest::run_shell("rm -rf '" + d + "' && mkdir -p '" + d + "'");
+  return d;
+}
+
+std::string input_error_of(const std::function<void()>& call) {
+  try {
+    call();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(FeatureFilesComponents, DetectorReadsTheFileOfEachInput) {
+  const std::string root = make_dir("det2d");
+  fbtest::run_shell("mkdir -p '" + root + "/graf1'");
+  const Features2D f = sample2d(5, false, CV_32F);
+  write_features2d(root + "/graf1/graf3.npz", f, FeatureFormat::Npz);
+  const auto det = make<Detector2D>("features.file", {{"root", root}});
+  EXPECT_FALSE(det->provides_affine());  // npz has no shapes
+  const cv::Mat gray(100, 120, CV_8U, cv::Scalar(0));
+  const InputSource src{"/nowhere/graf3.png", "graf1", "graf3"};
+  std::vector<cv::KeyPoint> kps = det->detect(gray, src);
+  std::vector<cv::KeyPoint> want = f.regions.keypoints;
+  canonical_order(want);
+  ASSERT_EQ(kps.size(), want.size());
+  for (size_t i = 0; i < kps.size(); ++i) {
+    EXPECT_EQ(kps[i].pt, want[i].pt);
+    EXPECT_EQ(kps[i].response, want[i].response);
+  }
+  // A missing file fails the call with the file's name (the case fails, the run goes on).
+  EXPECT_NE(input_error_of([&] {
+              det->detect(gray, {"", "graf1", "rotation@10"});
+            }).find(root + "/graf1/rotation@10.npz: cannot read features file"),
+            std::string::npos);
+}
+
+TEST(FeatureFilesComponents, AffRegionsComeWithTheirEllipsesUnlessAffineIsOff) {
+  const std::string root = make_dir("aff");
+  const Features2D f = sample2d(4, true, -1);
+  write_features2d(root + "/img.hesaff", f, FeatureFormat::Oxford);
+  const InputSource src{root + "/img.png", "seq", "img"};
+  const cv::Mat gray(64, 64, CV_8U, cv::Scalar(0));
+  cv::imwrite(src.path, gray);
+  const auto det = make<Detector2D>("features.file", {{"path", "{dir}/{stem}.hesaff"}});
+  EXPECT_TRUE(det->provides_affine());
+  const Regions2D r = det->detect_regions(gray, src);
+  ASSERT_EQ(r.shapes.size(), 4u);
+  const auto circles = make<Detector2D>("features.file", {{"path", "{dir}/{stem}.hesaff"}, {"affine", false}});
+  EXPECT_FALSE(circles->provides_affine());
+  EXPECT_TRUE(circles->detect_regions(gray, src).shapes.empty());
+  // Features named after the image file are in its pixels: an image evaluated at another size is refused.
+  const cv::Mat smaller(32, 32, CV_8U, cv::Scalar(0));
+  EXPECT_NE(input_error_of([&] {
+              det->detect(smaller, src);
+            }).find("(64x64) for an image featbench evaluates at 32x32 (the dataset's max_side scaled it)"),
+            std::string::npos);
+  // A generated view has no file for {dir}/{stem}.
+  EXPECT_NE(input_error_of([&] {
+              det->detect(gray, {"", "seq", "rotation@30"});
+            }).find("featbench export-images"),
+            std::string::npos);
+  // Templates are checked when the suite is read.
+  const Registry& reg = builtin_registry();
+  EXPECT_NE(input_error_of([&] {
+              reg.resolve(json{{"name", "features.file"}, {"params", {{"path", "{root}/{image}.aff"}}}}, "detector2d",
+                          "$.tasks[0].detectors[0]");
+            }).find("$.tasks[0].detectors[0].params.path: unknown variable {image}"),
+            std::string::npos);
+}
+
+TEST(FeatureFilesComponents, DescriptorGivesTheFileRowOfEachHandedKeypoint) {
+  const std::string root = make_dir("desc2d");
+  Features2D f = sample2d(6, false, CV_8U);
+  // SIFT-like: two keypoints at one position, told apart by their orientation.
+  f.regions.keypoints[5].pt = f.regions.keypoints[4].pt;
+  f.regions.keypoints[5].angle = 200.f;
+  fbtest::run_shell("mkdir -p '" + root + "/s'");
+  write_features2d(root + "/s/a.npz", f, FeatureFormat::Npz);
+  const InputSource src{"", "s", "a"};
+  const cv::Mat gray(100, 120, CV_8U, cv::Scalar(0));
+  const auto det = make<Detector2D>("features.file", {{"root", root}});
+  const std::vector<cv::KeyPoint> kps = det->detect(gray, src);  // canonical order, not the file's
+  for (const char* distance : {"hamming", "l2"}) {
+    const auto desc = make<Descriptor2D>("features.file", {{"root", root}, {"distance", distance}});
+    const Described d = desc->compute(gray, kps, src);
+    ASSERT_EQ(d.keypoints.size(), 6u);
+    EXPECT_EQ(d.descriptors.type(), std::string(distance) == "l2" ? CV_32F : CV_8U);
+    for (size_t i = 0; i < kps.size(); ++i) {
+      size_t j = 0;  // the file row of this keypoint
+      while (!(f.regions.keypoints[j].pt == kps[i].pt && f.regions.keypoints[j].angle == kps[i].angle)) ++j;
+      cv::Mat want;
+      f.descriptors.row(static_cast<int>(j)).convertTo(want, d.descriptors.type());
+      EXPECT_EQ(cv::norm(d.descriptors.row(static_cast<int>(i)), want, cv::NORM_INF), 0.0) << distance << " " << i;
+    }
+  }
+  // A keypoint the file does not hold is an error, not dropped.
+  std::vector<cv::KeyPoint> other = kps;
+  other[2].pt.x += 0.01f;
+  const auto desc = make<Descriptor2D>("features.file", {{"root", root}});
+  EXPECT_NE(input_error_of([&] { desc->compute(gray, other, src); })
+                .find("is not among the file's 6 keypoints (within 1e-3 px): the features.file descriptor describes "
+                      "the keypoints of its files, so pair it with the features.file detector on the same files"),
+            std::string::npos);
+  // Within 1e-3 px is the same keypoint.
+  other[2].pt.x -= 0.0095f;
+  EXPECT_NO_THROW(desc->compute(gray, other, src));
+  const auto dim = make<Descriptor2D>("features.file", {{"root", root}, {"dimension", 128}});
+  EXPECT_NE(input_error_of([&] {
+              dim->compute(gray, kps, src);
+            }).find("descriptors of dimension 5, the component's dimension is 128"),
+            std::string::npos);
+  // Float rows for hamming must be bytes.
+  write_features2d(root + "/s/a.npz", sample2d(6, false, CV_32F), FeatureFormat::Npz);
+  const auto ham = make<Descriptor2D>("features.file", {{"root", root}, {"distance", "hamming"}});
+  EXPECT_NE(input_error_of([&] {
+              ham->compute(gray, det->detect(gray, src), src);
+            }).find("the hamming distance needs bytes of packed bits"),
+            std::string::npos);
+}
+
+TEST(FeatureFilesComponents, ThreeDIndicesAndCoordinates) {
+  const std::string root = make_dir("f3d");
+  Cloud c;
+  for (int i = 0; i < 50; ++i) c.points.emplace_back(0.1f * i, 0.05f * (i % 7), 0.f);
+  const double mr = mesh_resolution(c);
+  Features3D byindex;
+  byindex.indices = {7, 3, 40};
+  byindex.descriptors = (cv::Mat_<float>(3, 2) << 1, 2, 3, 4, 5, 6);
+  write_features3d(root + "/bunny.txt", byindex, FeatureFormat::Text);
+  const InputSource src{"", "bunny", "bunny"};
+  const auto det = make<Keypoint3D>("features.file", {{"path", "{root}/{name}.txt"}, {"root", root}});
+  EXPECT_EQ(det->detect(c, mr, src), (std::vector<int>{3, 7, 40}));  // sorted, as Keypoint3D::detect gives them
+  const auto desc = make<Descriptor3D>("features.file", {{"path", "{root}/{name}.txt"}, {"root", root}});
+  const Described3D d = desc->compute(c, {40, 7}, mr, src);
+  ASSERT_EQ(d.descriptors.rows, 2);
+  EXPECT_EQ(d.descriptors.at<float>(0, 0), 5.f);
+  EXPECT_EQ(d.descriptors.at<float>(1, 1), 2.f);
+  EXPECT_NE(input_error_of([&] {
+              desc->compute(c, {8}, mr, src);
+            }).find("keypoint 0 (cloud point 8) is not among the file's 3 keypoints"),
+            std::string::npos);
+  // Coordinates: the nearest cloud point within the tolerance (0.5 mesh resolutions).
+  Features3D bycoord;
+  bycoord.points = {c.points[12] + Eigen::Vector3f(0.2f * static_cast<float>(mr), 0, 0), c.points[30]};
+  write_features3d(root + "/bunny.txt", bycoord, FeatureFormat::Text);
+  EXPECT_EQ(det->detect(c, mr, src), (std::vector<int>{12, 30}));
+  bycoord.points[0] = c.points[12] + Eigen::Vector3f(0, 0, 2.f * static_cast<float>(mr));
+  write_features3d(root + "/bunny.txt", bycoord, FeatureFormat::Text);
+  EXPECT_NE(input_error_of([&] {
+              det->detect(c, mr, src);
+            }).find("mesh resolutions from the cloud (tolerance 0.5): its coordinates are not of this cloud"),
+            std::string::npos);
+  byindex.indices = {7, 50};
+  byindex.descriptors = cv::Mat();
+  write_features3d(root + "/bunny.txt", byindex, FeatureFormat::Text);
+  EXPECT_NE(input_error_of([&] {
+              det->detect(c, mr, src);
+            }).find("keypoint 1: index 50 outside the cloud of 50 points"),
+            std::string::npos);
 }

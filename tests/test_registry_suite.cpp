@@ -28,10 +28,10 @@ namespace {
 TEST(Registry, RegisteredNames) {
   const Registry& r = builtin_registry();
   EXPECT_EQ(r.names("detector2d"),
-            (std::vector<std::string>{"akaze.opencv", "brisk.opencv", "fast.opencv", "harris", "harris-laplace",
-                                      "harris.opencv", "orb.opencv", "sift.opencv"}));
+            (std::vector<std::string>{"akaze.opencv", "brisk.opencv", "fast.opencv", "features.file", "harris",
+                                      "harris-laplace", "harris.opencv", "orb.opencv", "sift.opencv"}));
   EXPECT_EQ(r.names("descriptor2d"),
-            (std::vector<std::string>{"brisk.opencv", "orb.opencv", "sift.opencv", "ssd", "zncc"}));
+            (std::vector<std::string>{"brisk.opencv", "features.file", "orb.opencv", "sift.opencv", "ssd", "zncc"}));
   EXPECT_EQ(r.names("transform2d"),
             (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
                                       "scale", "translation", "viewpoint"}));
@@ -43,8 +43,10 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("transform3d"),
             (std::vector<std::string>{"decimate", "noise3d", "outliers", "partial-view", "rigid", "voxel"}));
   EXPECT_EQ(r.names("normals3d"), (std::vector<std::string>{"normals.pcl"}));
-  EXPECT_EQ(r.names("detector3d"), (std::vector<std::string>{"harris3d.pcl", "iss3d.pcl", "sift3d.pcl"}));
-  EXPECT_EQ(r.names("descriptor3d"), (std::vector<std::string>{"fpfh.pcl", "lsh", "pfh.pcl", "shot.pcl"}));
+  EXPECT_EQ(r.names("detector3d"),
+            (std::vector<std::string>{"features.file", "harris3d.pcl", "iss3d.pcl", "sift3d.pcl"}));
+  EXPECT_EQ(r.names("descriptor3d"),
+            (std::vector<std::string>{"features.file", "fpfh.pcl", "lsh", "pfh.pcl", "shot.pcl"}));
   EXPECT_EQ(r.names("global3d"), (std::vector<std::string>{"vfh.pcl"}));
   EXPECT_EQ(r.names("edge2d"),
             (std::vector<std::string>{"canny.opencv", "cumani", "log", "sobel-color", "sobel.opencv"}));

@@ -195,7 +195,18 @@ TEST_P(DetectorProperty, IdentityGivesRepeatabilityOne) {
   EXPECT_DOUBLE_EQ(r.point_repeatability, 1.0) << GetParam();
 }
 
-INSTANTIATE_TEST_SUITE_P(AllDetectors, DetectorProperty, ::testing::ValuesIn(builtin_registry().names("detector2d")),
+// Every detector that builds from its defaults and computes from the pixels
+// it is given: an external command needs its template (extra
+// "required_params"), features.file (origin "file") reads features computed
+// elsewhere (tests/test_feature_files.cpp checks it).
+std::vector<std::string> detectors_with_defaults() {
+  std::vector<std::string> out;
+  for (const auto* c : builtin_registry().list("detector2d"))
+    if (!c->extra.contains("required_params") && c->origin != "file") out.push_back(c->name);
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDetectors, DetectorProperty, ::testing::ValuesIn(detectors_with_defaults()),
                          [](const auto& info) { return fbtest::param_name(info.param); });
 
 // Translation covariance: single-scale detectors on pixel grids are exactly
