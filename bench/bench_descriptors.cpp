@@ -52,7 +52,8 @@ void BM_Describe(benchmark::State& state, std::string name) {
 
 const bool registered = [] {
   for (const auto* c : builtin_registry().list("descriptor2d")) {
-    if (c->extra.contains("required_params")) continue;  // an external command: nothing to run by default
+    // An external command needs its template; features.file reads features computed elsewhere.
+    if (c->extra.contains("required_params") || c->origin == "file") continue;
     const std::string& name = c->name;
     benchmark::RegisterBenchmark(("BM_Describe/" + name).c_str(), BM_Describe, name)
         ->Arg(1000)

@@ -47,7 +47,8 @@ void BM_Detect(benchmark::State& state, std::string name) {
 
 const bool registered = [] {
   for (const auto* c : builtin_registry().list("detector2d")) {
-    if (c->extra.contains("required_params")) continue;  // an external command: nothing to run by default
+    // An external command needs its template; features.file reads features computed elsewhere.
+    if (c->extra.contains("required_params") || c->origin == "file") continue;
     const std::string& name = c->name;
     benchmark::RegisterBenchmark(("BM_Detect/" + name).c_str(), BM_Detect, name)
         ->Arg(320)

@@ -23,6 +23,8 @@ add_executable(featbench_tests
   test_untrusted_reports.cpp
   test_bad_input.cpp
   test_metric_decls.cpp
+  test_plugins.cpp
+  test_feature_files.cpp
   test_external_commands.cpp
 )
 target_link_libraries(featbench_tests PRIVATE featbench_app GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree pcl_io)
@@ -34,3 +36,33 @@ add_dependencies(featbench_tests featbench)
 gtest_discover_tests(featbench_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 # The layering rule (tests/check_layers.cmake): a wrong-way #include fails CI.
 add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+
+# Run-time plugins for tests/test_plugins.cpp: the example's components as a
+# plugin (examples/own-detector, built here as a user builds it), and broken ones.
+include(${PROJECT_SOURCE_DIR}/cmake/featbench_plugin.cmake)
+featbench_add_plugin(fbtest_own_plugin ${PROJECT_SOURCE_DIR}/examples/own-detector/plugin.cpp
+  ${PROJECT_SOURCE_DIR}/examples/own-detector/own_components.cpp)
+featbench_add_plugin(fbtest_abi_plugin plugins/abi_mismatch.cpp)
+featbench_add_plugin(fbtest_dup_plugin plugins/duplicate.cpp)
+add_library(fbtest_not_plugin MODULE plugins/not_a_plugin.cpp)
+add_dependencies(featbench_tests fbtest_own_plugin fbtest_abi_plugin fbtest_dup_plugin fbtest_not_plugin)
+target_compile_definitions(featbench_tests PRIVATE
+  FB_OWN_PLUGIN="$<TARGET_FILE:fbtest_own_plugin>" FB_ABI_PLUGIN="$<TARGET_FILE:fbtest_abi_plugin>"
+  FB_DUP_PLUGIN="$<TARGET_FILE:fbtest_dup_plugin>" FB_NOT_PLUGIN="$<TARGET_FILE:fbtest_not_plugin>")
+
+# The installed package, consumed as a user does: cmake --install into a
+# temporary prefix, examples/own-detector configured and built against it
+# (user-owned main and plugin), a suite run with both, every installed header
+# compiled on its own.
+# The example is compiled with this build's compiler and sanitizer flags (an
+# instrumented libfeatbench.so needs an instrumented program).
+set(_fb_example_flags "")
+if(FEATBENCH_SANITIZE STREQUAL "address")
+  set(_fb_example_flags "-fsanitize=address,undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1")
+elseif(FEATBENCH_SANITIZE STREQUAL "thread")
+  set(_fb_example_flags "-fsanitize=thread")
+endif()
+add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh
+  ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
+  ENVIRONMENT "FB_CXX=${CMAKE_CXX_COMPILER};FB_C=${CMAKE_C_COMPILER};FB_EXAMPLE_FLAGS=${_fb_example_flags}")

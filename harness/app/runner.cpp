@@ -167,6 +167,7 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   json prov = provenance(settings.seed, threads, settings.repetitions, suite.hash, start, iso8601_utc_now());
   prov["wall_s"] = wall_s;
   prov["case_timeout_s"] = settings.case_timeout_s;
+  prov["plugins"] = suite.plugins;
   // The external commands the run's components ran (template, program, an
   // example command line, start-up cost); [] when none.
   prov["external_commands"] = external_commands();

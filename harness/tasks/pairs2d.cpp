@@ -249,7 +249,10 @@ Detection run_detector(const Detector2D& d, const cv::Mat& gray, int reps, const
   Detection out;
   try {
     InputGuard guard("detector " + name, gray);
-    out.kps = timed_repetitions(reps, out.wall, out.cpu, &out.child, [&] { return d.detect(gray, source); });
+    Regions2D r =
+        timed_repetitions(reps, out.wall, out.cpu, &out.child, [&] { return d.detect_regions(gray, source); });
+    out.kps = std::move(r.keypoints);
+    out.shapes = std::move(r.shapes);
     guard.check();
   } catch (const std::exception& e) {
     out.error = e.what();

@@ -11,6 +11,7 @@
 
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
+#include "harness/core/timed.hpp"
 #include "harness/tasks/task.hpp"
 #include "datasets/transforms2d.hpp"
 
@@ -93,6 +94,7 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
 
 struct Detection {
   std::vector<cv::KeyPoint> kps;
+  std::vector<AffineShape> shapes;  // an affine detector's regions, one per keypoint; else empty
   std::vector<double> wall, cpu;
   ChildTiming child;  // what the detector's processes cost (external commands)
   std::string error;

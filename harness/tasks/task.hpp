@@ -11,9 +11,10 @@
 
 #include "harness/core/footprint.hpp"
 #include "harness/core/registry.hpp"
-#include "harness/core/timed.hpp"
 
 namespace fb {
+
+struct ChildTiming;  // harness/core/timed.hpp
 
 struct RunSettings {
   std::uint64_t seed = 1;
