@@ -5,19 +5,28 @@
 // every malformed file gives one line naming the file, the line or array and
 // the problem. The features.file components find each input's file, give
 // affine regions, pair descriptors with the file's keypoints and map 3D
-// coordinates to the cloud. Fixtures are written here, never downloaded.
+// coordinates to the cloud. End to end: features written for the images
+// `featbench export-images` writes score exactly as the detector that
+// computed them. Fixtures are written here, never downloaded.
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <fstream>
+#include <algorithm>
 #include <functional>
+#include <map>
+#include <set>
 #include <string>
 
+#include "datasets/cloud3d.hpp"
+#include "datasets/images2d.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "descriptors/descriptor3d.hpp"
 #include "detectors/feature_io.hpp"
 #include "harness/app/builtin.hpp"
+#include "harness/app/runner.hpp"
+#include "harness/app/suite.hpp"
 #include "harness/core/errors.hpp"
 #include "test_util.hpp"
 
@@ -631,4 +640,349 @@ TEST(FeatureFilesComponents, ThreeDIndicesAndCoordinates) {
               det->detect(c, mr, src);
             }).find("keypoint 1: index 50 outside the cloud of 50 points"),
             std::string::npos);
+}
+
+// ---------------------------------------------------------------- export-images, end to end
+
+namespace {
+
+json read_json_file(const std::string& path) { return json::parse(fbtest::slurp(path)); }
+
+json run_suite_text(const std::string& text) {
+  Suite s = parse_suite(text, "t.json", builtin_registry());
+  RunSettings rs;
+  rs.seed = s.seed;  // as `featbench run` (and export-images) take it
+  rs.repetitions = 1;
+  rs.threads = 2;
+  return run_suite(s, rs, false).report;
+}
+
+// The record of each (detector name, item, transform@level).
+std::map<std::string, json> records_by_detector(const json& report) {
+  std::map<std::string, json> out;
+  for (const auto& r : report["records"]) {
+    const json& c = r["components"];
+    const std::string who = c.contains("detector") ? c["detector"]["name"].get<std::string>() : "?";
+    const json& t = r["transform"];
+    const std::string at = t["name"].get<std::string>() + "@" + (t["level"].is_null() ? "" : t["level"].dump());
+    out[who + "|" + r["dataset"]["item"].get<std::string>() + "|" + at] = r;
+  }
+  return out;
+}
+
+std::string export_images(const std::string& suite_path, const std::string& out, int* rc) {
+  std::string log;
+  *rc = fbtest::run_shell(fbtest::cli() + " export-images '" + suite_path + "' --out '" + out + "' --quiet", &log);
+  return log;
+}
+
+}  // namespace
+
+// The pairing and naming proof: featbench's own harris, run on the images
+// export-images wrote and saved with write_features2d, scores exactly as
+// harris itself in the same suite (the files hold the same keypoints).
+TEST(ExportImages, FeaturesOfTheExportedImagesScoreExactlyAsTheDetector) {
+  const std::string dir = make_dir("export2d"), out = dir + "/images";
+  const std::string suite = R"({"name": "exp", "seed": 3, "tasks": [{"task": "repeatability2d", "label": "rep",
+    "detectors": ["harris"], "dataset": {"name": "synthetic2d", "params": {"count": 2, "width": 160, "height": 120}},
+    "transforms": [{"name": "rotation", "levels": [20]}, {"name": "scale", "levels": [1.25]}]}]})";
+  write_text(dir + "/suite.json", suite);
+  int rc = 0;
+  const std::string log = export_images(dir + "/suite.json", out, &rc);
+  ASSERT_EQ(rc, 0) << log;
+  const json m = read_json_file(out + "/manifest.json");
+  ASSERT_EQ(m["images"].size(), 6u) << m.dump(1);  // 2 items, 2 views each
+  ASSERT_EQ(m["homographies"].size(), 4u);
+  const auto harris = make<Detector2D>("harris");
+  std::set<std::string> exported_cases;
+  for (const auto& im : m["images"]) {
+    const std::string file = out + "/" + im["file"].get<std::string>();
+    std::string sum;
+    ASSERT_EQ(fbtest::run_shell("sha256sum '" + file + "'", &sum), 0);
+    EXPECT_EQ(sum.substr(0, 64), im["sha256"].get<std::string>()) << file;
+    const cv::Mat gray = cv::imread(file, cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(gray.type(), CV_8UC1) << file;
+    EXPECT_EQ(gray.cols, im["width"].get<int>());
+    Features2D f;
+    f.regions.keypoints = harris->detect(gray);
+    write_features2d(out + "/" + im["sequence"].get<std::string>() + "/" + im["name"].get<std::string>() + ".npz", f,
+                     FeatureFormat::Npz);
+    for (const auto& c : im["cases"]) exported_cases.insert(c.get<std::string>());
+  }
+  // scale@1.25 about the image centre: H = [1.25 0 tx; 0 1.25 ty; 0 0 1].
+  const std::string h = out + "/shapes-0/H_shapes-0_to_scale@1.25.txt";
+  const cv::Matx33d H = read_homography(h);
+  EXPECT_NEAR(H(0, 0), 1.25, 1e-12) << fbtest::slurp(h);
+  EXPECT_NEAR(H(2, 2), 1.0, 1e-12);
+
+  const json base = run_suite_text(suite);
+  std::set<std::string> run_cases;
+  for (const auto& r : base["records"]) run_cases.insert(r["case_id"].get<std::string>());
+  EXPECT_EQ(exported_cases, run_cases);  // the manifest's case ids are the run's
+
+  json both = json::parse(suite);
+  both["tasks"][0]["detectors"].push_back({{"name", "features.file"}, {"params", {{"root", out}}}});
+  const auto by = records_by_detector(run_suite_text(both.dump()));
+  int compared = 0;
+  for (const auto& [key, r] : by) {
+    if (key.rfind("harris|", 0) != 0) continue;
+    const json& f = by.at("features.file|" + key.substr(7));
+    ASSERT_EQ(f["status"], "ok") << f.dump();
+    for (const char* metric : {"n_a", "n_b", "correspondences", "repeatability", "point_repeatability"})
+      EXPECT_EQ(f["metrics"][metric], r["metrics"][metric]) << key << " " << metric;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 4);
+}
+
+// Detector and descriptor from files in matching2d: SIFT keypoints and
+// descriptors written for the exported images match exactly as sift.opencv
+// + sift.opencv in the same suite.
+TEST(ExportImages, DescriptorsFromFilesMatchAsTheDescriptor) {
+  const std::string dir = make_dir("exportmatch"), out = dir + "/images";
+  const std::string suite = R"({"seed": 4, "tasks": [{"task": "matching2d", "label": "m",
+    "pairs": [{"detector": "sift.opencv", "descriptor": "sift.opencv"}],
+    "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 200, "height": 160, "kind": "shapes"}},
+    "transforms": [{"name": "rotation", "levels": [30]}]}]})";
+  write_text(dir + "/suite.json", suite);
+  int rc = 0;
+  const std::string log = export_images(dir + "/suite.json", out, &rc);
+  ASSERT_EQ(rc, 0) << log;
+  const json m = read_json_file(out + "/manifest.json");
+  const auto det = make<Detector2D>("sift.opencv");
+  const auto desc = make<Descriptor2D>("sift.opencv");
+  for (const auto& im : m["images"]) {
+    const cv::Mat gray = cv::imread(out + "/" + im["file"].get<std::string>(), cv::IMREAD_UNCHANGED);
+    const Described d = desc->compute(gray, det->detect(gray));
+    Features2D f;
+    f.regions.keypoints = d.keypoints;
+    f.descriptors = d.descriptors;
+    write_features2d(out + "/" + im["sequence"].get<std::string>() + "/" + im["name"].get<std::string>() + ".yml", f,
+                     FeatureFormat::OpenCV);
+  }
+  json both = json::parse(suite);
+  const json file = {{"name", "features.file"}, {"params", {{"root", out}, {"path", "{root}/{sequence}/{name}.yml"}}}};
+  both["tasks"][0]["pairs"].push_back({{"detector", file}, {"descriptor", file}});
+  const json report = run_suite_text(both.dump());
+  ASSERT_EQ(report["records"].size(), 2u);
+  const json& a = report["records"][0];
+  const json& b = report["records"][1];
+  ASSERT_EQ(a["status"], "ok") << a.dump();
+  ASSERT_EQ(b["status"], "ok") << b.dump();
+  EXPECT_GT(a["metrics"]["correspondences"].get<double>(), 20);
+  EXPECT_EQ(a["metrics"], b["metrics"]);
+}
+
+// Graffiti: graf1 -> graf3 exported with the published homography, and
+// Oxford .aff regions written for both images, read back by features.file
+// and scored as ellipses (repeatability2d's affine path):
+// - harris' keypoints as circles (a = c = 1 / r^2) score as harris itself
+//   (magnification 1: the circle of radius size / 2 is harris' region);
+// - graf1's circles and, for graf3, their exact images under H linearised at
+//   each centre (x' = H(x), M' = J^-T M J^-1, the mapping the metric applies)
+//   overlap perfectly as ellipses (measured: mean overlap error 7e-7, float
+//   rounding; all 587 common regions correspond), while the same regions
+//   reduced to circles of equal area (affine false) overlap with error 0.25
+//   on average: the 30 degree viewpoint change makes them anisotropic.
+TEST(ExportImages, GraffitiPairWithOxfordRegions) {
+  const std::string dir = make_dir("exportgraf"), out = dir + "/images";
+  const std::string suite =
+      R"({"tasks": [{"task": "repeatability2d", "label": "g", "detectors": ["harris"], "dataset": "graffiti"}]})";
+  write_text(dir + "/suite.json", suite);
+  int rc = 0;
+  const std::string log = export_images(dir + "/suite.json", out, &rc);
+  ASSERT_EQ(rc, 0) << log;
+  const json m = read_json_file(out + "/manifest.json");
+  ASSERT_EQ(m["images"].size(), 2u);
+  EXPECT_EQ(m["images"][0]["file"], "graf1/graf1.png");
+  EXPECT_EQ(m["images"][1]["file"], "graf1/graf3.png");
+  EXPECT_EQ(m["homographies"][0]["file"], "graf1/H_graf1_to_graf3.txt");
+  const cv::Matx33d H = read_homography(opencv_doc_dir() + "/data/H1to3p.xml");
+  const cv::Matx33d exported = read_homography(out + "/graf1/H_graf1_to_graf3.txt");
+  for (int k = 0; k < 9; ++k) EXPECT_EQ(exported.val[k], H.val[k]);  // %.17g: exact
+  const auto harris = make<Detector2D>("harris");
+  Features2D circles1;
+  for (const char* name : {"graf1", "graf3"}) {
+    const cv::Mat gray = cv::imread(out + "/graf1/" + name + ".png", cv::IMREAD_UNCHANGED);
+    Features2D f;
+    f.regions.keypoints = harris->detect(gray);
+    for (const auto& k : f.regions.keypoints) {
+      const float r = 0.5f * k.size;
+      f.regions.shapes.push_back({1.f / (r * r), 0.f, 1.f / (r * r)});
+    }
+    write_features2d(out + "/graf1/" + name + ".aff", f, FeatureFormat::Oxford);
+    if (std::string(name) == "graf1") circles1 = f;
+  }
+  // graf3: graf1's regions mapped through H, linearised at each centre.
+  Features2D mapped;
+  for (size_t i = 0; i < circles1.regions.keypoints.size(); ++i) {
+    const cv::Point2f c = circles1.regions.keypoints[i].pt;
+    const cv::Vec3d h = H * cv::Vec3d(c.x, c.y, 1);
+    const double x = h[0] / h[2], y = h[1] / h[2];
+    const cv::Matx22d J =
+        cv::Matx22d(H(0, 0) - x * H(2, 0), H(0, 1) - x * H(2, 1), H(1, 0) - y * H(2, 0), H(1, 1) - y * H(2, 1)) *
+        (1.0 / h[2]);
+    const AffineShape& s = circles1.regions.shapes[i];
+    const cv::Matx22d Ji = J.inv();
+    const cv::Matx22d M = Ji.t() * cv::Matx22d(s.a, s.b, s.b, s.c) * Ji;
+    mapped.regions.keypoints.emplace_back(static_cast<float>(x), static_cast<float>(y), 1.f);
+    mapped.regions.shapes.push_back(
+        {static_cast<float>(M(0, 0)), static_cast<float>(0.5 * (M(0, 1) + M(1, 0))), static_cast<float>(M(1, 1))});
+  }
+  write_features2d(out + "/graf1/graf1.mapped.aff", circles1, FeatureFormat::Oxford);
+  write_features2d(out + "/graf1/graf3.mapped.aff", mapped, FeatureFormat::Oxford);
+
+  json both = json::parse(suite);
+  auto& dets = both["tasks"][0]["detectors"];
+  dets.push_back({{"name", "features.file"}, {"params", {{"root", out}, {"path", "{root}/{sequence}/{name}.aff"}}}});
+  const std::string mp = "{root}/{sequence}/{name}.mapped.aff";
+  dets.push_back({{"name", "features.file"}, {"params", {{"root", out}, {"path", mp}}}});
+  dets.push_back({{"name", "features.file"}, {"params", {{"root", out}, {"path", mp}, {"affine", false}}}});
+  const json report = run_suite_text(both.dump());
+  ASSERT_EQ(report["records"].size(), 4u);
+  for (const auto& r : report["records"]) ASSERT_EQ(r["status"], "ok") << r.dump();
+  const json& h = report["records"][0]["metrics"];
+  const json& c = report["records"][1]["metrics"];
+  const json& e = report["records"][2]["metrics"];
+  const json& o = report["records"][3]["metrics"];
+  // Harris' circles as .aff regions: harris' numbers.
+  EXPECT_GT(h["correspondences"].get<double>(), 100);
+  EXPECT_EQ(c["n_a"], h["n_a"]);
+  EXPECT_EQ(c["correspondences"], h["correspondences"]);
+  EXPECT_NEAR(c["repeatability"].get<double>(), h["repeatability"].get<double>(), 1e-12);
+  // Exact affine images: every common region corresponds, overlap error ~0.
+  EXPECT_EQ(e["repeatability"], 1.0);
+  EXPECT_GT(e["correspondences"].get<double>(), 500);
+  EXPECT_LT(e["mean_overlap_error"].get<double>(), 1e-4);
+  EXPECT_GT(o["mean_overlap_error"].get<double>(), 0.2);  // circles: the shapes were not used
+}
+
+// 3D: the clouds export-images writes read back (featbench's PLY reader) to
+// the clouds the task evaluates: iss3d.pcl on them, with normals estimated
+// as the task does, written as coordinates, scores as iss3d.pcl.
+TEST(ExportImages, CloudsAndKeypointCoordinates) {
+  const std::string dir = make_dir("export3d"), out = dir + "/clouds";
+  const std::string suite =
+      R"({"seed": 5, "tasks": [{"task": "repeatability3d", "label": "r3", "detectors": ["iss3d.pcl"],
+    "dataset": {"name": "shapes3d", "params": {"shapes": "box", "points": 3000}},
+    "transforms": [{"name": "rigid", "levels": [15]}, {"name": "noise3d", "levels": [0.2]}]}]})";
+  write_text(dir + "/suite.json", suite);
+  int rc = 0;
+  const std::string log = export_images(dir + "/suite.json", out, &rc);
+  ASSERT_EQ(rc, 0) << log;
+  const json m = read_json_file(out + "/manifest.json");
+  ASSERT_EQ(m["clouds"].size(), 3u) << m.dump(1);
+  ASSERT_EQ(m["transforms"].size(), 2u);
+  const auto normals = make<Normals3D>("normals.pcl");
+  const auto iss = make<Keypoint3D>("iss3d.pcl");
+  for (const auto& c : m["clouds"]) {
+    size_t dropped = 0;
+    Cloud cloud = load_cloud_file(out + "/" + c["file"].get<std::string>(), &dropped);
+    ASSERT_EQ(cloud.size(), c["points"].get<size_t>());
+    const double mr = c["mesh_resolution"].get<double>();
+    cloud.normals = normals->estimate(cloud, mr);
+    Features3D f;
+    for (int i : iss->detect(cloud, mr)) f.points.push_back(cloud.points[static_cast<size_t>(i)]);
+    ASSERT_GT(f.points.size(), 5u);
+    write_features3d(out + "/" + c["sequence"].get<std::string>() + "/" + c["name"].get<std::string>() + ".txt", f,
+                     FeatureFormat::Text);
+  }
+  json both = json::parse(suite);
+  both["tasks"][0]["detectors"].push_back({{"name", "features.file"}, {"params", {{"root", out}}}});
+  const auto by = records_by_detector(run_suite_text(both.dump()));
+  int compared = 0;
+  for (const auto& [key, r] : by) {
+    if (key.rfind("iss3d.pcl|", 0) != 0) continue;
+    const json& f = by.at("features.file|" + key.substr(10));
+    ASSERT_EQ(f["status"], "ok") << f.dump();
+    EXPECT_EQ(f["metrics"], r["metrics"]) << key;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 2);
+}
+
+TEST(ExportImages, RefusesConflictsAndBadOutputs) {
+  const std::string dir = make_dir("exportbad");
+  // Two tasks, one item name, different images (the sizes differ).
+  write_text(dir + "/conflict.json", R"({"tasks": [
+    {"task": "repeatability2d", "label": "a", "detectors": ["harris"],
+     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 96, "height": 96}}, "transforms": [{"name": "rotation", "levels": [10]}]},
+    {"task": "repeatability2d", "label": "b", "detectors": ["harris"],
+     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 128, "height": 96}}, "transforms": [{"name": "rotation", "levels": [10]}]}]})");
+  int rc = 0;
+  std::string log = export_images(dir + "/conflict.json", dir + "/c", &rc);
+  EXPECT_EQ(rc, 2) << log;
+  EXPECT_NE(log.find("featbench: error: shapes-0/shapes-0.png: two different inputs would be written under this name: "
+                     "task 'a' (shapes-0/shapes-0 (generated)) and task 'b' (shapes-0/shapes-0 (generated))"),
+            std::string::npos)
+      << log;
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_FALSE(std::ifstream(dir + "/c/manifest.json").good());
+  // The same images twice (two tasks on one dataset) are one file with both tasks' cases.
+  write_text(dir + "/same.json", R"({"tasks": [
+    {"task": "repeatability2d", "label": "a", "detectors": ["harris"],
+     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 96, "height": 96}}, "transforms": [{"name": "rotation", "levels": [10]}]},
+    {"task": "matching2d", "label": "m", "detectors": ["harris"], "descriptors": ["ssd"],
+     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 96, "height": 96}}, "transforms": [{"name": "rotation", "levels": [10]}]},
+    {"task": "edges2d", "detectors": ["cumani"], "dataset": {"name": "synthetic-edges", "params": {"count": 1}}}]})");
+  log = export_images(dir + "/same.json", dir + "/s", &rc);
+  EXPECT_EQ(rc, 0) << log;
+  EXPECT_NE(log.find("featbench: not exported: edges2d (edges2d): its components take no features files"),
+            std::string::npos)
+      << log;
+  const json m = read_json_file(dir + "/s/manifest.json");
+  ASSERT_EQ(m["images"].size(), 2u);
+  EXPECT_EQ(m["images"][1]["cases"], json({"a/harris/shapes-0/rotation@10", "m/harris+ssd/shapes-0/rotation@10"}));
+  // --out: a file, a symbolic link, a missing parent are refused before anything is built (exit 4).
+  write_text(dir + "/afile", "x");
+  fbtest::run_shell("ln -s '" + dir + "/s' '" + dir + "/link'");
+  for (const std::string& bad : {dir + "/afile", dir + "/link", dir + "/no/such/dir"}) {
+    log = export_images(dir + "/same.json", bad, &rc);
+    EXPECT_EQ(rc, 4) << bad << ": " << log;
+  }
+  // A features.file template naming the image file of a generated view fails its cases (exit 3), saying why.
+  write_text(dir + "/generated.json", R"({"tasks": [{"task": "repeatability2d", "detectors": [
+     {"name": "features.file", "params": {"path": "{dir}/{stem}.npz"}}],
+     "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 96, "height": 96}}, "transforms": [{"name": "rotation", "levels": [10]}]}]})");
+  log.clear();
+  rc = fbtest::run_shell(fbtest::cli() + " run '" + dir + "/generated.json' --quiet --out '" + dir + "/g.json'", &log);
+  EXPECT_EQ(rc, 3) << log;
+  const json g = read_json_file(dir + "/g.json");
+  EXPECT_NE(g["records"][0]["error"].get<std::string>().find("featbench export-images SUITE --out DIR"),
+            std::string::npos)
+      << g["records"][0]["error"];
+}
+
+// The README's examples of each format read as they say.
+TEST(FeatureFiles, ReadmeExamplesRead) {
+  const std::string readme = fbtest::slurp(std::string(FB_SOURCE_DIR) + "/README.md");
+  const size_t from = readme.find("### Features from files"), to = readme.find("\n## ", from);
+  ASSERT_NE(from, std::string::npos);
+  std::vector<std::pair<std::string, std::string>> blocks;  // (language, text)
+  for (size_t at = readme.find("```", from); at < to; at = readme.find("```", at)) {
+    const size_t eol = readme.find('\n', at), end = readme.find("\n```", eol);
+    blocks.emplace_back(readme.substr(at + 3, eol - at - 3), readme.substr(eol + 1, end - eol));
+    at = end + 4;
+  }
+  ASSERT_EQ(blocks.size(), 5u);  // the suite, Oxford, OpenCV, NumPy, 3D
+  write_text(tmp("readme.aff"), blocks[1].second);
+  const Features2D aff = read_features2d(tmp("readme.aff"));
+  EXPECT_EQ(aff.regions.keypoints.size(), 3u);
+  EXPECT_EQ(aff.regions.shapes.size(), 3u);
+  write_text(tmp("readme.yml"), blocks[2].second);
+  const Features2D yml = read_features2d(tmp("readme.yml"));
+  EXPECT_EQ(yml.regions.keypoints.size(), 2u);
+  EXPECT_EQ(yml.descriptors.cols, 3);
+  write_text(tmp("readme.txt"), blocks[4].second);
+  EXPECT_EQ(read_features3d(tmp("readme.txt")).points.size(), 3u);
+  if (have_numpy()) {
+    std::string py = blocks[3].second;
+    const std::string d = make_dir("readme");
+    for (size_t at; (at = py.find("\"feats/graf1/")) != std::string::npos;) py.replace(at + 1, 12, d + "/");
+    python(py.substr(py.find('\n') + 1));  // without its own "import numpy as np"
+    EXPECT_EQ(read_features2d(d + "/graf3.npy").regions.keypoints.size(), 2u);
+    const Features2D z = read_features2d(d + "/graf3.npz");
+    EXPECT_EQ(z.regions.keypoints[0].response, 0.9f);
+    EXPECT_EQ(z.descriptors.cols, 128);
+  }
 }

@@ -1,10 +1,17 @@
-// featbench command line: list, run, validate, compare, table, plot, html;
+// featbench command line: list, run, validate, export-images, compare, table, plot, html;
 // one class per subcommand (its options, then run()), and run_cli() parsing and
 // mapping errors to exit codes in one place.
 // Exit codes: harness/core/errors.hpp (compare: 0 pass, 1 regression, 2 unusable input).
 #include <CLI/CLI.hpp>
+#include <opencv2/core/utility.hpp>
+#include <sys/stat.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -17,6 +24,7 @@
 #include "harness/core/build_info.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/app/runner.hpp"
+#include "harness/tasks/export_inputs.hpp"
 #include "reports/compare.hpp"
 #include "reports/html.hpp"
 #include "reports/plot.hpp"
@@ -191,6 +199,84 @@ class ValidateCommand final : public Command, WithPlugins {
   std::string path_;
 };
 
+class ExportImagesCommand final : public Command, WithPlugins {
+ public:
+  explicit ExportImagesCommand(CLI::App& app) {
+    sub_ = app.add_subcommand("export-images",
+                              "write every image and cloud a suite's feature tasks evaluate, with the ground truth "
+                              "and a manifest, for features computed elsewhere (README: Features from files)");
+    sub_->add_option("suite", suite_path_, "suite file (JSON)")->required();
+    sub_->add_option("--out,-o", out_dir_, "output folder (created if absent; its parent must exist)")->required();
+    sub_->add_option("--seed", seed_, "override the suite's seed (as run's --seed: the images depend on it)")
+        ->check(CLI::Range(0LL, 9223372036854775807LL));
+    sub_->add_option("--threads,-j", threads_, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+    sub_->add_flag("--quiet,-q", quiet_, "no progress or summary");
+    add_plugin_option(sub_);
+  }
+  int run(Registry& reg) override {
+    load_plugins(reg, suite_path_);
+    Suite s = load_suite_file(suite_path_, reg);
+    for (auto& t : s.tasks) t.plan->check_data();
+    // A bad --out fails now, before any image is built.
+    if (const int rc = write_or_fail([&] { check_output_dir(out_dir_); })) return rc;
+    RunSettings rs;
+    rs.seed = seed_ >= 0 ? static_cast<std::uint64_t>(seed_) : s.seed;
+    rs.repetitions = 1;
+    rs.case_timeout_s = 0;
+    const int threads = threads_ > 0 ? threads_ : static_cast<int>(tbb::info::default_concurrency());
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+    const int cv_threads = cv::getNumThreads();
+    cv::setNumThreads(0);  // as run_suite: transforms single-threaded inside the parallel loops
+    Progress progress(!quiet_);
+    const InputExport e = export_inputs(s.spec, s.source, reg, rs, progress);
+    cv::setNumThreads(cv_threads);
+    if (const int rc = write_or_fail([&] {
+          for (const auto& f : e.files) {
+            const auto slash = f.path.find('/');
+            if (slash != std::string::npos) make_directory(out_dir_ + "/" + f.path.substr(0, slash));
+            write_text_atomic(out_dir_ + "/" + f.path, f.bytes);
+          }
+        }))
+      return rc;
+    for (const auto& sk : e.skipped) std::cerr << "featbench: not exported: " << sk << "\n";
+    if (!quiet_)
+      std::cout << out_dir_ << ": " << e.images << " image(s), " << e.clouds << " cloud(s), " << e.files.size()
+                << " file(s) with the ground truth and manifest.json\n";
+    if (!e.failed.empty()) {
+      for (const auto& f : e.failed) std::cerr << "featbench: not exported: " << f << "\n";
+      std::cerr << "featbench: " << e.failed.size() << " input(s) could not be built (listed in manifest.json)\n";
+      return kExitCasesFailed;
+    }
+    return kExitOk;
+  }
+
+ private:
+  // The folder must be absent (created here; its parent must exist) or a
+  // directory; a symbolic link, a file or a device is refused.
+  static void check_output_dir(const std::string& dir) {
+    struct stat st;
+    if (::lstat(dir.c_str(), &st) == 0) {
+      if (S_ISLNK(st.st_mode)) throw std::runtime_error(dir + ": is a symbolic link; give a directory");
+      if (!S_ISDIR(st.st_mode)) throw std::runtime_error(dir + ": exists and is not a directory");
+      if (::access(dir.c_str(), W_OK) != 0) throw std::runtime_error(dir + ": directory is not writable");
+      return;
+    }
+    make_directory(dir);
+  }
+  static void make_directory(const std::string& dir) {
+    if (::mkdir(dir.c_str(), 0777) == 0) return;
+    const int err = errno;
+    struct stat st;
+    if (err == EEXIST && ::lstat(dir.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return;
+    throw std::runtime_error(dir + ": cannot create directory (" +
+                             (err == EEXIST ? std::string("exists and is not a directory") : std::strerror(err)) + ")");
+  }
+  std::string suite_path_, out_dir_;
+  int threads_ = 0;
+  long long seed_ = -1;
+  bool quiet_ = false;
+};
+
 class CompareCommand final : public Command {
  public:
   explicit CompareCommand(CLI::App& app) {
@@ -348,6 +434,7 @@ int run_cli(int argc, char** argv, Registry& registry) {
   commands.push_back(std::make_unique<ListCommand>(app));
   commands.push_back(std::make_unique<RunCommand>(app));
   commands.push_back(std::make_unique<ValidateCommand>(app));
+  commands.push_back(std::make_unique<ExportImagesCommand>(app));
   commands.push_back(std::make_unique<CompareCommand>(app));
   commands.push_back(std::make_unique<TableCommand>(app));
   commands.push_back(std::make_unique<PlotCommand>(app));

@@ -13,6 +13,7 @@ add_library(featbench_tasks STATIC
   edges2d.cpp
   places.cpp
   classification3d.cpp
+  export_inputs.cpp
 )
 target_link_libraries(featbench_tasks PUBLIC featbench_metrics)
 target_compile_options(featbench_tasks PRIVATE -Wall -Wextra)
