@@ -780,9 +780,10 @@ TEST(ExportImages, DescriptorsFromFilesMatchAsTheDescriptor) {
 //   (magnification 1: the circle of radius size / 2 is harris' region);
 // - graf1's circles and, for graf3, their exact images under H linearised at
 //   each centre (x' = H(x), M' = J^-T M J^-1, the mapping the metric applies)
-//   overlap perfectly as ellipses, while the same regions reduced to circles
-//   of equal area (affine false) lose the correspondences the 30 degree
-//   viewpoint change makes anisotropic.
+//   overlap perfectly as ellipses (measured: mean overlap error 7e-7, float
+//   rounding; all 587 common regions correspond), while the same regions
+//   reduced to circles of equal area (affine false) overlap with error 0.25
+//   on average: the 30 degree viewpoint change makes them anisotropic.
 TEST(ExportImages, GraffitiPairWithOxfordRegions) {
   const std::string dir = make_dir("exportgraf"), out = dir + "/images";
   const std::string suite =
@@ -849,11 +850,11 @@ TEST(ExportImages, GraffitiPairWithOxfordRegions) {
   EXPECT_EQ(c["n_a"], h["n_a"]);
   EXPECT_EQ(c["correspondences"], h["correspondences"]);
   EXPECT_NEAR(c["repeatability"].get<double>(), h["repeatability"].get<double>(), 1e-12);
-  // Exact affine images: every common region corresponds, overlap error ~0 (float rounding).
-  std::cout << "graffiti mapped regions: ellipses " << e.dump() << "\n  circles " << o.dump() << "\n";
-  EXPECT_GT(e["repeatability"].get<double>(), 0.99);
-  EXPECT_LT(e["mean_overlap_error"].get<double>(), 1e-3);
-  EXPECT_LT(o["repeatability"].get<double>(), e["repeatability"].get<double>() - 0.05);
+  // Exact affine images: every common region corresponds, overlap error ~0.
+  EXPECT_EQ(e["repeatability"], 1.0);
+  EXPECT_GT(e["correspondences"].get<double>(), 500);
+  EXPECT_LT(e["mean_overlap_error"].get<double>(), 1e-4);
+  EXPECT_GT(o["mean_overlap_error"].get<double>(), 0.2);  // circles: the shapes were not used
 }
 
 // 3D: the clouds export-images writes read back (featbench's PLY reader) to
