@@ -1,5 +1,7 @@
 #include "datasets/cloud3d.hpp"
 
+#include <Eigen/Geometry>  // cross(): declared in Core, defined here
+
 #include <algorithm>
 #include <cmath>
 #include <random>

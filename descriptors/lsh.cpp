@@ -19,6 +19,7 @@
 // a non-finite normal, or no neighbour in its cube, gets an invalid
 // descriptor. Computed in double precision so that bin assignment does not
 // depend on rounding of the frame.
+#include <Eigen/Geometry>  // cross(): declared in Core, defined here
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
