@@ -22,8 +22,31 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(PCL 1.12 REQUIRED COMPONENTS common io features keypoints search kdtree)
-find_package(CGAL REQUIRED)
+# The optional heavy parts (README: Build options), each on by default. OFF: its
+# translation units are not compiled, its components are not registered (a
+# suite naming one is told which option builds it), its package is not looked
+# for, and its tests are skipped with that reason. The generated
+# harness/core/build_options.hpp tells the code (FB_BUILT(PCL), ...).
+option(FEATBENCH_WITH_PCL "PCL: normals.pcl, the 3D keypoints and descriptors (*.pcl), binary_compressed PCD" ON)
+option(FEATBENCH_WITH_CGAL "CGAL: the simulated-scans dataset, cgal.random-forest, the cgal/cgal-csr MRF solvers" ON)
+option(FEATBENCH_WITH_BROWSER_TESTS "the HTML layout test in headless Chromium (tests/test_html.cpp)" ON)
+# As ON / OFF (featbenchConfig.cmake's featbench_WITH_*) and 1 / 0 (build_options.hpp),
+# whatever true or false value was given.
+foreach(_part PCL CGAL BROWSER_TESTS)
+  if(FEATBENCH_WITH_${_part})
+    set(FEATBENCH_WITH_${_part} ON)
+    set(FB_WITH_${_part}_01 1)
+  else()
+    set(FEATBENCH_WITH_${_part} OFF)
+    set(FB_WITH_${_part}_01 0)
+  endif()
+endforeach()
+if(FEATBENCH_WITH_PCL)
+  find_package(PCL 1.12 REQUIRED COMPONENTS common io features keypoints search kdtree)
+endif()
+if(FEATBENCH_WITH_CGAL)
+  find_package(CGAL REQUIRED)
+endif()
 find_package(benchmark REQUIRED)
 find_package(GTest REQUIRED)
 # OpenBLAS: single-precision GEMM for brute-force descriptor matching.
@@ -92,8 +115,13 @@ set(FB_DATA_DIR "/usr/share/doc/opencv-doc/examples" CACHE PATH "Root of the ope
 # libraries on their folder's target. Only pcl-1.x itself: PCL_INCLUDE_DIRS
 # also lists /usr/include, which as a system directory would break
 # #include_next in libstdc++.
-find_path(FB_PCL_CONFIG_DIR pcl/pcl_config.h HINTS ${PCL_INCLUDE_DIRS} REQUIRED)
-set(FB_PCL_LIBS pcl_common pcl_io pcl_features pcl_keypoints pcl_search pcl_kdtree pcl_filters pcl_octree)
+if(FEATBENCH_WITH_PCL)
+  find_path(FB_PCL_CONFIG_DIR pcl/pcl_config.h HINTS ${PCL_INCLUDE_DIRS} REQUIRED)
+  set(FB_PCL_LIBS pcl_common pcl_io pcl_features pcl_keypoints pcl_search pcl_kdtree pcl_filters pcl_octree)
+else()
+  set(FB_PCL_CONFIG_DIR "")
+  set(FB_PCL_LIBS "")
+endif()
 add_subdirectory(harness/core)
 add_subdirectory(harness/geometry)
 add_subdirectory(datasets)

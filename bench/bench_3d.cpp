@@ -8,6 +8,7 @@
 #include <random>
 
 #include "harness/app/builtin.hpp"
+#include "harness/core/build_options.hpp"
 #include "datasets/cloud3d.hpp"
 #include "descriptors/descriptor3d.hpp"
 #include "harness/tasks/pairs3d.hpp"
@@ -79,24 +80,30 @@ void BM_Repeatability3D(benchmark::State& st) {
     benchmark::DoNotOptimize(repeatability3d(kps, s.cloud.points, kps, T, s.mr, 1.5, {0.5, 1, 1.5, 2, 3, 4}).absolute);
 }
 
+// PCL's components only in a build with PCL (FEATBENCH_WITH_PCL=OFF: LSH, on
+// the shapes' analytic normals, and the repeatability computation).
 const bool registered = [] {
-  benchmark::RegisterBenchmark("BM_Normals/normals.pcl", BM_Normals)
-      ->Arg(10000)
-      ->Arg(100000)
-      ->Arg(1000000)
-      ->Unit(benchmark::kMillisecond);
+  const bool pcl = FB_BUILT(PCL);
+  if (pcl)
+    benchmark::RegisterBenchmark("BM_Normals/normals.pcl", BM_Normals)
+        ->Arg(10000)
+        ->Arg(100000)
+        ->Arg(1000000)
+        ->Unit(benchmark::kMillisecond);
   for (const char* d : {"fpfh.pcl", "pfh.pcl", "shot.pcl", "lsh"})
-    benchmark::RegisterBenchmark((std::string("BM_Local/") + d).c_str(), BM_Local, std::string(d))
-        ->Arg(10000)
-        ->Arg(100000)
-        ->Arg(1000000)
-        ->Unit(benchmark::kMillisecond);
+    if (pcl || std::string(d) == "lsh")
+      benchmark::RegisterBenchmark((std::string("BM_Local/") + d).c_str(), BM_Local, std::string(d))
+          ->Arg(10000)
+          ->Arg(100000)
+          ->Arg(1000000)
+          ->Unit(benchmark::kMillisecond);
   for (const char* d : {"sift3d.pcl", "iss3d.pcl", "harris3d.pcl"})
-    benchmark::RegisterBenchmark((std::string("BM_Keypoints/") + d).c_str(), BM_Keypoints, std::string(d))
-        ->Arg(10000)
-        ->Arg(100000)
-        ->Arg(1000000)
-        ->Unit(benchmark::kMillisecond);
+    if (pcl)
+      benchmark::RegisterBenchmark((std::string("BM_Keypoints/") + d).c_str(), BM_Keypoints, std::string(d))
+          ->Arg(10000)
+          ->Arg(100000)
+          ->Arg(1000000)
+          ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_Repeatability3D", BM_Repeatability3D)
       ->Arg(10000)
       ->Arg(100000)

@@ -12,6 +12,7 @@
 #include <random>
 
 #include "harness/app/builtin.hpp"
+#include "harness/core/build_options.hpp"
 #include "classifiers/scan_classifier.hpp"
 #include "classifiers/scene_classifier.hpp"
 #include "datasets/range_scan.hpp"
@@ -37,6 +38,7 @@ fb::ScanFeatures random_features(int n, fb::ScanPolygons& holder, std::uint64_t 
   return f;
 }
 
+#if FB_BUILT(CGAL)  // scan simulation (CGAL ray casting) and what runs on simulated scans
 void BM_ScanSimulateReconstruct(benchmark::State& st) {
   fb::SceneSpec spec{4, 2, 5, 8, 6, 30};
   const fb::SceneMesh mesh = fb::make_scene(spec, 3);
@@ -76,6 +78,7 @@ void BM_LshScan(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(p.size()));
 }
 BENCHMARK(BM_LshScan)->Arg(300)->Arg(900)->Arg(1800)->Unit(benchmark::kMillisecond)->UseRealTime();
+#endif  // FB_BUILT(CGAL)
 
 void BM_CodebookKnn(benchmark::State& st) {
   fb::ScanPolygons th, qh;
@@ -134,8 +137,10 @@ void BM_AlphaExpansion(benchmark::State& st) {
       const fb::ExpansionStats s = fb::alpha_expansion_bk(p.edges, p.w, p.cost, labels);
       cycles = s.cycles;
     } else {
+#if FB_BUILT(CGAL)
       fb::alpha_expansion(p.edges, p.w, p.cost, labels,
                           solver == 1 ? fb::MaxFlowGraph::AdjacencyList : fb::MaxFlowGraph::CompressedSparseRow);
+#endif
     }
     energy = fb::potts_energy(p.edges, p.w, p.cost, labels);
     benchmark::DoNotOptimize(energy);
@@ -145,18 +150,21 @@ void BM_AlphaExpansion(benchmark::State& st) {
   if (solver == 0) st.counters["cycles"] = cycles;
   st.SetItemsProcessed(st.iterations() * n);
 }
+// CGAL's solvers (1, 2) only in a build with CGAL.
+void alpha_expansion_args(benchmark::internal::Benchmark* b) {
+  for (int n : {10000, 100000, 500000}) b->Args({0, n});
+  if (FB_BUILT(CGAL)) {
+    for (int n : {10000, 100000, 500000}) b->Args({1, n});
+    for (int n : {10000, 100000}) b->Args({2, n});
+  }
+}
 BENCHMARK(BM_AlphaExpansion)
     ->ArgNames({"solver", "nodes"})
-    ->Args({0, 10000})
-    ->Args({0, 100000})
-    ->Args({0, 500000})
-    ->Args({1, 10000})
-    ->Args({1, 100000})
-    ->Args({1, 500000})
-    ->Args({2, 10000})
-    ->Args({2, 100000})
+    ->Apply(alpha_expansion_args)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
+
+#if FB_BUILT(CGAL)  // on simulated scans
 
 // The MRF of a real pipeline: a simulated-scans test scene (tiny ~11k,
 // medium ~145k polygons), LSH (0.8 m) and a knn-codebook trained on one
@@ -239,5 +247,6 @@ BENCHMARK(BM_CgalForestPredict)
     ->Args({600, 0})
     ->Args({600, 1})
     ->Unit(benchmark::kMillisecond);
+#endif  // FB_BUILT(CGAL)
 
 }  // namespace

@@ -5,13 +5,16 @@ add_library(featbench_classifiers STATIC
   scan_classifiers.cpp
   object_features.cpp
   alpha_expansion.cpp
-  alpha_expansion_cgal.cpp
-  cgal_classification.cpp
   hmm.cpp
   place_votes.cpp
 )
 target_link_libraries(featbench_classifiers PUBLIC featbench_descriptors PRIVATE PkgConfig::OPENBLAS PkgConfig::MAXFLOW)
 target_compile_options(featbench_classifiers PRIVATE -Wall -Wextra)
+# CGAL: the cgal / cgal-csr solvers of mrf.alpha-expansion (alpha_expansion_cgal.cpp)
+# and cgal.random-forest (cgal_classification.cpp).
+if(FEATBENCH_WITH_CGAL)
+  target_sources(featbench_classifiers PRIVATE alpha_expansion_cgal.cpp cgal_classification.cpp)
+endif()
 # CGAL Classification (header-only, like the other CGAL files: CGAL::CGAL is not
 # linked). Its Point_set_feature_generator needs Eigen (CGAL_EIGEN3_ENABLED);
 # CGAL_LINKED_WITH_TBB turns on its parallel code paths (TBB is linked already).

@@ -27,6 +27,7 @@
 #include <stdexcept>
 
 #include "classifiers/scan_classifier.hpp"
+#include "harness/core/build_options.hpp"
 #include "harness/core/parallel.hpp"
 #include "descriptors/descriptor3d.hpp"
 #include "harness/core/options.hpp"
@@ -216,7 +217,7 @@ const ParamBinding<MrfOptions>& mrf_params() {
           .number("epsilon", &O::epsilon, 1e-12, 1.0, "floor added inside the log of the node potential")
           .choice("solver", &O::solver, EnumTable<S>{{"bk", S::Bk}, {"cgal", S::Cgal}, {"cgal-csr", S::CgalCsr}},
                   "bk: native expansion loop over libmaxflow (integer capacities, per-cycle energies); cgal / "
-                  "cgal-csr: "
+                  "cgal-csr (FEATBENCH_WITH_CGAL=ON builds): "
                   "CGAL::alpha_expansion_graphcut with Boost's adjacency_list / compressed_sparse_row max-flow")
           .number("resolution", &O::resolution, 0.0, 1.0,
                   "costs rounded to multiples of this before the max-flow (bk needs > 0; 0: CGAL without rounding)")
@@ -258,10 +259,14 @@ class MrfAlphaExpansion final : public LabelSmoother {
       res.cycle_energies = std::move(st.energies);
       res.converged = st.converged;
     } else {
+#if FB_BUILT(CGAL)
       alpha_expansion(edges, w, cost, labels,
                       o_.solver == MrfOptions::Solver::CgalCsr ? MaxFlowGraph::CompressedSparseRow
                                                                : MaxFlowGraph::AdjacencyList,
                       o_.resolution);
+#else
+      precondition_failed("mrf.alpha-expansion: CGAL solver in a build without CGAL");  // refused by the check
+#endif
     }
     res.energy_final = potts_energy(edges, w, cost, labels);
     res.labels.assign(labels.begin(), labels.end());
@@ -298,6 +303,9 @@ void register_scan_classifiers(Registry& r) {
         throw InputError(path, "phi_l must exceed phi_s (equal labels must be favoured)");
       if (p.get_string("solver") == "bk" && !(p.get_double("resolution") > 0))
         throw InputError(path, "solver bk needs resolution > 0 (integer capacities)");
+      if (!FB_BUILT(CGAL) && p.get_string("solver") != "bk")
+        throw InputError(path + ".solver",
+                         "'" + p.get_string("solver") + "' needs featbench built with FEATBENCH_WITH_CGAL=ON");
     };
     i.extra["role"] = kRoleLabelSmoother;
     r.add<LabelSmoother>(i,

@@ -4,6 +4,7 @@
 // the plugin entry points and the command line.
 #include "harness/app/builtin.hpp"
 #include "harness/app/cli.hpp"
+#include "harness/core/build_options.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/core/options.hpp"
 #include "harness/core/plugin.hpp"

@@ -27,6 +27,7 @@ foreach(h ${FB_PUBLIC_HEADERS})
   install(FILES ${PROJECT_SOURCE_DIR}/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/featbench/${d} COMPONENT dev)
 endforeach()
 install(FILES ${CMAKE_BINARY_DIR}/generated/include/harness/core/version.hpp
+  ${CMAKE_BINARY_DIR}/generated/include/harness/core/build_options.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/featbench/harness/core COMPONENT dev)
 install(FILES ${PROJECT_SOURCE_DIR}/cmake/featbench.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/featbench COMPONENT dev)
 

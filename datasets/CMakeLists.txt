@@ -10,11 +10,18 @@ add_library(featbench_datasets STATIC
   io3d_pcl.cpp
   transforms3d.cpp
   range_scan.cpp
-  range_scan_cgal.cpp
 )
 target_link_libraries(featbench_datasets PUBLIC featbench_geometry)
 target_compile_options(featbench_datasets PRIVATE -Wall -Wextra)
 set_property(SOURCE images2d.cpp APPEND PROPERTY COMPILE_DEFINITIONS FB_DATA_DIR="${FB_DATA_DIR}")
-# The one PCL translation unit of this folder (its own PLY/PCD reader is checked against PCL's).
-set_source_files_properties(io3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
-target_link_libraries(featbench_datasets PRIVATE ${FB_PCL_LIBS})
+# The one PCL translation unit of this folder: featbench's own PLY/PCD reader,
+# which takes only PCL's LZF decoder for binary_compressed PCD (without PCL
+# such a file is refused).
+if(FEATBENCH_WITH_PCL)
+  set_source_files_properties(io3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+  target_link_libraries(featbench_datasets PRIVATE ${FB_PCL_LIBS})
+endif()
+# CGAL: the ray casting of the simulated scanner (the simulated-scans dataset, range_scan.cpp).
+if(FEATBENCH_WITH_CGAL)
+  target_sources(featbench_datasets PRIVATE range_scan_cgal.cpp)
+endif()

@@ -1,9 +1,13 @@
 // PLY and PCD loading. featbench reads the headers and the data itself
 // (PCL's readers compute silently on zeros for a missing or mistyped field,
 // a short line or a garbage token, and allocate whatever a header declares);
-// only binary_compressed PCD goes through PCL's LZF decoder. Every problem is
-// an InputError naming the file and the header line, point or field.
+// only binary_compressed PCD goes through PCL's LZF decoder (a build without
+// PCL, FEATBENCH_WITH_PCL=OFF, refuses such a file at its DATA line). Every
+// problem is an InputError naming the file and the header line, point or field.
+#include "harness/core/build_options.hpp"
+#if FB_BUILT(PCL)
 #include <pcl/io/lzf.h>
+#endif
 
 #include <algorithm>
 #include <charconv>
@@ -317,8 +321,12 @@ Layout parse_pcd_header(const std::string& path, const std::string& bytes) {
       if (t.size() != 2) throw InputError(h.where(), "expected 'DATA ascii|binary|binary_compressed'");
       if (t[1] == "ascii") L.encoding = Encoding::Ascii;
       else if (t[1] == "binary") L.encoding = Encoding::BinaryLE;
-      else if (t[1] == "binary_compressed") L.encoding = Encoding::Compressed;
-      else throw InputError(h.where(), "unknown PCD DATA encoding '" + t[1] + "'");
+      else if (t[1] == "binary_compressed") {
+        if (!FB_BUILT(PCL))
+          throw InputError(h.where(), "binary_compressed PCD needs PCL's LZF decoder: featbench was built with "
+                                      "FEATBENCH_WITH_PCL=OFF (save the cloud as binary or ascii PCD)");
+        L.encoding = Encoding::Compressed;
+      } else throw InputError(h.where(), "unknown PCD DATA encoding '" + t[1] + "'");
       has_data = true;
       break;
     } else {
@@ -686,7 +694,11 @@ struct Reader {
       throw InputError(path, "binary_compressed data decompresses to " + std::to_string(usize) + " bytes; " +
                                  std::to_string(el.count) + " points need " + std::to_string(need));
     std::vector<unsigned char> soa(need);
+#if FB_BUILT(PCL)
     const unsigned got = pcl::lzfDecompress(b + 8, csize, soa.data(), static_cast<unsigned>(need));
+#else
+    const unsigned got = 0;  // refused at the header (read_layout)
+#endif
     if (got != need) throw InputError(path, "binary_compressed data is corrupt (LZF decoding failed)");
     // The decompressed data holds each field for all points in turn.
     std::vector<unsigned char> aos(need);

@@ -1,6 +1,7 @@
 // Seeded outdoor scenes, reconstruction of scan polygons and the
 // simulated-scans dataset (datasets/range_scan.hpp). Ray casting lives in
-// datasets/range_scan_cgal.cpp.
+// datasets/range_scan_cgal.cpp: without CGAL (FEATBENCH_WITH_CGAL=OFF) the
+// dataset is not built; scenes and reconstruction are.
 #include "datasets/range_scan.hpp"
 
 #include <Eigen/Geometry>
@@ -10,6 +11,7 @@
 #include <random>
 #include <unordered_map>
 
+#include "harness/core/build_options.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/core/options.hpp"
 #include "harness/core/util.hpp"
@@ -299,6 +301,7 @@ ScanPolygons reconstruct(const RangeScan& scan, double max_edge) {
   return P;
 }
 
+#if FB_BUILT(CGAL)
 namespace {
 
 class SimulatedScans final : public ScanDataset {
@@ -401,5 +404,7 @@ void register_scan_datasets(Registry& r) {
     return d;
   });
 }
+
+#endif  // FB_BUILT(CGAL)
 
 }  // namespace fb

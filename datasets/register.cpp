@@ -2,6 +2,7 @@
 // (with its register function), one declaration and one call here, and its
 // name in the registry test (tests/test_registry_suite.cpp).
 #include "datasets/register.hpp"
+#include "harness/core/build_options.hpp"
 #include "harness/core/registry.hpp"
 
 namespace fb {
@@ -12,7 +13,15 @@ void register_edge_datasets(Registry& r);   // edges2d.cpp: edgeset2d
 void register_place_datasets(Registry& r);  // places.cpp: dataset-places
 void register_datasets3d(Registry& r);      // cloud3d.cpp: dataset3d
 void register_transforms3d(Registry& r);    // transforms3d.cpp: transform3d
-void register_scan_datasets(Registry& r);   // range_scan.cpp: scanset3d
+void register_scan_datasets(Registry& r);   // range_scan.cpp: scanset3d (CGAL ray casting: range_scan_cgal.cpp)
+
+// The components of this folder's optional parts (README: Build options):
+// registered when the part is built, named as not built otherwise. (Without
+// PCL, the cloud reader refuses binary_compressed PCD: io3d_pcl.cpp.)
+const std::vector<OptionalComponent>& optional_datasets() {
+  static const std::vector<OptionalComponent> t = {{"scanset3d", "simulated-scans", "cgal"}};
+  return t;
+}
 
 void register_datasets(Registry& r) {
   register_datasets2d(r);
@@ -21,7 +30,10 @@ void register_datasets(Registry& r) {
   register_place_datasets(r);
   register_datasets3d(r);
   register_transforms3d(r);
+#if FB_BUILT(CGAL)
   register_scan_datasets(r);
+#endif
+  r.note_not_built(optional_datasets());
 }
 
 }  // namespace fb

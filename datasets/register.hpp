@@ -5,5 +5,8 @@
 namespace fb {
 
 void register_datasets(Registry& r);
+// The components of this folder's optional parts (README: Build options),
+// whether built or not (the registry test checks the table against the build).
+const std::vector<OptionalComponent>& optional_datasets();
 
 }  // namespace fb

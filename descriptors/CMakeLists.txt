@@ -7,10 +7,13 @@ add_library(featbench_descriptors STATIC
   patch.cpp
   opencv_descriptors.cpp
   matching.cpp
-  features3d_pcl.cpp
   lsh.cpp
 )
 target_link_libraries(featbench_descriptors PUBLIC featbench_detectors PRIVATE PkgConfig::OPENBLAS)
 target_compile_options(featbench_descriptors PRIVATE -Wall -Wextra)
-set_source_files_properties(features3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
-target_link_libraries(featbench_descriptors PRIVATE ${FB_PCL_LIBS})
+# PCL: normals.pcl, pfh.pcl / fpfh.pcl / shot.pcl, vfh.pcl.
+if(FEATBENCH_WITH_PCL)
+  target_sources(featbench_descriptors PRIVATE features3d_pcl.cpp)
+  set_source_files_properties(features3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+  target_link_libraries(featbench_descriptors PRIVATE ${FB_PCL_LIBS})
+endif()

@@ -14,9 +14,12 @@ add_library(featbench_detectors STATIC
   log_edges.cpp
   sobel_color.cpp
   reconstruction2d.cpp
-  keypoints3d_pcl.cpp
 )
 target_link_libraries(featbench_detectors PUBLIC featbench_datasets)
 target_compile_options(featbench_detectors PRIVATE -Wall -Wextra)
-set_source_files_properties(keypoints3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
-target_link_libraries(featbench_detectors PRIVATE ${FB_PCL_LIBS})
+# PCL: the 3D keypoint detectors (sift3d.pcl, iss3d.pcl, harris3d.pcl).
+if(FEATBENCH_WITH_PCL)
+  target_sources(featbench_detectors PRIVATE keypoints3d_pcl.cpp)
+  set_source_files_properties(keypoints3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+  target_link_libraries(featbench_detectors PRIVATE ${FB_PCL_LIBS})
+endif()

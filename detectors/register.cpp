@@ -2,6 +2,7 @@
 // (with its register function), one declaration and one call here, and its
 // name in the registry test (tests/test_registry_suite.cpp).
 #include "detectors/register.hpp"
+#include "harness/core/build_options.hpp"
 #include "harness/core/registry.hpp"
 
 namespace fb {
@@ -16,6 +17,15 @@ void register_log_edges(Registry& r);         // log_edges.cpp: edge2d
 void register_sobel_color(Registry& r);       // sobel_color.cpp: edge2d
 void register_pcl_keypoints(Registry& r);     // keypoints3d_pcl.cpp: detector3d (PCL)
 
+// The components of this folder's optional parts (README: Build options):
+// registered when the part is built, named as not built otherwise.
+const std::vector<OptionalComponent>& optional_detectors() {
+  static const std::vector<OptionalComponent> t = {{"detector3d", "harris3d.pcl", "pcl"},
+                                                   {"detector3d", "iss3d.pcl", "pcl"},
+                                                   {"detector3d", "sift3d.pcl", "pcl"}};
+  return t;
+}
+
 void register_detectors(Registry& r) {
   register_harris(r);
   register_harris_opencv(r);
@@ -25,7 +35,10 @@ void register_detectors(Registry& r) {
   register_edges_opencv(r);
   register_log_edges(r);
   register_sobel_color(r);
+#if FB_BUILT(PCL)
   register_pcl_keypoints(r);
+#endif
+  r.note_not_built(optional_detectors());
 }
 
 }  // namespace fb

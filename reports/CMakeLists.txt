@@ -20,4 +20,6 @@ set_property(SOURCE provenance.cpp APPEND PROPERTY COMPILE_DEFINITIONS FB_SOURCE
 # Only provenance.cpp includes PCL/CGAL headers (their version macros; CGAL is
 # header-only and CGAL::CGAL adds -isystem /usr/include and -frounding-math, so
 # it is not linked).
+# Without PCL (FEATBENCH_WITH_PCL=OFF) the include directory is empty and the
+# report says "pcl": null (harness/core/build_options.hpp), the same for CGAL.
 set_source_files_properties(provenance.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")

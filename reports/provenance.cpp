@@ -1,10 +1,16 @@
 // Provenance: the only translation unit that includes PCL and CGAL headers in
-// the foundation (for their version macros only).
+// the foundation (for their version macros only). A part not built
+// (FEATBENCH_WITH_PCL=OFF, ...) has the version null.
+#include "harness/core/build_options.hpp"
+#if FB_BUILT(CGAL)
 #include <CGAL/version.h>
+#endif
 #include <Eigen/Core>
 #include <opencv2/core/version.hpp>
 #include <oneapi/tbb/version.h>
+#if FB_BUILT(PCL)
 #include <pcl/pcl_config.h>
+#endif
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -68,8 +74,16 @@ json provenance(std::uint64_t seed, int threads, int repetitions, const std::str
                 {"hostname", host}}},
               {"libraries",
                {{"opencv", CV_VERSION},
+#if FB_BUILT(PCL)
                 {"pcl", PCL_VERSION_PRETTY},
+#else
+                {"pcl", nullptr},
+#endif
+#if FB_BUILT(CGAL)
                 {"cgal", CGAL_VERSION_STR},
+#else
+                {"cgal", nullptr},
+#endif
                 {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
                               std::to_string(EIGEN_MINOR_VERSION)},
                 {"tbb", TBB_VERSION_STRING},

@@ -25,9 +25,18 @@ add_executable(featbench_tests
   test_metric_decls.cpp
   test_plugins.cpp
 )
-target_link_libraries(featbench_tests PRIVATE featbench_app GTest::gtest_main pcl_common pcl_features pcl_search pcl_kdtree pcl_io)
+target_link_libraries(featbench_tests PRIVATE featbench_app GTest::gtest_main)
 # The test files that call PCL directly (featbench's wrappers and its cloud reader against PCL).
-set_source_files_properties(test_pcl_direct.cpp test_bad_input.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+# Without PCL (FEATBENCH_WITH_PCL=OFF) they compile their tests as skipped, with the reason
+# (tests/test_parts.hpp); so do the tests of CGAL's parts.
+if(FEATBENCH_WITH_PCL)
+  target_link_libraries(featbench_tests PRIVATE pcl_common pcl_features pcl_search pcl_kdtree pcl_io)
+  set_source_files_properties(test_pcl_direct.cpp test_bad_input.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+endif()
+# The HTML layout test in headless Chromium; OFF: skipped with the reason (setup.sh installs no chromium).
+if(NOT FEATBENCH_WITH_BROWSER_TESTS)
+  set_property(SOURCE test_html.cpp APPEND PROPERTY COMPILE_DEFINITIONS FB_NO_BROWSER_TESTS=1)
+endif()
 target_compile_definitions(featbench_tests PRIVATE FB_CLI_PATH="$<TARGET_FILE:featbench>" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   FB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(featbench_tests featbench)

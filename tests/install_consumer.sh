@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ctest install_consumer: featbench's installed package, consumed the way a
 # user consumes it (README: Adding your own component).
-#  1. cmake --install into a temporary prefix;
+#  1. cmake --install into a temporary prefix, which says which optional parts
+#     (FEATBENCH_WITH_PCL, FEATBENCH_WITH_CGAL) it has;
 #  2. every installed header compiles on its own (the public headers are
 #     self-contained with OpenCV, Eigen, nlohmann-json and TBB only);
 #  3. examples/own-detector configured and built against the prefix alone
@@ -23,6 +24,16 @@ for f in "$prefix/bin/featbench" "$prefix/lib/cmake/featbench/featbenchConfig.cm
   [ -e "$f" ] || { echo "install_consumer: $f not installed"; exit 1; }
 done
 ls "$prefix"/lib/libfeatbench.so* >/dev/null
+# The package says which optional parts it was built with (README: Build options),
+# in CMake (featbench_WITH_PCL) and in C++ (FEATBENCH_WITH_PCL), as the build's cache has them.
+for part in PCL CGAL; do
+  v=$(sed -n "s/^FEATBENCH_WITH_$part:[A-Z]*=//p" "$build/CMakeCache.txt")
+  case ${v^^} in OFF | 0 | NO | FALSE | N | IGNORE | NOTFOUND | "" | *-NOTFOUND) on=OFF one=0 ;; *) on=ON one=1 ;; esac
+  grep -qx "set(featbench_WITH_$part $on)" "$prefix/lib/cmake/featbench/featbenchConfig.cmake" \
+    || { echo "install_consumer: featbenchConfig.cmake lacks set(featbench_WITH_$part $on)"; exit 1; }
+  grep -qx "#define FEATBENCH_WITH_$part $one" "$prefix/include/featbench/harness/core/build_options.hpp" \
+    || { echo "install_consumer: build_options.hpp lacks FEATBENCH_WITH_$part $one"; exit 1; }
+done
 
 # 2. Each installed header on its own.
 cxx=${CXX:-c++}

@@ -14,6 +14,7 @@
 #include "harness/tasks/pairs3d.hpp"
 #include "harness/app/runner.hpp"
 #include "datasets/transforms3d.hpp"
+#include "test_parts.hpp"
 #include "test_util.hpp"
 
 using namespace fb;
@@ -44,6 +45,7 @@ TEST(Clouds, SyntheticShapesHaveAnalyticNormalsAndAResolution) {
 }
 
 TEST(Clouds, EstimatedNormalsAreAccurateOnSmoothShapes) {
+  FBTEST_REQUIRE(PCL);
   const Cloud s = synthetic_shape(Shape3D::Sphere, 5000, 4);
   const double mr = mesh_resolution(s);
   const auto n = make<Normals3D>("normals.pcl")->estimate(s, mr);
@@ -59,6 +61,7 @@ TEST(Clouds, EstimatedNormalsAreAccurateOnSmoothShapes) {
 }
 
 TEST(Clouds, NormalsTakeRadiusOrKnnNeverBoth) {
+  FBTEST_REQUIRE(PCL);
   const Registry& r = builtin_registry();
   EXPECT_THROW(r.resolve(json{{"name", "normals.pcl"}, {"params", {{"k", 10}}}}, "normals3d", "$"), InputError);
   EXPECT_THROW(r.resolve(json{{"name", "normals.pcl"}, {"params", {{"neighbourhood", "knn"}, {"radius", 3}}}},
@@ -187,6 +190,7 @@ json run(const std::string& text) {
 }
 
 TEST(Tasks3D, IdentityGivesRepeatabilityOneAndPerfectMatching) {
+  FBTEST_REQUIRE(PCL);
   const json r = run(R"({"tasks": [
     {"task": "repeatability3d", "label": "r", "detectors": ["sift3d.pcl", "iss3d.pcl", "harris3d.pcl"],
      "dataset": {"name": "shapes3d", "params": {"shapes": "box,scene", "points": 4000}},
@@ -208,6 +212,7 @@ TEST(Tasks3D, IdentityGivesRepeatabilityOneAndPerfectMatching) {
 }
 
 TEST(Tasks3D, RecognitionAndDegradationBehaveAsExpected) {
+  FBTEST_REQUIRE(PCL);
   const json r = run(R"({"tasks": [
     {"task": "recognition3d", "descriptors": ["vfh.pcl"],
      "dataset": {"name": "shapes3d", "params": {"shapes": "sphere,cylinder,torus,scene", "points": 3000}},
@@ -230,6 +235,7 @@ TEST(Tasks3D, RecognitionAndDegradationBehaveAsExpected) {
 }
 
 TEST(Tasks3D, SuiteErrorsNameThePath) {
+  FBTEST_REQUIRE(PCL);
   auto err = [](const std::string& t) {
     try {
       parse_suite(t, "s.json", builtin_registry());

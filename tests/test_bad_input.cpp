@@ -2,13 +2,18 @@
 // line naming the file (and line, field or value), never a signal, an
 // "internal error" or a computation on zeros; `validate` finds them before a
 // run. The bad files are built here, in ::testing::TempDir(). Also: featbench's
-// PLY reader against PCL's on the shipped scans (bit-identical clouds).
+// PLY reader against PCL's on the shipped scans (bit-identical clouds). In a
+// build without PCL, binary_compressed PCD is refused at its DATA line, and the
+// suites naming PCL components get the one line saying so.
 #include <gtest/gtest.h>
 
+#include "harness/core/build_options.hpp"
+#if FB_BUILT(PCL)
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/conversions.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
+#endif
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -19,6 +24,7 @@
 #include "datasets/cloud3d.hpp"
 #include "datasets/images2d.hpp"
 #include "harness/app/suite.hpp"
+#include "test_parts.hpp"
 #include "test_util.hpp"
 
 using namespace fb;
@@ -133,6 +139,12 @@ struct BadCloud {
 };
 void PrintTo(const BadCloud& c, std::ostream* os) { *os << c.name; }
 
+// What a build without PCL says of any binary_compressed PCD, after the file
+// name: at its DATA line, why.
+const char* kNoLzf =
+    ":11: binary_compressed PCD needs PCL's LZF decoder: featbench was built with FEATBENCH_WITH_PCL=OFF (save the "
+    "cloud as binary or ascii PCD)";
+
 std::vector<BadCloud> bad_clouds() {
   const auto pts = sphere_points();
   const std::string ply = ply_ascii(pts), pcd = pcd_ascii(pts);
@@ -140,6 +152,10 @@ std::vector<BadCloud> bad_clouds() {
   twice.insert(twice.end(), pts.begin(), pts.begin() + 100);
   const std::string bin = std::string(kPcdHeader) + "binary\n" + float_bytes(pts);
   std::string zero_compressed = std::string(kPcdHeader) + "binary_compressed\n" + std::string(8, '\0');
+  // The compressed ones: their data is never read without PCL.
+  auto lzf = [](std::vector<std::string> e) {
+    return FB_BUILT(PCL) ? e : std::vector<std::string>{std::string(".pcd") + kNoLzf};
+  };
   return {
       {"one_point", "one.ply", ply_ascii({pts[0]}), {"fewer than 3 distinct points", "1 point(s)"}},
       {"two_points", "two.ply", ply_ascii({pts[0], pts[1]}), {"fewer than 3 distinct points", "2 point(s)"}},
@@ -229,17 +245,15 @@ std::vector<BadCloud> bad_clouds() {
        {"pcd:12", "'zzz' for field 'x'"}},
       {"pcd_short_binary", "short.pcd", bin.substr(0, bin.size() - 6), {"cannot hold them"}},
       {"pcd_long_binary", "long.pcd", bin + "xx", {"6002 bytes", "need 6000"}},
-      {"pcd_zero_compressed", "zero.pcd", zero_compressed, {"binary_compressed data of size 0"}},
-      {"pcd_compressed_beyond_file",
-       "cbeyond.pcd",
+      {"pcd_zero_compressed", "zero.pcd", zero_compressed, lzf({"binary_compressed data of size 0"})},
+      {"pcd_compressed_beyond_file", "cbeyond.pcd",
        std::string(kPcdHeader) + "binary_compressed\n" + std::string("\xff\xff\x00\x00\x70\x17\x00\x00", 8) + "abc",
-       {"declares 65535 bytes", "truncated"}},
-      {"pcd_compressed_corrupt",
-       "ccorrupt.pcd",
+       lzf({"declares 65535 bytes", "truncated"})},
+      {"pcd_compressed_corrupt", "ccorrupt.pcd",
        std::string(kPcdHeader) + "binary_compressed\n" + std::string("\x04\x00\x00\x00\x70\x17\x00\x00", 8) +
            "\x1f"
            "abc",
-       {"LZF decoding failed"}},
+       lzf({"LZF decoding failed"})},
       {"unknown_extension", "cloud.xyz", "1 2 3\n", {"unknown point cloud format 'xyz'"}},
   };
 }
@@ -268,10 +282,15 @@ INSTANTIATE_TEST_SUITE_P(Files, BadCloudFile, ::testing::ValuesIn(bad_clouds()),
 // The header check alone (no data read) catches what the header shows.
 TEST(CloudFiles, HeaderCheckReadsCountsAndTypes) {
   const auto pts = sphere_points();
-  const CloudFileInfo i = check_cloud_file(temp_file("hdr.pcd", pcd_compressed(pts)));
-  EXPECT_EQ(i.format, "PCD binary_compressed");
-  EXPECT_EQ(i.points, 500u);
-  EXPECT_FALSE(i.has_normals);
+  if (FB_BUILT(PCL)) {
+    const CloudFileInfo i = check_cloud_file(temp_file("hdr.pcd", pcd_compressed(pts)));
+    EXPECT_EQ(i.format, "PCD binary_compressed");
+    EXPECT_EQ(i.points, 500u);
+    EXPECT_FALSE(i.has_normals);
+  } else {
+    const std::string path = temp_file("hdr.pcd", pcd_compressed(pts));
+    EXPECT_EQ(input_error([&] { check_cloud_file(path); }), path + kNoLzf);
+  }
   EXPECT_NE(input_error([&] {
               check_cloud_file(temp_file("hdr-odd.pcd", replaced(pcd_ascii(pts), "TYPE F F F", "TYPE F F Q")));
             }).find("field 'z' has TYPE 'Q'"),
@@ -311,7 +330,7 @@ TEST(CloudFiles, EveryEncodingAndTypeLoadsTheSamePoints) {
   EXPECT_EQ(points_of("dbe.ply", ply_double_be + face_be), expect);
   EXPECT_EQ(points_of("a.pcd", pcd_ascii(pts)), expect);
   EXPECT_EQ(points_of("b.pcd", std::string(kPcdHeader) + "binary\n" + float_bytes(pts)), expect);
-  EXPECT_EQ(points_of("c.pcd", pcd_compressed(pts)), expect);
+  if (FB_BUILT(PCL)) EXPECT_EQ(points_of("c.pcd", pcd_compressed(pts)), expect);
   // A face element truncated in a binary PLY is refused, not ignored.
   EXPECT_NE(input_error([&] { points_of("dle-trunc.ply", ply_double_le + face.substr(0, 7)); }).find("truncated"),
             std::string::npos);
@@ -351,6 +370,8 @@ TEST(CloudFiles, CloudsAtTheLimitsAreAccepted) {
 // featbench's reader against PCL's PLYReader (the loader before issue 19) on
 // the shipped scans: the same points and normals, bit for bit.
 TEST(CloudFiles, ShippedScansReadAsPclReadsThem) {
+  FBTEST_REQUIRE(PCL);
+#if FB_BUILT(PCL)
   for (const char* f : {"viz/data/bunny.ply", "surface_matching/data/parasaurolophus_6700.ply",
                         "surface_matching/data/rs1_normals.ply"}) {
     const std::string path = opencv_doc_dir() + "/" + f;
@@ -373,6 +394,7 @@ TEST(CloudFiles, ShippedScansReadAsPclReadsThem) {
     }
     EXPECT_EQ(differ, 0u) << f;
   }
+#endif
 }
 
 // ---- images ----
@@ -541,21 +563,27 @@ TEST(BadSuites, LevelListsAreCheckedInNLogNAndCapped) {
 TEST(BadSuites, WorkBeyondTheLimitsNeedsAllowLarge) {
   struct Case {
     std::string task, expect;
+    std::string part;  // the optional part its components need ("": none); without it, the one line saying so
   };
   const std::vector<Case> cases = {
       {R"({"task": "repeatability2d", "detectors": ["harris"], "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 8192, "height": 8192}}, "transforms": [{"name": "rotation", "levels": [10]}]})",
        "s.json: $.tasks[0]: its largest image has 67.1 M pixels, over the limit of 16.8 M pixels (4096 x 4096)"},
       {R"({"task": "repeatability3d", "detectors": ["iss3d.pcl"], "dataset": {"name": "shapes3d", "params": {"shapes": "box", "points": 5000000}}, "transforms": [{"name": "rigid", "levels": [30]}]})",
-       "s.json: $.tasks[0]: its largest cloud has 5.0 M points, over the limit of 2.0 M points"},
+       "s.json: $.tasks[0]: its largest cloud has 5.0 M points, over the limit of 2.0 M points", "pcl"},
       {R"({"task": "places", "recognizers": ["place-votes"], "filters": ["hmm"], "dataset": {"name": "synthetic-places", "params": {"route_length": 1000000, "test_routes": 1, "training_routes": 0}}})",
        "s.json: $.tasks[0]: its world has 1.0 M frames, over the limit of 20000 frames"},
       {R"({"task": "classification3d", "dataset": {"name": "simulated-scans", "params": {"size": "large", "train_scenes": 4, "test_scenes": 4}}})",
-       "s.json: $.tasks[0]: its scenes have up to 9.2 M polygons, over the limit of 3.0 M polygons"},
+       "s.json: $.tasks[0]: its scenes have up to 9.2 M polygons, over the limit of 3.0 M polygons", "cgal"},
       {R"({"task": "repeatability2d", "detectors": ["harris"], "dataset": {"name": "synthetic2d", "params": {"count": 1000, "width": 4096, "height": 4096}}, "transforms": [{"name": "rotation", "levels": [10]}]})",
        "s.json: $.tasks[0]: it would hold about 78.1 GiB at once, over the limit of 8 GiB"},
   };
   for (const auto& c : cases) {
     const std::string suite = R"({"tasks": [)" + c.task + "]}";
+    if (!c.part.empty() && !fbtest::part_built(c.part)) {
+      const std::string m = suite_error(suite);
+      EXPECT_NE(m.find("' needs featbench built with FEATBENCH_WITH_"), std::string::npos) << m;
+      continue;
+    }
     EXPECT_EQ(suite_error(suite), c.expect + " (set \"allow_large\": true in the suite to run it anyway)");
     EXPECT_NO_THROW(parse_suite(R"({"allow_large": true, "tasks": [)" + c.task + "]}", "s.json", builtin_registry()))
         << c.task;
@@ -586,7 +614,9 @@ TEST(BadSuites, RelativeDataPathsStayUnderTheDataRoot) {
                           "s.json", builtin_registry());
     for (auto& t : s.tasks) t.plan->check_data();
   });
-  EXPECT_NE(cloud.find("a relative data path must stay under"), std::string::npos) << cloud;
+  if (FB_BUILT(PCL)) EXPECT_NE(cloud.find("a relative data path must stay under"), std::string::npos) << cloud;
+  else
+    EXPECT_NE(cloud.find("'iss3d.pcl' needs featbench built with FEATBENCH_WITH_PCL=ON"), std::string::npos) << cloud;
 }
 
 TEST(BadInputCli, ValidateAndRunRefuseBadDataFilesBeforeAnyCase) {
@@ -605,6 +635,12 @@ TEST(BadInputCli, ValidateAndRunRefuseBadDataFilesBeforeAnyCase) {
   for (const auto& [suite, file, what] :
        {std::tuple<std::string, std::string, std::string>{s3, cloud, "all points coincide"},
         {s2, image, "truncated JPEG"}}) {
+    if (suite == s3 && !FB_BUILT(PCL)) {  // iss3d.pcl: refused before the data is looked at
+      std::string out;
+      EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " validate " + suite, &out), 2) << out;
+      EXPECT_NE(out.find("'iss3d.pcl' needs featbench built with FEATBENCH_WITH_PCL=ON"), std::string::npos) << out;
+      continue;
+    }
     std::string out;
     EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " validate " + suite, &out), 2) << out;
     EXPECT_EQ(out.rfind("featbench: error: " + file + ": ", 0), 0u) << out;

@@ -14,6 +14,7 @@
 #include "datasets/range_scan.hpp"
 #include "harness/app/runner.hpp"
 #include "harness/app/suite.hpp"
+#include "test_parts.hpp"
 #include "test_registry.hpp"
 
 using namespace fb;
@@ -76,6 +77,7 @@ double recall(const std::vector<std::vector<int>>& labels, int cls) {
 }  // namespace
 
 TEST(CgalRandomForest, BeatsTheMajorityClassOnTinyScenes) {
+  FBTEST_REQUIRE(CGAL);
   const ScanSplit& s = tiny_split();
   size_t features = 0;
   const auto labels = run(*make(json::object()), 3, &features);
@@ -108,6 +110,7 @@ TEST(CgalRandomForest, BeatsTheMajorityClassOnTinyScenes) {
 }
 
 TEST(CgalRandomForest, RegularizationsOnTinyScenes) {
+  FBTEST_REQUIRE(CGAL);
   const auto none = run(*make(json::object()), 3);
   const auto gc = run(*make({{"regularization", "graphcut"}}), 3);
   const auto ls = run(*make({{"regularization", "local-smoothing"}}), 3);
@@ -125,6 +128,7 @@ TEST(CgalRandomForest, RegularizationsOnTinyScenes) {
 }
 
 TEST(CgalRandomForest, SameLabelsOnOneAndTwoThreadsAndForTheSameSeed) {
+  FBTEST_REQUIRE(CGAL);
   const auto c = make({{"regularization", "graphcut"}, {"trees", 10}});
   std::vector<std::vector<int>> one, two, again, other;
   {
@@ -143,6 +147,7 @@ TEST(CgalRandomForest, SameLabelsOnOneAndTwoThreadsAndForTheSameSeed) {
 }
 
 TEST(CgalRandomForest, ParametersAreChecked) {
+  FBTEST_REQUIRE(CGAL);
   const auto& reg = builtin_registry();
   auto err = [&](const json& params) {
     try {
@@ -172,6 +177,7 @@ class Throwing final : public SceneClassifier {
 }  // namespace
 
 TEST(Classification3D, PeersGetRecordsOfTheirOwn) {
+  FBTEST_REQUIRE(CGAL);
   const Registry reg = fbtest::builtin_plus<SceneClassifier, Throwing>("throwing", "test peer that throws",
                                                                        json{{"role", kRoleSceneClassifier}});
   const char* text = R"({"name": "peers", "seed": 1, "repetitions": 1, "tasks": [{"task": "classification3d",
@@ -201,6 +207,7 @@ TEST(Classification3D, PeersGetRecordsOfTheirOwn) {
 }
 
 TEST(Classification3D, PeersMustBeSceneClassifiers) {
+  FBTEST_REQUIRE(CGAL);
   const std::string head = R"({"name": "x", "tasks": [{"task": "classification3d", "dataset": "simulated-scans", )";
   try {
     parse_suite(head + R"("peers": ["knn-codebook"]}]})", "s.json", builtin_registry());

@@ -2,8 +2,12 @@
 // analytic ranges, the scanner and reconstruction, alpha-expansion against a
 // brute-force optimum (factor-2 Potts bound), and the classification3d task
 // (LSH + kNN codebook alone vs + MRF) on seeded tiny scenes.
-#include <CGAL/Classification/Evaluation.h>
 #include <gtest/gtest.h>
+
+#include "harness/core/build_options.hpp"
+#if FB_BUILT(CGAL)
+#include <CGAL/Classification/Evaluation.h>
+#endif
 
 #include <cmath>
 #include <iostream>
@@ -16,6 +20,7 @@
 #include "harness/app/runner.hpp"
 #include "harness/app/suite.hpp"
 #include "harness/tasks/task.hpp"
+#include "test_parts.hpp"
 
 using namespace fb;
 
@@ -50,6 +55,8 @@ SceneMesh flat_ground(double g) {
 }  // namespace
 
 TEST(RangeScan, CgalRayCastingHitsABoxAtTheAnalyticRange) {
+  FBTEST_REQUIRE(CGAL);
+#if FB_BUILT(CGAL)
   const SceneMesh box = one_box();
   const Eigen::Vector3d o(0, 0, 1);
   const std::vector<Eigen::Vector3d> origins(4, o);
@@ -61,9 +68,12 @@ TEST(RangeScan, CgalRayCastingHitsABoxAtTheAnalyticRange) {
   EXPECT_NEAR(r[1], 5.0 * std::sqrt(1.01), 1e-9);
   EXPECT_LT(r[2], 0);
   EXPECT_LT(r[3], 0);
+#endif
 }
 
 TEST(RangeScan, NoiselessScanOfFlatGroundMatchesTheElevationGeometry) {
+  FBTEST_REQUIRE(CGAL);
+#if FB_BUILT(CGAL)
   ScannerSpec sp;
   sp.lines = 36;
   sp.beams = 10;
@@ -90,9 +100,12 @@ TEST(RangeScan, NoiselessScanOfFlatGroundMatchesTheElevationGeometry) {
       }
     }
   EXPECT_EQ(hits, 36 * 6);  // beams 0..5 point below the horizon (-60 .. -10 degrees)
+#endif
 }
 
 TEST(RangeScan, ReconstructionAdjacencyIsSymmetricAndEdgesAreShort) {
+  FBTEST_REQUIRE(CGAL);
+#if FB_BUILT(CGAL)
   SceneSpec spec;
   spec.extent = 15;
   const SceneMesh mesh = make_scene(spec, 7);
@@ -119,9 +132,11 @@ TEST(RangeScan, ReconstructionAdjacencyIsSymmetricAndEdgesAreShort) {
   }
   // Most polygons are interior to a surface patch (three neighbours).
   EXPECT_GT(static_cast<double>(with3) / P.size(), 0.6);
+#endif
 }
 
 TEST(RangeScan, ScenesAreDeterministicAndHoldEveryClass) {
+  FBTEST_REQUIRE(CGAL);
   const auto& reg = builtin_registry();
   const auto d = reg.create<ScanDataset>(
       reg.resolve(json{{"name", "simulated-scans"}, {"params", {{"size", "tiny"}}}}, "scanset3d", "$"));
@@ -181,7 +196,11 @@ void solve(Solver s, const Potts& p, std::vector<std::size_t>& labels, std::vect
     EXPECT_TRUE(st.converged);
     if (cycles) *cycles = st.energies;
   } else {
+#if FB_BUILT(CGAL)
     alpha_expansion(p.edges, p.w, p.cost, labels, MaxFlowGraph::AdjacencyList, s == Solver::Cgal ? 0.0 : 1e-6);
+#else
+    FAIL() << "CGAL's solver in a build without CGAL";
+#endif
   }
 }
 
@@ -192,6 +211,9 @@ class AlphaExpansionSolvers : public ::testing::TestWithParam<Solver> {};
 // Boykov, Veksler, Zabih (PAMI 2001), theorem 6.1: an expansion-move local
 // minimum of a Potts energy is within a factor 2 of the global optimum.
 TEST_P(AlphaExpansionSolvers, WithinTheFactorTwoPottsBoundOfTheBruteForceOptimum) {
+  if (GetParam() != Solver::Bk) {
+    FBTEST_REQUIRE(CGAL);
+  }
   std::mt19937 rng(11);
   int strictly_better_than_init = 0;
   for (int trial = 0; trial < 20; ++trial) {
@@ -240,6 +262,7 @@ INSTANTIATE_TEST_SUITE_P(
 // expansion moves); they can part only where a move has several minimum
 // cuts. On sparse random graphs their final energies agree closely.
 TEST(AlphaExpansion, NativeAndCgalReachTheSameEnergies) {
+  FBTEST_REQUIRE(CGAL);
   std::mt19937 rng(3);
   double worst = 0, sum = 0;
   const int trials = 10;
@@ -272,11 +295,16 @@ TEST(AlphaExpansion, NegativeCostsAreShiftedAndBadInputThrows) {
   EXPECT_EQ(a, b);
   // CGAL's loop never stops on a negative energy (its stopping test; the
   // stall of issue 6): the wrapper shifts the costs, so this returns, with
-  // the native solver's energy.
+  // the native solver's energy. (Without CGAL: the native solver's part only,
+  // said on stdout.)
+#if FB_BUILT(CGAL)
   std::vector<std::size_t> c = q.init;
   alpha_expansion(q.edges, q.w, q.cost, c);
   EXPECT_LT(potts_energy(q.edges, q.w, q.cost, c), 0.0);
   EXPECT_NEAR(potts_energy(q.edges, q.w, q.cost, c), potts_energy(q.edges, q.w, q.cost, b), 1e-9);
+#else
+  std::cout << "[not built] CGAL's alpha_expansion on negative costs: needs FEATBENCH_WITH_CGAL=ON\n";
+#endif
   // Capacities beyond int (resolution 1e-9: costs up to 3e9) take the long
   // long graph; the result is the same labelling.
   ExpansionOptions fine;
@@ -322,6 +350,7 @@ json run_text(const std::string& text, int threads = 0) {
 }  // namespace
 
 TEST(Classification3D, MrfBeatsCodebookKnnAloneOnTinyScenes) {
+  FBTEST_REQUIRE(CGAL);
   const json rep = run_text(kSuite);
   const auto& recs = rep["records"];
   ASSERT_EQ(recs.size(), 3u);
@@ -401,6 +430,8 @@ TEST(Classification3D, MrfBeatsCodebookKnnAloneOnTinyScenes) {
 // confusion(a, b) counts items of result a and truth b (its arguments are
 // swapped relative to their names: DESIGN.md).
 TEST(Classification3D, MetricsAgreeWithCgalEvaluation) {
+  FBTEST_REQUIRE(CGAL);
+#if FB_BUILT(CGAL)
   std::mt19937 rng(9);
   std::vector<int> truth(5000), result(5000);
   for (size_t i = 0; i < truth.size(); ++i) {
@@ -434,9 +465,11 @@ TEST(Classification3D, MetricsAgreeWithCgalEvaluation) {
   for (int k = 0; k < 5; ++k) EXPECT_NEAR(s.iou[k], ev.intersection_over_union(labels[k]), 1e-6);
   EXPECT_TRUE(std::isnan(s.precision[5]) && std::isnan(s.recall[5]) && std::isnan(s.iou[5]));
   EXPECT_EQ(s.support[5], 0.0);
+#endif
 }
 
 TEST(Classification3D, BadInputNamesItsPath) {
+  FBTEST_REQUIRE(CGAL);
   auto err = [](const std::string& text) {
     try {
       parse_suite(text, "s.json", builtin_registry());

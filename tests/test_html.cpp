@@ -1,7 +1,8 @@
 // The HTML report: self-contained (no external URL, no file reference), with
 // the provenance, tables, inline figures and failed cases; and rendered by
 // headless Chromium (Debian's chromium), which must lay out every table and
-// figure with a non-zero size.
+// figure with a non-zero size (FEATBENCH_WITH_BROWSER_TESTS=OFF: skipped, and
+// scripts/setup.sh does not install chromium).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -65,6 +66,9 @@ TEST(Html, SelfContainedPageWithEverySection) {
 }
 
 TEST(Html, HeadlessChromiumRendersTablesAndFigures) {
+#ifdef FB_NO_BROWSER_TESTS
+  GTEST_SKIP() << "needs featbench configured with FEATBENCH_WITH_BROWSER_TESTS=ON (and chromium installed)";
+#endif
   const std::string exe = chromium();
   if (exe.empty() || !gnuplot_available()) {
     if (ci()) FAIL() << "chromium or gnuplot missing under CI (scripts/setup.sh installs chromium and gnuplot-nox)";

@@ -1,7 +1,11 @@
 // featbench's PFH, FPFH and VFH against direct PCL calls on the same inputs:
 // bit-identical outputs (the wrappers add validity marking, nothing else).
+// In a build without PCL the same tests are skipped, with the reason.
 #include <gtest/gtest.h>
 
+#include "test_parts.hpp"
+
+#if FB_BUILT(PCL)
 #include <pcl/features/fpfh.h>
 #include <pcl/features/pfh.h>
 #include <pcl/features/vfh.h>
@@ -108,3 +112,16 @@ TEST(PclDirect, InvalidNormalsAreMarkedAndExcluded) {
 }
 
 }  // namespace
+
+#else  // FB_BUILT(PCL)
+
+namespace {
+
+TEST(PclDirect, FpfhIsBitIdentical) { FBTEST_REQUIRE(PCL); }
+TEST(PclDirect, PfhIsBitIdentical) { FBTEST_REQUIRE(PCL); }
+TEST(PclDirect, VfhIsBitIdentical) { FBTEST_REQUIRE(PCL); }
+TEST(PclDirect, InvalidNormalsAreMarkedAndExcluded) { FBTEST_REQUIRE(PCL); }
+
+}  // namespace
+
+#endif  // FB_BUILT(PCL)

@@ -3,6 +3,7 @@
 // runs with one message that names the JSON path. Also the CLI's exit codes.
 #include <gtest/gtest.h>
 
+#include <map>
 #include <set>
 
 #include <fstream>
@@ -19,41 +20,44 @@
 #include "detectors/edge2d.hpp"
 #include "harness/app/suite.hpp"
 #include "datasets/transforms2d.hpp"
+#include "test_parts.hpp"
 #include "test_util.hpp"
 
 using namespace fb;
 
 namespace {
 
+// The names of a build with every optional part; fbtest::built_only takes out
+// those of the parts this build lacks.
 TEST(Registry, RegisteredNames) {
   const Registry& r = builtin_registry();
   EXPECT_EQ(r.names("detector2d"),
-            (std::vector<std::string>{"akaze.opencv", "brisk.opencv", "fast.opencv", "harris", "harris-laplace",
-                                      "harris.opencv", "orb.opencv", "sift.opencv"}));
+            fbtest::built_only("detector2d", {"akaze.opencv", "brisk.opencv", "fast.opencv", "harris", "harris-laplace",
+                                              "harris.opencv", "orb.opencv", "sift.opencv"}));
   EXPECT_EQ(r.names("descriptor2d"),
-            (std::vector<std::string>{"brisk.opencv", "orb.opencv", "sift.opencv", "ssd", "zncc"}));
+            fbtest::built_only("descriptor2d", {"brisk.opencv", "orb.opencv", "sift.opencv", "ssd", "zncc"}));
   EXPECT_EQ(r.names("transform2d"),
-            (std::vector<std::string>{"blur", "illumination", "illumination-gradient", "jpeg", "noise", "rotation",
-                                      "scale", "translation", "viewpoint"}));
-  EXPECT_EQ(r.names("dataset2d"), (std::vector<std::string>{"graffiti", "opencv-doc", "synthetic2d"}));
+            fbtest::built_only("transform2d", {"blur", "illumination", "illumination-gradient", "jpeg", "noise",
+                                               "rotation", "scale", "translation", "viewpoint"}));
+  EXPECT_EQ(r.names("dataset2d"), fbtest::built_only("dataset2d", {"graffiti", "opencv-doc", "synthetic2d"}));
   EXPECT_EQ(r.names("task"),
-            (std::vector<std::string>{"classification3d", "edges2d", "matching2d", "matching3d", "places",
-                                      "recognition3d", "repeatability2d", "repeatability3d"}));
-  EXPECT_EQ(r.names("dataset3d"), (std::vector<std::string>{"opencv-doc-3d", "shapes3d"}));
+            fbtest::built_only("task", {"classification3d", "edges2d", "matching2d", "matching3d", "places",
+                                        "recognition3d", "repeatability2d", "repeatability3d"}));
+  EXPECT_EQ(r.names("dataset3d"), fbtest::built_only("dataset3d", {"opencv-doc-3d", "shapes3d"}));
   EXPECT_EQ(r.names("transform3d"),
-            (std::vector<std::string>{"decimate", "noise3d", "outliers", "partial-view", "rigid", "voxel"}));
-  EXPECT_EQ(r.names("normals3d"), (std::vector<std::string>{"normals.pcl"}));
-  EXPECT_EQ(r.names("detector3d"), (std::vector<std::string>{"harris3d.pcl", "iss3d.pcl", "sift3d.pcl"}));
-  EXPECT_EQ(r.names("descriptor3d"), (std::vector<std::string>{"fpfh.pcl", "lsh", "pfh.pcl", "shot.pcl"}));
-  EXPECT_EQ(r.names("global3d"), (std::vector<std::string>{"vfh.pcl"}));
+            fbtest::built_only("transform3d", {"decimate", "noise3d", "outliers", "partial-view", "rigid", "voxel"}));
+  EXPECT_EQ(r.names("normals3d"), fbtest::built_only("normals3d", {"normals.pcl"}));
+  EXPECT_EQ(r.names("detector3d"), fbtest::built_only("detector3d", {"harris3d.pcl", "iss3d.pcl", "sift3d.pcl"}));
+  EXPECT_EQ(r.names("descriptor3d"), fbtest::built_only("descriptor3d", {"fpfh.pcl", "lsh", "pfh.pcl", "shot.pcl"}));
+  EXPECT_EQ(r.names("global3d"), fbtest::built_only("global3d", {"vfh.pcl"}));
   EXPECT_EQ(r.names("edge2d"),
-            (std::vector<std::string>{"canny.opencv", "cumani", "log", "sobel-color", "sobel.opencv"}));
-  EXPECT_EQ(r.names("edgeset2d"), (std::vector<std::string>{"synthetic-edges"}));
-  EXPECT_EQ(r.names("dataset-places"), (std::vector<std::string>{"synthetic-places"}));
-  EXPECT_EQ(r.names("classifier"), (std::vector<std::string>{"hmm", "place-votes"}));
-  EXPECT_EQ(r.names("classifier3d"),
-            (std::vector<std::string>{"cgal.random-forest", "knn-codebook", "mrf.alpha-expansion", "object-features"}));
-  EXPECT_EQ(r.names("scanset3d"), (std::vector<std::string>{"simulated-scans"}));
+            fbtest::built_only("edge2d", {"canny.opencv", "cumani", "log", "sobel-color", "sobel.opencv"}));
+  EXPECT_EQ(r.names("edgeset2d"), fbtest::built_only("edgeset2d", {"synthetic-edges"}));
+  EXPECT_EQ(r.names("dataset-places"), fbtest::built_only("dataset-places", {"synthetic-places"}));
+  EXPECT_EQ(r.names("classifier"), fbtest::built_only("classifier", {"hmm", "place-votes"}));
+  EXPECT_EQ(r.names("classifier3d"), fbtest::built_only("classifier3d", {"cgal.random-forest", "knn-codebook",
+                                                                         "mrf.alpha-expansion", "object-features"}));
+  EXPECT_EQ(r.names("scanset3d"), fbtest::built_only("scanset3d", {"simulated-scans"}));
 }
 
 // Every kind, every component: it resolves from its defaults, is documented,
@@ -71,11 +75,64 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
     kinds.insert(c->kind);
   }
   // The kinds the built-in registry has (tests/test_registry_suite.cpp's list of names checks the rest).
-  EXPECT_EQ(kinds,
-            (std::set<std::string>{"classifier", "classifier3d", "dataset-places", "dataset2d", "dataset3d",
-                                   "descriptor2d", "descriptor3d", "detector2d", "detector3d", "edge2d", "edgeset2d",
-                                   "global3d", "normals3d", "scanset3d", "task", "transform2d", "transform3d"}));
+  std::set<std::string> expected = {"classifier",   "classifier3d", "dataset-places", "dataset2d",  "dataset3d",
+                                    "descriptor2d", "descriptor3d", "detector2d",     "detector3d", "edge2d",
+                                    "edgeset2d",    "global3d",     "normals3d",      "scanset3d",  "task",
+                                    "transform2d",  "transform3d"};
+  // Kinds whose every component belongs to a part not built.
+  if (!FB_BUILT(PCL))
+    for (const char* k : {"normals3d", "detector3d", "global3d"}) expected.erase(k);
+  if (!FB_BUILT(CGAL)) expected.erase("scanset3d");
+  EXPECT_EQ(kinds, expected);
 }
+
+// The optional parts' tables (each folder's register.cpp) against what the
+// build registers. With a part: each of its entries is registered, and every
+// component wrapping the part's library (origin "pcl", "cgal") is in its
+// table. Without it: none is registered, and naming one is an InputError
+// saying which option builds it, not "unknown".
+TEST(OptionalParts, TablesMatchTheRegistrations) {
+  const Registry& r = builtin_registry();
+  std::map<std::pair<std::string, std::string>, std::string> listed;  // (kind, name) -> part
+  size_t built = 0, not_built = 0;
+  for (const auto& c : builtin_optional_components()) {
+    EXPECT_TRUE(listed.emplace(std::make_pair(c.kind, c.name), c.part).second)
+        << "listed twice: " << c.kind << " " << c.name;
+    std::string option;
+    for (const auto& p : kOptionalParts)
+      if (std::string(c.part) == p.name) option = p.option;
+    ASSERT_FALSE(option.empty()) << c.part;
+    if (fbtest::part_built(c.part)) {
+      ++built;
+      EXPECT_NE(r.find(c.name, c.kind), nullptr)
+          << c.kind << " " << c.name << " (part " << c.part << ") is not registered";
+      EXPECT_EQ(r.not_built_option(c.name, c.kind), "");
+    } else {
+      ++not_built;
+      EXPECT_EQ(r.find(c.name, c.kind), nullptr) << c.kind << " " << c.name;
+      EXPECT_EQ(r.not_built_option(c.name, c.kind), option);
+      try {
+        r.resolve(json{{"name", c.name}}, c.kind, "$.x");
+        ADD_FAILURE() << c.name << " resolved";
+      } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  "$.x.name: '" + std::string(c.name) + "' needs featbench built with " + option + "=ON");
+      }
+    }
+  }
+  // PCL: 3 keypoint detectors, normals, 3 local and 1 global descriptor; CGAL:
+  // simulated-scans (native, but its ray casting is CGAL's) and cgal.random-forest.
+  EXPECT_EQ(built + not_built, 10u);
+  for (const auto* c : r.list())
+    if (c->origin == "pcl" || c->origin == "cgal") {
+      const auto it = listed.find({c->kind, c->name});
+      if (it == listed.end())
+        ADD_FAILURE() << c->kind << " " << c->name << " (origin " << c->origin
+                      << ") is missing from its folder's optional_*() table";
+      else EXPECT_EQ(it->second, c->origin) << c->kind << " " << c->name;
+    }
+}
+
 
 // Asking for the wrong interface of a kind is a sentence, at suite time and at build time.
 TEST(Registry, WrongInterfaceIsASentence) {
@@ -257,6 +314,38 @@ TEST(Cli, RunWritesAReportAndSummary) {
   EXPECT_EQ(j["provenance"]["seed"], 9);
   EXPECT_EQ(j["provenance"]["repetitions"], 2);
   EXPECT_EQ(j["records"].size(), 4u);
+}
+
+// A suite naming a component of a part not built: one line saying which
+// option builds it, exit 2 (with the part: valid). The same for the MRF's CGAL solvers.
+TEST(OptionalParts, NamingAComponentOfAPartNotBuiltIsOneLine) {
+  const std::string suite = write_temp("needs-pcl.json", R"({"tasks": [{"task": "repeatability3d",
+    "detectors": ["iss3d.pcl"], "dataset": {"name": "shapes3d", "params": {"shapes": "box", "points": 500}},
+    "transforms": [{"name": "rigid", "levels": [30]}]}]})");
+  std::string out;
+  const int rc = fbtest::run_shell(fbtest::cli() + " validate " + suite, &out);
+  if (FB_BUILT(PCL)) {
+    EXPECT_EQ(rc, 0) << out;
+  } else {
+    EXPECT_EQ(rc, 2) << out;
+    EXPECT_EQ(out, "featbench: error: " + suite +
+                       ": $.tasks[0].detectors[0]: 'iss3d.pcl' needs featbench built with FEATBENCH_WITH_PCL=ON\n");
+  }
+  const Registry& r = builtin_registry();
+  for (const char* solver : {"cgal", "cgal-csr"}) {
+    const json ref = {{"name", "mrf.alpha-expansion"}, {"params", {{"solver", solver}}}};
+    if (FB_BUILT(CGAL)) {
+      EXPECT_NO_THROW(r.resolve(ref, "classifier3d", "$.s"));
+    } else {
+      try {
+        r.resolve(ref, "classifier3d", "$.s");
+        ADD_FAILURE() << solver << " accepted";
+      } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  std::string("$.s.params.solver: '") + solver + "' needs featbench built with FEATBENCH_WITH_CGAL=ON");
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 
 #include "harness/app/builtin.hpp"
+#include "harness/core/build_options.hpp"
 #include "datasets/images2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/app/runner.hpp"
@@ -93,6 +94,10 @@ TEST(Runner, ReportHasTheDocumentedFields) {
     EXPECT_TRUE(j["provenance"].contains(k)) << k;
   for (const char* lib : {"opencv", "pcl", "cgal", "eigen"})
     EXPECT_TRUE(j["provenance"]["libraries"].contains(lib)) << lib;
+  // A part not built has the version null (reports/REPORT_FORMAT.md).
+  EXPECT_EQ(j["provenance"]["libraries"]["pcl"].is_string(), FB_BUILT(PCL) != 0);
+  EXPECT_EQ(j["provenance"]["libraries"]["cgal"].is_string(), FB_BUILT(CGAL) != 0);
+  EXPECT_NO_THROW(validate_report(j, "report"));
   ASSERT_EQ(j["records"].size(), 3u * 2u * 3u);
   for (const auto& r : j["records"]) {
     EXPECT_EQ(r["status"], "ok") << r.dump();

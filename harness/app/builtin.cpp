@@ -20,6 +20,13 @@ void register_builtin_components(Registry& r) {
   register_tasks(r);
 }
 
+std::vector<OptionalComponent> builtin_optional_components() {
+  std::vector<OptionalComponent> out;
+  for (const auto* t : {&optional_datasets(), &optional_detectors(), &optional_descriptors(), &optional_classifiers()})
+    out.insert(out.end(), t->begin(), t->end());
+  return out;
+}
+
 const Registry& builtin_registry() {
   static const Registry r = [] {
     Registry reg;

@@ -9,6 +9,8 @@ add_library(featbench_core STATIC
 )
 # harness/core/version.hpp is generated (version.hpp.in) under generated/include.
 configure_file(version.hpp.in ${CMAKE_BINARY_DIR}/generated/include/harness/core/version.hpp @ONLY)
+# harness/core/build_options.hpp too: the optional parts built (FEATBENCH_WITH_PCL, ...), as 0/1 macros.
+configure_file(build_options.hpp.in ${CMAKE_BINARY_DIR}/generated/include/harness/core/build_options.hpp @ONLY)
 target_include_directories(featbench_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated/include)
 target_link_libraries(featbench_core PUBLIC nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(featbench_core PRIVATE -Wall -Wextra)

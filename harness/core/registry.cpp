@@ -2,6 +2,8 @@
 
 #include <cstring>
 
+#include "harness/core/build_options.hpp"
+
 namespace fb {
 
 json ComponentInfo::to_json() const {
@@ -37,6 +39,22 @@ std::vector<std::string> Registry::add_from(const std::string& origin, const std
   }
   adding_origin_.clear();
   return std::move(added_);
+}
+
+void Registry::note_not_built(const std::vector<OptionalComponent>& table) {
+  for (const auto& c : table) {
+    const OptionalPart* part = nullptr;
+    for (const auto& p : kOptionalParts)
+      if (std::strcmp(p.name, c.part) == 0) part = &p;
+    if (!part) throw std::logic_error(std::string("note_not_built: unknown part '") + c.part + "'");
+    if (!part->built) not_built_[{c.kind, c.name}] = part->option;
+  }
+}
+
+std::string Registry::not_built_option(const std::string& name, const std::string& kind) const {
+  if (find(name, kind)) return "";
+  auto it = not_built_.find({kind, name});
+  return it == not_built_.end() ? "" : it->second;
 }
 
 std::string Registry::wrong_interface(const Entry& e, const char* wanted) {
@@ -105,6 +123,8 @@ ComponentRef Registry::resolve(const json& j, const std::string& kind, const std
   const std::string name_path = j.is_object() ? path + ".name" : path;
   const ComponentInfo* info = find(name, kind);
   if (!info) {
+    const std::string option = not_built_option(name, kind);
+    if (!option.empty()) throw InputError(name_path, "'" + name + "' needs featbench built with " + option + "=ON");
     std::string msg = "unknown " + kind + " '" + name + "'";
     const auto other = kinds_of(name);
     if (!other.empty()) msg += " ('" + name + "' is a " + other.front() + ")";

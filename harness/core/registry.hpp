@@ -38,6 +38,17 @@ struct ComponentInfo {
   json to_json() const;
 };
 
+// A built-in component of an optional part (README: Build options): its kind,
+// name and part ("pcl", "cgal": harness/core/build_options.hpp). Each
+// folder's register.cpp keeps the table of its own, next to the calls that
+// register them when the part is built; when it is not, it names them with
+// Registry::add_not_built.
+struct OptionalComponent {
+  const char* kind;
+  const char* name;
+  const char* part;
+};
+
 // A component named in a suite, with its resolved parameters.
 struct ComponentRef {
   std::string name;
@@ -100,6 +111,15 @@ class Registry {
   // or bad parameters.
   ComponentRef resolve(const json& j, const std::string& kind, const std::string& path) const;
 
+  // Notes each component of `table` whose part this build does not have:
+  // resolve() then says "'<name>' needs featbench built with <option>=ON"
+  // instead of "unknown". A component registered under that name (a plugin's)
+  // still resolves. Throws std::logic_error for a part not in kOptionalParts.
+  void note_not_built(const std::vector<OptionalComponent>& table);
+  // The option that builds component `name` of `kind` (noted by
+  // add_not_built), or "" when it is registered or not an optional one.
+  std::string not_built_option(const std::string& name, const std::string& kind) const;
+
   // Names are unique within a kind ("sift.opencv" is both a detector2d and a
   // descriptor2d).
   const ComponentInfo* find(const std::string& name, const std::string& kind) const;
@@ -130,8 +150,9 @@ class Registry {
   void add_entry(ComponentInfo info, std::type_index type, const char* what, std::any factory, Erased erased);
   const Entry& entry(const std::string& name, const std::string& kind) const;
   static std::string wrong_interface(const Entry& e, const char* wanted);
-  std::map<std::pair<std::string, std::string>, Entry> entries_;  // (kind, name)
-  std::string adding_origin_;                                     // non-empty inside add_from()
+  std::map<std::pair<std::string, std::string>, Entry> entries_;          // (kind, name)
+  std::map<std::pair<std::string, std::string>, std::string> not_built_;  // (kind, name) -> option
+  std::string adding_origin_;                                             // non-empty inside add_from()
   std::vector<std::string> added_;
   json plugins_ = json::array();
 };
