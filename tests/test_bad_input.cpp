@@ -590,8 +590,18 @@ TEST(BadSuites, WorkBeyondTheLimitsNeedsAllowLarge) {
   }
   EXPECT_EQ(suite_error(R"({"allow_large": 1, "tasks": [)" + cases[0].task + "]}"),
             "s.json: $.allow_large: expected true or false, got 1");
-  for (const char* f : {"default.json", "ci.json", "determinism.json", "3d-large.json", "classification3d.json"})
-    EXPECT_NO_THROW(load_suite_file(std::string(FB_SOURCE_DIR) + "/suites/" + f, builtin_registry())) << f;
+  // The shipped suites: each task says what it "requires"; a suite of one
+  // part only is refused by a build without it (nothing would run).
+  for (const auto& [f, part] : std::vector<std::pair<std::string, std::string>>{{"default.json", ""},
+                                                                                {"ci.json", ""},
+                                                                                {"determinism.json", ""},
+                                                                                {"3d-large.json", "pcl"},
+                                                                                {"classification3d.json", "cgal"}}) {
+    const std::string m =
+        input_error([&] { load_suite_file(std::string(FB_SOURCE_DIR) + "/suites/" + f, builtin_registry()); });
+    if (part.empty() || fbtest::part_built(part)) EXPECT_EQ(m, "") << f;
+    else EXPECT_NE(m.find("$.tasks: every task is skipped (requires " + part + ": "), std::string::npos) << m;
+  }
 }
 
 // "../" in a relative data path would read outside the data root: refused;

@@ -19,6 +19,7 @@
 #include "harness/app/suite.hpp"
 #include "datasets/transforms2d.hpp"
 #include "datasets/cloud3d.hpp"
+#include "test_parts.hpp"
 #include "test_util.hpp"
 #include "test_registry.hpp"
 
@@ -75,7 +76,9 @@ TEST(Determinism, SameRecordsAtOneAndTwoThreadsAndInAnyComposition) {
   const auto full2 = records_by_case(run_cli(kSuitePath, 2, "j2"));
   const auto* full1_ = &full1;
   const auto* full2_ = &full2;
-  ASSERT_GT(full1_->size(), 150u);  // the suite has 173 cases; an empty run must not pass
+  // The suite has 173 cases, 143 in a build without PCL and CGAL (its 3D tasks
+  // "require" them); an empty run must not pass.
+  ASSERT_GT(full1_->size(), FB_BUILT(PCL) && FB_BUILT(CGAL) ? 150u : 120u);
   ASSERT_EQ(full1_->size(), full2_->size());
   size_t failed = 0;
   for (const auto& [id, r] : *full1_) {

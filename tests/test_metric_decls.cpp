@@ -14,6 +14,7 @@
 #include "harness/metrics/matching.hpp"
 #include "harness/metrics/metric_decl.hpp"
 #include "harness/metrics/places.hpp"
+#include "test_parts.hpp"
 #include "test_util.hpp"
 
 using namespace fb;
@@ -78,10 +79,11 @@ TEST(MetricDecls, EveryEmittedMetricIsDeclared) {
   const Registry& reg = builtin_registry();
   std::vector<Suite> suites;
   suites.push_back(load_suite_file(std::string(FB_SOURCE_DIR) + "/suites/determinism.json", reg));
-  suites.push_back(parse_suite(R"({"name": "peers", "repetitions": 1, "tasks": [{"task": "classification3d",
+  if (FB_BUILT(CGAL))
+    suites.push_back(parse_suite(R"({"name": "peers", "repetitions": 1, "tasks": [{"task": "classification3d",
       "dataset": {"name": "simulated-scans", "params": {"size": "tiny", "train_scenes": 1, "test_scenes": 1}},
       "smoothers": ["mrf.alpha-expansion"], "objects": "object-features", "peers": ["cgal.random-forest"]}]})",
-                               "peers.json", reg));
+                                 "peers.json", reg));
   std::set<std::string> tasks;
   size_t checked = 0;
   for (Suite& s : suites) {
@@ -103,7 +105,13 @@ TEST(MetricDecls, EveryEmittedMetricIsDeclared) {
         }
     }
   }
-  EXPECT_EQ(tasks.size(), builtin_registry().names("task").size()) << "a task the suites do not cover";
+  // Every task, but those determinism.json "requires" a part this build lacks for.
+  std::set<std::string> expect;
+  for (const auto& n : builtin_registry().names("task")) expect.insert(n);
+  if (!FB_BUILT(PCL))
+    for (const char* t : {"repeatability3d", "matching3d", "recognition3d"}) expect.erase(t);
+  if (!FB_BUILT(CGAL)) expect.erase("classification3d");
+  EXPECT_EQ(tasks, expect) << "a task the suites do not cover";
   EXPECT_GT(checked, 1000u);
 }
 

@@ -316,6 +316,89 @@ TEST(Cli, RunWritesAReportAndSummary) {
   EXPECT_EQ(j["records"].size(), 4u);
 }
 
+// "requires" (README: Build options): a task that needs a part this build
+// lacks is skipped (not resolved, so its components may be absent), listed in
+// Suite::skipped; with the part it is planned as if the key were absent.
+std::string requires_suite(const std::string& with_pcl, const std::string& with_both) {
+  const std::string task = R"("task": "repeatability2d", "detectors": ["harris"],
+    "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
+    "transforms": [{"name": "rotation", "levels": [10]}]})";
+  return R"({"name": "req", "repetitions": 1, "tasks": [{"label": "always", )" + task + R"(, {"label": "with-pcl", )" +
+         with_pcl + task + R"(, {"label": "with-both", )" + with_both + task + "]}";
+}
+
+TEST(Suite, RequiresSkipsTasksOfPartsNotBuilt) {
+  const Suite s = parse_suite(requires_suite(R"("requires": ["pcl"], )", R"("requires": ["cgal", "pcl"], )"), "s.json",
+                              builtin_registry());
+  std::vector<std::string> planned, skipped, expect_planned = {"always"}, expect_skipped;
+  (FB_BUILT(PCL) ? expect_planned : expect_skipped).push_back("with-pcl");
+  (FB_BUILT(PCL) && FB_BUILT(CGAL) ? expect_planned : expect_skipped).push_back("with-both");
+  for (const auto& t : s.tasks) {
+    planned.push_back(t.label);
+    EXPECT_EQ(s.spec["tasks"][t.index]["label"], t.label);
+  }
+  for (const auto& k : s.skipped) {
+    skipped.push_back(k.label);
+    EXPECT_EQ(s.spec["tasks"][k.index]["label"], k.label);
+    EXPECT_EQ(k.task, "repeatability2d");
+  }
+  EXPECT_EQ(planned, expect_planned);
+  EXPECT_EQ(skipped, expect_skipped);
+  if (!FB_BUILT(PCL) && !FB_BUILT(CGAL)) {
+    ASSERT_EQ(s.skipped.size(), 2u);
+    EXPECT_EQ(s.skipped[1].missing, (std::vector<std::string>{"cgal", "pcl"}));
+    EXPECT_EQ(s.skipped[1].reason,
+              "requires cgal: featbench was built with FEATBENCH_WITH_CGAL=OFF; requires pcl: featbench was built with "
+              "FEATBENCH_WITH_PCL=OFF");
+    EXPECT_EQ(s.skipped_lines()[0],
+              "s.json: $.tasks[1] (repeatability2d 'with-pcl') skipped: requires pcl: featbench was built with "
+              "FEATBENCH_WITH_PCL=OFF");
+  }
+  // An empty list requires nothing.
+  EXPECT_TRUE(parse_suite(requires_suite(R"("requires": [], )", ""), "s.json", builtin_registry()).skipped.empty());
+  EXPECT_EQ(suite_error(requires_suite(R"("requires": ["vtk"], )", "")),
+            "s.json: $.tasks[1].requires[0]: unknown part \"vtk\" (one of: pcl, cgal)");
+  EXPECT_EQ(suite_error(requires_suite(R"("requires": "pcl", )", "")),
+            "s.json: $.tasks[1].requires: expected an array of parts (pcl, cgal), got \"pcl\"");
+  // A suite of which nothing would run is refused.
+  const std::string only = R"({"tasks": [{"task": "repeatability2d", "requires": ["pcl"], "detectors": ["harris"],
+    "dataset": {"name": "synthetic2d", "params": {"count": 1, "width": 160, "height": 120}},
+    "transforms": [{"name": "rotation", "levels": [10]}]}]})";
+  if (FB_BUILT(PCL)) EXPECT_EQ(suite_error(only), "");
+  else
+    EXPECT_EQ(suite_error(only),
+              "s.json: $.tasks: every task is skipped (requires pcl: featbench was built with FEATBENCH_WITH_PCL=OFF)");
+}
+
+// The CLI prints one line per skipped task on stderr; the report lists them
+// in suite.skipped_tasks and has no record of theirs.
+TEST(Cli, RunListsSkippedTasksInTheReport) {
+  const std::string report = ::testing::TempDir() + "cli-skipped.json";
+  std::string out;
+  ASSERT_EQ(fbtest::run_shell(fbtest::cli() + " run " +
+                                  write_temp("req.json", requires_suite(R"("requires": ["pcl"], )",
+                                                                        R"("requires": ["cgal", "pcl"], )")) +
+                                  " --quiet --out " + report,
+                              &out),
+            0)
+      << out;
+  const size_t expect = (FB_BUILT(PCL) ? 0 : 1) + (FB_BUILT(PCL) && FB_BUILT(CGAL) ? 0 : 1);
+  size_t lines = 0;
+  for (size_t p = out.find(") skipped: requires "); p != std::string::npos; p = out.find(") skipped: requires ", p + 1))
+    ++lines;
+  EXPECT_EQ(lines, expect) << out;
+  EXPECT_EQ(static_cast<size_t>(std::count(out.begin(), out.end(), '\n')), expect) << out;
+  std::ifstream in(report);
+  const json j = json::parse(in);
+  ASSERT_TRUE(j["suite"]["skipped_tasks"].is_array());
+  EXPECT_EQ(j["suite"]["skipped_tasks"].size(), expect);
+  for (const auto& k : j["suite"]["skipped_tasks"]) EXPECT_NE(k["label"], "always");
+  std::set<std::string> labels;
+  for (const auto& r : j["records"]) labels.insert(r["label"].get<std::string>());
+  EXPECT_EQ(labels.size(), 3 - expect);
+  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " validate " + write_temp("req2.json", requires_suite("", "")), &out), 0);
+}
+
 // A suite naming a component of a part not built: one line saying which
 // option builds it, exit 2 (with the part: valid). The same for the MRF's CGAL solvers.
 TEST(OptionalParts, NamingAComponentOfAPartNotBuiltIsOneLine) {

@@ -97,6 +97,7 @@ TEST(Runner, ReportHasTheDocumentedFields) {
   // A part not built has the version null (reports/REPORT_FORMAT.md).
   EXPECT_EQ(j["provenance"]["libraries"]["pcl"].is_string(), FB_BUILT(PCL) != 0);
   EXPECT_EQ(j["provenance"]["libraries"]["cgal"].is_string(), FB_BUILT(CGAL) != 0);
+  EXPECT_TRUE(j["suite"]["skipped_tasks"].is_array());
   EXPECT_NO_THROW(validate_report(j, "report"));
   ASSERT_EQ(j["records"].size(), 3u * 2u * 3u);
   for (const auto& r : j["records"]) {

@@ -28,6 +28,7 @@
 #include "reports/report.hpp"
 #include "reports/report_check.hpp"
 #include "reports/table.hpp"
+#include "test_parts.hpp"
 #include "test_util.hpp"
 
 using namespace fb;
@@ -121,7 +122,7 @@ TEST(UntrustedReports, RealReportsSatisfyTheSchema) {
   // Tasks the CI suite lacks, small: places records have no "transform",
   // recognition3d and edges2d have their own shapes.
   const char* suite = R"({"name": "schema", "seed": 1, "repetitions": 1, "tasks": [
-    {"task": "recognition3d", "label": "rec", "descriptors": ["vfh.pcl"],
+    {"task": "recognition3d", "label": "rec", "requires": ["pcl"], "descriptors": ["vfh.pcl"],
      "dataset": {"name": "shapes3d", "params": {"shapes": "sphere,box", "points": 500}}, "options": {"views": 4}},
     {"task": "edges2d", "label": "edges", "detectors": ["canny.opencv"],
      "dataset": {"name": "synthetic-edges", "params": {"count": 1}}, "transforms": [{"name": "noise", "levels": [8]}]},
@@ -136,7 +137,9 @@ TEST(UntrustedReports, RealReportsSatisfyTheSchema) {
   sanitise_non_finite(report);
   std::set<std::string> tasks;
   for (const auto& r : report["records"]) tasks.insert(r["task"].get<std::string>());
-  EXPECT_EQ(tasks, (std::set<std::string>{"recognition3d", "edges2d", "places"}));
+  std::set<std::string> expect = {"recognition3d", "edges2d", "places"};
+  if (!FB_BUILT(PCL)) expect.erase("recognition3d");
+  EXPECT_EQ(tasks, expect);
   EXPECT_NO_THROW(validate_report(report, "run.json"));
 }
 

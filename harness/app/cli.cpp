@@ -139,6 +139,7 @@ class RunCommand final : public Command, WithPlugins {
   int run(Registry& reg) override {
     const json plugins = load_plugins(reg, suite_path_);
     Suite s = suite_path_.empty() ? default_suite(reg) : load_suite_file(suite_path_, reg);
+    for (const auto& line : s.skipped_lines()) std::cerr << "featbench: " << line << "\n";
     s.plugins = plugins;
     RunSettings rs;
     rs.seed = seed_ >= 0 ? static_cast<std::uint64_t>(seed_) : s.seed;
@@ -181,9 +182,11 @@ class ValidateCommand final : public Command, WithPlugins {
   int run(Registry& reg) override {
     load_plugins(reg, path_);
     Suite s = load_suite_file(path_, reg);
+    for (const auto& line : s.skipped_lines()) std::cerr << "featbench: " << line << "\n";
     for (auto& t : s.tasks) t.plan->check_data();
-    std::cout << path_ << ": ok: suite '" << s.name << "', " << s.tasks.size() << " task(s), " << s.case_count()
-              << " case(s)\n";
+    std::cout << path_ << ": ok: suite '" << s.name << "', " << s.tasks.size() << " task(s)"
+              << (s.skipped.empty() ? "" : " (" + std::to_string(s.skipped.size()) + " skipped)") << ", "
+              << s.case_count() << " case(s)\n";
     return kExitOk;
   }
 

@@ -135,8 +135,8 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
       // A task that fails as a whole (its data cannot be read after all, a
       // bug) fails its own block: the other tasks' cases are kept.
       const bool data = dynamic_cast<const InputError*>(&e) != nullptr;
-      done = {
-          task_failure_record(t, suite.spec["tasks"][ti], (data ? "" : "internal error: ") + std::string(e.what()))};
+      done = {task_failure_record(t, suite.spec["tasks"][t.index],
+                                  (data ? "" : "internal error: ") + std::string(e.what()))};
     }
     if (const int sig = interrupt_signal()) throw Interrupted(sig);
     for (auto& r : done) records.push_back(std::move(r));
@@ -166,6 +166,8 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
                      {"options", t.options.params.values()},
                      {"metrics", t.metrics},
                      {"headline_metrics", t.headline}});
+  json skipped = json::array();
+  for (const auto& k : suite.skipped) skipped.push_back(k.to_json());
   out.report = json{{"schema_version", kReportSchemaVersion},
                     {"tool", "featbench"},
                     {"suite",
@@ -173,6 +175,7 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
                       {"source", suite.source},
                       {"hash", suite.hash},
                       {"tasks", tasks},
+                      {"skipped_tasks", skipped},
                       {"spec", suite.spec}}},
                     {"provenance", prov},
                     {"summary", {{"cases", out.cases}, {"failed", out.failed}}},
@@ -230,6 +233,14 @@ std::string human_summary(const json& report, const Registry& reg) {
      << report["summary"]["cases"].get<long>() << " cases, " << report["summary"]["failed"].get<long>() << " failed, "
      << std::fixed << std::setprecision(1) << report["provenance"]["wall_s"].get<double>() << " s on "
      << report["provenance"]["threads"].get<int>() << " threads\n";
+  if (const json* sk = report["suite"].contains("skipped_tasks") ? &report["suite"]["skipped_tasks"] : nullptr;
+      sk && !sk->empty()) {
+    os << "skipped: ";
+    for (size_t i = 0; i < sk->size(); ++i)
+      os << (i ? ", " : "") << (*sk)[i]["label"].get<std::string>() << " (" << (*sk)[i]["reason"].get<std::string>()
+         << ")";
+    os << "\n";
+  }
   // A row's name: its components by role; the name column fits each task's longest.
   auto row_name = [](const json& c) {
     std::string name;

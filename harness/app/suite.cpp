@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "harness/core/build_info.hpp"
+#include "harness/core/build_options.hpp"
 #include "harness/core/util.hpp"
 
 namespace fb {
@@ -35,6 +36,14 @@ std::vector<std::string> over_limits(const Footprint& f) {
     out.push_back(b);
   }
   if (f.cases > L::cases) out.push_back("it has " + num(f.cases, "cases") + ", over the limit of 100000 cases");
+  return out;
+}
+
+std::vector<std::string> Suite::skipped_lines() const {
+  std::vector<std::string> out;
+  for (const auto& k : skipped)
+    out.push_back(source + ": $.tasks[" + std::to_string(k.index) + "] (" + k.task + " '" + k.label +
+                  "') skipped: " + k.reason);
   return out;
 }
 
@@ -124,6 +133,30 @@ json parse_json_document(const std::string& text, int max_depth) {
   throw InputError(where, "malformed JSON: " + what);
 }
 
+// A task's "requires": the optional parts it needs (README: Build options).
+// Returns those this build does not have.
+static std::vector<std::string> missing_parts(const json& t, const std::string& p, std::string* reason) {
+  std::vector<std::string> missing;
+  if (!t.contains("requires")) return missing;
+  const json& r = t["requires"];
+  std::string parts;
+  for (const auto& op : kOptionalParts) parts += std::string(parts.empty() ? "" : ", ") + op.name;
+  if (!r.is_array()) throw InputError(p + ".requires", "expected an array of parts (" + parts + "), got " + r.dump());
+  for (size_t k = 0; k < r.size(); ++k) {
+    const std::string at = p + ".requires[" + std::to_string(k) + "]";
+    const OptionalPart* part = nullptr;
+    for (const auto& op : kOptionalParts)
+      if (r[k].is_string() && r[k].get<std::string>() == op.name) part = &op;
+    if (!part) throw InputError(at, "unknown part " + r[k].dump() + " (one of: " + parts + ")");
+    if (!part->built && std::find(missing.begin(), missing.end(), part->name) == missing.end()) {
+      missing.push_back(part->name);
+      *reason += std::string(reason->empty() ? "" : "; ") + "requires " + part->name + ": featbench was built with " +
+                 part->option + "=OFF";
+    }
+  }
+  return missing;
+}
+
 static Suite parse_inner(const std::string& text, const std::string& source, const Registry& reg) {
   Suite s;
   s.source = source;
@@ -205,11 +238,21 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
       throw InputError(m);
     }
     pt.task = pt.options.name;
+    pt.index = i;
     if (t.contains("label") && !t["label"].is_string()) throw InputError(p + ".label", "expected a string");
     pt.label = t.value("label", pt.task);
     if (!labels.insert(pt.label).second)
       throw InputError(p + ".label", "duplicate task label '" + pt.label + "'; give each task a distinct \"label\"");
+    // A task that requires a part not built is skipped: its components
+    // (which this build may not have) are not resolved.
+    std::string reason;
+    std::vector<std::string> missing = missing_parts(t, p, &reason);
+    if (!missing.empty()) {
+      s.skipped.push_back(SkippedTask{i, pt.task, pt.label, std::move(missing), reason});
+      continue;
+    }
     json spec = t;
+    spec.erase("requires");
     spec["label"] = pt.label;
     pt.plan = reg.create<Task>(pt.options)->plan(spec, p, pt.options.params, reg);
     if (!allow_large)
@@ -220,6 +263,12 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
       if (info->extra.contains("headline_metrics")) pt.headline = info->extra["headline_metrics"];
     }
     s.tasks.push_back(std::move(pt));
+  }
+  if (s.tasks.empty()) {
+    std::string why;
+    for (const auto& k : s.skipped)
+      if (why.find(k.reason) == std::string::npos) why += (why.empty() ? "" : "; ") + k.reason;
+    throw InputError("$.tasks", "every task is skipped (" + why + ")");
   }
   s.hash = "fnv1a64:" + hex64(fnv1a64(j.dump()));
   return s;

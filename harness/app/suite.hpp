@@ -12,6 +12,7 @@
 namespace fb {
 
 struct PlannedTask {
+  size_t index = 0;   // position in the suite's "tasks" (spec["tasks"][index])
   std::string task;   // registered task name
   std::string label;  // unique within the suite
   ComponentRef options;
@@ -23,6 +24,19 @@ struct PlannedTask {
   json headline = json::array();
 };
 
+// A task of the suite not run because its "requires" names an optional part
+// (harness/core/build_options.hpp) this featbench was built without. The
+// report lists it in suite.skipped_tasks; run and validate print one line.
+struct SkippedTask {
+  size_t index = 0;  // position in the suite's "tasks"
+  std::string task, label;
+  std::vector<std::string> missing;  // the required parts not built ("pcl", "cgal")
+  std::string reason;                // "requires pcl: featbench was built with FEATBENCH_WITH_PCL=OFF"
+  json to_json() const {
+    return json{{"index", index}, {"task", task}, {"label", label}, {"missing", missing}, {"reason", reason}};
+  }
+};
+
 struct Suite {
   std::string source;  // file name, or "<default>"
   json spec;           // the suite as read
@@ -32,6 +46,9 @@ struct Suite {
   double case_timeout_s = 600;  // "case_timeout_s": RunSettings::case_timeout_s
   std::string hash;             // "fnv1a64:<hex>" of the canonical JSON
   std::vector<PlannedTask> tasks;
+  std::vector<SkippedTask> skipped;
+  // "<source>: $.tasks[i] (task 'label') skipped: <reason>", one per skipped task.
+  std::vector<std::string> skipped_lines() const;
   // The plugins loaded for this run (harness/app/plugins.hpp), for provenance.
   json plugins = json::array();
   size_t case_count() const;
