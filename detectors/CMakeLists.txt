@@ -16,7 +16,6 @@ add_library(featbench_detectors STATIC
   log_edges.cpp
   sobel_color.cpp
   reconstruction2d.cpp
-  keypoints3d_pcl.cpp
   command.cpp
 )
 target_link_libraries(featbench_detectors PUBLIC featbench_datasets)
@@ -25,5 +24,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 target_link_libraries(featbench_detectors PRIVATE PkgConfig::LIBZIP)
 target_compile_options(featbench_detectors PRIVATE -Wall -Wextra)
-set_source_files_properties(keypoints3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
-target_link_libraries(featbench_detectors PRIVATE ${FB_PCL_LIBS})
+# PCL: the 3D keypoint detectors (sift3d.pcl, iss3d.pcl, harris3d.pcl).
+if(FEATBENCH_WITH_PCL)
+  target_sources(featbench_detectors PRIVATE keypoints3d_pcl.cpp)
+  set_source_files_properties(keypoints3d_pcl.cpp PROPERTIES INCLUDE_DIRECTORIES "${FB_PCL_CONFIG_DIR}")
+  target_link_libraries(featbench_detectors PRIVATE ${FB_PCL_LIBS})
+endif()

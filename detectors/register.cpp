@@ -2,6 +2,7 @@
 // (with its register function), one declaration and one call here, and its
 // name in the registry test (tests/test_registry_suite.cpp).
 #include "detectors/register.hpp"
+#include "harness/core/build_options.hpp"
 #include "harness/core/registry.hpp"
 
 namespace fb {
@@ -18,6 +19,15 @@ void register_pcl_keypoints(Registry& r);            // keypoints3d_pcl.cpp: det
 void register_features_file_detectors(Registry& r);  // features_file.cpp: detector2d, detector3d: features.file
 void register_command_detectors(Registry& r);        // command.cpp: detector2d, detector3d: external commands
 
+// The components of this folder's optional parts (README: Build options):
+// registered when the part is built, named as not built otherwise.
+const std::vector<OptionalComponent>& optional_detectors() {
+  static const std::vector<OptionalComponent> t = {{"detector3d", "harris3d.pcl", "pcl"},
+                                                   {"detector3d", "iss3d.pcl", "pcl"},
+                                                   {"detector3d", "sift3d.pcl", "pcl"}};
+  return t;
+}
+
 void register_detectors(Registry& r) {
   register_harris(r);
   register_harris_opencv(r);
@@ -27,9 +37,12 @@ void register_detectors(Registry& r) {
   register_edges_opencv(r);
   register_log_edges(r);
   register_sobel_color(r);
+#if FB_BUILT(PCL)
   register_pcl_keypoints(r);
+#endif
   register_features_file_detectors(r);
   register_command_detectors(r);
+  r.note_not_built(optional_detectors());
 }
 
 }  // namespace fb
