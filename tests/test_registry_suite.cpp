@@ -32,10 +32,11 @@ namespace {
 TEST(Registry, RegisteredNames) {
   const Registry& r = builtin_registry();
   EXPECT_EQ(r.names("detector2d"),
-            fbtest::built_only("detector2d", {"akaze.opencv", "brisk.opencv", "command", "fast.opencv", "features.file",
-                                              "harris", "harris-laplace", "harris.opencv", "orb.opencv", "sift.opencv"}));
+            fbtest::built_only("detector2d",
+                               {"akaze.opencv", "brisk.opencv", "command", "fast.opencv", "features.file", "harris",
+                                "harris-laplace", "harris.opencv", "orb.opencv", "sift.opencv"}));
   EXPECT_EQ(r.names("descriptor2d"), fbtest::built_only("descriptor2d", {"brisk.opencv", "command", "features.file",
-                                                                        "orb.opencv", "sift.opencv", "ssd", "zncc"}));
+                                                                         "orb.opencv", "sift.opencv", "ssd", "zncc"}));
   EXPECT_EQ(r.names("transform2d"),
             fbtest::built_only("transform2d", {"blur", "illumination", "illumination-gradient", "jpeg", "noise",
                                                "rotation", "scale", "translation", "viewpoint"}));
@@ -49,8 +50,8 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("normals3d"), fbtest::built_only("normals3d", {"normals.pcl"}));
   EXPECT_EQ(r.names("detector3d"),
             fbtest::built_only("detector3d", {"command", "features.file", "harris3d.pcl", "iss3d.pcl", "sift3d.pcl"}));
-  EXPECT_EQ(r.names("descriptor3d"), fbtest::built_only("descriptor3d", {"command", "features.file", "fpfh.pcl", "lsh",
-                                                                        "pfh.pcl", "shot.pcl"}));
+  EXPECT_EQ(r.names("descriptor3d"),
+            fbtest::built_only("descriptor3d", {"command", "features.file", "fpfh.pcl", "lsh", "pfh.pcl", "shot.pcl"}));
   EXPECT_EQ(r.names("global3d"), fbtest::built_only("global3d", {"vfh.pcl"}));
   EXPECT_EQ(r.names("edge2d"),
             fbtest::built_only("edge2d", {"canny.opencv", "cumani", "log", "sobel-color", "sobel.opencv"}));
