@@ -96,9 +96,10 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
                                     "descriptor2d", "descriptor3d", "detector2d",     "detector3d", "edge2d",
                                     "edgeset2d",    "global3d",     "normals3d",      "scanset3d",  "task",
                                     "transform2d",  "transform3d"};
-  // Kinds whose every component belongs to a part not built.
+  // Kinds whose every component belongs to a part not built (detector3d and
+  // descriptor3d keep features.file and command, which need no library).
   if (!FB_BUILT(PCL))
-    for (const char* k : {"normals3d", "detector3d", "global3d"}) expected.erase(k);
+    for (const char* k : {"normals3d", "global3d"}) expected.erase(k);
   if (!FB_BUILT(CGAL)) expected.erase("scanset3d");
   EXPECT_EQ(kinds, expected);
 }
