@@ -28,6 +28,7 @@
 #include "harness/app/runner.hpp"
 #include "harness/app/suite.hpp"
 #include "harness/core/errors.hpp"
+#include "test_parts.hpp"
 #include "test_util.hpp"
 
 using namespace fb;
@@ -861,6 +862,7 @@ TEST(ExportImages, GraffitiPairWithOxfordRegions) {
 // the clouds the task evaluates: iss3d.pcl on them, with normals estimated
 // as the task does, written as coordinates, scores as iss3d.pcl.
 TEST(ExportImages, CloudsAndKeypointCoordinates) {
+  FBTEST_REQUIRE(PCL);  // iss3d.pcl and normals.pcl
   const std::string dir = make_dir("export3d"), out = dir + "/clouds";
   const std::string suite =
       R"({"seed": 5, "tasks": [{"task": "repeatability3d", "label": "r3", "detectors": ["iss3d.pcl"],
