@@ -597,8 +597,9 @@ TEST(BadSuites, WorkBeyondTheLimitsNeedsAllowLarge) {
                                                                                 {"determinism.json", ""},
                                                                                 {"3d-large.json", "pcl"},
                                                                                 {"classification3d.json", "cgal"}}) {
-    const std::string m =
-        input_error([&] { load_suite_file(std::string(FB_SOURCE_DIR) + "/suites/" + f, builtin_registry()); });
+    // A copy: a lambda may not capture a structured binding in C++17 (clang refuses it).
+    const std::string file = std::string(FB_SOURCE_DIR) + "/suites/" + f;
+    const std::string m = input_error([&] { load_suite_file(file, builtin_registry()); });
     if (part.empty() || fbtest::part_built(part)) EXPECT_EQ(m, "") << f;
     else EXPECT_NE(m.find("$.tasks: every task is skipped (requires " + part + ": "), std::string::npos) << m;
   }
