@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include "datasets/images2d.hpp"
+#include "harness/core/paths.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/core/options.hpp"
 #include "harness/core/util.hpp"
@@ -231,9 +232,7 @@ class OpenCvDocScans final : public CloudDataset {
         }
         it.cloud = std::move(d);
       }
-      const auto slash = files_[i].find_last_of('/');
-      std::string base = slash == std::string::npos ? files_[i] : files_[i].substr(slash + 1);
-      it.id = base.substr(0, base.find_last_of('.'));
+      it.id = path_stem(files_[i]);
       it.object = 100 + static_cast<int>(i);
       // A decimated cloud is not the file's: features computed elsewhere on
       // the file would index other points, so it counts as generated.

@@ -57,6 +57,9 @@ Cloud load_cloud_file(const std::string& path, size_t* dropped);
 // external command reads (datasets/cloud_write.cpp; load_cloud_file reads it
 // back bit-identically). Throws std::runtime_error when it cannot be written.
 void write_ply(const std::string& path, const Cloud& c);
+// The same file's bytes: x, y, z (and nx, ny, nz when `normals` and the cloud
+// has them), with `comment` in the header (export-images hashes them before writing).
+std::string encode_ply(const Cloud& c, bool normals, const std::string& comment);
 
 // Synthetic shapes with analytic normals, sampled uniformly by area, seeded.
 enum class Shape3D { Plane, Sphere, Cylinder, Box, Torus, Scene };

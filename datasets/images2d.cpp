@@ -8,6 +8,7 @@
 #include <sstream>
 #include <sys/stat.h>
 
+#include "harness/core/paths.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/core/options.hpp"
 #include "harness/core/util.hpp"
@@ -440,13 +441,6 @@ class Synthetic final : public ImageDataset {
   std::optional<SyntheticKind> kind_;
 };
 
-std::string stem(const std::string& file) {
-  const auto slash = file.find_last_of('/');
-  std::string base = slash == std::string::npos ? file : file.substr(slash + 1);
-  const auto dot = base.find_last_of('.');
-  return dot == std::string::npos ? base : base.substr(0, dot);
-}
-
 class OpenCvDocImages final : public ImageDataset {
  public:
   OpenCvDocImages(std::vector<std::string> files, int max_side) : files_(std::move(files)), max_side_(max_side) {}
@@ -476,7 +470,7 @@ class OpenCvDocImages final : public ImageDataset {
         const double s = static_cast<double>(max_side_) / side;
         cv::resize(img, img, cv::Size(), s, s, cv::INTER_AREA);
       }
-      out.push_back({stem(f), img, std::nullopt, p});
+      out.push_back({path_stem(f), img, std::nullopt, p});
     }
     return out;
   }

@@ -25,6 +25,7 @@
 #include <limits>
 #include <sstream>
 
+#include "harness/core/paths.hpp"
 #include "harness/core/errors.hpp"
 
 namespace fb {
@@ -976,8 +977,7 @@ FeatureFormat parse_feature_format(const std::string& name) {
 }
 
 FeatureFormat format_of_extension(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  std::string base = lower(slash == std::string::npos ? path : path.substr(slash + 1));
+  std::string base = lower(path_base(path));
   if (base.size() > 3 && base.compare(base.size() - 3, 3, ".gz") == 0) base.resize(base.size() - 3);
   const auto dot = base.find_last_of('.');
   if (dot == std::string::npos) return FeatureFormat::Auto;
@@ -1080,17 +1080,6 @@ void walk_template(const std::string& t, const std::string& where, T on_text, V 
   }
 }
 
-std::string dir_of(const std::string& p) {
-  const auto slash = p.find_last_of('/');
-  if (slash == std::string::npos) return ".";
-  return slash == 0 ? "/" : p.substr(0, slash);
-}
-std::string stem_of(const std::string& p) {
-  const auto slash = p.find_last_of('/');
-  const std::string base = slash == std::string::npos ? p : p.substr(slash + 1);
-  const auto dot = base.find_last_of('.');
-  return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
-}
 }  // namespace
 
 void check_feature_template(const std::string& tmpl, const std::string& where) {
@@ -1122,8 +1111,8 @@ std::string expand_feature_template(const std::string& tmpl, const std::string& 
         else if (v == "sequence") out += s.sequence;
         else if (v == "name") out += s.name;
         else if (v == "path") out += s.path;
-        else if (v == "dir") out += dir_of(s.path);
-        else out += stem_of(s.path);
+        else if (v == "dir") out += path_dir(s.path);
+        else out += path_stem(s.path);
       });
   return out;
 }

@@ -1,6 +1,7 @@
 // External commands (declared in harness/core/command.hpp): the template's
 // word splitting, the program lookup, the start-up measurement, the one-line
 // errors, the provenance list.
+#include "harness/core/paths.hpp"
 #include "harness/core/command.hpp"
 
 #include <algorithm>
@@ -25,11 +26,6 @@ std::string join_names(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& n : v) s += (s.empty() ? "{" : ", {") + n + "}";
   return s;
-}
-
-std::string basename_of(const std::string& p) {
-  const auto slash = p.find_last_of('/');
-  return slash == std::string::npos ? p : p.substr(slash + 1);
 }
 
 }  // namespace
@@ -177,7 +173,7 @@ std::string shell_join(const std::vector<std::string>& argv) {
 }
 
 std::vector<std::string> noop_command_for(const std::string& program_path) {
-  std::string b = basename_of(program_path);
+  std::string b = path_base(program_path);
   // python3.11 -> python, nodejs -> node
   while (!b.empty() && (std::isdigit(static_cast<unsigned char>(b.back())) || b.back() == '.')) b.pop_back();
   if (b == "python" || b == "pypy") return {program_path, "-c", "pass"};
@@ -312,7 +308,7 @@ ExternalCommand::ExternalCommand(const std::string& kind, const Spec& spec,
     for (const auto& p : placeholders) v[p] = "{" + p + "}";
     return v;
   }());
-  short_ = shell_quote(basename_of(shown[0]));
+  short_ = shell_quote(path_base(shown[0]));
   if (shown.size() > 1 && shown[1].find('{') == std::string::npos && shown[1].rfind('-', 0) != 0)
     short_ += " " + shell_quote(shown[1]);
 

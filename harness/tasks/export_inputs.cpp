@@ -3,9 +3,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
-#include <cstring>
 #include <map>
 
+#include "datasets/cloud3d.hpp"
 #include "harness/core/build_info.hpp"
 #include "harness/core/parallel.hpp"
 #include "descriptors/descriptor2d.hpp"
@@ -67,16 +67,6 @@ std::string matrix_text(const double* m, int rows, int cols) {
     }
     out += "\n";
   }
-  return out;
-}
-
-std::string ply_bytes(const Cloud& c, const std::string& what) {
-  std::string out = "ply\nformat binary_little_endian 1.0\ncomment featbench export-images: " + what +
-                    "\nelement vertex " + std::to_string(c.size()) +
-                    "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
-  const size_t at = out.size();
-  out.resize(at + c.size() * 12);
-  for (size_t i = 0; i < c.size(); ++i) std::memcpy(&out[at + 12 * i], c.points[i].data(), 12);  // x86: little-endian
   return out;
 }
 
@@ -206,7 +196,8 @@ void export_3d(const json& block, const std::string& path, const std::string& la
                   {"source", is.path.empty() ? json(nullptr) : json(is.path)},
                   {"points", c->size()},
                   {"mesh_resolution", set.mesh_resolution(k)}};
-    out.add("clouds", rel, ply_bytes(*c, is.sequence + "/" + is.name), std::move(entry), cases, origin);
+    out.add("clouds", rel, encode_ply(*c, false, "featbench export-images: " + is.sequence + "/" + is.name),
+            std::move(entry), cases, origin);
     if (k >= n_models) {
       const CloudPair& p = set.pairs[k - n_models];
       const InputSource model = set.source(static_cast<size_t>(p.item));

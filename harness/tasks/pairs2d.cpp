@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "harness/core/paths.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/tasks/input_guard.hpp"
 #include "harness/core/timed.hpp"
@@ -215,21 +216,12 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
   return set;
 }
 
-namespace {
-std::string file_stem(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-  const auto dot = base.find_last_of('.');
-  return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
-}
-}  // namespace
-
 InputSource PairSet::source(size_t k) const {
   InputSource s;
   if (k < items.size()) {
     s.sequence = items[k].id;
     s.path = items[k].path;
-    s.name = s.path.empty() ? items[k].id : file_stem(s.path);
+    s.name = s.path.empty() ? items[k].id : path_stem(s.path);
     return s;
   }
   const ImagePair& p = pairs[k - items.size()];
@@ -237,7 +229,7 @@ InputSource PairSet::source(size_t k) const {
   s.sequence = it.id;
   if (p.transform < 0) {
     s.path = it.pair->path;
-    s.name = s.path.empty() ? it.pair->id : file_stem(s.path);
+    s.name = s.path.empty() ? it.pair->id : path_stem(s.path);
   } else {
     s.name = p.id;
   }
