@@ -3,6 +3,7 @@
 add_library(featbench_datasets STATIC
   register.cpp
   images2d.cpp
+  sequences2d.cpp
   transforms2d.cpp
   edges2d.cpp
   places.cpp

@@ -3,11 +3,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <sys/stat.h>
 
+#include "harness/core/input_files.hpp"
 #include "harness/core/paths.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/core/options.hpp"
@@ -189,6 +191,7 @@ cv::Mat read_image(const std::string& path) {
   } catch (const cv::Exception&) {
   }
   if (img.empty()) throw InputError(path, "cannot decode image (truncated or not an image)");
+  note_input_file(path);
   // EXIF orientation may swap the sides.
   if (!((img.cols == h.width && img.rows == h.height) || (img.cols == h.height && img.rows == h.width)))
     throw InputError(path, "decoded size " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
@@ -217,11 +220,23 @@ cv::Matx33d read_homography(const std::string& path) {
       throw InputError(path, std::string("malformed homography file: ") + e.what());
     }
   } else {
+    // Plain text (Oxford H1to2p, HPatches H_1_2): 9 numbers, row-major.
     std::ifstream in(path);
+    if (!in) throw InputError(path, "cannot read homography file");
     std::vector<double> v;
-    double x;
-    while (in >> x) v.push_back(x);
-    if (v.size() == 9) H = cv::Mat(3, 3, CV_64F, v.data()).clone();
+    std::string tok;
+    while (in >> tok) {
+      char* end = nullptr;
+      const double x = std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != '\0' || !std::isfinite(x))
+        throw InputError(path, "malformed homography file: '" + tok.substr(0, 40) + "' (number " +
+                                   std::to_string(v.size() + 1) + ") is not a finite number");
+      v.push_back(x);
+    }
+    if (v.size() != 9)
+      throw InputError(path, "malformed homography file: " + std::to_string(v.size()) +
+                                 " numbers, expected 9 (a 3x3 matrix, row-major)");
+    H = cv::Mat(3, 3, CV_64F, v.data()).clone();
   }
   if (H.rows != 3 || H.cols != 3) throw InputError(path, "expected a 3x3 homography matrix");
   H.convertTo(H, CV_64F);
@@ -229,6 +244,8 @@ cv::Matx33d read_homography(const std::string& path) {
   for (int i = 0; i < 9; ++i) out.val[i] = H.at<double>(i / 3, i % 3);
   if (!std::isfinite(cv::determinant(out)) || std::fabs(cv::determinant(out)) < 1e-12)
     throw InputError(path, "homography is singular or not finite");
+  if (out(2, 2) == 0) throw InputError(path, "homography has H(3,3) = 0 (cannot normalise)");
+  note_input_file(path);
   return out * (1.0 / out(2, 2));
 }
 
@@ -430,7 +447,7 @@ class Synthetic final : public ImageDataset {
       const SyntheticKind k = kind_ ? *kind_ : static_cast<SyntheticKind>(i % 3);
       const int ki = static_cast<int>(k);
       const std::uint64_t s = seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(i) * 0xBF58476D1CE4E5B9ULL + 1;
-      out.push_back({std::string(names[ki]) + "-" + std::to_string(i), synthetic_image(k, size_, s), std::nullopt, {}});
+      out.push_back({std::string(names[ki]) + "-" + std::to_string(i), synthetic_image(k, size_, s), {}, {}});
     }
     return out;
   }
@@ -470,7 +487,7 @@ class OpenCvDocImages final : public ImageDataset {
         const double s = static_cast<double>(max_side_) / side;
         cv::resize(img, img, cv::Size(), s, s, cv::INTER_AREA);
       }
-      out.push_back({path_stem(f), img, std::nullopt, p});
+      out.push_back({path_stem(f), img, {}, p});
     }
     return out;
   }
@@ -491,15 +508,16 @@ class Graffiti final : public ImageDataset {
     read_homography(opencv_doc_dir() + "/data/H1to3p.xml");
   }
   size_t count() const override { return 1; }
-  bool has_pairs() const override { return true; }
+  size_t pairs_per_item() const override { return 1; }
   std::vector<ImageItem> load(std::uint64_t) const override {
     const std::string d = opencv_doc_dir() + "/data/";
-    ImageItem item{"graf1", read_image(d + "graf1.png"),
-                   ImagePairGT{"graf3", read_image(d + "graf3.png"), read_homography(d + "H1to3p.xml"),
-                               d + "graf3.png"},
+    ImageItem item{"graf1",
+                   read_image(d + "graf1.png"),
+                   {ImagePairGT{"graf3", read_image(d + "graf3.png"), read_homography(d + "H1to3p.xml"),
+                                d + "graf3.png", 0, ""}},
                    d + "graf1.png"};
     check_image_size(d + "graf1.png", item.image.size(), 0);
-    check_image_size(d + "graf3.png", item.pair->image.size(), 0);
+    check_image_size(d + "graf3.png", item.pairs[0].image.size(), 0);
     return {item};
   }
 };

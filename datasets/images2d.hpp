@@ -15,17 +15,19 @@
 namespace fb {
 
 struct ImagePairGT {
-  std::string id;    // e.g. "graf3"
+  std::string id;    // e.g. "graf3", or "img4" of a sequence
   cv::Mat image;     // BGR, 8 bit
   cv::Matx33d H;     // maps the item's image to this one
   std::string path;  // the file it was read from
+  int index = 0;     // position in a sequence (2..6 for 1->k pairs); 0 when not a sequence
+  std::string note;  // how H was obtained when not as read ("identity (HPatches illumination sequence)", scaling)
 };
 
 struct ImageItem {
   std::string id;
-  cv::Mat image;                    // BGR, 8 bit
-  std::optional<ImagePairGT> pair;  // a real second view with ground truth, if the dataset has one
-  std::string path;                 // the file it was read from; empty when generated
+  cv::Mat image;                   // BGR, 8 bit
+  std::vector<ImagePairGT> pairs;  // real second views with ground truth, if the dataset has them
+  std::string path;                // the file it was read from; empty when generated
 };
 
 class ImageDataset {
@@ -37,9 +39,13 @@ class ImageDataset {
   virtual void check() const {}
   // Loads or generates the items; throws InputError for unreadable files.
   virtual std::vector<ImageItem> load(std::uint64_t seed) const = 0;
-  // Number of items load() returns, and whether they carry real pairs.
+  // Number of items load() returns, and how many real pairs each carries
+  // (the most of any item; a sequence of six images has five, 1->2 ... 1->6).
   virtual size_t count() const = 0;
-  virtual bool has_pairs() const { return false; }
+  virtual size_t pairs_per_item() const { return 0; }
+  bool has_pairs() const { return pairs_per_item() > 0; }
+  // Real pairs over all items (a sequence may be shorter than the longest).
+  virtual size_t real_pair_count() const { return count() * pairs_per_item(); }
   // The largest image and the memory of the items (harness/core/footprint.hpp).
   virtual Footprint footprint() const { return {}; }
 };

@@ -7,13 +7,14 @@
 
 namespace fb {
 
-void register_datasets2d(Registry& r);      // images2d.cpp: dataset2d: synthetic2d, opencv-doc images, graffiti pair
-void register_transforms2d(Registry& r);    // transforms2d.cpp: transform2d
-void register_edge_datasets(Registry& r);   // edges2d.cpp: edgeset2d
-void register_place_datasets(Registry& r);  // places.cpp: dataset-places
-void register_datasets3d(Registry& r);      // cloud3d.cpp: dataset3d
-void register_transforms3d(Registry& r);    // transforms3d.cpp: transform3d
-void register_scan_datasets(Registry& r);   // range_scan.cpp: scanset3d (CGAL ray casting: range_scan_cgal.cpp)
+void register_datasets2d(Registry& r);         // images2d.cpp: dataset2d: synthetic2d, opencv-doc images, graffiti pair
+void register_sequence_datasets(Registry& r);  // sequences2d.cpp: dataset2d: homography-sequences (Oxford, HPatches)
+void register_transforms2d(Registry& r);       // transforms2d.cpp: transform2d
+void register_edge_datasets(Registry& r);      // edges2d.cpp: edgeset2d
+void register_place_datasets(Registry& r);     // places.cpp: dataset-places
+void register_datasets3d(Registry& r);         // cloud3d.cpp: dataset3d
+void register_transforms3d(Registry& r);       // transforms3d.cpp: transform3d
+void register_scan_datasets(Registry& r);      // range_scan.cpp: scanset3d (CGAL ray casting: range_scan_cgal.cpp)
 
 // The components of this folder's optional parts (README: Build options):
 // registered when the part is built, named as not built otherwise. (Without
@@ -25,6 +26,7 @@ const std::vector<OptionalComponent>& optional_datasets() {
 
 void register_datasets(Registry& r) {
   register_datasets2d(r);
+  register_sequence_datasets(r);
   register_transforms2d(r);
   register_edge_datasets(r);
   register_place_datasets(r);

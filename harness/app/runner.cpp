@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "harness/tasks/input_guard.hpp"
+#include "harness/core/input_files.hpp"
 #include "harness/core/command.hpp"
 #include "harness/core/process.hpp"
 #include "harness/core/timed.hpp"
@@ -130,6 +131,7 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   }
   reset_input_violation();
   reset_external_commands();
+  reset_input_files();
   set_case_budget(settings.case_timeout_s);
   for (size_t ti = 0; ti < suite.tasks.size(); ++ti) {
     auto& t = suite.tasks[ti];
@@ -171,6 +173,8 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   // The external commands the run's components ran (template, program, an
   // example command line, start-up cost); [] when none.
   prov["external_commands"] = external_commands();
+  // Every input file read (path, bytes, SHA-256) and the roots of datasets read from disk.
+  prov["inputs"] = input_files_json();
   // Machine speed for `compare --normalize`, measured after the cases so it
   // sees the machine in the state the cases ran in (about 0.1 s).
   prov["calibration"] = calibrate();

@@ -1,5 +1,8 @@
 #include "harness/app/suite.hpp"
 
+#include <climits>
+#include <cstdlib>
+
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -7,6 +10,7 @@
 
 #include "harness/core/build_info.hpp"
 #include "harness/core/build_options.hpp"
+#include "harness/core/paths.hpp"
 #include "harness/core/util.hpp"
 
 namespace fb {
@@ -157,6 +161,32 @@ static std::vector<std::string> missing_parts(const json& t, const std::string& 
   return missing;
 }
 
+// A dataset parameter its component declares as a path relative to the suite
+// file (ComponentInfo::extra "paths_relative_to_suite": the homography
+// sequences' root) is made absolute against the suite file's folder here,
+// before the task resolves it, so the records carry the folder actually read.
+// The embedded default suite has no folder: relative to the working directory.
+static void resolve_suite_relative(json& spec, const std::string& source, const Registry& reg) {
+  if (!spec.contains("dataset") || !spec["dataset"].is_object()) return;
+  json& ds = spec["dataset"];
+  if (!ds.contains("name") || !ds["name"].is_string() || !ds.contains("params") || !ds["params"].is_object()) return;
+  if (source.empty() || source[0] == '<') return;
+  // The suite's folder, absolute where it exists (records name the folder read).
+  std::string dir = path_dir(source);
+  char buf[PATH_MAX];
+  if (::realpath(dir.c_str(), buf)) dir = buf;
+  for (const std::string& kind : reg.kinds_of(ds["name"].get<std::string>())) {
+    const ComponentInfo* info = reg.find(ds["name"].get<std::string>(), kind);
+    if (!info || !info->extra.contains("paths_relative_to_suite")) continue;
+    for (const auto& key : info->extra["paths_relative_to_suite"]) {
+      json& v = ds["params"][key.get<std::string>()];
+      if (v.is_string() && !v.get<std::string>().empty() && v.get<std::string>()[0] != '/')
+        v = dir + "/" + v.get<std::string>();
+      else if (v.is_null()) ds["params"].erase(key.get<std::string>());
+    }
+  }
+}
+
 static Suite parse_inner(const std::string& text, const std::string& source, const Registry& reg) {
   Suite s;
   s.source = source;
@@ -253,6 +283,7 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
     }
     json spec = t;
     spec.erase("requires");
+    resolve_suite_relative(spec, source, reg);
     spec["label"] = pt.label;
     pt.plan = reg.create<Task>(pt.options)->plan(spec, p, pt.options.params, reg);
     if (!allow_large)

@@ -7,6 +7,7 @@ add_library(featbench_core STATIC
   process.cpp
   registry.cpp
   sha256.cpp
+  input_files.cpp
   util.cpp
 )
 # harness/core/version.hpp is generated (version.hpp.in) under generated/include.

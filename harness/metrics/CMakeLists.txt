@@ -5,6 +5,7 @@ add_library(featbench_metrics STATIC
   edges_eval.cpp
   normal_error.cpp
   matching.cpp
+  hpatches_protocol.cpp
   repeatability3d.cpp
   places.cpp
   classification.cpp

@@ -36,7 +36,7 @@ int max_matching(int na, int nb, const RegionPairs& rp) {
 
 RankingCounts count_ranking(const std::vector<Candidate>& ranked, int na, int nb) {
   const int K = static_cast<int>(ranked.size());
-  RankingCounts c{std::vector<int>(K + 1, 0), std::vector<int>(K + 1, 0)};
+  RankingCounts c{std::vector<int>(K + 1, 0), std::vector<int>(K + 1, 0), std::vector<char>(K + 1, 0)};
   std::vector<char> used_a(na, 0), used_b(nb, 0);
   for (int k = 0; k < K; ++k) {
     const Candidate& m = ranked[k];
@@ -44,6 +44,7 @@ RankingCounts count_ranking(const std::vector<Candidate>& ranked, int na, int nb
     if (credit) used_a[m.i] = used_b[m.j] = 1;
     c.correct_at[k + 1] = c.correct_at[k] + (m.correct ? 1 : 0);
     c.credit_at[k + 1] = c.credit_at[k] + (credit ? 1 : 0);
+    c.group_end[k + 1] = k + 1 == K || ranked[k + 1].score != m.score;
   }
   return c;
 }
@@ -51,8 +52,12 @@ RankingCounts count_ranking(const std::vector<Candidate>& ranked, int na, int nb
 double average_precision(const RankingCounts& c, int n_gt) {
   if (n_gt <= 0) return std::numeric_limits<double>::quiet_NaN();
   double ap = 0;
-  for (size_t k = 1; k < c.credit_at.size(); ++k)
-    if (c.credit_at[k] > c.credit_at[k - 1]) ap += static_cast<double>(c.correct_at[k]) / k;
+  size_t start = 0;  // credits before the current run of ties
+  for (size_t k = 1; k < c.credit_at.size(); ++k) {
+    if (!c.group_end[k]) continue;
+    ap += static_cast<double>(c.credit_at[k] - c.credit_at[start]) * c.correct_at[k] / static_cast<double>(k);
+    start = k;
+  }
   return ap / n_gt;
 }
 

@@ -29,13 +29,22 @@ struct Candidate {
 // (precision counts every correct match); credit_at[k] = those that credit a
 // region of A and of B not credited before (recall credits each region once,
 // so duplicate keypoints cannot push it past the correspondences).
+// group_end[k] is true when candidate k (1-based) is the last of its run of
+// equal scores: a tie is one threshold step, as any threshold sweep sees it.
 struct RankingCounts {
   std::vector<int> correct_at, credit_at;  // size K + 1, [0] = 0
+  std::vector<char> group_end;             // size K + 1
 };
 RankingCounts count_ranking(const std::vector<Candidate>& ranked, int na, int nb);
 
-// Non-interpolated average precision: the mean, over the correspondences
-// (n_gt), of the precision at each credited correct match; NaN when n_gt is 0.
+// Non-interpolated average precision, tie-aware: the sum over threshold steps
+// (runs of equal score) of the recall the step adds times the precision at its
+// end, AP = sum_g (credit_g / n_gt) * (correct_at_end_g / end_g), as
+// scikit-learn's average_precision_score defines it. Without ties it is the
+// mean, over the correspondences (n_gt), of the precision at each credited
+// correct match; with ties the order of tied candidates (index order) does
+// not matter: a constant score gives the positive rate, not 1 (HPatches issue
+// #16). NaN when n_gt is 0.
 double average_precision(const RankingCounts& c, int n_gt);
 
 // Mean distance (px) of the four corners of an image of size `a` mapped by the

@@ -7,6 +7,7 @@ add_library(featbench_tasks STATIC
   pairs3d.cpp
   repeatability2d.cpp
   matching2d.cpp
+  protocol2d.cpp
   repeatability3d.cpp
   matching3d.cpp
   recognition3d.cpp

@@ -38,6 +38,7 @@
 #include "harness/core/parallel.hpp"
 #include "descriptors/matching.hpp"
 #include "harness/tasks/pairs2d.hpp"
+#include "harness/tasks/protocol2d.hpp"
 #include "harness/metrics/matching.hpp"
 #include "harness/metrics/repeatability2d.hpp"
 #include "harness/tasks/input_guard.hpp"
@@ -48,6 +49,8 @@ namespace fb {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kRansacIterations = 2000;
+constexpr double kRansacConfidence = 0.995;
 
 enum class Strategy { NN, Ratio, Threshold, Mutual };
 
@@ -59,6 +62,7 @@ struct MatchOptions {
   double magnification = 1.0;       // ground truth (gt())
   double ransac_threshold = 2.0;
   int curve_points = 25;
+  int keypoint_budget = 0;  // the HPatches-sequence protocol's top-k per image (0: all)
   // The ground-truth region pairs' options: RepeatabilityOptions' defaults but these two.
   RepeatabilityOptions gt() const {
     RepeatabilityOptions g;
@@ -87,7 +91,10 @@ const ParamBinding<MatchOptions>& matching2d_params() {
                   "ground-truth region radius = magnification * size / 2")
           .number("ransac_threshold", &O::ransac_threshold, 0.1, 50.0,
                   "cv::findHomography RANSAC reprojection threshold (px)")
-          .integer("curve_points", &O::curve_points, 2, 1000, "points stored per recall / 1-precision curve");
+          .integer("curve_points", &O::curve_points, 2, 1000, "points stored per recall / 1-precision curve")
+          .integer("keypoint_budget", &O::keypoint_budget, 0, 1000000,
+                   "HPatches-sequence protocol (MMA, homography AUC): the strongest k keypoints per image by "
+                   "response, e.g. 1000 / 2000 / 8000 (0: all)");
   return b;
 }
 
@@ -138,7 +145,7 @@ class Plan final : public TaskPlan {
   MatchOptions opt;
   const Registry* reg = nullptr;
 
-  size_t case_count() const override { return pairs.size() * src.item_count() * src.pairs_per_item(); }
+  size_t case_count() const override { return pairs.size() * src.pair_count(); }
   void check_data() const override { src.dataset->check(); }
   // The items in colour, their gray images and every pair's second image.
   Footprint footprint() const override {
@@ -333,7 +340,8 @@ class Plan final : public TaskPlan {
     std::string why = "fewer than 4 matches";
     if (pa.size() >= 4) {
       cv::Mat mask;
-      const cv::Mat He = cv::findHomography(pa, pb, cv::RANSAC, opt.ransac_threshold, mask, 2000, 0.995);
+      const cv::Mat He =
+          cv::findHomography(pa, pb, cv::RANSAC, opt.ransac_threshold, mask, kRansacIterations, kRansacConfidence);
       if (He.empty()) {
         why = "findHomography found no model";
       } else {
@@ -349,6 +357,9 @@ class Plan final : public TaskPlan {
     for (double px : metrics::homography_success_thresholds_px())
       set_metric(rec, "homography_success_" + std::to_string(static_cast<int>(px)) + "px",
                  std::isfinite(corner_err) && corner_err <= px ? 1.0 : 0.0, "");
+
+    score_hpatches_protocol(rec, da.d, db.d, dt, H, sa,
+                            {opt.keypoint_budget, opt.ransac_threshold, kRansacIterations, kRansacConfidence});
 
     rec["curves"] = {
         {"recall_vs_1-precision",
@@ -394,7 +405,7 @@ class Matching2D final : public Task {
 }  // namespace
 
 void register_matching2d(Registry& r) {
-  static const metrics::TaskMetrics decls({&metrics::matching2d_metrics()});
+  static const metrics::TaskMetrics decls({&metrics::matching2d_metrics(), &metrics::hpatches_protocol_metrics()});
   ComponentInfo i;
   i.name = "matching2d";
   i.doc = "descriptor matching under homographies: recall vs 1-precision, AP, matching score, RANSAC homography";

@@ -28,8 +28,14 @@ cv::Mat to_gray(const cv::Mat& img) {
 }
 
 size_t PairSource::pairs_per_item() const {
-  size_t n = dataset->has_pairs() ? 1 : 0;
+  size_t n = dataset->pairs_per_item();
   for (const auto& t : transforms) n += t.levels.size();
+  return n;
+}
+
+size_t PairSource::pair_count() const {
+  size_t n = dataset->real_pair_count();
+  for (const auto& t : transforms) n += t.levels.size() * dataset->count();
   return n;
 }
 
@@ -172,10 +178,11 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
   set.items = src.dataset->load(mix_seed(s.seed, "dataset:" + src.dataset_ref.key()));
   set.gray_a.resize(set.items.size());
   for (size_t i = 0; i < set.items.size(); ++i) {
-    if (set.items[i].pair) {
+    for (size_t r = 0; r < set.items[i].pairs.size(); ++r) {
       ImagePair p;
       p.item = static_cast<int>(i);
-      p.id = "pair:" + set.items[i].pair->id;
+      p.real = static_cast<int>(r);
+      p.id = "pair:" + set.items[i].pairs[r].id;
       set.pairs.push_back(p);
     }
     for (size_t t = 0; t < src.transforms.size(); ++t)
@@ -197,8 +204,8 @@ PairSet build_pairs(const PairSource& src, const RunSettings& s, Progress& progr
       const ImageItem& it = set.items[p.item];
       try {
         if (p.transform < 0) {
-          p.gray_b = to_gray(it.pair->image);
-          p.H = it.pair->H;
+          p.gray_b = to_gray(it.pairs[p.real].image);
+          p.H = it.pairs[p.real].H;
         } else {
           const TransformSpec& t = src.transforms[p.transform];
           const auto seed = mix_seed(s.seed, "transform:" + it.id + "/" + t.ref.key() + "@" + level_text(p.level));
@@ -228,8 +235,8 @@ InputSource PairSet::source(size_t k) const {
   const ImageItem& it = items[p.item];
   s.sequence = it.id;
   if (p.transform < 0) {
-    s.path = it.pair->path;
-    s.name = s.path.empty() ? it.pair->id : path_stem(s.path);
+    s.path = it.pairs[p.real].path;
+    s.name = s.path.empty() ? it.pairs[p.real].id : path_stem(s.path);
   } else {
     s.name = p.id;
   }
@@ -279,7 +286,14 @@ void describe_pair(json& rec, const PairSource& src, const PairSet& set, const I
   const ImageItem& it = set.items[p.item];
   rec["dataset"] = {{"name", src.dataset_ref.name}, {"params", src.dataset_ref.params.values()}, {"item", it.id}};
   if (p.transform < 0) {
-    rec["transform"] = {{"name", "real-pair"}, {"params", json::object()}, {"level", nullptr}, {"target", it.pair->id}};
+    const ImagePairGT& g = it.pairs[p.real];
+    rec["transform"] = {{"name", "real-pair"}, {"params", json::object()}, {"level", nullptr}, {"target", g.id}};
+    // A sequence's pairs 1->k: the level is k, so curves run over the sequence index.
+    if (g.index > 0) {
+      rec["transform"]["level"] = g.index;
+      rec["transform"]["unit"] = "sequence index";
+    }
+    if (!g.note.empty()) rec["transform"]["homography"] = g.note;
   } else {
     const TransformSpec& t = src.transforms[p.transform];
     rec["transform"] = {{"name", t.ref.name},

@@ -41,6 +41,8 @@ struct PairSource {
   std::vector<TransformSpec> transforms;
   size_t pairs_per_item() const;
   size_t item_count() const { return dataset->count(); }
+  // Every pair of the task: the dataset's real pairs and the transformed views.
+  size_t pair_count() const;
 };
 PairSource parse_pair_source(const json& spec, const std::string& path, const Registry& reg);
 
@@ -69,7 +71,8 @@ DetectorDescriptorPairs parse_detector_descriptor_pairs(const json& spec, const 
 
 struct ImagePair {
   int item = 0;
-  int transform = -1;  // -1: the dataset's real pair
+  int transform = -1;  // -1: one of the dataset's real pairs
+  int real = 0;        // which of the item's real pairs (ImageItem::pairs), when transform is -1
   double level = 0;
   cv::Mat gray_b;
   cv::Matx33d H;

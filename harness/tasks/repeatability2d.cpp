@@ -47,7 +47,7 @@ class Plan final : public TaskPlan {
   RepeatabilityOptions opt;
   const Registry* reg = nullptr;
 
-  size_t case_count() const override { return detectors.size() * src.item_count() * src.pairs_per_item(); }
+  size_t case_count() const override { return detectors.size() * src.pair_count(); }
   void check_data() const override { src.dataset->check(); }
   // The items in colour, their gray images and every pair's second image.
   Footprint footprint() const override {
