@@ -42,20 +42,19 @@ enum class Layout { Auto, Oxford, HPatches };
 enum class Split { All, Illumination, Viewpoint };
 
 struct SequenceOptions {
-  std::string root;        // the directory holding one folder per sequence
+  std::string root;  // the directory holding one folder per sequence
   Layout layout = Layout::Auto;
   Split split = Split::All;
-  std::string sequences;   // comma-separated; empty: every folder under root
-  std::string exclude;     // comma-separated, left out
-  int max_side = 0;        // downscale so the longer side is at most this (0: never)
+  std::string sequences;  // comma-separated; empty: every folder under root
+  std::string exclude;    // comma-separated, left out
+  int max_side = 0;       // downscale so the longer side is at most this (0: never)
 };
 
 const ParamBinding<SequenceOptions>& sequence_params() {
   using O = SequenceOptions;
   static const auto b =
       ParamBinding<O>()
-          .text("root", &O::root,
-                "directory with one folder per sequence (relative: to the suite file's folder)")
+          .text("root", &O::root, "directory with one folder per sequence (relative: to the suite file's folder)")
           .choice("layout", &O::layout,
                   EnumTable<Layout>{{"auto", Layout::Auto}, {"oxford", Layout::Oxford}, {"hpatches", Layout::HPatches}},
                   "oxford: img1.ppm.., H1to2p..; hpatches: 1.ppm.., H_1_2..; auto: per sequence, by its files")
@@ -171,7 +170,9 @@ class HomographySequences final : public ImageDataset {
     if (seqs_.empty())
       throw InputError(root, "no sequence selected (" + std::to_string(names.size()) +
                                  " folder(s) before split/exclude; split " +
-                                 std::string(o_.split == Split::All ? "all" : o_.split == Split::Illumination ? "i" : "v") +
+                                 std::string(o_.split == Split::All            ? "all"
+                                             : o_.split == Split::Illumination ? "i"
+                                                                               : "v") +
                                  ")");
   }
 
@@ -268,7 +269,9 @@ void register_sequence_datasets(Registry& r) {
   i.check = [](const ParamSet& p, const std::string& path) {
     if (p.get_string("root").empty()) throw InputError(path + ".root", "no dataset root given");
   };
-  r.add<ImageDataset>(i, [](const ParamSet& p) { return std::make_unique<HomographySequences>(sequence_params().decode(p)); });
+  r.add<ImageDataset>(i, [](const ParamSet& p) {
+    return std::make_unique<HomographySequences>(sequence_params().decode(p));
+  });
 }
 
 }  // namespace fb

@@ -83,12 +83,13 @@ std::vector<double> matching_accuracy(const std::vector<cv::Point2f>& pa, const 
   std::vector<double> err(pa.size());
   for (size_t m = 0; m < pa.size(); ++m) {
     const cv::Vec3d t = H * cv::Vec3d(pa[m].x, pa[m].y, 1);
-    err[m] = t[2] != 0 ? std::hypot(t[0] / t[2] - pb[m].x, t[1] / t[2] - pb[m].y)
-                       : std::numeric_limits<double>::infinity();
+    err[m] =
+        t[2] != 0 ? std::hypot(t[0] / t[2] - pb[m].x, t[1] / t[2] - pb[m].y) : std::numeric_limits<double>::infinity();
   }
   for (size_t k = 0; k < thresholds_px.size(); ++k)
-    out[k] = static_cast<double>(std::count_if(err.begin(), err.end(), [&](double e) { return e <= thresholds_px[k]; })) /
-             static_cast<double>(pa.size());
+    out[k] =
+        static_cast<double>(std::count_if(err.begin(), err.end(), [&](double e) { return e <= thresholds_px[k]; })) /
+        static_cast<double>(pa.size());
   return out;
 }
 
@@ -97,8 +98,8 @@ double homography_auc_term(double corner_error_px, double T) {
   return std::max(0.0, 1.0 - corner_error_px / T);
 }
 
-HPatchesProtocolResult hpatches_protocol(const Described& a, const Described& b, DistanceType dt,
-                                         const cv::Matx33d& H, cv::Size size_a, const HPatchesProtocolOptions& o) {
+HPatchesProtocolResult hpatches_protocol(const Described& a, const Described& b, DistanceType dt, const cv::Matx33d& H,
+                                         cv::Size size_a, const HPatchesProtocolOptions& o) {
   HPatchesProtocolResult r;
   const std::vector<int> ka = top_k_by_response(a.keypoints, o.keypoint_budget);
   const std::vector<int> kb = top_k_by_response(b.keypoints, o.keypoint_budget);

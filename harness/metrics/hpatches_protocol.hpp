@@ -51,16 +51,16 @@ struct HPatchesProtocolOptions {
 };
 
 struct HPatchesProtocolResult {
-  int n_a = 0, n_b = 0;            // keypoints kept by the budget
-  int matches = 0;                 // mutual nearest neighbours
-  std::vector<double> mma;         // at mma_thresholds_px()
+  int n_a = 0, n_b = 0;     // keypoints kept by the budget
+  int matches = 0;          // mutual nearest neighbours
+  std::vector<double> mma;  // at mma_thresholds_px()
   double corner_error_px = std::numeric_limits<double>::quiet_NaN();
-  std::string why;                 // why corner_error_px is null
-  std::vector<double> auc;         // terms at homography_auc_thresholds_px()
+  std::string why;          // why corner_error_px is null
+  std::vector<double> auc;  // terms at homography_auc_thresholds_px()
 };
 
-HPatchesProtocolResult hpatches_protocol(const Described& a, const Described& b, DistanceType dt,
-                                         const cv::Matx33d& H, cv::Size size_a, const HPatchesProtocolOptions& o);
+HPatchesProtocolResult hpatches_protocol(const Described& a, const Described& b, DistanceType dt, const cv::Matx33d& H,
+                                         cv::Size size_a, const HPatchesProtocolOptions& o);
 
 namespace metrics {
 const std::vector<double>& mma_thresholds_px();             // 1, 2, ..., 10

@@ -10,7 +10,8 @@ void score_hpatches_protocol(json& rec, const Described& a, const Described& b, 
   set_metric(rec, "mnn_matches", r.matches, "");
   const auto& mt = metrics::mma_thresholds_px();
   for (size_t k = 0; k < mt.size(); ++k)
-    set_metric(rec, "mma_" + std::to_string(static_cast<int>(mt[k])) + "px", r.mma[k], "no mutual nearest-neighbour match");
+    set_metric(rec, "mma_" + std::to_string(static_cast<int>(mt[k])) + "px", r.mma[k],
+               "no mutual nearest-neighbour match");
   set_metric(rec, "mnn_homography_corner_error_px", r.corner_error_px, r.why);
   const auto& at = metrics::homography_auc_thresholds_px();
   for (size_t k = 0; k < at.size(); ++k)
