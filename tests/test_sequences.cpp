@@ -95,8 +95,8 @@ TEST(HomographySequences, OxfordLayoutEqualsTheTransformsItWasWrittenFrom) {
   const cv::Mat base = doc_image("graf1.png");
   write_sequence(root + "/graf", base, true);
   const std::string det = R"("detectors": ["harris"])";
-  const json disk = run_text(R"({"tasks": [{"task": "repeatability2d", )" + det + R"(, "dataset": )" +
-                             seq_dataset(root) + "}]}");
+  const json disk =
+      run_text(R"({"tasks": [{"task": "repeatability2d", )" + det + R"(, "dataset": )" + seq_dataset(root) + "}]}");
   const json mem = run_text(R"({"tasks": [{"task": "repeatability2d", )" + det +
                             R"(, "dataset": {"name": "opencv-doc", "params": {"images": "graf1.png", "max_side": 0}},
         "transforms": [{"name": "viewpoint", "levels": [10, 20, 30, 40, 50]}]}]})");
@@ -109,8 +109,8 @@ TEST(HomographySequences, OxfordLayoutEqualsTheTransformsItWasWrittenFrom) {
     EXPECT_EQ(d["transform"]["level"], static_cast<int>(k + 2));
     EXPECT_EQ(d["transform"]["target"], "img" + std::to_string(k + 2));
     // Text H with 17 digits: the same doubles, hence the same numbers (margin 1e-9 for the last bit).
-    EXPECT_NEAR(d["metrics"]["repeatability"].get<double>(), mem["records"][k]["metrics"]["repeatability"].get<double>(),
-                1e-9);
+    EXPECT_NEAR(d["metrics"]["repeatability"].get<double>(),
+                mem["records"][k]["metrics"]["repeatability"].get<double>(), 1e-9);
     EXPECT_EQ(d["metrics"]["correspondences"], mem["records"][k]["metrics"]["correspondences"]);
   }
   // Provenance: the root and every file read with its SHA-256.
@@ -134,8 +134,8 @@ TEST(HomographySequences, GraffitiAsATwoImageOxfordSequence) {
   fs::copy_file(opencv_doc_dir() + "/data/graf3.png", root + "/graf/img3.png");
   write_h(root + "/graf/H1to3p", read_homography(opencv_doc_dir() + "/data/H1to3p.xml"));
   const std::string det = R"("detectors": ["harris"])";
-  const json disk = run_text(R"({"tasks": [{"task": "repeatability2d", )" + det + R"(, "dataset": )" +
-                             seq_dataset(root) + "}]}");
+  const json disk =
+      run_text(R"({"tasks": [{"task": "repeatability2d", )" + det + R"(, "dataset": )" + seq_dataset(root) + "}]}");
   const json graf = run_text(R"({"tasks": [{"task": "repeatability2d", )" + det + R"(, "dataset": "graffiti"}]})");
   ASSERT_EQ(disk["records"].size(), 1u);
   EXPECT_EQ(disk["records"][0]["transform"]["level"], 3);
@@ -204,8 +204,8 @@ TEST(HomographySequences, ResizeAdaptsTheHomography) {
   cv::imwrite(root + "/s/img2.png", base);
   write_h(root + "/s/H1to2p", cv::Matx33d(1, 0, 10, 0, 1, 0, 0, 0, 1));
   const Registry& reg = builtin_registry();
-  const auto ds = reg.create<ImageDataset>(
-      reg.resolve(json::parse(seq_dataset(root, R"(, "max_side": 400)")), "dataset2d", "$"));
+  const auto ds =
+      reg.create<ImageDataset>(reg.resolve(json::parse(seq_dataset(root, R"(, "max_side": 400)")), "dataset2d", "$"));
   const auto items = ds->load(1);
   ASSERT_EQ(items.size(), 1u);
   EXPECT_EQ(items[0].image.size(), cv::Size(400, 320));
@@ -237,6 +237,24 @@ TEST(HomographySequences, RootRelativeToTheSuiteFile) {
   ASSERT_EQ(r["records"].size(), 1u);
   EXPECT_EQ(r["records"][0]["status"], "ok");
   EXPECT_EQ(r["records"][0]["dataset"]["params"]["root"], fs::canonical(dir).string() + "/data");
+  fs::remove_all(dir);
+}
+
+// The shipped suites/sequences.json runs on a tree at data/sequences beside
+// suites/ (here a one-sequence fixture): its one field.
+TEST(HomographySequences, ShippedSuiteRunsOnATreeBesideIt) {
+  const std::string dir = tmp_dir("suite");
+  fs::create_directories(dir + "/suites");
+  fs::copy_file(std::string(FB_SOURCE_DIR) + "/suites/sequences.json", dir + "/suites/sequences.json");
+  const cv::Mat base = doc_image("box.png");
+  write_sequence(dir + "/data/sequences/v_box", base, false);
+  Suite s = load_suite_file(dir + "/suites/sequences.json", builtin_registry());
+  RunSettings rs;
+  rs.repetitions = 1;
+  const json r = run_suite(s, rs, false).report;
+  // 1 sequence x 5 pairs x (5 detectors + 3 matching pairs).
+  EXPECT_EQ(r["records"].size(), 40u);
+  for (const auto& rec : r["records"]) EXPECT_EQ(rec["status"], "ok") << rec.dump();
   fs::remove_all(dir);
 }
 
