@@ -7,6 +7,9 @@ add_library(featbench_reports STATIC
   provenance.cpp
   calibration.cpp
   mann_whitney.cpp
+  wilcoxon.cpp
+  paired.cpp
+  seeds.cpp
   compare.cpp
   table.cpp
   plot.cpp

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "harness/core/errors.hpp"
+#include "harness/core/registry.hpp"
 #include "reports/calibration.hpp"
 #include "reports/mann_whitney.hpp"
 #include "reports/report.hpp"
@@ -25,10 +26,11 @@ bool glob(const std::string& pattern, const std::string& s) { return ::fnmatch(p
 
 struct Timing {
   std::vector<double> wall, cpu;
+  std::string sample_id;  // identifies the sample: records sharing one measurement share it
 };
 
 struct Case {
-  std::string key, name, label;
+  std::string key, name, label, component;
   bool failed = false;
   std::string error;
   std::map<std::string, std::optional<double>> metrics;
@@ -59,7 +61,33 @@ std::vector<double> samples_of(const json& stats) {
   return v;
 }
 
-Side read_featbench(const json& j, const std::string& path) {
+// The parameters `given` of component `name` with every registered default
+// filled in. The entry is the one of `name`'s kinds whose schema declares
+// every given parameter, preferring a kind that starts with `role`
+// ("detector" -> detector2d); unknown names are left as recorded.
+json with_defaults(const Registry* reg, const json& name, const json& given, const std::string& role) {
+  json params = given.is_object() ? given : json::object();
+  if (!reg || !name.is_string()) return params;
+  const ComponentInfo* best = nullptr;
+  for (const auto& kind : reg->kinds_of(name.get<std::string>())) {
+    const ComponentInfo* info = reg->find(name.get<std::string>(), kind);
+    if (!info) continue;
+    bool declares_all = true;
+    for (auto it = params.begin(); it != params.end(); ++it) {
+      const auto& specs = info->params.specs();
+      declares_all = declares_all &&
+                     std::any_of(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == it.key(); });
+    }
+    if (!declares_all) continue;
+    if (!best || (kind.rfind(role, 0) == 0 && best->kind.rfind(role, 0) != 0)) best = info;
+  }
+  if (best)
+    for (const auto& p : best->params.specs())
+      if (!params.contains(p.name)) params[p.name] = p.default_value;
+  return params;
+}
+
+Side read_featbench(const json& j, const std::string& path, const Registry* reg) {
   Side s;
   s.path = path;
   s.format = "featbench";
@@ -84,6 +112,7 @@ Side read_featbench(const json& j, const std::string& path) {
             {"calibration_ms", s.calibration_ms ? json(*s.calibration_ms) : json(nullptr)}};
   std::set<std::string> seen;
   const json& recs = j["records"];
+  const std::vector<std::string> labels = component_labels(recs);
   for (size_t i = 0; i < recs.size(); ++i) {
     const json& r = recs[i];
     const std::string at = json_path_index("$.records", i);
@@ -98,21 +127,35 @@ Side read_featbench(const json& j, const std::string& path) {
     c.name = str_or(r, "case_id", at);
     c.failed = r["status"] != "ok";
     c.error = str_or(r, "error");
-    // The pairing key: every field that defines the case, not the display id.
+    c.component = i < labels.size() ? labels[i] : "";
+    // The pairing key: every field that defines the case, not the display id,
+    // by value (canonical_key) and with the registered defaults filled in.
     const json& ds = member(r, "dataset");
     const json& tr = member(r, "transform");
     const json& comps = member(r, "components");
-    json key = {{"task", r["task"]},
-                {"label", r["label"]},
-                {"components", comps.is_null() ? json::object() : comps},
-                {"dataset",
-                 {{"name", member(ds, "name")}, {"params", member(ds, "params")}, {"item", member(ds, "item")}}},
-                {"transform",
-                 {{"name", member(tr, "name")},
-                  {"params", member(tr, "params")},
-                  {"level", member(tr, "level")},
-                  {"target", member(tr, "target")}}}};
-    c.key = key.dump(-1, ' ', false, json::error_handler_t::replace);
+    json filled = json::object();
+    if (comps.is_object())
+      for (auto it = comps.begin(); it != comps.end(); ++it)
+        filled[it.key()] = {{"name", member(*it, "name")},
+                            {"params", with_defaults(reg, member(*it, "name"), member(*it, "params"), it.key())}};
+    const json where = {{"task", r["task"]},
+                        {"label", r["label"]},
+                        {"dataset",
+                         {{"name", member(ds, "name")},
+                          {"params", with_defaults(reg, member(ds, "name"), member(ds, "params"), "dataset")},
+                          {"item", member(ds, "item")}}}};
+    json key = where;
+    key["components"] = filled;
+    key["transform"] = {{"name", member(tr, "name")},
+                        {"params", with_defaults(reg, member(tr, "name"), member(tr, "params"), "transform")},
+                        {"level", member(tr, "level")},
+                        {"target", member(tr, "target")}};
+    c.key = canonical_key(key);
+    // A timing shared by several records (the detection on an item's
+    // reference image, used by every transform) has the same samples in each.
+    json sample_where = where;
+    sample_where["components"] = filled;
+    const std::string sample_prefix = canonical_key(sample_where);
     if (!seen.insert(c.key).second) throw InputError(path, at + ": duplicate case " + describe_value(json(c.name)));
     if (r.contains("metrics")) {
       if (!r["metrics"].is_object())
@@ -135,6 +178,7 @@ Side read_featbench(const json& j, const std::string& path) {
         Timing t;
         t.wall = samples_of(member(*it, "wall_ms"));
         t.cpu = samples_of(member(*it, "cpu_ms"));
+        t.sample_id = sample_prefix + it.key() + canonical_key(json{t.wall, t.cpu});
         if (!t.wall.empty() || !t.cpu.empty()) c.timing[it.key()] = t;
       }
     }
@@ -175,6 +219,7 @@ Side read_gbench(const json& j, const std::string& path) {
       Case c;
       c.key = c.name = run;
       c.label = "gbench";
+      c.component = run.substr(0, run.find('/'));
       s.cases.push_back(c);
     }
     Case& c = s.cases[it->second];
@@ -225,6 +270,48 @@ std::string fmt(double v) {
 std::string fmt_opt(const std::optional<double>& v) { return v ? fmt(*v) : "null"; }
 
 }  // namespace
+
+std::string canonical_key(const json& v) {
+  switch (v.type()) {
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+    case json::value_t::number_float: {
+      const double d = v.get<double>();
+      char b[64];
+      if (std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 9007199254740992.0)
+        std::snprintf(b, sizeof b, "%.0f", d);
+      else std::snprintf(b, sizeof b, "%.17g", d);
+      return b;
+    }
+    case json::value_t::array: {
+      std::string s = "[";
+      for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + canonical_key(v[i]);
+      return s + "]";
+    }
+    case json::value_t::object: {
+      std::map<std::string, const json*> sorted;
+      for (auto it = v.begin(); it != v.end(); ++it) sorted[it.key()] = &*it;
+      std::string s = "{";
+      for (const auto& [k, x] : sorted)
+        s += (s.size() > 1 ? "," : "") + json(k).dump(-1, ' ', false, json::error_handler_t::replace) + ":" +
+             canonical_key(*x);
+      return s + "}";
+    }
+    default: return v.dump(-1, ' ', false, json::error_handler_t::replace);
+  }
+}
+
+int gate_exit_code(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const InputError&) {
+    return kGateBadInput;
+  } catch (const Interrupted& i) {
+    return 128 + i.signal();
+  } catch (...) {
+    return kGateInternal;
+  }
+}
 
 std::string default_direction(const std::string& metric) {
   std::string m = metric;
@@ -346,9 +433,9 @@ json load_comparable(const std::string& path) {
 
 namespace {
 
-Side read_side(const json& j, const std::string& path) {
+Side read_side(const json& j, const std::string& path, const Registry* reg) {
   if (j.is_object() && j.contains("benchmarks") && !j.contains("schema_version")) return read_gbench(j, path);
-  return read_featbench(j, path);
+  return read_featbench(j, path, reg);
 }
 
 const MetricRule* find_rule(const GateRules& g, const std::string& label, const std::string& metric) {
@@ -375,6 +462,7 @@ void compare_quality(const Case& b, const Case& n, const Side& bs, const GateRul
     const bool warn_only = rule && rule->on_regression == std::string("warn");
     Finding f;
     f.case_name = n.name;
+    f.component = n.component;
     f.label = b.label;
     f.metric = m;
     f.kind = "quality";
@@ -424,7 +512,9 @@ void compare_quality(const Case& b, const Case& n, const Side& bs, const GateRul
   }
 }
 
-void compare_timing(const Case& b, const Case& n, const GateRules& g, double factor, CompareResult& out) {
+// `shared`: pair of sample ids -> index of the finding that compared them.
+void compare_timing(const Case& b, const Case& n, const GateRules& g, double factor,
+                    std::map<std::string, size_t>& shared, CompareResult& out) {
   std::set<std::string> keys;
   for (const auto& [k, v] : b.timing) keys.insert(k);
   for (const auto& [k, v] : n.timing) keys.insert(k);
@@ -450,6 +540,16 @@ void compare_timing(const Case& b, const Case& n, const GateRules& g, double fac
     std::vector<double> xs = g.clock == "cpu" ? bi->second.cpu : bi->second.wall;
     std::vector<double> ys = g.clock == "cpu" ? ni->second.cpu : ni->second.wall;
     if (xs.empty() || ys.empty()) continue;
+    if (!bi->second.sample_id.empty() && !ni->second.sample_id.empty()) {
+      const auto [at, fresh] = shared.emplace(bi->second.sample_id + "\n" + ni->second.sample_id, out.findings.size());
+      if (!fresh) {
+        ++out.findings[at->second].shared_by;
+        continue;
+      }
+    }
+    f.component = n.component;
+    f.now_min = *std::min_element(ys.begin(), ys.end()) * factor;
+    f.now_max = *std::max_element(ys.begin(), ys.end()) * factor;
     for (auto& y : ys) y *= factor;
     f.base = median_of(xs);
     f.now = median_of(ys);
@@ -490,7 +590,7 @@ void compare_timing(const Case& b, const Case& n, const GateRules& g, double fac
 
 CompareResult compare_documents(const json& base, const std::string& base_path, const json& now,
                                 const std::string& new_path, const CompareOptions& opt) {
-  const Side bs = read_side(base, base_path), ns = read_side(now, new_path);
+  const Side bs = read_side(base, base_path, opt.registry), ns = read_side(now, new_path, opt.registry);
   const GateRules& g = opt.rules;
   if (bs.format != ns.format)
     throw InputError(new_path, "is " + ns.format + " JSON but " + base_path + " is " + bs.format +
@@ -523,12 +623,14 @@ CompareResult compare_documents(const json& base, const std::string& base_path, 
   std::map<std::string, const Case*> by_key;
   for (const auto& c : ns.cases) by_key[c.key] = &c;
   std::set<std::string> matched;
+  std::map<std::string, size_t> shared;
   int min_reps = 1 << 30;
   std::string min_key;
   for (const auto& b : bs.cases) {
     const auto it = by_key.find(b.key);
     Finding f;
     f.case_name = b.name;
+    f.component = b.component;
     f.label = b.label;
     f.kind = "case";
     if (it == by_key.end()) {
@@ -562,7 +664,7 @@ CompareResult compare_documents(const json& base, const std::string& base_path, 
       continue;
     }
     compare_quality(b, n, bs, g, out);
-    compare_timing(b, n, g, out.normalize_factor, out);
+    compare_timing(b, n, g, out.normalize_factor, shared, out);
     for (const auto& [k, t] : b.timing)
       if (n.timing.count(k)) {
         const int reps =
@@ -575,6 +677,7 @@ CompareResult compare_documents(const json& base, const std::string& base_path, 
     if (!matched.count(n.key)) {
       Finding f;
       f.case_name = n.name;
+      f.component = n.component;
       f.label = n.label;
       f.kind = "case";
       f.status = "new";
@@ -608,8 +711,20 @@ json CompareResult::to_json() const {
       j["relative_change"] = *f.base != 0 ? json(*f.now / *f.base - 1) : json(nullptr);
     }
     if (f.p_value) j["p_value"] = *f.p_value;
+    j["component"] = f.component;
+    if (f.kind == "timing") j["shared_by"] = f.shared_by;
     items.push_back(j);
   }
+  json roll = json::array();
+  for (const auto& r : rollup())
+    roll.push_back({{"label", r.label},
+                    {"component", r.component},
+                    {"timings", r.timings},
+                    {"time_ratio_geomean", r.geomean ? json(*r.geomean) : json(nullptr)},
+                    {"quality", r.quality},
+                    {"quality_changed", r.quality_changed},
+                    {"quality_regressed", r.quality_regressed},
+                    {"failing", r.failing}});
   json out = {{"passed", passed()},
               {"format", format},
               {"base", {{"path", base_path}, {"info", base_info}}},
@@ -617,6 +732,7 @@ json CompareResult::to_json() const {
               {"normalize_factor", normalize_factor},
               {"notes", notes},
               {"counts", counts},
+              {"rollup", roll},
               {"findings", items}};
   sanitise_non_finite(out);
   return out;
@@ -643,10 +759,70 @@ std::string change_text(const Finding& f) {
 
 }  // namespace
 
-std::string CompareResult::to_markdown() const {
+std::vector<RollupRow> CompareResult::rollup() const {
+  std::map<std::pair<std::string, std::string>, RollupRow> rows;
+  std::map<std::pair<std::string, std::string>, double> log_sum;
+  for (const auto& f : findings) {
+    RollupRow& r = rows[{f.label, f.component}];
+    r.label = f.label;
+    r.component = f.component;
+    if (f.fails) ++r.failing;
+    if (f.kind == "timing" && f.base && f.now && *f.base > 0 && *f.now > 0) {
+      ++r.timings;
+      log_sum[{f.label, f.component}] += std::log(*f.now / *f.base);
+    } else if (f.kind == "quality") {
+      ++r.quality;
+      if (f.status == "regressed" || f.status == "improved" || f.status == "changed") ++r.quality_changed;
+      if (f.status == "regressed") ++r.quality_regressed;
+    }
+  }
+  std::vector<RollupRow> out;
+  for (auto& [k, r] : rows) {
+    if (r.timings > 0) r.geomean = std::exp(log_sum[k] / r.timings);
+    out.push_back(r);
+  }
+  return out;
+}
+
+namespace {
+
+std::string ratio_text(const std::optional<double>& g) {
+  if (!g) return "–";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.3f (%+.1f%%)", *g, 100 * (*g - 1));
+  return b;
+}
+
+std::string finding_row(const Finding& f, bool with_label) {
+  std::string m = f.metric.empty() ? "(case)" : f.metric;
+  if (f.kind == "timing") m += " (ms)";
+  std::string note = f.status + (f.note.empty() ? "" : ": " + f.note);
+  if (f.shared_by > 1) note += "; sample shared by " + std::to_string(f.shared_by) + " records, compared once";
+  return "| " + (with_label ? md_escape(f.label) + " | " : std::string()) + md_escape(f.case_name) + " | " +
+         md_escape(m) + " | " + (f.base || f.now || f.kind != "case" ? fmt_opt(f.base) + " → " + fmt_opt(f.now) : "") +
+         " | " + change_text(f) + " | " + md_escape(note) + " |\n";
+}
+
+// Larger relative changes first, then the order of the report.
+std::vector<const Finding*> by_severity(std::vector<const Finding*> sel) {
+  auto size = [](const Finding* f) {
+    if (!f->base || !f->now) return 1e300;
+    return *f->base != 0 ? std::fabs(*f->now / *f->base - 1) : std::fabs(*f->now - *f->base);
+  };
+  std::stable_sort(sel.begin(), sel.end(), [&](const Finding* a, const Finding* b) { return size(a) > size(b); });
+  return sel;
+}
+
+}  // namespace
+
+std::string CompareResult::to_markdown(const MarkdownOptions& opt) const {
   std::ostringstream os;
   std::map<std::string, int> counts;
-  for (const auto& f : findings) ++counts[f.status];
+  int shared = 0;
+  for (const auto& f : findings) {
+    ++counts[f.status];
+    shared += f.shared_by - 1;
+  }
   const long failing = std::count_if(findings.begin(), findings.end(), [](const Finding& f) { return f.fails; });
   os << "## featbench compare: " << (passed() ? "PASS" : "FAIL") << "\n\n";
   auto side = [&](const char* what, const std::string& p, const json& info) {
@@ -667,34 +843,257 @@ std::string CompareResult::to_markdown() const {
      << failing << " failing the gate; " << counts["regressed"] << " regressed, " << counts["improved"] << " improved, "
      << counts["unchanged"] << " unchanged, " << counts["changed"] << " changed (not gated), " << counts["warning"]
      << " warnings, " << counts["missing"] << " missing in NEW, " << counts["new"] << " only in NEW, "
-     << counts["failed"] << " failed.\n";
+     << counts["failed"] << " failed";
+  if (shared > 0) os << "; " << shared << " timings shared with another record compared once";
+  os << ".\n";
   for (const auto& n : notes) os << "\n> **Note:** " << md_escape(n) << "\n";
-  auto section = [&](const std::string& title, auto pred) {
-    std::vector<const Finding*> sel;
-    for (const auto& f : findings)
-      if (pred(f)) sel.push_back(&f);
-    if (sel.empty()) return;
-    os << "\n### " << title << " (" << sel.size()
-       << ")\n\n| case | metric | base → new | change | note |\n| --- | --- | --- | --- | --- |\n";
-    const size_t limit = 200;
-    for (size_t i = 0; i < sel.size() && i < limit; ++i) {
-      const Finding& f = *sel[i];
-      std::string m = f.metric.empty() ? "(case)" : f.metric;
-      if (f.kind == "timing") m += " (ms)";
-      os << "| " << md_escape(f.case_name) << " | " << md_escape(m) << " | "
-         << (f.base || f.now || f.kind != "case" ? fmt_opt(f.base) + " → " + fmt_opt(f.now) : "") << " | "
-         << change_text(f) << " | " << md_escape(f.status + (f.note.empty() ? "" : ": " + f.note)) << " |\n";
+
+  const std::string cut_line =
+      "\n… cut at " + std::to_string(opt.max_bytes) + " bytes; the full comparison: " +
+      (opt.full_file.empty() ? std::string("featbench compare --json") : md_escape(opt.full_file)) + "\n";
+  // Appends `text` unless it would pass the cap (then the cut line, once).
+  bool cut = false;
+  auto add = [&](const std::string& text) {
+    if (cut) return false;
+    if (opt.max_bytes > 0 && os.tellp() + static_cast<std::streamoff>(text.size() + cut_line.size() + 64) >
+                                 static_cast<std::streamoff>(opt.max_bytes)) {
+      os << cut_line;
+      cut = true;
+      return false;
     }
-    if (sel.size() > limit) os << "\n… and " << sel.size() - limit << " more (see --json).\n";
+    os << text;
+    return true;
   };
-  section("Failing the gate", [](const Finding& f) { return f.fails; });
-  section("Warnings", [](const Finding& f) { return !f.fails && (f.status == "warning" || f.status == "missing"); });
-  section("Improved", [](const Finding& f) { return !f.fails && f.status == "improved"; });
-  section("Cases or metrics only in NEW", [](const Finding& f) { return !f.fails && f.status == "new"; });
-  section("Changed, not gated", [](const Finding& f) { return !f.fails && f.status == "changed"; });
-  section("Regressed, not failing", [](const Finding& f) { return !f.fails && f.status == "regressed"; });
-  os << "\n" << counts["unchanged"] << " comparisons unchanged (listed in --json).\n";
+  // Roll-up per task and component.
+  const auto roll = rollup();
+  {
+    std::string t = "\n### Roll-up per task and component\n\nTime ratio: geometric mean of new / base median over "
+                    "the compared timings (as compare.py's OVERALL_GEOMEAN).\n\n"
+                    "| task | component | timings | time ratio | quality changed | regressed | failing |\n"
+                    "| --- | --- | ---: | ---: | ---: | ---: | ---: |\n";
+    for (const auto& r : roll)
+      t += "| " + md_escape(r.label) + " | " + md_escape(r.component.empty() ? "–" : r.component) + " | " +
+           std::to_string(r.timings) + " | " + ratio_text(r.geomean) + " | " + std::to_string(r.quality_changed) +
+           " / " + std::to_string(r.quality) + " | " + std::to_string(r.quality_regressed) + " | " +
+           std::to_string(r.failing) + " |\n";
+    add(t);
+  }
+  const size_t row_limit = 10;
+  auto table = [&](const std::string& title, std::vector<const Finding*> sel, bool with_label, size_t limit) {
+    if (sel.empty()) return std::string();
+    sel = by_severity(sel);
+    std::string t = "\n#### " + title + " (" + std::to_string(sel.size()) + ")\n\n| " + (with_label ? "task | " : "") +
+                    "case | metric | base → new | change | note |\n| " + (with_label ? "--- | " : "") +
+                    "--- | --- | --- | --- | --- |\n";
+    for (size_t i = 0; i < sel.size() && i < limit; ++i) t += finding_row(*sel[i], with_label);
+    if (sel.size() > limit)
+      t += "\n… and " + std::to_string(sel.size() - limit) + " more, the largest changes shown first (see --json).\n";
+    return t;
+  };
+  std::vector<const Finding*> fail;
+  for (const auto& f : findings)
+    if (f.fails) fail.push_back(&f);
+  if (!fail.empty()) add("\n### Failing the gate\n" + table("Failing the gate", fail, true, 50));
+  // Per task label, folded.
+  std::vector<std::string> labels;
+  for (const auto& f : findings)
+    if (std::find(labels.begin(), labels.end(), f.label) == labels.end()) labels.push_back(f.label);
+  struct Cat {
+    const char* title;
+    bool (*pred)(const Finding&);
+  };
+  const Cat cats[] = {
+      {"Failing the gate", [](const Finding& f) { return f.fails; }},
+      {"Warnings", [](const Finding& f) { return !f.fails && (f.status == "warning" || f.status == "missing"); }},
+      {"Improved", [](const Finding& f) { return !f.fails && f.status == "improved"; }},
+      {"Cases or metrics only in NEW", [](const Finding& f) { return !f.fails && f.status == "new"; }},
+      {"Changed, not gated", [](const Finding& f) { return !f.fails && f.status == "changed"; }},
+      {"Regressed, not failing", [](const Finding& f) { return !f.fails && f.status == "regressed"; }},
+  };
+  if (!labels.empty()) add("\n### Per task\n");
+  for (const auto& label : labels) {
+    std::map<std::string, int> c;
+    long lf = 0;
+    for (const auto& f : findings)
+      if (f.label == label) ++c[f.status], lf += f.fails;
+    std::string body;
+    for (const auto& cat : cats) {
+      std::vector<const Finding*> sel;
+      for (const auto& f : findings)
+        if (f.label == label && cat.pred(f)) sel.push_back(&f);
+      body += table(cat.title, sel, false, row_limit);
+    }
+    std::string t = "\n<details" + std::string(lf ? " open" : "") + "><summary><b>" + md_escape(label) +
+                    "</b>: " + std::to_string(lf) + " failing, " + std::to_string(c["regressed"]) + " regressed, " +
+                    std::to_string(c["improved"]) + " improved, " + std::to_string(c["warning"] + c["missing"]) +
+                    " warnings, " + std::to_string(c["unchanged"]) + " unchanged</summary>\n" +
+                    (body.empty() ? "\nNothing but unchanged comparisons.\n" : body) + "\n</details>\n";
+    if (!add(t)) break;
+  }
+  if (!cut) os << "\n" << counts["unchanged"] << " comparisons unchanged (listed in --json).\n";
   return os.str();
+}
+
+namespace {
+
+// XML 1.0 text and attribute escaping; characters XML cannot carry become '?'.
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (const unsigned char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      case '\'': o += "&apos;"; break;
+      default:
+        if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') o += '?';
+        else o += static_cast<char>(c);
+    }
+  }
+  return o;
+}
+
+std::string finding_text(const Finding& f) {
+  std::string m = f.metric.empty() ? "case" : f.metric;
+  std::string t = m + " " + f.status;
+  if (f.base || f.now) t += ": " + fmt_opt(f.base) + " -> " + fmt_opt(f.now);
+  const std::string ch = change_text(f);
+  if (!ch.empty()) t += " (" + ch + ")";
+  if (!f.note.empty()) t += "; " + f.note;
+  return t;
+}
+
+// GitHub Actions workflow command escaping (@actions/core: escapeData, escapeProperty).
+std::string gh_data(const std::string& s) {
+  std::string o;
+  for (const char c : s) {
+    if (c == '%') o += "%25";
+    else if (c == '\r') o += "%0D";
+    else if (c == '\n') o += "%0A";
+    else o += c;
+  }
+  return o;
+}
+std::string gh_property(const std::string& s) {
+  std::string o;
+  for (const char c : gh_data(s)) {
+    if (c == ':') o += "%3A";
+    else if (c == ',') o += "%2C";
+    else o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+std::string CompareResult::to_junit() const {
+  // label -> case -> findings, in report order.
+  std::vector<std::string> labels;
+  std::map<std::string, std::vector<std::string>> cases;
+  std::map<std::pair<std::string, std::string>, std::vector<const Finding*>> by_case;
+  for (const auto& f : findings) {
+    if (!cases.count(f.label)) labels.push_back(f.label);
+    auto& v = cases[f.label];
+    if (std::find(v.begin(), v.end(), f.case_name) == v.end()) v.push_back(f.case_name);
+    by_case[{f.label, f.case_name}].push_back(&f);
+  }
+  std::ostringstream body;
+  size_t tests = 0, failures = 0, skipped = 0;
+  for (const auto& label : labels) {
+    std::ostringstream ts;
+    size_t t_fail = 0, t_skip = 0;
+    for (const auto& c : cases[label]) {
+      const auto& fs = by_case[{label, c}];
+      std::vector<const Finding*> bad, warn;
+      bool only_new = false;
+      for (const auto* f : fs) {
+        if (f->fails) bad.push_back(f);
+        else if (f->status == "warning" || f->status == "missing" || f->status == "regressed") warn.push_back(f);
+        if (f->kind == "case" && f->status == "new") only_new = true;
+      }
+      ts << "    <testcase classname=\"" << xml_escape(label) << "\" name=\"" << xml_escape(c) << "\">\n";
+      if (!bad.empty()) {
+        ++t_fail;
+        ts << "      <failure type=\"" << xml_escape(bad[0]->status) << "\" message=\""
+           << xml_escape(finding_text(*bad[0])) << "\">";
+        for (const auto* f : bad) ts << xml_escape(finding_text(*f)) << "\n";
+        ts << "</failure>\n";
+      } else if (only_new) {
+        ++t_skip;
+        ts << "      <skipped message=\"case only in NEW: not compared\"/>\n";
+      }
+      if (!warn.empty()) {
+        ts << "      <system-out>";
+        for (const auto* f : warn) ts << xml_escape(finding_text(*f)) << "\n";
+        ts << "</system-out>\n";
+      }
+      ts << "    </testcase>\n";
+    }
+    body << "  <testsuite name=\"" << xml_escape(label) << "\" tests=\"" << cases[label].size() << "\" failures=\""
+         << t_fail << "\" errors=\"0\" skipped=\"" << t_skip << "\">\n"
+         << ts.str() << "  </testsuite>\n";
+    tests += cases[label].size();
+    failures += t_fail;
+    skipped += t_skip;
+  }
+  std::ostringstream os;
+  os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"featbench compare\" tests=\"" << tests
+     << "\" failures=\"" << failures << "\" errors=\"0\" skipped=\"" << skipped << "\">\n"
+     << body.str() << "</testsuites>\n";
+  return os.str();
+}
+
+std::string CompareResult::to_github_commands(size_t max_errors) const {
+  std::ostringstream os;
+  size_t errors = 0, rest = 0;
+  std::vector<std::string> labels;
+  std::map<std::string, std::vector<const Finding*>> warns;
+  for (const auto& f : findings) {
+    if (f.fails) {
+      if (errors < max_errors) {
+        os << "::error title=" << gh_property("featbench " + f.label + ": " + f.status)
+           << "::" << gh_data(f.case_name + ": " + finding_text(f)) << "\n";
+        ++errors;
+      } else ++rest;
+    } else if (f.status == "warning" || f.status == "missing") {
+      if (!warns.count(f.label)) labels.push_back(f.label);
+      warns[f.label].push_back(&f);
+    }
+  }
+  if (rest > 0)
+    os << "::error title=featbench::" << rest << " more findings fail the gate (see the Markdown or --json)\n";
+  for (const auto& l : labels) {
+    const auto& w = warns[l];
+    os << "::warning title=" << gh_property("featbench " + l) << "::"
+       << gh_data(std::to_string(w.size()) + " warning(s), e.g. " + w[0]->case_name + ": " + finding_text(*w[0]))
+       << "\n";
+  }
+  const long failing = std::count_if(findings.begin(), findings.end(), [](const Finding& f) { return f.fails; });
+  os << "::notice title=featbench compare::"
+     << gh_data(std::string(passed() ? "PASS" : "FAIL") + ": " + std::to_string(failing) + " finding(s) fail the gate")
+     << "\n";
+  return os.str();
+}
+
+json CompareResult::to_benchmark_action() const {
+  json out = json::array();
+  for (const auto& f : findings) {
+    if (f.kind != "timing" || !f.now) continue;
+    // Case ids start with their label ("syn/harris/..."); gbench names do not.
+    const bool prefixed = f.case_name.rfind(f.label + "/", 0) == 0;
+    json e = {{"name", (prefixed ? "" : f.label + "/") + f.case_name + "/" + f.metric},
+              {"unit", "ms"},
+              {"value", *f.now}};
+    if (f.now_min && f.now_max) e["range"] = "± " + fmt(0.5 * (*f.now_max - *f.now_min));
+    std::string extra = "base " + fmt_opt(f.base) + " ms; " + f.status;
+    if (f.p_value) extra += "; Mann-Whitney p = " + fmt(*f.p_value);
+    if (f.shared_by > 1) extra += "; shared by " + std::to_string(f.shared_by) + " records";
+    e["extra"] = extra;
+    out.push_back(e);
+  }
+  sanitise_non_finite(out);
+  return out;
 }
 
 }  // namespace fb

@@ -6,6 +6,7 @@
 // Google Benchmark's tools/compare.py does), and says plainly what regressed,
 // improved, is unchanged, is on one side only, or failed.
 // Rules file format and defaults: README.md ("The regression gate").
+#include <exception>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +16,21 @@
 namespace fb {
 
 using json = nlohmann::json;
+class Registry;
+
+// Exit codes of `featbench compare` (README: Exit codes): the ones CI systems
+// expect of a gate, and a distinct one for a bug so that it never reads as a
+// regression.
+enum GateExit : int {
+  kGatePass = 0,
+  kGateRegressed = 1,
+  kGateBadInput = 2,
+  kGateWriteFailed = 4,
+  kGateInternal = 70,  // EX_SOFTWARE of sysexits.h
+};
+// The gate's exit code for an exception thrown while comparing: InputError
+// -> 2, Interrupted -> 128 + signal, anything else -> 70 (internal).
+int gate_exit_code(const std::exception_ptr& e);
 
 // One per-metric rule of the rules file: first match wins (in file order).
 struct MetricRule {
@@ -50,7 +66,15 @@ struct GateRules {
 struct CompareOptions {
   GateRules rules;
   bool normalize = false;  // scale NEW times by base_calibration / new_calibration
+  // Fills the parameters a record does not list with their registered
+  // defaults before pairing (a parameter added since BASE was written still
+  // pairs); nullptr: parameters are compared as recorded.
+  const Registry* registry = nullptr;
 };
+
+// The pairing key of a value: numbers as numbers (2.0 and 2 are one value),
+// object keys sorted, arrays in order; strings, booleans and null as JSON.
+std::string canonical_key(const json& v);
 
 // One comparison line.
 struct Finding {
@@ -66,6 +90,34 @@ struct Finding {
   std::string direction;  // higher | lower | none
   bool fails = false;     // makes the gate fail
   std::string note;
+  std::string component;  // display label of the case's components (roll-up key)
+  // Timings: records sharing this sample (one detection of a reference
+  // image used by every transform of an item), compared once here.
+  int shared_by = 1;
+  std::optional<double> now_min, now_max;  // timings: range of NEW's samples
+};
+
+// One row of the roll-up per task label and component (as Google Benchmark's
+// tools/compare.py OVERALL_GEOMEAN): the geometric mean over its compared
+// timings of new median / base median (for paired timings the same as the
+// ratio of the geometric means compare.py reports), and counts of the
+// quality metrics that changed.
+struct RollupRow {
+  std::string label, component;
+  int timings = 0;                // timings with a positive median on both sides
+  std::optional<double> geomean;  // exp(mean(log(new / base))); null without timings
+  int quality = 0;                // quality metrics compared
+  int quality_changed = 0;        // regressed + improved + changed
+  int quality_regressed = 0;
+  int failing = 0;  // findings of this row failing the gate
+};
+
+// Markdown rendering: `max_bytes` > 0 caps the text (a job summary or pull
+// request comment); past the cap, sections are cut with a line pointing to
+// `full_file` (the uncapped Markdown or JSON).
+struct MarkdownOptions {
+  size_t max_bytes = 0;
+  std::string full_file;
 };
 
 struct CompareResult {
@@ -76,7 +128,21 @@ struct CompareResult {
   double normalize_factor = 1.0;
   bool passed() const;
   json to_json() const;
-  std::string to_markdown() const;
+  // Per task label, then per-task <details> sections of findings (failing first).
+  std::string to_markdown(const MarkdownOptions& opt = {}) const;
+  std::vector<RollupRow> rollup() const;
+  // JUnit XML: one <testsuite> per task label, one <testcase> per compared
+  // case; a case with a finding failing the gate has a <failure> naming it,
+  // warnings go to <system-out>, a case only in NEW is <skipped>.
+  std::string to_junit() const;
+  // GitHub Actions workflow commands: one ::error per failing finding (the
+  // first `max_errors`, then one summing up the rest), one ::warning per task
+  // label summing its warnings, and a ::notice with the verdict.
+  std::string to_github_commands(size_t max_errors = 50) const;
+  // github-action-benchmark "customSmallerIsBetter" input: one
+  // {name, unit, value, range, extra} per timing of NEW compared (shared
+  // samples once), value the median in ms.
+  json to_benchmark_action() const;
 };
 
 // A featbench report or a Google Benchmark JSON file, read for comparison.

@@ -1,8 +1,12 @@
 #pragma once
 // `featbench html REPORT.json --out report.html`: one self-contained page
-// (CSS inline, figures as inline SVG, no external URL) with the provenance,
-// summary tables, pivot tables per headline metric, confusion matrices, the
-// figures of `featbench plot`, and the failed cases.
+// (CSS and a sorting script inline, figures as inline SVG, no external URL):
+// a table of contents; results first (per task label, a pivot table per
+// headline metric and one per timing key, a shared measurement in one
+// column); confusion matrices; the figures of `featbench plot` grouped by
+// task, within a size budget; the failed cases; the provenance folded last.
+// Tables scroll inside their box with a sticky first column and sort by
+// clicking a column header.
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -14,6 +18,9 @@ namespace fb {
 struct HtmlOptions {
   bool plots = true;  // false: no figures (gnuplot not needed)
   PlotOptions plot;
+  // Inline SVG beyond this many bytes is not embedded: the figures past it
+  // are listed by name (0: no budget).
+  size_t figure_budget_bytes = 1500000;
 };
 
 std::string html_report(const nlohmann::json& report, const std::string& source, const HtmlOptions& opt);

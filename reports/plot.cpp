@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -93,11 +94,42 @@ std::string shell_quote(const std::string& s) {
 }  // namespace
 
 const std::vector<std::string>& plot_palette() {
-  static const std::vector<std::string> p = {"#0072b2", "#e69f00", "#009e73", "#d55e00", "#cc79a7",
-                                             "#56b4e9", "#f0e442", "#000000", "#4e79a7", "#f28e2b",
-                                             "#59a14f", "#e15759", "#b07aa1", "#9c755f"};
+  static const std::vector<std::string> p = {"#0072b2", "#e69f00", "#009e73", "#d55e00",
+                                             "#cc79a7", "#56b4e9", "#000000", "#f0e442"};
   return p;
 }
+
+const std::vector<int>& plot_point_types() {
+  static const std::vector<int> p = {7, 5, 9, 13, 11, 15, 3};
+  return p;
+}
+
+namespace {
+
+// No two series of a figure with the same colour and point type: a repeated
+// pair (only past 56 components in a report) moves to the next free one.
+void separate_styles(Figure& f) {
+  const auto& pal = plot_palette();
+  const auto& pts = plot_point_types();
+  std::set<std::pair<std::string, int>> used;
+  for (auto& s : f.series) {
+    size_t k = 0;
+    while (!used.insert({s.colour, s.point_type}).second && k < pal.size() * pts.size()) {
+      s.colour = pal[k % pal.size()];
+      s.point_type = pts[k % pts.size()];
+      ++k;
+    }
+  }
+}
+
+bool in_unit_interval(const std::vector<Series>& ss, bool x) {
+  for (const auto& s : ss)
+    for (const auto& p : s.points)
+      if ((x ? p.first : p.second) < 0 || (x ? p.first : p.second) > 1) return false;
+  return true;
+}
+
+}  // namespace
 
 std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
   if (!member(report, "records").is_array()) throw InputError("$.records", "missing or not an array");
@@ -106,10 +138,9 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
   // One style per component label, over the whole report.
   std::set<std::string> all(labels.begin(), labels.end());
   std::map<std::string, std::pair<std::string, int>> style;
-  static const int kPoints[] = {7, 5, 9, 13, 11, 15, 1, 2, 3, 4, 6, 8, 10, 12};
-  int k = 0;
+  size_t k = 0;
   for (const auto& l : all) {
-    style[l] = {plot_palette()[k % plot_palette().size()], kPoints[k % 14]};
+    style[l] = {plot_palette()[k % plot_palette().size()], plot_point_types()[k % plot_point_types().size()]};
     ++k;
   }
   auto series_of = [&](std::map<std::string, std::map<double, std::vector<double>>>& acc) {
@@ -157,6 +188,7 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
         }
         Figure f;
         f.name = safe_name(tl + "--" + m + "-vs-" + t);
+        f.group = tl;
         f.title = tl + ": " + m + " versus " + t + " (" + opt.agg + " over dataset items)";
         f.xlabel = t + (units[t].empty() ? "" : " (" + units[t] + ")");
         f.ylabel = m;
@@ -184,11 +216,11 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
         if (!curve_figs.count(key)) {
           Figure f;
           f.name = safe_name(tl + "--" + it.key() + "--" + where);
+          f.group = tl;
           f.title = tl + ": " + it.key() + ", " + dimension_value(r, "item", labels[i]) + ", " +
                     dimension_value(r, "transform@level", labels[i]);
           f.xlabel = string_member(c, "x_label", "x");
           f.ylabel = string_member(c, "y_label", "y");
-          f.y_unit_interval = true;
           curve_figs[key] = f;
           curve_order.push_back(key);
         }
@@ -206,6 +238,9 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
       if (!curve_figs[key].series.empty()) {
         auto& ser = curve_figs[key].series;
         std::stable_sort(ser.begin(), ser.end(), [](const Series& a, const Series& b) { return a.label < b.label; });
+        // Recall, precision and their complements: clamped to [0, 1].
+        curve_figs[key].x_unit_interval = in_unit_interval(ser, true);
+        curve_figs[key].y_unit_interval = in_unit_interval(ser, false);
         figs.push_back(curve_figs[key]);
       }
     // 3. timing versus input size
@@ -232,21 +267,41 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
       if (sizes.size() < 2) continue;  // one size: nothing to plot against
       Figure f;
       f.name = safe_name(tl + "--time-" + key + "-vs-input-size");
+      f.group = tl;
       f.title = tl + ": " + key + " time versus input size (median per call)";
       f.xlabel = "input size" + (unit.empty() ? "" : " (" + unit + ")");
       f.ylabel = key + " wall time (ms)";
-      // Timing is summarised by the median of the per-case medians.
+      f.log_x = f.log_y = true;
+      // Timing is summarised by the median of the per-case medians; a log
+      // axis cannot show a zero size or time, so those points are left out.
       for (auto& [comp, pts] : acc) {
         Series s;
         s.label = comp;
         s.colour = style[comp].first;
         s.point_type = style[comp].second;
-        for (auto& [x, ys] : pts) s.points.emplace_back(x, aggregate(ys, "median"));
-        f.series.push_back(s);
+        for (auto& [x, ys] : pts) {
+          const double y = aggregate(ys, "median");
+          if (x > 0 && y > 0) s.points.emplace_back(x, y);
+        }
+        if (!s.points.empty()) f.series.push_back(s);
       }
-      figs.push_back(f);
+      if (!f.series.empty()) figs.push_back(f);
     }
   }
+  // 4. confusion matrices as heatmaps
+  for (const auto& c : confusions(report, {})) {
+    if (c.classes.empty() || c.matrix.size() != c.classes.size()) continue;
+    Figure f;
+    f.name = safe_name("confusion--" + c.name);
+    f.group = c.label;
+    f.title = "confusion matrix: " + c.name;
+    f.xlabel = "detected class";
+    f.ylabel = "actual class";
+    f.classes = c.classes;
+    f.matrix = c.matrix;
+    figs.push_back(f);
+  }
+  for (auto& f : figs) separate_styles(f);
   // Distinct report texts can share a stem ("a/b" and "a_b"): later ones get
   // "-2", "-3", ... so no figure overwrites another.
   std::set<std::string> used;
@@ -258,38 +313,108 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
   return figs;
 }
 
-std::string gnuplot_script(const Figure& f, bool svg, bool png) {
+namespace {
+
+// Text for the tikz terminal, which passes it to LaTeX: its special
+// characters as commands (then quoted for gnuplot by gq).
+std::string latex_text(const std::string& s) {
+  std::string o;
+  for (char c : one_line(s)) {
+    switch (c) {
+      case '\\': o += "\\textbackslash{}"; break;
+      case '~': o += "\\textasciitilde{}"; break;
+      case '^': o += "\\textasciicircum{}"; break;
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}': o += std::string("\\") + c; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+// Everything after `set terminal` / `set output`, with report text quoted by `q`.
+std::string figure_body(const Figure& f, const std::function<std::string(const std::string&)>& q) {
   std::ostringstream os;
-  os << "# generated by featbench plot; data in " << f.name << ".dat (one block per series)\n";
-  // Enhanced text mode is kept (the svg terminal names each series group after
-  // its key title only then); every string is marked noenhanced so "_" stays "_".
-  os << "set title " << gq(f.title) << " noenhanced\n";
-  os << "set xlabel " << gq(f.xlabel) << " noenhanced\nset ylabel " << gq(f.ylabel) << " noenhanced\n";
-  os << "set key outside right top box noenhanced\nset grid lc rgb '#dddddd'\nset border lc rgb '#444444'\n";
-  if (f.y_unit_interval) os << "set yrange [0:1.05]\n";
-  else os << "set yrange [0:*]\n";
-  os << "set offsets graph 0.02, graph 0.02, 0, 0\n";
-  std::ostringstream plot;
-  plot << "plot ";
+  os << "set title " << q(f.title) << " noenhanced\n";
+  os << "set xlabel " << q(f.xlabel) << " noenhanced\nset ylabel " << q(f.ylabel) << " noenhanced\n";
+  if (f.heatmap()) {
+    const size_t n = f.classes.size();
+    os << "unset key\nset view map\nset size ratio -1\nset palette defined (0 '#ffffff', 1 '#0072b2')\n"
+       << "set xrange [-0.5:" << n - 0.5 << "]\nset yrange [" << n - 0.5 << ":-0.5]\nset xtics (";
+    for (size_t i = 0; i < n; ++i) os << (i ? ", " : "") << q(f.classes[i]) << " " << i;
+    os << ") rotate by 45 right noenhanced\nset ytics (";
+    for (size_t i = 0; i < n; ++i) os << (i ? ", " : "") << q(f.classes[i]) << " " << i;
+    os << ") noenhanced\nset cblabel 'cases'\n"
+       << "plot " << sq(f.name + ".dat") << " matrix with image notitle, \\\n     " << sq(f.name + ".dat")
+       << " matrix using 1:2:(sprintf('%g', $3)) with labels notitle\n";
+    return os.str();
+  }
+  // The legend below the plot, 4 entries a row, with the bottom margin grown
+  // to its rows, so that long labels never narrow the plot or cover the x label.
+  const size_t key_rows = (f.series.size() + 3) / 4;
+  os << "set key at screen 0.5, screen 0.01 center bottom horizontal maxcols 4 box noenhanced\nset bmargin "
+     << 4 + 1.5 * key_rows << "\nset grid lc rgb '#dddddd'\nset border lc rgb '#444444'\n";
+  if (f.log_x) os << "set logscale x\n";
+  if (f.log_y) os << "set logscale y\n";
+  os << (f.x_unit_interval ? "set xrange [0:1]\n" : "");
+  if (f.y_unit_interval) os << "set yrange [0:1]\n";
+  else if (!f.log_y) os << "set yrange [0:*]\n";
+  // Room around unbounded data only: a bounded axis ends at its bound.
+  if (!f.x_unit_interval && !f.log_x) os << "set offsets graph 0.02, graph 0.02, 0, 0\n";
+  os << "plot ";
   for (size_t i = 0; i < f.series.size(); ++i) {
     const Series& s = f.series[i];
-    plot << (i ? ", \\\n     " : "") << sq(f.name + ".dat") << " index " << i << " using 1:2 with linespoints lw 2 pt "
-         << s.point_type << " ps 1 lc rgb " << sq(s.colour) << " title " << gq(s.label) << " noenhanced";
+    os << (i ? ", \\\n     " : "") << sq(f.name + ".dat") << " index " << i << " using 1:2 with linespoints lw 2 pt "
+       << s.point_type << " ps 1 lc rgb " << sq(s.colour) << " title " << q(s.label) << " noenhanced";
   }
-  plot << "\n";
+  os << "\n";
+  return os.str();
+}
+
+}  // namespace
+
+std::string gnuplot_script(const Figure& f, bool svg, bool png, bool pdf, bool tex) {
+  std::ostringstream os;
+  os << "# generated by featbench plot; data in " << f.name << ".dat ("
+     << (f.heatmap() ? "the matrix" : "one block per series") << ")\n";
+  // Enhanced text mode is kept (the svg terminal names each series group after
+  // its key title only then); every string is marked noenhanced so "_" stays "_".
+  const std::string body = figure_body(f, gq);
   if (svg)
-    os << "set terminal svg size 800,480 dynamic enhanced font 'Sans,13' background '#ffffff'\nset output "
+    os << "set terminal svg size 800,520 dynamic enhanced font 'Sans,13' background '#ffffff'\nset output "
        << sq(f.name + ".svg") << "\n"
-       << plot.str() << "set output\n";
+       << body << "set output\n";
   if (png)
-    os << "set terminal pngcairo size 1000,600 enhanced font 'Sans,12' background '#ffffff'\nset output "
+    os << "set terminal pngcairo size 1000,650 enhanced font 'Sans,12' background '#ffffff'\nset output "
        << sq(f.name + ".png") << "\n"
-       << plot.str() << "set output\n";
+       << body << "set output\n";
+  if (pdf)
+    os << "set terminal pdfcairo size 5in,3.4in enhanced font 'Sans,9'\nset output " << sq(f.name + ".pdf") << "\n"
+       << body << "set output\n";
+  if (tex)
+    os << "set terminal tikz size 12cm,8cm\nset output " << sq(f.name + ".tex") << "\n"
+       << figure_body(f, [](const std::string& t) { return gq(latex_text(t)); }) << "set output\n";
   return os.str();
 }
 
 std::string gnuplot_data(const Figure& f) {
   std::ostringstream os;
+  if (f.heatmap()) {
+    for (const auto& row : f.matrix) {
+      for (size_t i = 0; i < row.size(); ++i) {
+        char b[48];
+        std::snprintf(b, sizeof b, "%s%.10g", i ? " " : "", row[i]);
+        os << b;
+      }
+      os << "\n";
+    }
+    return os.str();
+  }
   for (size_t i = 0; i < f.series.size(); ++i) {
     if (i) os << "\n\n";
     os << "# " << one_line(f.series[i].label) << "\n";
@@ -317,7 +442,7 @@ std::vector<std::string> render_figures(const std::vector<Figure>& figs, const s
   std::vector<std::string> out;
   for (const auto& f : figs) {
     write_text_atomic(dir + "/" + f.name + ".dat", gnuplot_data(f));
-    write_text_atomic(dir + "/" + f.name + ".gp", gnuplot_script(f, opt.svg, opt.png));
+    write_text_atomic(dir + "/" + f.name + ".gp", gnuplot_script(f, opt.svg, opt.png, opt.pdf, opt.tex));
     // "./": a stem is never an option, but say so to gnuplot anyway.
     const std::string cmd = "cd " + shell_quote(dir) + " && " + shell_quote(opt.gnuplot) + " " +
                             shell_quote("./" + f.name + ".gp") + " 2>&1";
@@ -330,6 +455,8 @@ std::vector<std::string> render_figures(const std::vector<Figure>& figs, const s
     if (rc != 0) throw std::runtime_error(dir + "/" + f.name + ".gp: gnuplot failed: " + one_line(log));
     if (opt.svg) out.push_back(dir + "/" + f.name + ".svg");
     if (opt.png) out.push_back(dir + "/" + f.name + ".png");
+    if (opt.pdf) out.push_back(dir + "/" + f.name + ".pdf");
+    if (opt.tex) out.push_back(dir + "/" + f.name + ".tex");
   }
   return out;
 }

@@ -6,8 +6,16 @@
 //   - curves stored in records (REPORT_FORMAT.md: "curves"), e.g. recall versus
 //     1 - precision, one line per component per case;
 //   - timing versus input size (timing.<key>.input_size), one line per component.
-// SVG and PNG (pngcairo). Each component keeps its colour and point type in
-// every figure of a report: a fixed palette indexed by the sorted component labels.
+//   - every confusion matrix stored in records, as a heatmap.
+// SVG, PNG (pngcairo), PDF (pdfcairo) and LaTeX/TikZ (gnuplot's tikz terminal,
+// a tikzpicture for \input, needing gnuplot-lua-tikz.sty). Styles: component k
+// of the report (sorted labels) gets colour k mod 8 of the Okabe–Ito palette
+// and point type k mod 7, a pair unique up to 56 components, so a component
+// keeps its style in every figure and no two series of a figure look alike
+// (past 56, a figure's repeated pair moves to the next free one). Legends sit
+// below the plot; axes of bounded quantities (repeatability, precision,
+// recall, accuracy, curves in [0, 1]) are clamped to [0, 1]; timing figures
+// use log axes.
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,7 +29,7 @@ using json = nlohmann::json;
 struct PlotOptions {
   std::vector<std::string> metrics;  // empty: each task's headline metrics
   std::string agg = "mean";          // over dataset items: "mean" | "median"
-  bool svg = true, png = true;
+  bool svg = true, png = true, pdf = false, tex = false;
   std::string gnuplot = "gnuplot";  // executable
 };
 
@@ -34,19 +42,29 @@ struct Series {
 struct Figure {
   std::string name;  // file stem, [A-Za-z0-9._-] only
   std::string title, xlabel, ylabel;
+  std::string group;             // the task label it belongs to
   bool y_unit_interval = false;  // y in [0, 1]
+  bool x_unit_interval = false;  // x in [0, 1]
+  bool log_x = false, log_y = false;
   std::vector<Series> series;
+  // A heatmap (confusion matrix) instead of series: rows are the actual
+  // class (top to bottom), columns the detected class.
+  std::vector<std::string> classes;
+  std::vector<std::vector<double>> matrix;
+  bool heatmap() const { return !matrix.empty(); }
 };
 
-// The Okabe–Ito colour-blind-safe palette (Okabe & Ito 2008), then Tableau 10.
+// The Okabe–Ito colour-blind-safe palette (Okabe & Ito 2008), yellow last.
 const std::vector<std::string>& plot_palette();
+// The point types paired with it (gnuplot's filled circle, square, triangles, ...).
+const std::vector<int>& plot_point_types();
 
 // Figures of a report (pure; no file written).
 std::vector<Figure> make_figures(const json& report, const PlotOptions& opt);
 
 // The gnuplot script (reads <name>.dat, writes <name>.svg / <name>.png in the
 // current directory) and the data file (one block per series).
-std::string gnuplot_script(const Figure& f, bool svg, bool png);
+std::string gnuplot_script(const Figure& f, bool svg, bool png, bool pdf = false, bool tex = false);
 std::string gnuplot_data(const Figure& f);
 
 // Writes <dir>/<name>.{gp,dat} and runs gnuplot in `dir`; returns the image

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "harness/core/errors.hpp"
+#include "reports/compare.hpp"
 #include "reports/report_check.hpp"
 
 namespace fb {
@@ -147,6 +148,54 @@ namespace {
 std::string md_escape(const std::string& s) { return markdown_escape(s); }
 
 // A generic grid renderer: header row, body rows with a leading header cell.
+// A cell's marks (render_pivot): a leading \x01 makes it bold (the best of
+// its column); "\x02" + text after the value is a footnote marker.
+struct Marked {
+  std::string text, note;
+  bool bold = false;
+};
+Marked marks_of(const std::string& c) {
+  Marked m;
+  std::string t = c;
+  if (!t.empty() && t[0] == '\x01') {
+    m.bold = true;
+    t = t.substr(1);
+  }
+  const auto n = t.find('\x02');
+  if (n != std::string::npos) {
+    m.note = t.substr(n + 1);
+    t = t.substr(0, n);
+  }
+  m.text = t;
+  return m;
+}
+
+std::string cell_md(const std::string& c) {
+  const Marked m = marks_of(c);
+  std::string t = md_escape(m.text);
+  if (m.bold) t = "**" + t + "**";
+  if (!m.note.empty()) t += "<sup>" + md_escape(m.note) + "</sup>";
+  return t;
+}
+std::string cell_latex(const std::string& c) {
+  const Marked m = marks_of(c);
+  std::string t = m.text == "–" ? "--" : latex_escape(m.text);
+  if (m.bold) t = "\\textbf{" + t + "}";
+  if (!m.note.empty()) t += "\\textsuperscript{" + latex_escape(m.note) + "}";
+  return t;
+}
+std::string cell_html(const std::string& c) {
+  const Marked m = marks_of(c);
+  std::string t = html_escape(m.text);
+  if (m.bold) t = "<b>" + t + "</b>";
+  if (!m.note.empty()) t += "<sup>" + html_escape(m.note) + "</sup>";
+  return t;
+}
+std::string cell_csv(const std::string& c) {
+  const Marked m = marks_of(c);
+  return m.text == "–" ? "" : csv_escape(m.text);
+}
+
 std::string render_grid(const std::string& corner, const std::vector<std::string>& head,
                         const std::vector<std::pair<std::string, std::vector<std::string>>>& body,
                         const std::string& format, size_t rule_before_last = 0) {
@@ -159,7 +208,7 @@ std::string render_grid(const std::string& corner, const std::vector<std::string
     os << " |\n";
     for (const auto& [r, cells] : body) {
       os << "| " << md_escape(r);
-      for (const auto& c : cells) os << " | " << md_escape(c);
+      for (const auto& c : cells) os << " | " << cell_md(c);
       os << " |\n";
     }
   } else if (format == "latex") {
@@ -171,7 +220,7 @@ std::string render_grid(const std::string& corner, const std::vector<std::string
     for (size_t i = 0; i < body.size(); ++i) {
       if (rule_before_last && i + rule_before_last == body.size()) os << "\\midrule\n";
       os << latex_escape(body[i].first);
-      for (const auto& c : body[i].second) os << " & " << (c == "–" ? "--" : latex_escape(c));
+      for (const auto& c : body[i].second) os << " & " << cell_latex(c);
       os << " \\\\\n";
     }
     os << "\\bottomrule\n\\end{tabular}\n";
@@ -181,7 +230,7 @@ std::string render_grid(const std::string& corner, const std::vector<std::string
     os << "\n";
     for (const auto& [r, cells] : body) {
       os << csv_escape(r);
-      for (const auto& c : cells) os << "," << (c == "–" ? "" : csv_escape(c));
+      for (const auto& c : cells) os << "," << cell_csv(c);
       os << "\n";
     }
   } else if (format == "html") {
@@ -191,7 +240,7 @@ std::string render_grid(const std::string& corner, const std::vector<std::string
     for (size_t i = 0; i < body.size(); ++i) {
       const bool foot = rule_before_last && i + rule_before_last >= body.size();
       os << "<tr" << (foot ? " class=\"fb-foot\"" : "") << "><th>" << html_escape(body[i].first) << "</th>";
-      for (const auto& c : body[i].second) os << "<td>" << html_escape(c) << "</td>";
+      for (const auto& c : body[i].second) os << "<td>" << cell_html(c) << "</td>";
       os << "</tr>\n";
     }
     os << "</tbody>\n</table>\n";
@@ -233,6 +282,27 @@ void TableOptions::check() const {
   if (rows == cols) throw InputError("--cols", "rows and columns are both '" + rows + "'");
 }
 
+double aggregate_of(std::vector<double> v, const std::string& agg) {
+  if (agg == "median") {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  }
+  double a = 0;
+  for (double x : v) a += x;
+  return a / v.size();
+}
+
+std::vector<std::string> component_role_order(const json& components) {
+  static const char* const kOrder[] = {"detector", "descriptor", "classifier", "objects", "smoother", "peer", "filter"};
+  std::vector<std::string> out;
+  if (!components.is_object()) return out;
+  for (const char* r : kOrder)
+    if (components.contains(r)) out.push_back(r);
+  for (auto it = components.begin(); it != components.end(); ++it)
+    if (std::find(std::begin(kOrder), std::end(kOrder), it.key()) == std::end(kOrder)) out.push_back(it.key());
+  return out;
+}
+
 std::vector<std::string> component_labels(const json& records) {
   // (role, name) -> key -> distinct values
   std::map<std::pair<std::string, std::string>, std::map<std::string, std::set<std::string>>> seen;
@@ -251,18 +321,21 @@ std::vector<std::string> component_labels(const json& records) {
   std::vector<std::string> out;
   for (const auto& r : records) {
     std::string label;
-    if (member(r, "components").is_object())
-      for (auto it = r["components"].begin(); it != r["components"].end(); ++it) {
-        const std::string name = string_member(*it, "name");
-        std::string extra;
-        const json p = params_of(*it);
-        for (const auto& [k, vals] : seen[{it.key(), name}])
-          if (vals.size() > 1 && p.contains(k))
-            extra += (extra.empty() ? "" : ",") + k + "=" +
-                     (p[k].is_string() ? p[k].get<std::string>()
-                                       : p[k].dump(-1, ' ', false, json::error_handler_t::replace));
-        label += (label.empty() ? "" : " + ") + name + (extra.empty() ? "" : "[" + extra + "]");
-      }
+    const json& comps = member(r, "components");
+    for (const auto& role : component_role_order(comps)) {
+      const json& c = comps[role];
+      const std::string name = string_member(c, "name");
+      const std::string alias = string_member(c, "as");
+      std::string extra;
+      const json p = params_of(c);
+      for (const auto& [k, vals] : seen[{role, name}])
+        if (vals.size() > 1 && p.contains(k))
+          extra +=
+              (extra.empty() ? "" : ",") + k + "=" +
+              (p[k].is_string() ? p[k].get<std::string>() : p[k].dump(-1, ' ', false, json::error_handler_t::replace));
+      label +=
+          (label.empty() ? "" : " + ") + (!alias.empty() ? alias : name + (extra.empty() ? "" : "[" + extra + "]"));
+    }
     out.push_back(label);
   }
   return out;
@@ -338,8 +411,14 @@ Pivot make_pivot(const json& report, const TableOptions& opt) {
   p.col_dim = opt.cols;
   p.metric = opt.metric;
   p.agg = opt.agg;
+  p.caption = opt.caption;
+  p.label = opt.label;
+  p.best = opt.best;
   const bool timing = opt.metric.rfind("timing.", 0) == 0;
+  p.direction = timing ? "lower" : "";
   std::map<std::pair<std::string, std::string>, std::vector<double>> values;
+  std::map<std::pair<std::string, std::string>, std::vector<std::vector<double>>> seed_values;  // [seed][case]
+  std::map<std::pair<std::string, std::string>, std::set<std::string>> reasons;
   std::set<std::string> rs, cs;
   for (size_t i = 0; i < recs.size(); ++i) {
     const json& r = recs[i];
@@ -351,12 +430,34 @@ Pivot make_pivot(const json& report, const TableOptions& opt) {
     } else if (const json& m = member(member(r, "metrics"), opt.metric); m.is_number()) {
       v = m.get<double>();
     }
-    if (!v) continue;
     const std::string rv = dimension_value(r, opt.rows, labels[i]), cv = dimension_value(r, opt.cols, labels[i]);
+    if (p.direction.empty()) {
+      // The task's declared direction of the metric (suite.tasks[].metrics).
+      for (const auto& t : member(member(report, "suite"), "tasks"))
+        if (string_member(t, "label") == string_member(r, "label") &&
+            member(member(t, "metrics"), opt.metric).is_string())
+          p.direction = t["metrics"][opt.metric].get<std::string>();
+    }
+    if (!v) {
+      const json& why = member(member(r, "null_reasons"), opt.metric);
+      if (!timing && member(r, "metrics").is_object() && r["metrics"].contains(opt.metric) && why.is_string()) {
+        rs.insert(rv);
+        cs.insert(cv);
+        reasons[{rv, cv}].insert(why.get<std::string>());
+      }
+      continue;
+    }
     rs.insert(rv);
     cs.insert(cv);
     values[{rv, cv}].push_back(*v);
+    if (const json& ps = member(member(r, "per_seed"), opt.metric); !timing && ps.is_array()) {
+      auto& sv = seed_values[{rv, cv}];
+      sv.resize(std::max(sv.size(), ps.size()));
+      for (size_t k = 0; k < ps.size(); ++k)
+        if (ps[k].is_number()) sv[k].push_back(ps[k].get<double>());
+    }
   }
+  if (p.direction.empty()) p.direction = default_direction(opt.metric);
   if (values.empty())
     throw InputError("--metric " + opt.metric, "no successful case has this metric (after --where filters)");
   p.rows.assign(rs.begin(), rs.end());
@@ -366,8 +467,25 @@ Pivot make_pivot(const json& report, const TableOptions& opt) {
   for (const auto& r : p.rows) {
     std::vector<std::optional<double>> row;
     std::vector<int> n;
+    std::vector<std::set<std::string>> why;
+    std::vector<std::optional<double>> sds;
     for (const auto& c : p.cols) {
       auto it = values.find({r, c});
+      // Per seed, the cell's aggregate; then their standard deviation.
+      std::optional<double> sd;
+      if (const auto si = seed_values.find({r, c}); si != seed_values.end()) {
+        std::vector<double> per;
+        for (auto v : si->second)
+          if (!v.empty()) per.push_back(aggregate_of(v, opt.agg));
+        if (per.size() >= 2) {
+          const double m = aggregate_of(per, "mean");
+          double ss = 0;
+          for (double x : per) ss += (x - m) * (x - m);
+          sd = std::sqrt(ss / (per.size() - 1));
+        }
+      }
+      sds.push_back(sd);
+      why.push_back(it == values.end() && reasons.count({r, c}) ? reasons[{r, c}] : std::set<std::string>());
       if (it == values.end()) {
         row.emplace_back();
         n.push_back(0);
@@ -388,18 +506,71 @@ Pivot make_pivot(const json& report, const TableOptions& opt) {
     }
     p.cells.push_back(row);
     p.counts.push_back(n);
+    p.null_reasons.push_back(why);
+    p.seed_std.push_back(sds);
   }
   return p;
 }
 
 std::string render_pivot(const Pivot& p, const std::string& format, int precision) {
+  // The best cell of each column (as printed: ties at this precision all bold).
+  std::vector<std::optional<std::string>> best(p.cols.size());
+  if (p.best && (p.direction == "higher" || p.direction == "lower") && p.rows.size() > 1)
+    for (size_t c = 0; c < p.cols.size(); ++c) {
+      std::optional<double> b;
+      for (size_t r = 0; r < p.rows.size(); ++r)
+        if (const auto& v = p.cells[r][c]; v && (!b || (p.direction == "higher" ? *v > *b : *v < *b))) b = v;
+      if (b) best[c] = fixed(*b, precision);
+    }
+  // Footnotes: one letter per distinct set of reasons of an empty cell.
+  std::vector<std::string> notes;
+  auto note_of = [&](const std::set<std::string>& why) {
+    std::string text;
+    for (const auto& w : why) text += (text.empty() ? "" : "; ") + w;
+    auto it = std::find(notes.begin(), notes.end(), text);
+    if (it == notes.end()) it = notes.insert(notes.end(), text);
+    return std::string(1, static_cast<char>('a' + (it - notes.begin()) % 26)) +
+           ((it - notes.begin()) >= 26 ? std::to_string((it - notes.begin()) / 26) : "");
+  };
   std::vector<std::pair<std::string, std::vector<std::string>>> body;
   for (size_t i = 0; i < p.rows.size(); ++i) {
     std::vector<std::string> cells;
-    for (const auto& c : p.cells[i]) cells.push_back(c ? fixed(*c, precision) : "–");
+    for (size_t c = 0; c < p.cells[i].size(); ++c) {
+      const auto& v = p.cells[i][c];
+      if (v) {
+        const std::string t = fixed(*v, precision);
+        const auto& sd = i < p.seed_std.size() ? p.seed_std[i][c] : std::optional<double>();
+        cells.push_back((best[c] && *best[c] == t ? "\x01" : "") + t + (sd ? " ± " + fixed(*sd, precision) : ""));
+      } else {
+        const bool why = i < p.null_reasons.size() && !p.null_reasons[i][c].empty();
+        cells.push_back(why ? "–\x02" + note_of(p.null_reasons[i][c]) : "–");
+      }
+    }
     body.emplace_back(p.rows[i], cells);
   }
-  return render_grid(p.row_dim + " \\ " + p.col_dim, p.cols, body, format);
+  std::string grid = render_grid(p.row_dim + " \\ " + p.col_dim, p.cols, body, format);
+  std::string foot;
+  for (size_t k = 0; k < notes.size(); ++k) {
+    const std::string mark = std::string(1, static_cast<char>('a' + k % 26)) + (k >= 26 ? std::to_string(k / 26) : "");
+    if (format == "md") foot += "\n<sup>" + mark + "</sup> " + md_escape(notes[k]) + "\n";
+    else if (format == "latex")
+      foot += "\\par\\footnotesize\\textsuperscript{" + mark + "} " + latex_escape(notes[k]) + "\n";
+    else if (format == "html")
+      foot += "<p class=\"fb-note\"><sup>" + mark + "</sup> " + html_escape(notes[k]) + "</p>\n";
+  }
+  if (format == "latex" && (!p.caption.empty() || !p.label.empty()))
+    return "\\begin{table}[t]\n\\centering\n" +
+           (p.caption.empty() ? "" : "\\caption{" + latex_escape(p.caption) + "}\n") +
+           (p.label.empty() ? "" : "\\label{" + latex_escape(p.label) + "}\n") + grid + foot + "\\end{table}\n";
+  if (format == "md" && !p.caption.empty()) return "Table: " + md_escape(p.caption) + "\n\n" + grid + foot;
+  if (format == "html" && (!p.caption.empty() || !p.label.empty())) {
+    const std::string open = "<table class=\"fb-table\">";
+    std::string cap = "<table class=\"fb-table\"" +
+                      (p.label.empty() ? std::string() : " id=\"" + html_escape(p.label) + "\"") + ">" +
+                      (p.caption.empty() ? "" : "\n<caption>" + html_escape(p.caption) + "</caption>");
+    grid.replace(0, open.size(), cap);
+  }
+  return grid + foot;
 }
 
 std::vector<Confusion> confusions(const json& report, const std::vector<std::pair<std::string, std::string>>& where) {
@@ -417,6 +588,7 @@ std::vector<Confusion> confusions(const json& report, const std::vector<std::pai
       throw InputError(at, "expected {\"classes\": [...], \"matrix\": [[...]]}");
     Confusion m;
     m.name = string_member(r, "case_id", at);
+    m.label = string_member(r, "label");
     for (const auto& k : c["classes"]) m.classes.push_back(k.is_string() ? k.get<std::string>() : describe_value(k));
     if (c["matrix"].size() != m.classes.size()) throw InputError(at + ".matrix", "expected one row per class");
     for (size_t a = 0; a < c["matrix"].size(); ++a) {

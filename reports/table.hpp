@@ -7,6 +7,7 @@
 // a recall column and a precision row; overall accuracy in the corner).
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,7 +29,9 @@ struct TableOptions {
   std::string format = "md";                               // "md" | "latex" | "csv" | "html"
   std::vector<std::pair<std::string, std::string>> where;  // dimension = glob; all must hold
   int precision = 3;
-  void check() const;  // throws InputError naming the option
+  std::string caption, label;  // LaTeX \caption/\label, Markdown "Table:" line, HTML <caption>
+  bool best = true;            // the best value of each column in bold (by the metric's direction)
+  void check() const;          // throws InputError naming the option
 };
 
 struct Pivot {
@@ -36,10 +39,25 @@ struct Pivot {
   std::vector<std::string> rows, cols;
   std::vector<std::vector<std::optional<double>>> cells;  // [row][col]
   std::vector<std::vector<int>> counts;                   // cases aggregated per cell
+  std::string direction = "none";                         // of the metric: higher | lower | none
+  bool best = true;
+  std::string caption, label;
+  // Multi-seed reports (records with "per_seed"): the standard deviation over
+  // the seeds of the cell's per-seed value (rendered "mean ± std").
+  std::vector<std::vector<std::optional<double>>> seed_std;
+  // Empty cells whose cases had the metric null: the reasons (null_reasons), as footnotes.
+  std::vector<std::vector<std::set<std::string>>> null_reasons;
 };
 
-// Display label of each record's components: the component names, plus the
-// parameters that differ between records of the same component in this report.
+// The roles of a record's "components" in display order: detector,
+// descriptor, classifier, objects, smoother, peer, filter, then any other
+// role alphabetically. The run summary, tables, figures and the gate use it.
+std::vector<std::string> component_role_order(const json& components);
+
+// Display label of each record's components, " + "-joined in
+// component_role_order: a component's alias ("as" in the suite) if it has
+// one, else its name plus the parameters that differ between records of the
+// same component in this report.
 std::vector<std::string> component_labels(const json& records);
 
 // The value of a dimension for a record (throws InputError for an unknown dimension).
@@ -53,7 +71,8 @@ Pivot make_pivot(const json& report, const TableOptions& opt);
 std::string render_pivot(const Pivot& p, const std::string& format, int precision);
 
 struct Confusion {
-  std::string name;  // the record's case_id
+  std::string name;   // the record's case_id
+  std::string label;  // the record's task label
   std::vector<std::string> classes;
   std::vector<std::vector<double>> matrix;  // [truth][detected]
 };

@@ -5,6 +5,8 @@
 // scripts/setup.sh does not install chromium).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -45,7 +47,7 @@ TEST(Html, SelfContainedPageWithEverySection) {
   HtmlOptions o;
   o.plots = gnuplot_available();
   const std::string page = html_report(small(), "small-report.json", o);
-  for (const char* s : {"id=\"provenance\"", "id=\"summary\"", "id=\"confusion\"", "id=\"failed\"",
+  for (const char* s : {"id=\"provenance\"", "id=\"summary\"", "id=\"confusion\"", "id=\"failed\"", "id=\"contents\"",
                         "synthetic failure for the test", "fnv1a64:0123456789abcdef", "harris[sigma_i=1.5]", "<style>"})
     EXPECT_NE(page.find(s), std::string::npos) << s;
   // No fetched resource: no src=, no link, no http(s) URL outside SVG namespace declarations.
@@ -56,8 +58,13 @@ TEST(Html, SelfContainedPageWithEverySection) {
   EXPECT_EQ(stripped.find("http://"), std::string::npos);
   EXPECT_EQ(stripped.find("https://"), std::string::npos);
   EXPECT_EQ(count_of(page, "<table"), 7u);  // provenance, 4 summary pivots, confusion, failed cases
+  // Results first, provenance folded at the end; every table in a scrolling box.
+  EXPECT_LT(page.find("id=\"summary\""), page.find("id=\"provenance\""));
+  EXPECT_LT(page.find("id=\"failed\""), page.find("<details class=\"fb-provenance\">"));
+  EXPECT_EQ(count_of(page, "<div class=\"fb-scroll\">"), 7u);
+  EXPECT_EQ(count_of(page, "class=\"fb-table fb-sortable\""), 4u);  // the pivots
   if (o.plots) {
-    EXPECT_EQ(count_of(page, "<svg"), 3u);
+    EXPECT_EQ(count_of(page, "<svg"), 4u);  // 3 figures and the confusion heatmap
     // ids made unique per figure
     EXPECT_EQ(count_of(page, "id='f1-gpPt0'"), 1u);
     EXPECT_EQ(count_of(page, "id='f2-gpPt0'"), 1u);
@@ -76,19 +83,40 @@ TEST(Html, HeadlessChromiumRendersTablesAndFigures) {
   }
   const std::string dir = ::testing::TempDir() + "fbhtml";
   ASSERT_EQ(fbtest::run_shell("rm -rf '" + dir + "' && mkdir -p '" + dir + "/profile'"), 0);
-  std::string page = html_report(small(), "small-report.json", {});
-  // The probe measures the laid-out size of every table and figure; it runs at
-  // the end of <body>, after the inline SVGs are parsed (layout is forced by
-  // getBoundingClientRect).
+  // The small report, plus a wide table: 40 viewpoint levels of one detector.
+  json wide = small();
+  for (int k = 0; k < 40; ++k) {
+    json r = wide["records"][0];
+    r["case_id"] = "wide-" + std::to_string(k);
+    r["transform"]["level"] = 100 + k;
+    wide["records"].push_back(r);
+  }
+  std::string page = html_report(wide, "small-report.json", {});
+  // The probe measures the laid-out size of every table and figure, that the
+  // page is no wider than the 1400 px window (wide tables scroll in their
+  // box), and sorts the first pivot by its second column twice (clicks); it
+  // runs at the end of <body>, after the inline SVGs are parsed (layout is
+  // forced by getBoundingClientRect).
   const std::string probe = R"(<script>
 (function () {
   function shown(e) { var r = e.getBoundingClientRect(); return r.width > 0 && r.height > 0; }
   var t = [].slice.call(document.querySelectorAll('table')), s = [].slice.call(document.querySelectorAll('figure svg'));
   var g = document.querySelectorAll('figure svg g[id*="gnuplot_plot_"]').length;
+  var boxes = [].slice.call(document.querySelectorAll('.fb-scroll'));
+  var scrolling = boxes.filter(function (b) { return b.scrollWidth > b.clientWidth; }).length;
+  var p = document.querySelector('table.fb-sortable');
+  function col(i) { return [].map.call(p.tBodies[0].rows, function (r) { return r.cells[i].textContent; }).join(','); }
+  var before = col(1);
+  p.tHead.rows[0].cells[1].click();
+  var up = col(1);
+  p.tHead.rows[0].cells[1].click();
+  var down = col(1);
   var pre = document.createElement('pre');
   pre.id = 'fb-check';
   pre.textContent = 'tables=' + t.length + ' shown=' + t.filter(shown).length + ' svgs=' + s.length + ' shown=' +
-                    s.filter(shown).length + ' series=' + g;
+                    s.filter(shown).length + ' series=' + g + ' page=' + document.documentElement.scrollWidth +
+                    ' window=' + window.innerWidth + ' scrolling=' + scrolling + '\nbefore=' + before + '\nup=' + up +
+                    '\ndown=' + down + '\n';
   document.body.appendChild(pre);
 })();
 </script>
@@ -99,7 +127,7 @@ TEST(Html, HeadlessChromiumRendersTablesAndFigures) {
   const int rc = fbtest::run_shell("timeout 120 " + exe +
                                        " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
                                        " --disable-background-networking --disable-component-update --disable-sync"
-                                       " --disable-dev-shm-usage --user-data-dir='" +
+                                       " --disable-dev-shm-usage --window-size=1400,900 --user-data-dir='" +
                                        dir + "/profile' --dump-dom 'file://" + dir + "/report.html'",
                                    &out);
   ASSERT_EQ(rc, 0) << out;
@@ -110,9 +138,30 @@ TEST(Html, HeadlessChromiumRendersTablesAndFigures) {
       << out.substr(0, 2000);
   EXPECT_EQ(m[1], "7");
   EXPECT_EQ(m[2], "7");
-  EXPECT_EQ(m[3], "3");
-  EXPECT_EQ(m[4], "3");
-  EXPECT_EQ(m[5], "8");  // 3 + 3 + 2 series
+  EXPECT_EQ(m[3], "4");
+  EXPECT_EQ(m[4], "4");
+  EXPECT_GE(std::stoi(m[5]), 8);  // 3 + 3 + 2 series (and the heatmap's image and labels)
+  // Nothing widens the page past the window; the wide pivot scrolls in its box.
+  std::smatch w;
+  ASSERT_TRUE(std::regex_search(out, w, std::regex("page=([0-9]+) window=([0-9]+) scrolling=([0-9]+)")));
+  EXPECT_EQ(w[2], "1400");
+  EXPECT_LE(std::stoi(w[1]), 1400) << "the page overflows the window";
+  EXPECT_GE(std::stoi(w[3]), 1) << "the 40-level table should scroll inside its box";
+  // Sorting: ascending, then descending, numbers before "–".
+  std::smatch sm;
+  ASSERT_TRUE(std::regex_search(out, sm, std::regex("before=([^\n]*)\nup=([^\n]*)\ndown=([^\n]*)\n")));
+  auto numbers = [](const std::string& csv) {
+    std::vector<double> v;
+    std::stringstream ss(csv);
+    for (std::string c; std::getline(ss, c, ',');)
+      if (!c.empty() && (std::isdigit(static_cast<unsigned char>(c[0])) || c[0] == '-')) v.push_back(std::stod(c));
+    return v;
+  };
+  const auto up = numbers(sm[2]), down = numbers(sm[3]);
+  ASSERT_GE(up.size(), 2u) << sm[2];
+  EXPECT_TRUE(std::is_sorted(up.begin(), up.end())) << sm[2];
+  EXPECT_TRUE(std::is_sorted(down.rbegin(), down.rend())) << sm[3];
+  EXPECT_TRUE(sm[1] != sm[2] || sm[1] != sm[3]) << "the clicks changed nothing: " << sm[1];
   // The rendered DOM has the table cells (confusion matrix precision row).
   EXPECT_NE(out.find("<th>precision</th>"), std::string::npos);
 }

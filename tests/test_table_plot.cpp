@@ -10,7 +10,10 @@
 // component's colour.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <map>
+#include <set>
 #include <regex>
 #include <sstream>
 
@@ -109,7 +112,8 @@ TEST(Plot, FiguresOfTheSmallReport) {
   std::vector<std::string> names;
   for (const auto& f : figs) names.push_back(f.name);
   EXPECT_EQ(names, (std::vector<std::string>{"syn--repeatability-vs-viewpoint", "syn--time-detect_b-vs-input-size",
-                                             "match--recall_vs_1-precision--graf1--real-pair"}));
+                                             "match--recall_vs_1-precision--graf1--real-pair",
+                                             "confusion--cls_codebook_scan-0"}));
   EXPECT_EQ(figs[0].series.size(), 3u);
   EXPECT_EQ(figs[1].series.size(), 3u);
   EXPECT_EQ(figs[2].series.size(), 2u);
@@ -136,9 +140,14 @@ TEST(Plot, GnuplotDrawsOneSeriesGroupPerComponent) {
   const std::string dir = ::testing::TempDir() + "fbplot";
   const auto figs = make_figures(small(), {});
   const auto files = render_figures(figs, dir, {});
-  EXPECT_EQ(files.size(), 6u);
+  EXPECT_EQ(files.size(), 8u);
   for (const auto& f : figs) {
     const std::string svg = slurp(dir + "/" + f.name + ".svg");
+    if (f.heatmap()) {
+      for (const auto& c : f.classes) EXPECT_NE(svg.find(">" + c + "<"), std::string::npos) << f.name << " " << c;
+      EXPECT_NE(svg.find("<image"), std::string::npos) << "the matrix is drawn as an image";
+      continue;
+    }
     std::regex group("<g id=\"gnuplot_plot_([0-9]+)\" ><title>([^<]*)</title>");
     std::vector<std::string> titles;
     for (auto it = std::sregex_iterator(svg.begin(), svg.end(), group); it != std::sregex_iterator(); ++it)
@@ -161,7 +170,117 @@ TEST(Plot, GnuplotDrawsOneSeriesGroupPerComponent) {
   std::string out;
   EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " plot " + data("small-report.json") + " --out " + dir + "2", &out), 0)
       << out;
-  EXPECT_NE(out.find("3 figure(s), 6 file(s)"), std::string::npos) << out;
+  EXPECT_NE(out.find("4 figure(s), 8 file(s)"), std::string::npos) << out;
+}
+
+// A report of n detectors ("d00", "d01", ...) on two transforms, one level each.
+json many_components(int n) {
+  json recs = json::array();
+  for (int d = 0; d < n; ++d)
+    for (const char* t : {"rotation", "viewpoint"}) {
+      char name[8];
+      std::snprintf(name, sizeof name, "d%02d", d);
+      json r = {{"label", "syn"},
+                {"task", "repeatability2d"},
+                {"status", "ok"},
+                {"case_id", std::string(name) + t},
+                {"components", {{"detector", {{"name", name}, {"params", json::object()}}}}},
+                {"dataset", {{"name", "synthetic2d"}, {"item", "a"}}},
+                {"transform", {{"name", t}, {"level", 10}}},
+                {"metrics", {{"repeatability", 0.5 + 0.01 * d}}}};
+      if (d == 3) r["components"]["detector"]["as"] = "Harris σ=2";
+      recs.push_back(r);
+    }
+  return {{"records", recs}, {"suite", {{"tasks", json::array()}}}};
+}
+
+TEST(Plot, StylesNeverCollideInAFigureAndFollowTheComponent) {
+  // 20 components: the old palette of 14 repeated colour and point from the 15th.
+  PlotOptions o;
+  o.metrics = {"repeatability"};
+  const auto figs = make_figures(many_components(20), o);
+  ASSERT_EQ(figs.size(), 2u);
+  std::map<std::string, std::pair<std::string, int>> style;
+  for (const auto& f : figs) {
+    ASSERT_EQ(f.series.size(), 20u);
+    std::set<std::pair<std::string, int>> seen;
+    for (const auto& s : f.series) {
+      EXPECT_TRUE(seen.insert({s.colour, s.point_type}).second) << f.name << ": " << s.label << " repeats a style";
+      auto [it, fresh] = style.emplace(s.label, std::make_pair(s.colour, s.point_type));
+      if (!fresh) EXPECT_EQ(it->second, std::make_pair(s.colour, s.point_type)) << s.label;
+      EXPECT_NE(std::find(plot_palette().begin(), plot_palette().end(), s.colour), plot_palette().end());
+    }
+  }
+  // The first 8 components get the 8 Okabe–Ito colours, each once.
+  std::set<std::string> first8;
+  for (size_t i = 0; i < 8; ++i) first8.insert(figs[0].series[i].colour);
+  EXPECT_EQ(first8.size(), 8u);
+  // Past 56 (8 colours x 7 points) a figure still has no repeated pair.
+  const auto big = make_figures(many_components(60), o);
+  std::set<std::pair<std::string, int>> seen;
+  for (const auto& s : big[0].series) seen.insert({s.colour, s.point_type});
+  EXPECT_EQ(seen.size(), 56u);  // every pair used; the 4 beyond cannot be unique
+}
+
+TEST(Plot, AliasesNameTheSeriesAndTableRows) {
+  PlotOptions o;
+  o.metrics = {"repeatability"};
+  const auto figs = make_figures(many_components(5), o);
+  std::vector<std::string> labels;
+  for (const auto& s : figs[0].series) labels.push_back(s.label);
+  EXPECT_NE(std::find(labels.begin(), labels.end(), "Harris σ=2"), labels.end());
+  EXPECT_EQ(std::find(labels.begin(), labels.end(), "d03"), labels.end());
+  TableOptions t;
+  t.metric = "repeatability";
+  t.rows = "component";
+  t.cols = "transform";
+  const Pivot p = make_pivot(many_components(5), t);
+  EXPECT_NE(std::find(p.rows.begin(), p.rows.end(), "Harris σ=2"), p.rows.end());
+  // Roles in one order everywhere: detector before descriptor.
+  json rec = {{"components",
+               {{"descriptor", {{"name", "zncc"}, {"params", json::object()}}},
+                {"detector", {{"name", "harris"}, {"params", json::object()}}}}}};
+  EXPECT_EQ(component_labels(json::array({rec}))[0], "harris + zncc");
+}
+
+TEST(Plot, BoundedAxesAreClampedTimingsUseLogAxesLegendsSitBelow) {
+  const auto figs = make_figures(small(), {});
+  ASSERT_GE(figs.size(), 3u);
+  const std::string rep = gnuplot_script(figs[0], true, false);
+  EXPECT_NE(rep.find("set yrange [0:1]\n"), std::string::npos) << rep;
+  EXPECT_NE(rep.find("set key at screen 0.5, screen 0.01 center bottom horizontal maxcols 4"), std::string::npos);
+  EXPECT_NE(rep.find("set bmargin 5.5\n"), std::string::npos);  // 3 series: one legend row
+  const std::string time = gnuplot_script(figs[1], true, false);
+  EXPECT_NE(time.find("set logscale x\nset logscale y\n"), std::string::npos) << time;
+  // recall versus 1 - precision: both axes end at 0 and 1, no offsets past them.
+  const std::string pr = gnuplot_script(figs[2], true, false);
+  EXPECT_NE(pr.find("set xrange [0:1]\nset yrange [0:1]\n"), std::string::npos) << pr;
+  EXPECT_EQ(pr.find("set offsets"), std::string::npos) << pr;
+}
+
+TEST(Plot, PdfAndTikzBesidesSvgAndPng) {
+  if (!gnuplot_available()) {
+    if (ci()) FAIL() << "gnuplot missing under CI (scripts/setup.sh installs gnuplot-nox)";
+    GTEST_SKIP() << "gnuplot not installed";
+  }
+  const std::string dir = ::testing::TempDir() + "fbplot-paper";
+  std::string out;
+  ASSERT_EQ(fbtest::run_shell(fbtest::cli() + " plot " + data("small-report.json") + " --format pdf,tex --out " + dir,
+                              &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("4 figure(s), 8 file(s)"), std::string::npos) << out;
+  const std::string pdf = slurp(dir + "/syn--repeatability-vs-viewpoint.pdf");
+  EXPECT_EQ(pdf.substr(0, 5), "%PDF-");
+  const std::string tex = slurp(dir + "/syn--time-detect_b-vs-input-size.tex");
+  EXPECT_NE(tex.find("\\begin{tikzpicture}"), std::string::npos);
+  EXPECT_EQ(tex.find("\\documentclass"), std::string::npos) << "for \\input, not standalone";
+  // Report text reaches LaTeX escaped: "detect_b" as detect\_b.
+  EXPECT_NE(tex.find("detect\\_b"), std::string::npos);
+  EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " plot " + data("small-report.json") + " --format gif --out " + dir,
+                              &out),
+            2);
+  EXPECT_NE(out.find("'gif' is not one of svg, png, pdf, tex"), std::string::npos) << out;
 }
 
 }  // namespace

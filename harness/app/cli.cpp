@@ -1,7 +1,8 @@
 // featbench command line: list, run, validate, export-images, compare, table, plot, html;
 // one class per subcommand (its options, then run()), and run_cli() parsing and
 // mapping errors to exit codes in one place.
-// Exit codes: harness/core/errors.hpp (compare: 0 pass, 1 regression, 2 unusable input).
+// Exit codes: harness/core/errors.hpp (compare: reports/compare.hpp GateExit: 0 pass, 1 regression,
+// 2 unusable input, 4 write failed, 70 internal error).
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utility.hpp>
 #include <sys/stat.h>
@@ -15,6 +16,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <set>
 #include <vector>
 
 #include "harness/app/cli.hpp"
@@ -26,6 +28,8 @@
 #include "harness/app/runner.hpp"
 #include "harness/tasks/export_inputs.hpp"
 #include "reports/compare.hpp"
+#include "reports/paired.hpp"
+#include "reports/seeds.hpp"
 #include "reports/html.hpp"
 #include "reports/plot.hpp"
 #include "reports/table.hpp"
@@ -137,6 +141,10 @@ class RunCommand final : public Command, WithPlugins {
     sub_->add_option("--seed", seed_, "override the suite's seed")->check(CLI::Range(0LL, 9223372036854775807LL));
     sub_->add_option("--repetitions,-r", repetitions_, "override the suite's timed repetitions")
         ->check(CLI::Range(1, 1000));
+    sub_->add_option("--seeds", seeds_,
+                     "run every case with K seeds (seed .. seed + K - 1): per-seed values, mean, std, 95% CI "
+                     "(overrides the suite's \"seeds\")")
+        ->check(CLI::Range(1, 100));
     sub_->add_option("--case-timeout", case_timeout_,
                      "budget in seconds of each timed series of component calls; past it the case fails (0: none; "
                      "default: the suite's case_timeout_s, else 600)")
@@ -159,6 +167,23 @@ class RunCommand final : public Command, WithPlugins {
     install_interrupt_handlers();
     RunOutcome o = run_suite(s, rs, !quiet_);
     if (const int sig = interrupt_signal()) throw Interrupted(sig);
+    const int seeds = seeds_ > 0 ? seeds_ : s.seeds;
+    if (seeds > 1) {
+      // The whole suite once per seed, merged (reports/seeds.hpp).
+      std::vector<json> reports{o.report};
+      std::vector<std::uint64_t> used{rs.seed};
+      for (int k = 1; k < seeds; ++k) {
+        RunSettings rk = rs;
+        rk.seed = rs.seed + static_cast<std::uint64_t>(k);
+        if (!quiet_) std::cerr << "featbench: seed " << rk.seed << " (" << k + 1 << " of " << seeds << ")\n";
+        RunOutcome ok = run_suite(s, rk, !quiet_);
+        if (const int sig = interrupt_signal()) throw Interrupted(sig);
+        reports.push_back(std::move(ok.report));
+        used.push_back(rk.seed);
+      }
+      o.report = merge_seed_reports(reports, used);
+      o.failed = o.report["summary"]["failed"].get<int>();
+    }
     sanitise_non_finite(o.report);
     if (const int rc = write_or_fail([&] { write_json_atomic(out_path_, o.report); })) return rc;
     if (!quiet_) {
@@ -174,7 +199,7 @@ class RunCommand final : public Command, WithPlugins {
 
  private:
   std::string suite_path_, out_path_ = "featbench-report.json";
-  int threads_ = 0, repetitions_ = 0;
+  int threads_ = 0, repetitions_ = 0, seeds_ = 0;
   double case_timeout_ = -1;
   long long seed_ = -1;
   bool quiet_ = false;
@@ -285,8 +310,15 @@ class CompareCommand final : public Command {
   explicit CompareCommand(CLI::App& app) {
     sub_ =
         app.add_subcommand("compare", "regression gate: compare NEW against BASE (reports or Google Benchmark JSON)");
-    sub_->add_option("base", base_, "baseline report (featbench JSON or Google Benchmark JSON)")->required();
-    sub_->add_option("new", new_, "new report of the same kind")->required();
+    sub_->add_option("base", base_, "baseline report (featbench JSON or Google Benchmark JSON)");
+    sub_->add_option("new", new_, "new report of the same kind");
+    sub_->add_option("--within", within_, "instead: compare two components of this one report (paired Wilcoxon test)");
+    sub_->add_option("--a", a_, "with --within: component A (a component label, name or alias)");
+    sub_->add_option("--b", b_, "with --within: component B");
+    sub_->add_option("--metric,-m", metric_, "with --within: the metric (default: the first headline metric)");
+    sub_->add_option("--alpha", alpha_, "with --within: significance level")
+        ->capture_default_str()
+        ->check(CLI::Range(1e-9, 0.5));
     sub_->add_option("--rules", rules_, "gate rules (JSON; README: The regression gate)");
     sub_->add_flag("--normalize", normalize_, "scale NEW times by the calibration ratio (machine speed)");
     sub_->add_option("--timing", timing_, "timing regressions: fail or warn (overrides the rules file)")
@@ -294,28 +326,81 @@ class CompareCommand final : public Command {
     sub_->add_flag("--json", json_, "print the comparison as JSON instead of Markdown");
     sub_->add_option("--json-out", json_out_, "also write the JSON comparison to this file");
     sub_->add_option("--md-out", md_out_, "also write the Markdown summary to this file");
+    sub_->add_option("--junit", junit_, "also write JUnit XML (one test case per compared case) to this file");
+    sub_->add_flag("--github", github_, "also print GitHub Actions workflow commands (::error, ::warning)");
+    sub_->add_option("--summary-out", summary_out_,
+                     "also write a size-capped Markdown job summary (e.g. \"$GITHUB_STEP_SUMMARY\")");
+    sub_->add_option("--summary-limit", summary_limit_, "the job summary's cap in bytes")
+        ->capture_default_str()
+        ->check(CLI::Range(1024, 1 << 30));
+    sub_->add_option("--benchmark-out", bench_out_,
+                     "also write NEW's timings as github-action-benchmark customSmallerIsBetter JSON");
   }
-  int run(Registry&) override {
+  // A bug exits 70, never 1 (which reads as a regression): README, Exit codes.
+  int run(Registry& reg) override {
+    try {
+      return gate(reg);
+    } catch (const InputError&) {
+      throw;
+    } catch (const Interrupted&) {
+      throw;
+    } catch (const std::exception& e) {
+      std::cerr << "featbench: internal error: " << e.what() << "\n";
+      return gate_exit_code(std::current_exception());
+    } catch (...) {
+      std::cerr << "featbench: internal error\n";
+      return gate_exit_code(std::current_exception());
+    }
+  }
+
+ private:
+  int within() {
+    if (a_.empty() || b_.empty()) throw InputError("--within", "needs --a COMPONENT and --b COMPONENT");
+    if (!base_.empty()) throw InputError("--within", "takes one report, not BASE and NEW");
+    const json rep = read_report(within_);
+    const PairedComparison p = compare_within(rep, within_, a_, b_, metric_, alpha_);
+    std::cout << (json_ ? p.to_json().dump(1) + "\n" : p.to_markdown());
+    const int rc = write_or_fail([&] {
+      if (!json_out_.empty()) write_json_atomic(json_out_, p.to_json());
+      if (!md_out_.empty()) write_text_atomic(md_out_, p.to_markdown());
+    });
+    return rc ? kGateWriteFailed : kGatePass;
+  }
+  int gate(const Registry& reg) {
+    if (!within_.empty()) return within();
+    if (base_.empty() || new_.empty())
+      throw InputError("compare", "needs BASE.json NEW.json (or --within REPORT --a X --b Y)");
     CompareOptions opt;
     if (!rules_.empty()) opt.rules = GateRules::load(rules_);
     if (!timing_.empty()) opt.rules.timing_on_regression = timing_;
     opt.normalize = normalize_;
+    opt.registry = &reg;
     const json b = load_comparable(base_), n = load_comparable(new_);
     const CompareResult r = compare_documents(b, base_, n, new_, opt);
     const json rj = r.to_json();
     const std::string md = r.to_markdown();
     std::cout << (json_ ? rj.dump(1) + "\n" : md);
+    if (github_) std::cout << r.to_github_commands();
     const int rc = write_or_fail([&] {
       if (!json_out_.empty()) write_json_atomic(json_out_, rj);
       if (!md_out_.empty()) write_text_atomic(md_out_, md);
+      if (!junit_.empty()) write_text_atomic(junit_, r.to_junit());
+      if (!bench_out_.empty()) write_json_atomic(bench_out_, r.to_benchmark_action());
+      if (!summary_out_.empty()) {
+        MarkdownOptions mo;
+        mo.max_bytes = summary_limit_;
+        mo.full_file = !md_out_.empty() ? md_out_ : json_out_;
+        write_text_atomic(summary_out_, r.to_markdown(mo));
+      }
     });
-    if (rc) return rc;
-    return r.passed() ? kExitOk : 1;
+    if (rc) return kGateWriteFailed;
+    return r.passed() ? kGatePass : kGateRegressed;
   }
-
- private:
-  std::string base_, new_, rules_, json_out_, md_out_, timing_;
-  bool json_ = false, normalize_ = false;
+  std::string base_, new_, rules_, json_out_, md_out_, timing_, junit_, summary_out_, bench_out_;
+  std::string within_, a_, b_, metric_;
+  double alpha_ = 0.05;
+  size_t summary_limit_ = 65000;
+  bool json_ = false, normalize_ = false, github_ = false;
 };
 
 class TableCommand final : public Command {
@@ -334,10 +419,15 @@ class TableCommand final : public Command {
     sub_->add_option("--where", where_, "DIM=GLOB filter, repeatable (e.g. transform=viewpoint)");
     sub_->add_option("--precision", o_.precision, "decimals")->capture_default_str();
     sub_->add_flag("--confusion", confusion_, "the confusion matrices of the records instead of a pivot");
+    sub_->add_option("--caption", o_.caption,
+                     "table caption (LaTeX \\caption, Markdown 'Table:' line, HTML <caption>)");
+    sub_->add_option("--label", o_.label, "LaTeX \\label (HTML id) of the table");
+    sub_->add_flag("--no-best", no_best_, "do not set the best value of each column in bold");
     sub_->add_option("--out,-o", out_, "write to this file instead of stdout");
   }
   int run(Registry&) override {
     const json rep = read_report(report_);
+    o_.best = !no_best_;
     for (const auto& w : where_) {
       const auto eq = w.find('=');
       if (eq == std::string::npos) throw InputError("--where " + w, "expected DIM=GLOB");
@@ -370,28 +460,38 @@ class TableCommand final : public Command {
   }
   std::string report_, out_;
   std::vector<std::string> where_;
-  bool confusion_ = false;
+  bool confusion_ = false, no_best_ = false;
   TableOptions o_;
 };
 
 class PlotCommand final : public Command {
  public:
   explicit PlotCommand(CLI::App& app) {
-    sub_ = app.add_subcommand("plot", "figures of a report (SVG and PNG, through gnuplot)");
+    sub_ = app.add_subcommand("plot", "figures of a report (SVG, PNG, PDF, LaTeX/TikZ, through gnuplot)");
     sub_->add_option("report", report_, "featbench report")->required();
     sub_->add_option("--out,-o", out_, "output folder")->required();
     sub_->add_option("--metric,-m", o_.metrics, "metrics to plot against transform levels (default: headline metrics)");
     sub_->add_option("--agg", o_.agg, "mean or median over dataset items")
         ->capture_default_str()
         ->check(CLI::IsMember({"mean", "median"}));
-    sub_->add_option("--format", format_, "svg, png or svg,png")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"svg", "png", "svg,png", "png,svg"}));
+    sub_->add_option("--format", format_, "comma-separated: svg, png, pdf (pdfcairo), tex (TikZ)")
+        ->capture_default_str();
   }
   int run(Registry&) override {
+    std::set<std::string> formats;
+    for (size_t at = 0; at <= format_.size();) {
+      const size_t comma = std::min(format_.find(',', at), format_.size());
+      const std::string f = format_.substr(at, comma - at);
+      if (f != "svg" && f != "png" && f != "pdf" && f != "tex")
+        throw InputError("--format " + format_, "'" + f + "' is not one of svg, png, pdf, tex");
+      formats.insert(f);
+      at = comma + 1;
+    }
+    o_.svg = formats.count("svg");
+    o_.png = formats.count("png");
+    o_.pdf = formats.count("pdf");
+    o_.tex = formats.count("tex");
     const json rep = read_report(report_);
-    o_.svg = format_.find("svg") != std::string::npos;
-    o_.png = format_.find("png") != std::string::npos;
     const auto figs = make_figures(rep, o_);
     if (figs.empty()) throw InputError(report_, "nothing to plot (no transform levels, curves or input sizes)");
     const auto files = render_figures(figs, out_, o_);
@@ -407,15 +507,19 @@ class PlotCommand final : public Command {
 class HtmlCommand final : public Command {
  public:
   explicit HtmlCommand(CLI::App& app) {
-    sub_ = app.add_subcommand("html", "one self-contained HTML page: provenance, tables, figures, failed cases");
+    sub_ = app.add_subcommand("html", "one self-contained HTML page: results, figures, failed cases, provenance");
     sub_->add_option("report", report_, "featbench report")->required();
     sub_->add_option("--out,-o", out_, "HTML file")->capture_default_str();
     sub_->add_flag("--no-plots", no_plots_, "leave the figures out (no gnuplot needed)");
+    sub_->add_option("--figure-budget", budget_,
+                     "bytes of inline SVG past which figures are listed, not embedded (0: none)")
+        ->capture_default_str();
   }
   int run(Registry&) override {
     const json rep = read_report(report_);
     HtmlOptions ho;
     ho.plots = !no_plots_;
+    ho.figure_budget_bytes = budget_;
     const std::string page = html_report(rep, report_, ho);
     if (const int rc = write_or_fail([&] { write_text_atomic(out_, page); })) return rc;
     std::cout << out_ << "\n";
@@ -425,6 +529,7 @@ class HtmlCommand final : public Command {
  private:
   std::string report_, out_ = "featbench-report.html";
   bool no_plots_ = false;
+  size_t budget_ = HtmlOptions().figure_budget_bytes;
 };
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include "harness/core/util.hpp"
 #include "reports/calibration.hpp"
 #include "reports/report.hpp"
+#include "reports/table.hpp"
 
 namespace fb {
 
@@ -256,12 +257,13 @@ std::string human_summary(const json& report, const Registry& reg) {
          << ")";
     os << "\n";
   }
-  // A row's name: its components by role; the name column fits each task's longest.
+  // A row's name: its components by role (the order tables and figures use),
+  // a display alias ("as") for its name; the name column fits each task's longest.
   auto row_name = [](const json& c) {
     std::string name;
-    for (const char* role : {"detector", "descriptor", "classifier", "objects", "smoother", "peer", "filter"})
-      if (c["components"].contains(role))
-        name += (name.empty() ? "" : " + ") + c["components"][role]["name"].get<std::string>();
+    for (const auto& role : component_role_order(c["components"]))
+      name += (name.empty() ? "" : " + ") +
+              c["components"][role].value("as", c["components"][role]["name"].get<std::string>());
     return name;
   };
   // Rows of one task with the same names (a component under several

@@ -163,7 +163,7 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
   s.spec = parse_json_document(text, kMaxSuiteDepth);
   const json& j = s.spec;
   if (!j.is_object()) throw InputError("$", "a suite is a JSON object with \"tasks\"");
-  static const std::vector<std::string> keys = {"name",           "description", "seed",    "repetitions",
+  static const std::vector<std::string> keys = {"name",           "description", "seed",    "seeds", "repetitions",
                                                 "case_timeout_s", "allow_large", "plugins", "tasks"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
@@ -187,6 +187,12 @@ static Suite parse_inner(const std::string& text, const std::string& source, con
     if (!v.is_number() || !(v.get<double>() >= 0) || v.get<double>() > 1e7)
       throw InputError("$.case_timeout_s", "expected seconds in [0, 1e7] (0: no budget), got " + v.dump());
     s.case_timeout_s = v.get<double>();
+  }
+  if (j.contains("seeds")) {
+    if (!j["seeds"].is_number_integer() || j["seeds"].get<long long>() < 1 || j["seeds"].get<long long>() > 100)
+      throw InputError("$.seeds", "expected an integer in [1, 100] (runs with seeds seed .. seed + seeds - 1), got " +
+                                      j["seeds"].dump());
+    s.seeds = j["seeds"].get<int>();
   }
   if (j.contains("repetitions")) {
     if (!j["repetitions"].is_number_integer() || j["repetitions"].get<long long>() < 1 ||

@@ -43,6 +43,7 @@ struct Suite {
   std::string name;
   std::uint64_t seed = 1;
   int repetitions = 3;
+  int seeds = 1;                // "seeds": runs of the whole suite with seed, seed + 1, ... (reports/seeds.hpp)
   double case_timeout_s = 600;  // "case_timeout_s": RunSettings::case_timeout_s
   std::string hash;             // "fnv1a64:<hex>" of the canonical JSON
   std::vector<PlannedTask> tasks;

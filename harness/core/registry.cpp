@@ -1,5 +1,6 @@
 #include "harness/core/registry.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 #include "harness/core/build_options.hpp"
@@ -103,16 +104,24 @@ std::vector<std::string> Registry::names(const std::string& kind) const {
 }
 
 ComponentRef Registry::resolve(const json& j, const std::string& kind, const std::string& path) const {
-  std::string name;
+  std::string name, alias;
   json params = json::object();
   std::string params_path = path + ".params";
   if (j.is_string()) {
     name = j.get<std::string>();
   } else if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it)
-      if (it.key() != "name" && it.key() != "params")
+      if (it.key() != "name" && it.key() != "params" && it.key() != "as")
         throw InputError(path + "." + it.key(),
-                         "unknown key '" + it.key() + "' (a component takes \"name\" and \"params\")");
+                         "unknown key '" + it.key() + "' (a component takes \"name\", \"params\" and \"as\")");
+    if (j.contains("as")) {
+      const json& a = j["as"];
+      if (!a.is_string() || a.get<std::string>().empty() ||
+          std::any_of(a.get<std::string>().begin(), a.get<std::string>().end(),
+                      [](char c) { return static_cast<unsigned char>(c) < 0x20; }))
+        throw InputError(path + ".as", "expected a non-empty one-line display name, got " + a.dump());
+      alias = a.get<std::string>();
+    }
     if (!j.contains("name")) throw InputError(path, "missing \"name\"");
     if (!j["name"].is_string()) throw InputError(path + ".name", "expected a string, got " + j["name"].dump());
     name = j["name"].get<std::string>();
@@ -140,7 +149,7 @@ ComponentRef Registry::resolve(const json& j, const std::string& kind, const std
     }
     throw InputError(name_path, msg);
   }
-  ComponentRef ref{name, info->params.resolve(params, params_path)};
+  ComponentRef ref{name, info->params.resolve(params, params_path), alias};
   if (info->check) info->check(ref.params, params_path);
   return ref;
 }

@@ -53,9 +53,16 @@ struct OptionalComponent {
 struct ComponentRef {
   std::string name;
   ParamSet params;
+  // Display alias from the suite ({"name": ..., "as": "Harris σ=2"}): used in
+  // legends, tables and summaries, never in case ids or pairing.
+  std::string alias;
   // Canonical text of name and parameters, used in case ids and report keys.
   std::string key() const;
-  json to_json() const { return json{{"name", name}, {"params", params.values()}}; }
+  json to_json() const {
+    json j{{"name", name}, {"params", params.values()}};
+    if (!alias.empty()) j["as"] = alias;
+    return j;
+  }
 };
 
 class Registry {
