@@ -135,14 +135,36 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
   if (!member(report, "records").is_array()) throw InputError("$.records", "missing or not an array");
   const json& recs = report["records"];
   const std::vector<std::string> labels = component_labels(recs);
-  // One style per component label, over the whole report.
-  std::set<std::string> all(labels.begin(), labels.end());
-  std::map<std::string, std::pair<std::string, int>> style;
-  size_t k = 0;
-  for (const auto& l : all) {
-    style[l] = {plot_palette()[k % plot_palette().size()], plot_point_types()[k % plot_point_types().size()]};
-    ++k;
+  // One style per component label over the whole report, allocated task by
+  // task (greedy colouring): a component keeps the index it got first, and
+  // the others of a task take the lowest indices its components do not use,
+  // so components drawn together never share a style and a task of up to 8
+  // components gets 8 distinct colours.
+  std::map<std::string, size_t> index;
+  {
+    std::vector<std::string> order;
+    std::map<std::string, std::set<std::string>> by_task;
+    for (size_t i = 0; i < recs.size(); ++i) {
+      const std::string t = string_member(recs[i], "label");
+      if (!by_task.count(t)) order.push_back(t);
+      by_task[t].insert(labels[i]);
+    }
+    for (const auto& t : order) {
+      std::set<size_t> used;
+      for (const auto& c : by_task[t])
+        if (index.count(c)) used.insert(index[c]);
+      size_t next = 0;
+      for (const auto& c : by_task[t]) {
+        if (index.count(c)) continue;
+        while (used.count(next)) ++next;
+        index[c] = next;
+        used.insert(next);
+      }
+    }
   }
+  std::map<std::string, std::pair<std::string, int>> style;
+  for (const auto& [l, k] : index)
+    style[l] = {plot_palette()[k % plot_palette().size()], plot_point_types()[k % plot_point_types().size()]};
   auto series_of = [&](std::map<std::string, std::map<double, std::vector<double>>>& acc) {
     std::vector<Series> out;
     for (auto& [comp, pts] : acc) {

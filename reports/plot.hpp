@@ -8,11 +8,14 @@
 //   - timing versus input size (timing.<key>.input_size), one line per component.
 //   - every confusion matrix stored in records, as a heatmap.
 // SVG, PNG (pngcairo), PDF (pdfcairo) and LaTeX/TikZ (gnuplot's tikz terminal,
-// a tikzpicture for \input, needing gnuplot-lua-tikz.sty). Styles: component k
-// of the report (sorted labels) gets colour k mod 8 of the Okabe–Ito palette
-// and point type k mod 7, a pair unique up to 56 components, so a component
-// keeps its style in every figure and no two series of a figure look alike
-// (past 56, a figure's repeated pair moves to the next free one). Legends sit
+// a tikzpicture for \input, needing gnuplot-lua-tikz.sty). Styles: each
+// component gets a style index k, allocated task label by task label (a
+// component keeps the index it got first; the other components of a task take
+// the lowest indices not used by it), then colour k mod 8 of the Okabe–Ito
+// palette and point type k mod 7: components drawn together never share a
+// style (a pair unique up to 56 in one task; past that a repeated pair moves
+// to a free one), a task of up to 8 components has 8 distinct colours, and a
+// component keeps its style in every figure of the report. Legends sit
 // below the plot; axes of bounded quantities (repeatability, precision,
 // recall, accuracy, curves in [0, 1]) are clamped to [0, 1]; timing figures
 // use log axes.

@@ -473,7 +473,10 @@ TEST(UntrustedReports, HtmlEscapesEveryText) {
   ASSERT_EQ(fbtest::run_shell(fbtest::cli() + " html" + plots + " " + path + " --out " + dir + "/r.html", &out), 0)
       << out;
   const std::string page = slurp(dir + "/r.html");
-  EXPECT_EQ(page.find("<script"), std::string::npos);
+  // The one script is the page's own (click-to-sort, reports/html.cpp), last in <body>.
+  EXPECT_EQ(count_of(page, "<script"), 1u);
+  EXPECT_NE(page.find("<script>\n(function () {\n  function key(row, i) {"), std::string::npos);
+  EXPECT_EQ(page.find("<script>alert("), std::string::npos);
   EXPECT_EQ(page.find("<img"), std::string::npos);
   EXPECT_EQ(page.find("<!--"), std::string::npos);
   EXPECT_NE(page.find("&lt;script&gt;alert("), std::string::npos);
@@ -481,7 +484,10 @@ TEST(UntrustedReports, HtmlEscapesEveryText) {
 
 // Markdown (table --format md, compare's summary on stdout and --md-out): no
 // raw HTML, no link or image, no extra row or cell.
-void expect_inert_markdown(const std::string& md, const std::string& what) {
+void expect_inert_markdown(const std::string& text, const std::string& what) {
+  // featbench's own tags (compare's folded sections, bold, footnote marks) are
+  // the only markup; none comes from the report.
+  const std::string md = std::regex_replace(text, std::regex("</?(details|summary|b|sup)( open)?>"), "");
   EXPECT_EQ(md.find('<'), std::string::npos) << what << "\n" << md;
   EXPECT_FALSE(std::regex_search(md, std::regex(R"((^|[^\\])\]\()"))) << what << ": a link target";
   EXPECT_FALSE(std::regex_search(md, std::regex(R"((^|[^\\])\[)"))) << what << ": an unescaped [";

@@ -10,9 +10,9 @@ set grid lc rgb '#dddddd'
 set border lc rgb '#444444'
 set yrange [0:1]
 set offsets graph 0.02, graph 0.02, 0, 0
-plot 'syn--repeatability-vs-viewpoint.dat' index 0 using 1:2 with linespoints lw 2 pt 5 ps 1 lc rgb '#e69f00' title "harris[sigma_i=1.5]" noenhanced, \
-     'syn--repeatability-vs-viewpoint.dat' index 1 using 1:2 with linespoints lw 2 pt 9 ps 1 lc rgb '#009e73' title "harris[sigma_i=2.0]" noenhanced, \
-     'syn--repeatability-vs-viewpoint.dat' index 2 using 1:2 with linespoints lw 2 pt 11 ps 1 lc rgb '#cc79a7' title "sift.opencv" noenhanced
+plot 'syn--repeatability-vs-viewpoint.dat' index 0 using 1:2 with linespoints lw 2 pt 7 ps 1 lc rgb '#0072b2' title "harris[sigma_i=1.5]" noenhanced, \
+     'syn--repeatability-vs-viewpoint.dat' index 1 using 1:2 with linespoints lw 2 pt 5 ps 1 lc rgb '#e69f00' title "harris[sigma_i=2.0]" noenhanced, \
+     'syn--repeatability-vs-viewpoint.dat' index 2 using 1:2 with linespoints lw 2 pt 9 ps 1 lc rgb '#009e73' title "sift.opencv" noenhanced
 set output
 set terminal pngcairo size 1000,650 enhanced font 'Sans,12' background '#ffffff'
 set output 'syn--repeatability-vs-viewpoint.png'
@@ -25,7 +25,7 @@ set grid lc rgb '#dddddd'
 set border lc rgb '#444444'
 set yrange [0:1]
 set offsets graph 0.02, graph 0.02, 0, 0
-plot 'syn--repeatability-vs-viewpoint.dat' index 0 using 1:2 with linespoints lw 2 pt 5 ps 1 lc rgb '#e69f00' title "harris[sigma_i=1.5]" noenhanced, \
-     'syn--repeatability-vs-viewpoint.dat' index 1 using 1:2 with linespoints lw 2 pt 9 ps 1 lc rgb '#009e73' title "harris[sigma_i=2.0]" noenhanced, \
-     'syn--repeatability-vs-viewpoint.dat' index 2 using 1:2 with linespoints lw 2 pt 11 ps 1 lc rgb '#cc79a7' title "sift.opencv" noenhanced
+plot 'syn--repeatability-vs-viewpoint.dat' index 0 using 1:2 with linespoints lw 2 pt 7 ps 1 lc rgb '#0072b2' title "harris[sigma_i=1.5]" noenhanced, \
+     'syn--repeatability-vs-viewpoint.dat' index 1 using 1:2 with linespoints lw 2 pt 5 ps 1 lc rgb '#e69f00' title "harris[sigma_i=2.0]" noenhanced, \
+     'syn--repeatability-vs-viewpoint.dat' index 2 using 1:2 with linespoints lw 2 pt 9 ps 1 lc rgb '#009e73' title "sift.opencv" noenhanced
 set output
