@@ -43,8 +43,8 @@ std::string where_text(const json& r, const std::string& component_label) {
 
 }  // namespace
 
-PairedComparison compare_within(const json& report, const std::string& path, const std::string& a,
-                                const std::string& b, const std::string& metric, double alpha) {
+PairedComparison compare_within(const json& report, const std::string& path, const std::string& a, const std::string& b,
+                                const std::string& metric, double alpha) {
   if (!member(report, "records").is_array()) throw InputError(path, "$.records: missing or not an array");
   const json& recs = report["records"];
   const std::vector<std::string> labels = component_labels(recs);
@@ -91,17 +91,17 @@ PairedComparison compare_within(const json& report, const std::string& path, con
         if (string_member(t, "label") == string_member(ra, "label") &&
             member(member(t, "metrics"), out.metric).is_string())
           out.direction = t["metrics"][out.metric].get<std::string>();
-    out.cases.push_back({string_member(ra, "label"), where_text(ra, labels[sa.by_key[k]]), va.get<double>(),
-                         vb.get<double>()});
+    out.cases.push_back(
+        {string_member(ra, "label"), where_text(ra, labels[sa.by_key[k]]), va.get<double>(), vb.get<double>()});
     diffs.push_back(va.get<double>() - vb.get<double>());
   }
   for (const auto& k : sb.order)
     if (!sa.by_key.count(k)) ++out.only_b;
   if (out.cases.empty())
-    throw InputError("--a " + a + " --b " + b,
-                     "no case pairs the two components with a value of '" + out.metric + "' (" +
-                         std::to_string(out.only_a) + " of A and " + std::to_string(out.only_b) +
-                         " of B without a partner, " + std::to_string(out.null_pairs) + " pairs with a null value)");
+    throw InputError("--a " + a + " --b " + b, "no case pairs the two components with a value of '" + out.metric +
+                                                   "' (" + std::to_string(out.only_a) + " of A and " +
+                                                   std::to_string(out.only_b) + " of B without a partner, " +
+                                                   std::to_string(out.null_pairs) + " pairs with a null value)");
   if (out.direction.empty()) out.direction = default_direction(out.metric);
   out.test = wilcoxon_signed_rank(diffs);
   std::vector<double> s = diffs;
@@ -153,13 +153,13 @@ std::string PairedComparison::to_markdown() const {
   std::ostringstream os;
   os << "## featbench compare --within: " << markdown_escape(a) << " vs " << markdown_escape(b) << "\n\n"
      << "- report: " << markdown_escape(report_path) << "\n- metric: " << markdown_escape(metric) << " ("
-     << markdown_escape(direction) << " is better)\n- " << cases.size() << " paired cases (" << only_a
-     << " of A and " << only_b << " of B without a partner, " << null_pairs << " pairs with a null value)\n"
+     << markdown_escape(direction) << " is better)\n- " << cases.size() << " paired cases (" << only_a << " of A and "
+     << only_b << " of B without a partner, " << null_pairs << " pairs with a null value)\n"
      << "- Wilcoxon signed-rank, two-sided, " << (test.exact ? "exact" : "normal approximation") << ": n = " << test.n
-     << " non-zero differences (" << test.zeros << " zero), W+ = " << num(test.w_plus) << ", W- = "
-     << num(test.w_minus) << ", T = " << num(test.statistic) << ", p = " << num(test.p_value) << "\n"
-     << "- effect size: rank-biserial r = " << num(test.rank_biserial) << ", median difference (A - B) = "
-     << num(median_difference) << "\n\n**" << markdown_escape(verdict) << "**\n\n"
+     << " non-zero differences (" << test.zeros << " zero), W+ = " << num(test.w_plus) << ", W- = " << num(test.w_minus)
+     << ", T = " << num(test.statistic) << ", p = " << num(test.p_value) << "\n"
+     << "- effect size: rank-biserial r = " << num(test.rank_biserial)
+     << ", median difference (A - B) = " << num(median_difference) << "\n\n**" << markdown_escape(verdict) << "**\n\n"
      << "| task | case | " << markdown_escape(a) << " | " << markdown_escape(b) << " | A - B |\n"
      << "| --- | --- | ---: | ---: | ---: |\n";
   for (const auto& c : cases)

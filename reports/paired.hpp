@@ -38,7 +38,7 @@ struct PairedComparison {
 // roles (then the other roles must be equal to pair). `metric` empty: the
 // first headline metric of A's first task label. Throws InputError naming
 // --a/--b/--metric when nothing matches or no case pairs.
-PairedComparison compare_within(const json& report, const std::string& path, const std::string& a,
-                                const std::string& b, const std::string& metric, double alpha = 0.05);
+PairedComparison compare_within(const json& report, const std::string& path, const std::string& a, const std::string& b,
+                                const std::string& metric, double alpha = 0.05);
 
 }  // namespace fb

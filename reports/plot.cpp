@@ -134,7 +134,12 @@ bool in_unit_interval(const std::vector<Series>& ss, bool x) {
 std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
   if (!member(report, "records").is_array()) throw InputError("$.records", "missing or not an array");
   const json& recs = report["records"];
-  const std::vector<std::string> labels = component_labels(recs);
+  std::vector<std::string> labels = component_labels(recs);
+  // Several reports (combine_reports): one curve per component and report.
+  std::set<std::string> reports;
+  for (const auto& r : recs) reports.insert(string_member(r, "report"));
+  if (reports.size() > 1)
+    for (size_t i = 0; i < recs.size(); ++i) labels[i] += " (" + string_member(recs[i], "report") + ")";
   // One style per component label over the whole report, allocated task by
   // task (greedy colouring): a component keeps the index it got first, and
   // the others of a task take the lowest indices its components do not use,

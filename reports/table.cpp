@@ -282,7 +282,22 @@ void TableOptions::check() const {
   if (rows == cols) throw InputError("--cols", "rows and columns are both '" + rows + "'");
 }
 
-double aggregate_of(std::vector<double> v, const std::string& agg) {
+json combine_reports(const std::vector<json>& reports, const std::vector<std::string>& labels) {
+  if (reports.empty() || reports.size() != labels.size())
+    throw InputError("--report-label", "give one label per report (" + std::to_string(reports.size()) + " reports)");
+  if (reports.size() == 1) return reports[0];
+  json out = reports[0];
+  json recs = json::array();
+  for (size_t k = 0; k < reports.size(); ++k)
+    for (json r : member(reports[k], "records")) {
+      r["report"] = labels[k];
+      recs.push_back(std::move(r));
+    }
+  out["records"] = recs;
+  return out;
+}
+
+static double aggregate_of(std::vector<double> v, const std::string& agg) {
   if (agg == "median") {
     std::sort(v.begin(), v.end());
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
@@ -356,25 +371,30 @@ std::string dimension_value(const json& r, const std::string& dim, const std::st
   if (dim == "label" || dim == "task") return string_member(r, dim);
   if (member(r, "components").is_object() && r["components"].contains(dim)) {
     // One role: its part of the component label (component_labels joins the
-    // roles' parts with " + "; each part starts with its component's name, and
-    // a name may itself hold "+").
+    // roles' parts with " + " in component_role_order; each part starts with
+    // its component's alias or name, and a name may itself hold "+").
     const json& c = r["components"];
+    const std::vector<std::string> roles = component_role_order(c);
     std::vector<std::string> names;
-    for (auto it = c.begin(); it != c.end(); ++it) names.push_back(string_member(*it, "name"));
+    for (const auto& role : roles) {
+      const std::string alias = string_member(c[role], "as");
+      names.push_back(alias.empty() ? string_member(c[role], "name") : alias);
+    }
     const std::string& l = component_label;
-    size_t pos = 0, i = 0;
-    for (auto it = c.begin(); it != c.end() && pos <= l.size(); ++it, ++i) {
+    size_t pos = 0;
+    for (size_t i = 0; i < roles.size() && pos <= l.size(); ++i) {
       size_t end = std::string::npos;
       if (i + 1 < names.size()) end = l.find(" + " + names[i + 1], std::min(l.size(), pos + names[i].size()));
-      if (it.key() == dim) return l.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
+      if (roles[i] == dim) return l.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
       if (end == std::string::npos) break;
       pos = end + 3;
     }
     return "";
   }
+  if (dim == "report") return string_member(r, "report");
   throw InputError("dimension '" + dim + "'",
                    "unknown (one of: component, a role such as detector, transform, level, transform@level, item, "
-                   "dataset, label, task)");
+                   "dataset, label, task, report)");
 }
 
 void sort_values(std::vector<std::string>& v) {

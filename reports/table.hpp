@@ -20,7 +20,7 @@ using json = nlohmann::json;
 
 // Dimensions: "component" (every role, " + "-joined), a role name such as
 // "detector", "transform", "level", "transform@level", "item", "dataset",
-// "label", "task".
+// "label", "task", "report" (the report's label when several are combined).
 struct TableOptions {
   std::string metric;  // a metric name, or "timing.<key>" (median wall ms per call)
   std::string rows = "component";
@@ -59,6 +59,11 @@ std::vector<std::string> component_role_order(const json& components);
 // one, else its name plus the parameters that differ between records of the
 // same component in this report.
 std::vector<std::string> component_labels(const json& records);
+
+// Several reports as one (`table`/`plot` given several files): the records of
+// all, each with "report": its label (the dimension "report"); the suite,
+// provenance and summaries of the first. One report is returned as it is.
+json combine_reports(const std::vector<json>& reports, const std::vector<std::string>& labels);
 
 // The value of a dimension for a record (throws InputError for an unknown dimension).
 std::string dimension_value(const json& record, const std::string& dim, const std::string& component_label);

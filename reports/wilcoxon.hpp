@@ -18,8 +18,8 @@
 namespace fb {
 
 struct WilcoxonResult {
-  int n = 0;             // non-zero differences
-  int zeros = 0;         // dropped zero differences
+  int n = 0;      // non-zero differences
+  int zeros = 0;  // dropped zero differences
   double w_plus = 0, w_minus = 0;
   double statistic = 0;  // min(W+, W-): scipy's `statistic`
   double p_value = 1;    // two-sided

@@ -243,6 +243,33 @@ TEST(Plot, AliasesNameTheSeriesAndTableRows) {
   EXPECT_EQ(component_labels(json::array({rec}))[0], "harris + zncc");
 }
 
+TEST(Table, SeveralReportsSideBySideAndRolesInOneOrder) {
+  json worse = small();
+  for (auto& r : worse["records"])
+    if (r["metrics"].contains("repeatability") && r["metrics"]["repeatability"].is_number())
+      r["metrics"]["repeatability"] = r["metrics"]["repeatability"].get<double>() - 0.1;
+  const json both = combine_reports({small(), worse}, {"base", "new"});
+  TableOptions t = viewpoint_table("md");
+  t.cols = "report";
+  t.where = {{"transform", "viewpoint"}, {"level", "20"}};
+  const Pivot p = make_pivot(both, t);
+  EXPECT_EQ(p.cols, (std::vector<std::string>{"base", "new"}));
+  ASSERT_EQ(p.rows.size(), 3u);
+  for (size_t r = 0; r < 3; ++r) EXPECT_NEAR(*p.cells[r][0] - *p.cells[r][1], 0.1, 1e-12) << p.rows[r];
+  // One curve per component and report.
+  const auto figs = make_figures(both, {});
+  ASSERT_FALSE(figs.empty());
+  ASSERT_EQ(figs[0].series.size(), 6u);
+  EXPECT_EQ(figs[0].series[0].label, "harris[sigma_i=1.5] (base)");
+  EXPECT_THROW(combine_reports({small(), worse}, {"one"}), InputError);
+  // A role's part of a label in the display order (detector before descriptor).
+  json rec = {{"components",
+               {{"descriptor", {{"name", "zncc"}, {"params", json::object()}}},
+                {"detector", {{"name", "harris"}, {"params", json::object()}}}}}};
+  EXPECT_EQ(dimension_value(rec, "detector", "harris + zncc"), "harris");
+  EXPECT_EQ(dimension_value(rec, "descriptor", "harris + zncc"), "zncc");
+}
+
 TEST(Plot, BoundedAxesAreClampedTimingsUseLogAxesLegendsSitBelow) {
   const auto figs = make_figures(small(), {});
   ASSERT_GE(figs.size(), 3u);

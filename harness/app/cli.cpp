@@ -25,6 +25,7 @@
 #include "harness/app/suite.hpp"
 #include "harness/core/build_info.hpp"
 #include "harness/core/errors.hpp"
+#include "harness/core/paths.hpp"
 #include "harness/app/runner.hpp"
 #include "harness/tasks/export_inputs.hpp"
 #include "reports/compare.hpp"
@@ -48,6 +49,19 @@ int write_or_fail(F&& write) {
     return kExitWriteFailed;
   }
   return kExitOk;
+}
+
+// `table` and `plot` given several reports: read each, label each (the
+// --report-label values, else the file name without .json) and combine them.
+json read_reports(const std::vector<std::string>& paths, std::vector<std::string> labels) {
+  if (!labels.empty() && labels.size() != paths.size())
+    throw InputError("--report-label", "give one label per report (" + std::to_string(paths.size()) + " reports, " +
+                                           std::to_string(labels.size()) + " labels)");
+  std::vector<json> reps;
+  for (const auto& p : paths) reps.push_back(read_report(p));
+  if (labels.empty())
+    for (const auto& p : paths) labels.push_back(path_stem(p));
+  return combine_reports(reps, labels);
 }
 
 class Command {
@@ -407,7 +421,8 @@ class TableCommand final : public Command {
  public:
   explicit TableCommand(CLI::App& app) {
     sub_ = app.add_subcommand("table", "pivot table of a metric (or the confusion matrices) of a report");
-    sub_->add_option("report", report_, "featbench report")->required();
+    sub_->add_option("report", reports_, "featbench report(s); several: combined, dimension 'report'")->required();
+    sub_->add_option("--report-label", report_labels_, "label of each report (default: its file name without .json)");
     sub_->add_option("--metric,-m", o_.metric, "metric, or timing.<key> (default: the first headline metric)");
     sub_->add_option("--rows", o_.rows,
                      "row dimension: component, a role (detector), transform, level, transform@level, item, dataset, "
@@ -426,7 +441,8 @@ class TableCommand final : public Command {
     sub_->add_option("--out,-o", out_, "write to this file instead of stdout");
   }
   int run(Registry&) override {
-    const json rep = read_report(report_);
+    const json rep = read_reports(reports_, report_labels_);
+    const std::string report_ = reports_[0];
     o_.best = !no_best_;
     for (const auto& w : where_) {
       const auto eq = w.find('=');
@@ -458,8 +474,8 @@ class TableCommand final : public Command {
     }
     throw InputError("--metric", "required: the report names no headline metric");
   }
-  std::string report_, out_;
-  std::vector<std::string> where_;
+  std::string out_;
+  std::vector<std::string> reports_, report_labels_, where_;
   bool confusion_ = false, no_best_ = false;
   TableOptions o_;
 };
@@ -468,7 +484,9 @@ class PlotCommand final : public Command {
  public:
   explicit PlotCommand(CLI::App& app) {
     sub_ = app.add_subcommand("plot", "figures of a report (SVG, PNG, PDF, LaTeX/TikZ, through gnuplot)");
-    sub_->add_option("report", report_, "featbench report")->required();
+    sub_->add_option("report", reports_, "featbench report(s); several: one curve per component and report")
+        ->required();
+    sub_->add_option("--report-label", report_labels_, "label of each report (default: its file name without .json)");
     sub_->add_option("--out,-o", out_, "output folder")->required();
     sub_->add_option("--metric,-m", o_.metrics, "metrics to plot against transform levels (default: headline metrics)");
     sub_->add_option("--agg", o_.agg, "mean or median over dataset items")
@@ -491,16 +509,17 @@ class PlotCommand final : public Command {
     o_.png = formats.count("png");
     o_.pdf = formats.count("pdf");
     o_.tex = formats.count("tex");
-    const json rep = read_report(report_);
+    const json rep = read_reports(reports_, report_labels_);
     const auto figs = make_figures(rep, o_);
-    if (figs.empty()) throw InputError(report_, "nothing to plot (no transform levels, curves or input sizes)");
+    if (figs.empty()) throw InputError(reports_[0], "nothing to plot (no transform levels, curves or input sizes)");
     const auto files = render_figures(figs, out_, o_);
     std::cout << out_ << ": " << figs.size() << " figure(s), " << files.size() << " file(s)\n";
     return kExitOk;
   }
 
  private:
-  std::string report_, out_, format_ = "svg,png";
+  std::string out_, format_ = "svg,png";
+  std::vector<std::string> reports_, report_labels_;
   PlotOptions o_;
 };
 
