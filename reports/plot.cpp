@@ -170,14 +170,28 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
   std::map<std::string, std::pair<std::string, int>> style;
   for (const auto& [l, k] : index)
     style[l] = {plot_palette()[k % plot_palette().size()], plot_point_types()[k % plot_point_types().size()]};
-  auto series_of = [&](std::map<std::string, std::map<double, std::vector<double>>>& acc) {
+  // seeds: component -> x -> seed -> values (multi-seed reports): error bars
+  // of one standard deviation over the seeds of the point's per-seed value.
+  using SeedAcc = std::map<std::string, std::map<double, std::map<size_t, std::vector<double>>>>;
+  auto series_of = [&](std::map<std::string, std::map<double, std::vector<double>>>& acc, SeedAcc& seeds) {
     std::vector<Series> out;
     for (auto& [comp, pts] : acc) {
       Series s;
       s.label = comp;
       s.colour = style[comp].first;
       s.point_type = style[comp].second;
-      for (auto& [x, ys] : pts) s.points.emplace_back(x, aggregate(ys, opt.agg));
+      for (auto& [x, ys] : pts) {
+        s.points.emplace_back(x, aggregate(ys, opt.agg));
+        std::vector<double> per;
+        for (auto& [k, v] : seeds[comp][x]) per.push_back(aggregate(v, opt.agg));
+        if (per.size() >= 2) {
+          const double m = aggregate(per, "mean");
+          double ss = 0;
+          for (double p : per) ss += (p - m) * (p - m);
+          s.errors.push_back(std::sqrt(ss / (per.size() - 1)));
+        }
+      }
+      if (s.errors.size() != s.points.size()) s.errors.clear();
       if (!s.points.empty()) out.push_back(s);
     }
     return out;
@@ -203,6 +217,7 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
     for (const auto& m : metrics)
       for (const auto& t : transforms) {
         std::map<std::string, std::map<double, std::vector<double>>> acc;
+        SeedAcc seeds;
         for (size_t i = 0; i < recs.size(); ++i) {
           const json& r = recs[i];
           const json& tr = member(r, "transform");
@@ -212,6 +227,10 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
           const json& v = member(member(r, "metrics"), m);
           if (!v.is_number()) continue;
           acc[labels[i]][tr["level"].get<double>()].push_back(v.get<double>());
+          const json& ps = member(member(r, "per_seed"), m);
+          if (ps.is_array())
+            for (size_t k = 0; k < ps.size(); ++k)
+              if (ps[k].is_number()) seeds[labels[i]][tr["level"].get<double>()][k].push_back(ps[k].get<double>());
         }
         Figure f;
         f.name = safe_name(tl + "--" + m + "-vs-" + t);
@@ -221,7 +240,7 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
         f.ylabel = m;
         f.y_unit_interval = m.find("repeatability") != std::string::npos || m.find("precision") != std::string::npos ||
                             m.find("recall") != std::string::npos || m.find("accuracy") != std::string::npos;
-        f.series = series_of(acc);
+        f.series = series_of(acc, seeds);
         if (!f.series.empty()) figs.push_back(f);
       }
     // 2. curves stored in records: one figure per (curve, case without components)
@@ -396,7 +415,8 @@ std::string figure_body(const Figure& f, const std::function<std::string(const s
   os << "plot ";
   for (size_t i = 0; i < f.series.size(); ++i) {
     const Series& s = f.series[i];
-    os << (i ? ", \\\n     " : "") << sq(f.name + ".dat") << " index " << i << " using 1:2 with linespoints lw 2 pt "
+    os << (i ? ", \\\n     " : "") << sq(f.name + ".dat") << " index " << i
+       << (s.errors.empty() ? " using 1:2 with linespoints" : " using 1:2:3 with yerrorlines") << " lw 2 pt "
        << s.point_type << " ps 1 lc rgb " << sq(s.colour) << " title " << q(s.label) << " noenhanced";
   }
   os << "\n";
@@ -445,9 +465,11 @@ std::string gnuplot_data(const Figure& f) {
   for (size_t i = 0; i < f.series.size(); ++i) {
     if (i) os << "\n\n";
     os << "# " << one_line(f.series[i].label) << "\n";
-    for (const auto& [x, y] : f.series[i].points) {
-      char b[96];
-      std::snprintf(b, sizeof b, "%.10g %.10g\n", x, y);
+    const Series& se = f.series[i];
+    for (size_t p = 0; p < se.points.size(); ++p) {
+      char b[128];
+      if (se.errors.empty()) std::snprintf(b, sizeof b, "%.10g %.10g\n", se.points[p].first, se.points[p].second);
+      else std::snprintf(b, sizeof b, "%.10g %.10g %.10g\n", se.points[p].first, se.points[p].second, se.errors[p]);
       os << b;
     }
   }

@@ -7,6 +7,8 @@
 //     1 - precision, one line per component per case;
 //   - timing versus input size (timing.<key>.input_size), one line per component.
 //   - every confusion matrix stored in records, as a heatmap.
+// Multi-seed reports (reports/seeds.hpp) get error bars of one standard
+// deviation over the seeds on the metric-versus-level figures.
 // SVG, PNG (pngcairo), PDF (pdfcairo) and LaTeX/TikZ (gnuplot's tikz terminal,
 // a tikzpicture for \input, needing gnuplot-lua-tikz.sty). Styles: each
 // component gets a style index k, allocated task label by task label (a
@@ -40,6 +42,9 @@ struct Series {
   std::string label, colour;
   int point_type = 7;
   std::vector<std::pair<double, double>> points;
+  // Multi-seed reports: one standard deviation over the seeds per point
+  // (drawn as error bars); empty otherwise.
+  std::vector<double> errors;
 };
 
 struct Figure {

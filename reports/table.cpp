@@ -434,6 +434,7 @@ Pivot make_pivot(const json& report, const TableOptions& opt) {
   p.caption = opt.caption;
   p.label = opt.label;
   p.best = opt.best;
+  p.show_n = opt.show_n;
   const bool timing = opt.metric.rfind("timing.", 0) == 0;
   p.direction = timing ? "lower" : "";
   std::map<std::pair<std::string, std::string>, std::vector<double>> values;
@@ -560,7 +561,8 @@ std::string render_pivot(const Pivot& p, const std::string& format, int precisio
       if (v) {
         const std::string t = fixed(*v, precision);
         const auto& sd = i < p.seed_std.size() ? p.seed_std[i][c] : std::optional<double>();
-        cells.push_back((best[c] && *best[c] == t ? "\x01" : "") + t + (sd ? " ± " + fixed(*sd, precision) : ""));
+        cells.push_back((best[c] && *best[c] == t ? "\x01" : "") + t + (sd ? " ± " + fixed(*sd, precision) : "") +
+                        (p.show_n ? " (n=" + std::to_string(p.counts[i][c]) + ")" : ""));
       } else {
         const bool why = i < p.null_reasons.size() && !p.null_reasons[i][c].empty();
         cells.push_back(why ? "–\x02" + note_of(p.null_reasons[i][c]) : "–");

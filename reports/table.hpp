@@ -31,6 +31,7 @@ struct TableOptions {
   int precision = 3;
   std::string caption, label;  // LaTeX \caption/\label, Markdown "Table:" line, HTML <caption>
   bool best = true;            // the best value of each column in bold (by the metric's direction)
+  bool show_n = false;         // each cell followed by " (n=K)": the cases it aggregates
   void check() const;          // throws InputError naming the option
 };
 
@@ -40,7 +41,7 @@ struct Pivot {
   std::vector<std::vector<std::optional<double>>> cells;  // [row][col]
   std::vector<std::vector<int>> counts;                   // cases aggregated per cell
   std::string direction = "none";                         // of the metric: higher | lower | none
-  bool best = true;
+  bool best = true, show_n = false;
   std::string caption, label;
   // Multi-seed reports (records with "per_seed"): the standard deviation over
   // the seeds of the cell's per-seed value (rendered "mean ± std").

@@ -16,6 +16,7 @@
 #include "reports/paired.hpp"
 #include "reports/wilcoxon.hpp"
 #include "reports/report.hpp"
+#include "reports/plot.hpp"
 #include "reports/seeds.hpp"
 #include "reports/table.hpp"
 #include "test_util.hpp"
@@ -640,6 +641,15 @@ TEST(Seeds, MergedReportKeepsPerSeedValuesAndAggregates) {
   t.rows = "component";
   t.cols = "transform";
   EXPECT_NE(render_pivot(make_pivot(m, t), "md", 3).find(" ± "), std::string::npos);
+  // Figures: error bars of one std over the seeds.
+  PlotOptions po;
+  po.metrics = {"repeatability"};
+  const auto figs = make_figures(m, po);
+  ASSERT_FALSE(figs.empty());
+  const Series& s0 = figs[0].series[0];
+  ASSERT_EQ(s0.errors.size(), s0.points.size());
+  EXPECT_NE(gnuplot_script(figs[0], true, false).find("using 1:2:3 with yerrorlines"), std::string::npos);
+  EXPECT_TRUE(make_figures(reps[0], po)[0].series[0].errors.empty());  // one seed: no bars
 }
 
 TEST(Aliases, AComponentReferenceTakesADisplayName) {

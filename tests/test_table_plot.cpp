@@ -256,6 +256,9 @@ TEST(Table, SeveralReportsSideBySideAndRolesInOneOrder) {
   EXPECT_EQ(p.cols, (std::vector<std::string>{"base", "new"}));
   ASSERT_EQ(p.rows.size(), 3u);
   for (size_t r = 0; r < 3; ++r) EXPECT_NEAR(*p.cells[r][0] - *p.cells[r][1], 0.1, 1e-12) << p.rows[r];
+  // n per cell on request: 2 dataset items per cell.
+  t.show_n = true;
+  EXPECT_NE(render_pivot(make_pivot(both, t), "md", 3).find(" (n=2) |"), std::string::npos);
   // One curve per component and report.
   const auto figs = make_figures(both, {});
   ASSERT_FALSE(figs.empty());

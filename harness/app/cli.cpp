@@ -438,6 +438,7 @@ class TableCommand final : public Command {
                      "table caption (LaTeX \\caption, Markdown 'Table:' line, HTML <caption>)");
     sub_->add_option("--label", o_.label, "LaTeX \\label (HTML id) of the table");
     sub_->add_flag("--no-best", no_best_, "do not set the best value of each column in bold");
+    sub_->add_flag("--n", o_.show_n, "follow each cell by (n=K), the number of cases it aggregates");
     sub_->add_option("--out,-o", out_, "write to this file instead of stdout");
   }
   int run(Registry&) override {
