@@ -390,11 +390,19 @@ std::string figure_body(const Figure& f, const std::function<std::string(const s
   os << "set xlabel " << q(f.xlabel) << " noenhanced\nset ylabel " << q(f.ylabel) << " noenhanced\n";
   if (f.heatmap()) {
     const size_t n = f.classes.size();
+    // Class names as tick labels, at most 24 bytes (whole UTF-8 characters) so
+    // that long names cannot squeeze the matrix out of the figure.
+    auto tic = [&](const std::string& c) {
+      if (c.size() <= 24) return q(c);
+      size_t cut = 23;
+      while (cut > 0 && (static_cast<unsigned char>(c[cut]) & 0xC0) == 0x80) --cut;
+      return q(c.substr(0, cut) + "…");
+    };
     os << "unset key\nset view map\nset size ratio -1\nset palette defined (0 '#ffffff', 1 '#0072b2')\n"
        << "set xrange [-0.5:" << n - 0.5 << "]\nset yrange [" << n - 0.5 << ":-0.5]\nset xtics (";
-    for (size_t i = 0; i < n; ++i) os << (i ? ", " : "") << q(f.classes[i]) << " " << i;
+    for (size_t i = 0; i < n; ++i) os << (i ? ", " : "") << tic(f.classes[i]) << " " << i;
     os << ") rotate by 45 right noenhanced\nset ytics (";
-    for (size_t i = 0; i < n; ++i) os << (i ? ", " : "") << q(f.classes[i]) << " " << i;
+    for (size_t i = 0; i < n; ++i) os << (i ? ", " : "") << tic(f.classes[i]) << " " << i;
     os << ") noenhanced\nset cblabel 'cases'\n"
        << "plot " << sq(f.name + ".dat") << " matrix with image notitle, \\\n     " << sq(f.name + ".dat")
        << " matrix using 1:2:(sprintf('%g', $3)) with labels notitle\n";

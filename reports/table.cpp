@@ -451,7 +451,6 @@ Pivot make_pivot(const json& report, const TableOptions& opt) {
     } else if (const json& m = member(member(r, "metrics"), opt.metric); m.is_number()) {
       v = m.get<double>();
     }
-    const std::string rv = dimension_value(r, opt.rows, labels[i]), cv = dimension_value(r, opt.cols, labels[i]);
     if (p.direction.empty()) {
       // The task's declared direction of the metric (suite.tasks[].metrics).
       for (const auto& t : member(member(report, "suite"), "tasks"))
@@ -462,12 +461,14 @@ Pivot make_pivot(const json& report, const TableOptions& opt) {
     if (!v) {
       const json& why = member(member(r, "null_reasons"), opt.metric);
       if (!timing && member(r, "metrics").is_object() && r["metrics"].contains(opt.metric) && why.is_string()) {
+        const std::string rv = dimension_value(r, opt.rows, labels[i]), cv = dimension_value(r, opt.cols, labels[i]);
         rs.insert(rv);
         cs.insert(cv);
         reasons[{rv, cv}].insert(why.get<std::string>());
       }
       continue;
     }
+    const std::string rv = dimension_value(r, opt.rows, labels[i]), cv = dimension_value(r, opt.cols, labels[i]);
     rs.insert(rv);
     cs.insert(cv);
     values[{rv, cv}].push_back(*v);

@@ -379,7 +379,7 @@ TEST(UntrustedReports, PlotRunsNoCommandFromReportText) {
       if (r["label"] == "syn") r["label"] = label;
     const std::string path = write_json(dir + "/r.json", j);
     EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " plot " + path + " --out " + dir + "/fig", &out), 0) << out;
-    EXPECT_NE(out.find("3 figure(s), 6 file(s)"), std::string::npos) << out;
+    EXPECT_NE(out.find("4 figure(s), 8 file(s)"), std::string::npos) << out;  // 3 and the confusion heatmap
     EXPECT_FALSE(exists(dir + "/MARK"));
   }
   const std::string dir = fresh_dir("gnuplot");
@@ -390,7 +390,7 @@ TEST(UntrustedReports, PlotRunsNoCommandFromReportText) {
                               &out),
             0)
       << out;
-  EXPECT_NE(out.find("3 figure(s), 6 file(s)"), std::string::npos) << out;
+  EXPECT_NE(out.find("4 figure(s), 8 file(s)"), std::string::npos) << out;
   ASSERT_EQ(fbtest::run_shell("cd '" + dir + "' && " + fbtest::cli() + " html " + path + " --out " + dir + "/r.html",
                               &out),
             0)
@@ -398,7 +398,7 @@ TEST(UntrustedReports, PlotRunsNoCommandFromReportText) {
   // Nothing ran: no marker anywhere, and only the report, the figures and the page exist.
   EXPECT_EQ(list_dir(dir), (std::vector<std::string>{"fig", "r.html", "r.json"}));
   const auto figs = list_dir(dir + "/fig");
-  EXPECT_EQ(figs.size(), 3u * 4u) << ::testing::PrintToString(figs);  // .gp .dat .svg .png
+  EXPECT_EQ(figs.size(), 4u * 4u) << ::testing::PrintToString(figs);  // .gp .dat .svg .png
   // The labels are drawn as text, on one line: in the SVG each series' title is
   // the component label with its control characters as spaces, XML-escaped.
   for (const auto& f : figs) {
