@@ -75,16 +75,6 @@ std::string gq(const std::string& s) {
 // featbench's own constants (file stems, colours): single-quoted as they are.
 std::string sq(const std::string& s) { return "'" + s + "'"; }
 
-double aggregate(std::vector<double> v, const std::string& agg) {
-  if (agg == "median") {
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-  }
-  double s = 0;
-  for (double x : v) s += x;
-  return s / v.size();
-}
-
 std::string shell_quote(const std::string& s) {
   std::string o = "'";
   for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -181,11 +171,11 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
       s.colour = style[comp].first;
       s.point_type = style[comp].second;
       for (auto& [x, ys] : pts) {
-        s.points.emplace_back(x, aggregate(ys, opt.agg));
+        s.points.emplace_back(x, aggregate_values(ys, opt.agg));
         std::vector<double> per;
-        for (auto& [k, v] : seeds[comp][x]) per.push_back(aggregate(v, opt.agg));
+        for (auto& [k, v] : seeds[comp][x]) per.push_back(aggregate_values(v, opt.agg));
         if (per.size() >= 2) {
-          const double m = aggregate(per, "mean");
+          const double m = aggregate_values(per, "mean");
           double ss = 0;
           for (double p : per) ss += (p - m) * (p - m);
           s.errors.push_back(std::sqrt(ss / (per.size() - 1)));
@@ -326,7 +316,7 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
         s.colour = style[comp].first;
         s.point_type = style[comp].second;
         for (auto& [x, ys] : pts) {
-          const double y = aggregate(ys, "median");
+          const double y = aggregate_values(ys, "median");
           if (x > 0 && y > 0) s.points.emplace_back(x, y);
         }
         if (!s.points.empty()) f.series.push_back(s);
@@ -360,28 +350,6 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
 }
 
 namespace {
-
-// Text for the tikz terminal, which passes it to LaTeX: its special
-// characters as commands (then quoted for gnuplot by gq).
-std::string latex_text(const std::string& s) {
-  std::string o;
-  for (char c : one_line(s)) {
-    switch (c) {
-      case '\\': o += "\\textbackslash{}"; break;
-      case '~': o += "\\textasciitilde{}"; break;
-      case '^': o += "\\textasciicircum{}"; break;
-      case '&':
-      case '%':
-      case '$':
-      case '#':
-      case '_':
-      case '{':
-      case '}': o += std::string("\\") + c; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
 
 // Everything after `set terminal` / `set output`, with report text quoted by `q`.
 std::string figure_body(const Figure& f, const std::function<std::string(const std::string&)>& q) {
@@ -453,7 +421,7 @@ std::string gnuplot_script(const Figure& f, bool svg, bool png, bool pdf, bool t
        << body << "set output\n";
   if (tex)
     os << "set terminal tikz size 12cm,8cm\nset output " << sq(f.name + ".tex") << "\n"
-       << figure_body(f, [](const std::string& t) { return gq(latex_text(t)); }) << "set output\n";
+       << figure_body(f, [](const std::string& t) { return gq(latex_text(one_line(t))); }) << "set output\n";
   return os.str();
 }
 

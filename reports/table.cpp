@@ -258,6 +258,8 @@ bool passes(const json& r, const std::string& label, const std::vector<std::pair
 
 }  // namespace
 
+std::string latex_text(const std::string& s) { return latex_escape(s); }
+
 std::string html_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -297,7 +299,7 @@ json combine_reports(const std::vector<json>& reports, const std::vector<std::st
   return out;
 }
 
-static double aggregate_of(std::vector<double> v, const std::string& agg) {
+double aggregate_values(std::vector<double> v, const std::string& agg) {
   if (agg == "median") {
     std::sort(v.begin(), v.end());
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
@@ -498,9 +500,9 @@ Pivot make_pivot(const json& report, const TableOptions& opt) {
       if (const auto si = seed_values.find({r, c}); si != seed_values.end()) {
         std::vector<double> per;
         for (auto v : si->second)
-          if (!v.empty()) per.push_back(aggregate_of(v, opt.agg));
+          if (!v.empty()) per.push_back(aggregate_values(v, opt.agg));
         if (per.size() >= 2) {
-          const double m = aggregate_of(per, "mean");
+          const double m = aggregate_values(per, "mean");
           double ss = 0;
           for (double x : per) ss += (x - m) * (x - m);
           sd = std::sqrt(ss / (per.size() - 1));

@@ -100,5 +100,9 @@ std::string html_escape(const std::string& s);  // < > & " '
 std::string markdown_escape(
     const std::string& s);                     // HTML-escaped; | [ ] ` \ backslash-escaped; control characters -> space
 std::string csv_escape(const std::string& s);  // RFC 4180 quoting; = + - @ tab CR first -> ' prefix (not plain numbers)
+std::string latex_text(const std::string& s);  // LaTeX specials as commands; control characters -> space
+
+// Mean or median ("mean" | "median") of a non-empty sample.
+double aggregate_values(std::vector<double> v, const std::string& agg);
 
 }  // namespace fb
