@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -74,16 +75,6 @@ std::string gq(const std::string& s) {
 // featbench's own constants (file stems, colours): single-quoted as they are.
 std::string sq(const std::string& s) { return "'" + s + "'"; }
 
-double aggregate(std::vector<double> v, const std::string& agg) {
-  if (agg == "median") {
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-  }
-  double s = 0;
-  for (double x : v) s += x;
-  return s / v.size();
-}
-
 std::string shell_quote(const std::string& s) {
   std::string o = "'";
   for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -93,33 +84,104 @@ std::string shell_quote(const std::string& s) {
 }  // namespace
 
 const std::vector<std::string>& plot_palette() {
-  static const std::vector<std::string> p = {"#0072b2", "#e69f00", "#009e73", "#d55e00", "#cc79a7",
-                                             "#56b4e9", "#f0e442", "#000000", "#4e79a7", "#f28e2b",
-                                             "#59a14f", "#e15759", "#b07aa1", "#9c755f"};
+  static const std::vector<std::string> p = {"#0072b2", "#e69f00", "#009e73", "#d55e00",
+                                             "#cc79a7", "#56b4e9", "#000000", "#f0e442"};
   return p;
 }
+
+const std::vector<int>& plot_point_types() {
+  static const std::vector<int> p = {7, 5, 9, 13, 11, 15, 3};
+  return p;
+}
+
+namespace {
+
+// No two series of a figure with the same colour and point type: a repeated
+// pair (only past 56 components in a report) moves to the next free one.
+void separate_styles(Figure& f) {
+  const auto& pal = plot_palette();
+  const auto& pts = plot_point_types();
+  std::set<std::pair<std::string, int>> used;
+  for (auto& s : f.series) {
+    size_t k = 0;
+    while (!used.insert({s.colour, s.point_type}).second && k < pal.size() * pts.size()) {
+      s.colour = pal[k % pal.size()];
+      s.point_type = pts[k % pts.size()];
+      ++k;
+    }
+  }
+}
+
+bool in_unit_interval(const std::vector<Series>& ss, bool x) {
+  for (const auto& s : ss)
+    for (const auto& p : s.points)
+      if ((x ? p.first : p.second) < 0 || (x ? p.first : p.second) > 1) return false;
+  return true;
+}
+
+}  // namespace
 
 std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
   if (!member(report, "records").is_array()) throw InputError("$.records", "missing or not an array");
   const json& recs = report["records"];
-  const std::vector<std::string> labels = component_labels(recs);
-  // One style per component label, over the whole report.
-  std::set<std::string> all(labels.begin(), labels.end());
-  std::map<std::string, std::pair<std::string, int>> style;
-  static const int kPoints[] = {7, 5, 9, 13, 11, 15, 1, 2, 3, 4, 6, 8, 10, 12};
-  int k = 0;
-  for (const auto& l : all) {
-    style[l] = {plot_palette()[k % plot_palette().size()], kPoints[k % 14]};
-    ++k;
+  std::vector<std::string> labels = component_labels(recs);
+  // Several reports (combine_reports): one curve per component and report.
+  std::set<std::string> reports;
+  for (const auto& r : recs) reports.insert(string_member(r, "report"));
+  if (reports.size() > 1)
+    for (size_t i = 0; i < recs.size(); ++i) labels[i] += " (" + string_member(recs[i], "report") + ")";
+  // One style per component label over the whole report, allocated task by
+  // task (greedy colouring): a component keeps the index it got first, and
+  // the others of a task take the lowest indices its components do not use,
+  // so components drawn together never share a style and a task of up to 8
+  // components gets 8 distinct colours.
+  std::map<std::string, size_t> index;
+  {
+    std::vector<std::string> order;
+    std::map<std::string, std::set<std::string>> by_task;
+    for (size_t i = 0; i < recs.size(); ++i) {
+      const std::string t = string_member(recs[i], "label");
+      if (!by_task.count(t)) order.push_back(t);
+      by_task[t].insert(labels[i]);
+    }
+    for (const auto& t : order) {
+      std::set<size_t> used;
+      for (const auto& c : by_task[t])
+        if (index.count(c)) used.insert(index[c]);
+      size_t next = 0;
+      for (const auto& c : by_task[t]) {
+        if (index.count(c)) continue;
+        while (used.count(next)) ++next;
+        index[c] = next;
+        used.insert(next);
+      }
+    }
   }
-  auto series_of = [&](std::map<std::string, std::map<double, std::vector<double>>>& acc) {
+  std::map<std::string, std::pair<std::string, int>> style;
+  for (const auto& [l, k] : index)
+    style[l] = {plot_palette()[k % plot_palette().size()], plot_point_types()[k % plot_point_types().size()]};
+  // seeds: component -> x -> seed -> values (multi-seed reports): error bars
+  // of one standard deviation over the seeds of the point's per-seed value.
+  using SeedAcc = std::map<std::string, std::map<double, std::map<size_t, std::vector<double>>>>;
+  auto series_of = [&](std::map<std::string, std::map<double, std::vector<double>>>& acc, SeedAcc& seeds) {
     std::vector<Series> out;
     for (auto& [comp, pts] : acc) {
       Series s;
       s.label = comp;
       s.colour = style[comp].first;
       s.point_type = style[comp].second;
-      for (auto& [x, ys] : pts) s.points.emplace_back(x, aggregate(ys, opt.agg));
+      for (auto& [x, ys] : pts) {
+        s.points.emplace_back(x, aggregate_values(ys, opt.agg));
+        std::vector<double> per;
+        for (auto& [k, v] : seeds[comp][x]) per.push_back(aggregate_values(v, opt.agg));
+        if (per.size() >= 2) {
+          const double m = aggregate_values(per, "mean");
+          double ss = 0;
+          for (double p : per) ss += (p - m) * (p - m);
+          s.errors.push_back(std::sqrt(ss / (per.size() - 1)));
+        }
+      }
+      if (s.errors.size() != s.points.size()) s.errors.clear();
       if (!s.points.empty()) out.push_back(s);
     }
     return out;
@@ -145,6 +207,7 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
     for (const auto& m : metrics)
       for (const auto& t : transforms) {
         std::map<std::string, std::map<double, std::vector<double>>> acc;
+        SeedAcc seeds;
         for (size_t i = 0; i < recs.size(); ++i) {
           const json& r = recs[i];
           const json& tr = member(r, "transform");
@@ -154,15 +217,20 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
           const json& v = member(member(r, "metrics"), m);
           if (!v.is_number()) continue;
           acc[labels[i]][tr["level"].get<double>()].push_back(v.get<double>());
+          const json& ps = member(member(r, "per_seed"), m);
+          if (ps.is_array())
+            for (size_t k = 0; k < ps.size(); ++k)
+              if (ps[k].is_number()) seeds[labels[i]][tr["level"].get<double>()][k].push_back(ps[k].get<double>());
         }
         Figure f;
         f.name = safe_name(tl + "--" + m + "-vs-" + t);
+        f.group = tl;
         f.title = tl + ": " + m + " versus " + t + " (" + opt.agg + " over dataset items)";
         f.xlabel = t + (units[t].empty() ? "" : " (" + units[t] + ")");
         f.ylabel = m;
         f.y_unit_interval = m.find("repeatability") != std::string::npos || m.find("precision") != std::string::npos ||
                             m.find("recall") != std::string::npos || m.find("accuracy") != std::string::npos;
-        f.series = series_of(acc);
+        f.series = series_of(acc, seeds);
         if (!f.series.empty()) figs.push_back(f);
       }
     // 2. curves stored in records: one figure per (curve, case without components)
@@ -184,11 +252,11 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
         if (!curve_figs.count(key)) {
           Figure f;
           f.name = safe_name(tl + "--" + it.key() + "--" + where);
+          f.group = tl;
           f.title = tl + ": " + it.key() + ", " + dimension_value(r, "item", labels[i]) + ", " +
                     dimension_value(r, "transform@level", labels[i]);
           f.xlabel = string_member(c, "x_label", "x");
           f.ylabel = string_member(c, "y_label", "y");
-          f.y_unit_interval = true;
           curve_figs[key] = f;
           curve_order.push_back(key);
         }
@@ -206,6 +274,9 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
       if (!curve_figs[key].series.empty()) {
         auto& ser = curve_figs[key].series;
         std::stable_sort(ser.begin(), ser.end(), [](const Series& a, const Series& b) { return a.label < b.label; });
+        // Recall, precision and their complements: clamped to [0, 1].
+        curve_figs[key].x_unit_interval = in_unit_interval(ser, true);
+        curve_figs[key].y_unit_interval = in_unit_interval(ser, false);
         figs.push_back(curve_figs[key]);
       }
     // 3. timing versus input size
@@ -232,21 +303,41 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
       if (sizes.size() < 2) continue;  // one size: nothing to plot against
       Figure f;
       f.name = safe_name(tl + "--time-" + key + "-vs-input-size");
+      f.group = tl;
       f.title = tl + ": " + key + " time versus input size (median per call)";
       f.xlabel = "input size" + (unit.empty() ? "" : " (" + unit + ")");
       f.ylabel = key + " wall time (ms)";
-      // Timing is summarised by the median of the per-case medians.
+      f.log_x = f.log_y = true;
+      // Timing is summarised by the median of the per-case medians; a log
+      // axis cannot show a zero size or time, so those points are left out.
       for (auto& [comp, pts] : acc) {
         Series s;
         s.label = comp;
         s.colour = style[comp].first;
         s.point_type = style[comp].second;
-        for (auto& [x, ys] : pts) s.points.emplace_back(x, aggregate(ys, "median"));
-        f.series.push_back(s);
+        for (auto& [x, ys] : pts) {
+          const double y = aggregate_values(ys, "median");
+          if (x > 0 && y > 0) s.points.emplace_back(x, y);
+        }
+        if (!s.points.empty()) f.series.push_back(s);
       }
-      figs.push_back(f);
+      if (!f.series.empty()) figs.push_back(f);
     }
   }
+  // 4. confusion matrices as heatmaps
+  for (const auto& c : confusions(report, {})) {
+    if (c.classes.empty() || c.matrix.size() != c.classes.size()) continue;
+    Figure f;
+    f.name = safe_name("confusion--" + c.name);
+    f.group = c.label;
+    f.title = "confusion matrix: " + c.name;
+    f.xlabel = "detected class";
+    f.ylabel = "actual class";
+    f.classes = c.classes;
+    f.matrix = c.matrix;
+    figs.push_back(f);
+  }
+  for (auto& f : figs) separate_styles(f);
   // Distinct report texts can share a stem ("a/b" and "a_b"): later ones get
   // "-2", "-3", ... so no figure overwrites another.
   std::set<std::string> used;
@@ -258,44 +349,103 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
   return figs;
 }
 
-std::string gnuplot_script(const Figure& f, bool svg, bool png) {
+namespace {
+
+// Everything after `set terminal` / `set output`, with report text quoted by `q`.
+std::string figure_body(const Figure& f, const std::function<std::string(const std::string&)>& q) {
   std::ostringstream os;
-  os << "# generated by featbench plot; data in " << f.name << ".dat (one block per series)\n";
-  // Enhanced text mode is kept (the svg terminal names each series group after
-  // its key title only then); every string is marked noenhanced so "_" stays "_".
-  os << "set title " << gq(f.title) << " noenhanced\n";
-  os << "set xlabel " << gq(f.xlabel) << " noenhanced\nset ylabel " << gq(f.ylabel) << " noenhanced\n";
-  os << "set key outside right top box noenhanced\nset grid lc rgb '#dddddd'\nset border lc rgb '#444444'\n";
-  if (f.y_unit_interval) os << "set yrange [0:1.05]\n";
-  else os << "set yrange [0:*]\n";
-  os << "set offsets graph 0.02, graph 0.02, 0, 0\n";
-  std::ostringstream plot;
-  plot << "plot ";
+  os << "set title " << q(f.title) << " noenhanced\n";
+  os << "set xlabel " << q(f.xlabel) << " noenhanced\nset ylabel " << q(f.ylabel) << " noenhanced\n";
+  if (f.heatmap()) {
+    const size_t n = f.classes.size();
+    // Class names as tick labels, at most 24 bytes (whole UTF-8 characters) so
+    // that long names cannot squeeze the matrix out of the figure.
+    auto tic = [&](const std::string& c) {
+      if (c.size() <= 24) return q(c);
+      size_t cut = 23;
+      while (cut > 0 && (static_cast<unsigned char>(c[cut]) & 0xC0) == 0x80) --cut;
+      return q(c.substr(0, cut) + "…");
+    };
+    os << "unset key\nset view map\nset size ratio -1\nset palette defined (0 '#ffffff', 1 '#0072b2')\n"
+       << "set xrange [-0.5:" << n - 0.5 << "]\nset yrange [" << n - 0.5 << ":-0.5]\nset xtics (";
+    for (size_t i = 0; i < n; ++i) os << (i ? ", " : "") << tic(f.classes[i]) << " " << i;
+    os << ") rotate by 45 right noenhanced\nset ytics (";
+    for (size_t i = 0; i < n; ++i) os << (i ? ", " : "") << tic(f.classes[i]) << " " << i;
+    os << ") noenhanced\nset cblabel 'cases'\n"
+       << "plot " << sq(f.name + ".dat") << " matrix with image notitle, \\\n     " << sq(f.name + ".dat")
+       << " matrix using 1:2:(sprintf('%g', $3)) with labels notitle\n";
+    return os.str();
+  }
+  // The legend below the plot, 4 entries a row, with the bottom margin grown
+  // to its rows, so that long labels never narrow the plot or cover the x label.
+  const size_t key_rows = (f.series.size() + 3) / 4;
+  os << "set key at screen 0.5, screen 0.01 center bottom horizontal maxcols 4 box noenhanced\nset bmargin "
+     << 4 + 1.5 * key_rows << "\nset grid lc rgb '#dddddd'\nset border lc rgb '#444444'\n";
+  if (f.log_x) os << "set logscale x\n";
+  if (f.log_y) os << "set logscale y\n";
+  os << (f.x_unit_interval ? "set xrange [0:1]\n" : "");
+  if (f.y_unit_interval) os << "set yrange [0:1]\n";
+  else if (!f.log_y) os << "set yrange [0:*]\n";
+  // Room around unbounded data only: a bounded axis ends at its bound.
+  if (!f.x_unit_interval && !f.log_x) os << "set offsets graph 0.02, graph 0.02, 0, 0\n";
+  os << "plot ";
   for (size_t i = 0; i < f.series.size(); ++i) {
     const Series& s = f.series[i];
-    plot << (i ? ", \\\n     " : "") << sq(f.name + ".dat") << " index " << i << " using 1:2 with linespoints lw 2 pt "
-         << s.point_type << " ps 1 lc rgb " << sq(s.colour) << " title " << gq(s.label) << " noenhanced";
+    os << (i ? ", \\\n     " : "") << sq(f.name + ".dat") << " index " << i
+       << (s.errors.empty() ? " using 1:2 with linespoints" : " using 1:2:3 with yerrorlines") << " lw 2 pt "
+       << s.point_type << " ps 1 lc rgb " << sq(s.colour) << " title " << q(s.label) << " noenhanced";
   }
-  plot << "\n";
+  os << "\n";
+  return os.str();
+}
+
+}  // namespace
+
+std::string gnuplot_script(const Figure& f, bool svg, bool png, bool pdf, bool tex) {
+  std::ostringstream os;
+  os << "# generated by featbench plot; data in " << f.name << ".dat ("
+     << (f.heatmap() ? "the matrix" : "one block per series") << ")\n";
+  // Enhanced text mode is kept (the svg terminal names each series group after
+  // its key title only then); every string is marked noenhanced so "_" stays "_".
+  const std::string body = figure_body(f, gq);
   if (svg)
-    os << "set terminal svg size 800,480 dynamic enhanced font 'Sans,13' background '#ffffff'\nset output "
+    os << "set terminal svg size 800,520 dynamic enhanced font 'Sans,13' background '#ffffff'\nset output "
        << sq(f.name + ".svg") << "\n"
-       << plot.str() << "set output\n";
+       << body << "set output\n";
   if (png)
-    os << "set terminal pngcairo size 1000,600 enhanced font 'Sans,12' background '#ffffff'\nset output "
+    os << "set terminal pngcairo size 1000,650 enhanced font 'Sans,12' background '#ffffff'\nset output "
        << sq(f.name + ".png") << "\n"
-       << plot.str() << "set output\n";
+       << body << "set output\n";
+  if (pdf)
+    os << "set terminal pdfcairo size 5in,3.4in enhanced font 'Sans,9'\nset output " << sq(f.name + ".pdf") << "\n"
+       << body << "set output\n";
+  if (tex)
+    os << "set terminal tikz size 12cm,8cm\nset output " << sq(f.name + ".tex") << "\n"
+       << figure_body(f, [](const std::string& t) { return gq(latex_text(one_line(t))); }) << "set output\n";
   return os.str();
 }
 
 std::string gnuplot_data(const Figure& f) {
   std::ostringstream os;
+  if (f.heatmap()) {
+    for (const auto& row : f.matrix) {
+      for (size_t i = 0; i < row.size(); ++i) {
+        char b[48];
+        std::snprintf(b, sizeof b, "%s%.10g", i ? " " : "", row[i]);
+        os << b;
+      }
+      os << "\n";
+    }
+    return os.str();
+  }
   for (size_t i = 0; i < f.series.size(); ++i) {
     if (i) os << "\n\n";
     os << "# " << one_line(f.series[i].label) << "\n";
-    for (const auto& [x, y] : f.series[i].points) {
-      char b[96];
-      std::snprintf(b, sizeof b, "%.10g %.10g\n", x, y);
+    const Series& se = f.series[i];
+    for (size_t p = 0; p < se.points.size(); ++p) {
+      char b[128];
+      if (se.errors.empty()) std::snprintf(b, sizeof b, "%.10g %.10g\n", se.points[p].first, se.points[p].second);
+      else std::snprintf(b, sizeof b, "%.10g %.10g %.10g\n", se.points[p].first, se.points[p].second, se.errors[p]);
       os << b;
     }
   }
@@ -317,7 +467,7 @@ std::vector<std::string> render_figures(const std::vector<Figure>& figs, const s
   std::vector<std::string> out;
   for (const auto& f : figs) {
     write_text_atomic(dir + "/" + f.name + ".dat", gnuplot_data(f));
-    write_text_atomic(dir + "/" + f.name + ".gp", gnuplot_script(f, opt.svg, opt.png));
+    write_text_atomic(dir + "/" + f.name + ".gp", gnuplot_script(f, opt.svg, opt.png, opt.pdf, opt.tex));
     // "./": a stem is never an option, but say so to gnuplot anyway.
     const std::string cmd = "cd " + shell_quote(dir) + " && " + shell_quote(opt.gnuplot) + " " +
                             shell_quote("./" + f.name + ".gp") + " 2>&1";
@@ -330,6 +480,8 @@ std::vector<std::string> render_figures(const std::vector<Figure>& figs, const s
     if (rc != 0) throw std::runtime_error(dir + "/" + f.name + ".gp: gnuplot failed: " + one_line(log));
     if (opt.svg) out.push_back(dir + "/" + f.name + ".svg");
     if (opt.png) out.push_back(dir + "/" + f.name + ".png");
+    if (opt.pdf) out.push_back(dir + "/" + f.name + ".pdf");
+    if (opt.tex) out.push_back(dir + "/" + f.name + ".tex");
   }
   return out;
 }

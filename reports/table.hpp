@@ -7,6 +7,7 @@
 // a recall column and a precision row; overall accuracy in the corner).
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,7 +20,7 @@ using json = nlohmann::json;
 
 // Dimensions: "component" (every role, " + "-joined), a role name such as
 // "detector", "transform", "level", "transform@level", "item", "dataset",
-// "label", "task".
+// "label", "task", "report" (the report's label when several are combined).
 struct TableOptions {
   std::string metric;  // a metric name, or "timing.<key>" (median wall ms per call)
   std::string rows = "component";
@@ -28,7 +29,10 @@ struct TableOptions {
   std::string format = "md";                               // "md" | "latex" | "csv" | "html"
   std::vector<std::pair<std::string, std::string>> where;  // dimension = glob; all must hold
   int precision = 3;
-  void check() const;  // throws InputError naming the option
+  std::string caption, label;  // LaTeX \caption/\label, Markdown "Table:" line, HTML <caption>
+  bool best = true;            // the best value of each column in bold (by the metric's direction)
+  bool show_n = false;         // each cell followed by " (n=K)": the cases it aggregates
+  void check() const;          // throws InputError naming the option
 };
 
 struct Pivot {
@@ -36,11 +40,31 @@ struct Pivot {
   std::vector<std::string> rows, cols;
   std::vector<std::vector<std::optional<double>>> cells;  // [row][col]
   std::vector<std::vector<int>> counts;                   // cases aggregated per cell
+  std::string direction = "none";                         // of the metric: higher | lower | none
+  bool best = true, show_n = false;
+  std::string caption, label;
+  // Multi-seed reports (records with "per_seed"): the standard deviation over
+  // the seeds of the cell's per-seed value (rendered "mean ± std").
+  std::vector<std::vector<std::optional<double>>> seed_std;
+  // Empty cells whose cases had the metric null: the reasons (null_reasons), as footnotes.
+  std::vector<std::vector<std::set<std::string>>> null_reasons;
 };
 
-// Display label of each record's components: the component names, plus the
-// parameters that differ between records of the same component in this report.
+// The roles of a record's "components" in display order: detector,
+// descriptor, classifier, objects, smoother, peer, filter, then any other
+// role alphabetically. The run summary, tables, figures and the gate use it.
+std::vector<std::string> component_role_order(const json& components);
+
+// Display label of each record's components, " + "-joined in
+// component_role_order: a component's alias ("as" in the suite) if it has
+// one, else its name plus the parameters that differ between records of the
+// same component in this report.
 std::vector<std::string> component_labels(const json& records);
+
+// Several reports as one (`table`/`plot` given several files): the records of
+// all, each with "report": its label (the dimension "report"); the suite,
+// provenance and summaries of the first. One report is returned as it is.
+json combine_reports(const std::vector<json>& reports, const std::vector<std::string>& labels);
 
 // The value of a dimension for a record (throws InputError for an unknown dimension).
 std::string dimension_value(const json& record, const std::string& dim, const std::string& component_label);
@@ -53,7 +77,8 @@ Pivot make_pivot(const json& report, const TableOptions& opt);
 std::string render_pivot(const Pivot& p, const std::string& format, int precision);
 
 struct Confusion {
-  std::string name;  // the record's case_id
+  std::string name;   // the record's case_id
+  std::string label;  // the record's task label
   std::vector<std::string> classes;
   std::vector<std::vector<double>> matrix;  // [truth][detected]
 };
@@ -75,5 +100,9 @@ std::string html_escape(const std::string& s);  // < > & " '
 std::string markdown_escape(
     const std::string& s);                     // HTML-escaped; | [ ] ` \ backslash-escaped; control characters -> space
 std::string csv_escape(const std::string& s);  // RFC 4180 quoting; = + - @ tab CR first -> ' prefix (not plain numbers)
+std::string latex_text(const std::string& s);  // LaTeX specials as commands; control characters -> space
+
+// Mean or median ("mean" | "median") of a non-empty sample.
+double aggregate_values(std::vector<double> v, const std::string& agg);
 
 }  // namespace fb

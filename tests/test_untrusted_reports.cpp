@@ -379,7 +379,7 @@ TEST(UntrustedReports, PlotRunsNoCommandFromReportText) {
       if (r["label"] == "syn") r["label"] = label;
     const std::string path = write_json(dir + "/r.json", j);
     EXPECT_EQ(fbtest::run_shell(fbtest::cli() + " plot " + path + " --out " + dir + "/fig", &out), 0) << out;
-    EXPECT_NE(out.find("3 figure(s), 6 file(s)"), std::string::npos) << out;
+    EXPECT_NE(out.find("4 figure(s), 8 file(s)"), std::string::npos) << out;  // 3 and the confusion heatmap
     EXPECT_FALSE(exists(dir + "/MARK"));
   }
   const std::string dir = fresh_dir("gnuplot");
@@ -390,7 +390,7 @@ TEST(UntrustedReports, PlotRunsNoCommandFromReportText) {
                               &out),
             0)
       << out;
-  EXPECT_NE(out.find("3 figure(s), 6 file(s)"), std::string::npos) << out;
+  EXPECT_NE(out.find("4 figure(s), 8 file(s)"), std::string::npos) << out;
   ASSERT_EQ(fbtest::run_shell("cd '" + dir + "' && " + fbtest::cli() + " html " + path + " --out " + dir + "/r.html",
                               &out),
             0)
@@ -398,7 +398,7 @@ TEST(UntrustedReports, PlotRunsNoCommandFromReportText) {
   // Nothing ran: no marker anywhere, and only the report, the figures and the page exist.
   EXPECT_EQ(list_dir(dir), (std::vector<std::string>{"fig", "r.html", "r.json"}));
   const auto figs = list_dir(dir + "/fig");
-  EXPECT_EQ(figs.size(), 3u * 4u) << ::testing::PrintToString(figs);  // .gp .dat .svg .png
+  EXPECT_EQ(figs.size(), 4u * 4u) << ::testing::PrintToString(figs);  // .gp .dat .svg .png
   // The labels are drawn as text, on one line: in the SVG each series' title is
   // the component label with its control characters as spaces, XML-escaped.
   for (const auto& f : figs) {
@@ -473,7 +473,10 @@ TEST(UntrustedReports, HtmlEscapesEveryText) {
   ASSERT_EQ(fbtest::run_shell(fbtest::cli() + " html" + plots + " " + path + " --out " + dir + "/r.html", &out), 0)
       << out;
   const std::string page = slurp(dir + "/r.html");
-  EXPECT_EQ(page.find("<script"), std::string::npos);
+  // The one script is the page's own (click-to-sort, reports/html.cpp), last in <body>.
+  EXPECT_EQ(count_of(page, "<script"), 1u);
+  EXPECT_NE(page.find("<script>\n(function () {\n  function key(row, i) {"), std::string::npos);
+  EXPECT_EQ(page.find("<script>alert("), std::string::npos);
   EXPECT_EQ(page.find("<img"), std::string::npos);
   EXPECT_EQ(page.find("<!--"), std::string::npos);
   EXPECT_NE(page.find("&lt;script&gt;alert("), std::string::npos);
@@ -481,7 +484,10 @@ TEST(UntrustedReports, HtmlEscapesEveryText) {
 
 // Markdown (table --format md, compare's summary on stdout and --md-out): no
 // raw HTML, no link or image, no extra row or cell.
-void expect_inert_markdown(const std::string& md, const std::string& what) {
+void expect_inert_markdown(const std::string& text, const std::string& what) {
+  // featbench's own tags (compare's folded sections, bold, footnote marks) are
+  // the only markup; none comes from the report.
+  const std::string md = std::regex_replace(text, std::regex("</?(details|summary|b|sup)( open)?>"), "");
   EXPECT_EQ(md.find('<'), std::string::npos) << what << "\n" << md;
   EXPECT_FALSE(std::regex_search(md, std::regex(R"((^|[^\\])\]\()"))) << what << ": a link target";
   EXPECT_FALSE(std::regex_search(md, std::regex(R"((^|[^\\])\[)"))) << what << ": an unescaped [";
