@@ -1,7 +1,9 @@
 // Every registered 2D detector at three image sizes, on the same seeded
 // procedural image, single-threaded (cv::setNumThreads(0)), so that `harris`
-// and `harris.opencv` are compared side by side in one run. Target (issue 2):
-// native harris within 1.5x of the cv::cornerHarris path.
+// and `harris.opencv` (cv::cornerHarris + the same 3x3 maxima selection) are
+// compared side by side in one run, at 320 to 2048 px. Target (issue 2):
+// native harris within 1.5x of the cv::cornerHarris path; issue 15: at or
+// below it.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
@@ -54,6 +56,7 @@ const bool registered = [] {
         ->Arg(320)
         ->Arg(640)
         ->Arg(1280)
+        ->Arg(2048)
         ->Unit(benchmark::kMillisecond);
   }
   return true;

@@ -1,6 +1,9 @@
-// Repeatability of 5,000 x 5,000 keypoints: featbench's evaluation (spatial
-// index + exact overlap) beside cv::evaluateFeatureDetector on the same input.
-// Targets (issue 2): under 50 ms, and at least 20x faster than OpenCV's.
+// Repeatability of 1k / 5k / 20k keypoints per image: featbench's evaluation
+// (spatial index, the overlap bound, exact overlap) beside
+// cv::evaluateFeatureDetector on the same input, and featbench without the
+// overlap bound (RepeatabilityOptions::overlap_bound = false, the same results).
+// Targets (issue 2): under 50 ms at 5k, and at least 20x faster than OpenCV's;
+// issue 15: at least 100x faster than OpenCV's at 5k and 20k.
 // The keypoints are SIFT-like (sizes 3..40 px, log-uniform) spread over an
 // 800 x 640 image pair related by the Graffiti homography, 70% of them
 // repeated with 1 px jitter, the rest clutter.
@@ -54,18 +57,24 @@ const Input& input(int n) {
   return it->second;
 }
 
-void BM_Repeatability_featbench(benchmark::State& state) {
+void run_featbench(benchmark::State& state, bool bound) {
   const Input& in = input(static_cast<int>(state.range(0)));
+  RepeatabilityOptions opt;
+  opt.overlap_bound = bound;
   RepeatabilityResult r;
   for (auto _ : state) {
-    r = evaluate_repeatability(in.a, in.b, in.H, in.size, in.size);
+    r = evaluate_repeatability(in.a, in.b, in.H, in.size, in.size, opt);
     benchmark::DoNotOptimize(r.correspondences);
   }
   state.counters["correspondences"] = r.correspondences;
   state.counters["candidate_pairs"] = static_cast<double>(r.candidate_pairs);
+  state.counters["bounded_pairs"] = static_cast<double>(r.bounded_pairs);
   state.counters["repeatability"] = r.repeatability;
 }
-BENCHMARK(BM_Repeatability_featbench)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
+void BM_Repeatability_featbench(benchmark::State& state) { run_featbench(state, true); }
+void BM_Repeatability_featbench_unbounded(benchmark::State& state) { run_featbench(state, false); }
+BENCHMARK(BM_Repeatability_featbench)->Arg(1000)->Arg(5000)->Arg(20000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Repeatability_featbench_unbounded)->Arg(1000)->Arg(5000)->Arg(20000)->Unit(benchmark::kMillisecond);
 
 void BM_Repeatability_opencv(benchmark::State& state) {
   const Input& in = input(static_cast<int>(state.range(0)));
@@ -80,8 +89,9 @@ void BM_Repeatability_opencv(benchmark::State& state) {
   state.counters["correspondences"] = corr;
   state.counters["repeatability"] = rep;
 }
-// OpenCV samples every overlap on a grid: seconds per iteration at 5k, so one
-// iteration is measured (use --benchmark_repetitions for a spread).
-BENCHMARK(BM_Repeatability_opencv)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond)->Iterations(1);
+// OpenCV samples every overlap on a grid: seconds per iteration at 5k (tens of
+// seconds at 20k), so one iteration is measured (use --benchmark_repetitions
+// for a spread).
+BENCHMARK(BM_Repeatability_opencv)->Arg(1000)->Arg(5000)->Arg(20000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace

@@ -8,6 +8,10 @@
 // octave only when it is consistent with the keypoint's size for this
 // descriptor's pyramid and otherwise derives it from the size. Keypoints
 // without orientation (angle -1) are described upright (angle 0).
+// Each component instance keeps its cv::Feature2D objects from call to call
+// (ObjectPool: one per thread calling at the same time, built on that
+// thread's first call and timed apart as setup): a timed call costs the
+// description, not the constructor (BRISK's builds a 47 MB pattern table).
 // AKAZE's descriptor needs AKAZE's own evolution index (class_id) and is not
 // offered on foreign keypoints.
 #include <opencv2/features2d.hpp>
@@ -16,6 +20,7 @@
 
 #include "descriptors/descriptor2d.hpp"
 #include "harness/core/options.hpp"
+#include "harness/core/pool.hpp"
 #include "harness/core/registry.hpp"
 
 namespace fb {
@@ -48,7 +53,9 @@ int sift_octave_for(const cv::KeyPoint& k, int n_layers, double sigma) {
 
 class SiftDescriptor final : public Descriptor2D {
  public:
-  SiftDescriptor(int layers, double sigma) : layers_(layers), sigma_(sigma) {}
+  SiftDescriptor(int layers, double sigma)
+      : layers_(layers), sigma_(sigma),
+        pool_([layers, sigma] { return cv::SIFT::create(0, layers, 0.04, 10, sigma); }) {}
   Described describe(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
     Described out;
     out.keypoints = kps;
@@ -60,7 +67,7 @@ class SiftDescriptor final : public Descriptor2D {
       out.descriptors.create(0, 128, CV_32F);
       return out;
     }
-    cv::SIFT::create(0, layers_, 0.04, 10, sigma_)->compute(gray8, out.keypoints, out.descriptors);
+    (*pool_.acquire())->compute(gray8, out.keypoints, out.descriptors);
     out.rejected_border = static_cast<int>(kps.size() - out.keypoints.size());
     return out;
   }
@@ -70,11 +77,14 @@ class SiftDescriptor final : public Descriptor2D {
  private:
   int layers_;
   double sigma_;
+  ObjectPool<cv::Ptr<cv::SIFT>> pool_;
 };
 
 class OrbDescriptor final : public Descriptor2D {
  public:
-  OrbDescriptor(double scale, int levels) : scale_(scale), levels_(levels) {}
+  OrbDescriptor(double scale, int levels)
+      : scale_(scale), levels_(levels),
+        pool_([scale, levels] { return cv::ORB::create(1, static_cast<float>(scale), levels); }) {}
   Described describe(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
     Described out;
     out.keypoints = kps;
@@ -88,8 +98,11 @@ class OrbDescriptor final : public Descriptor2D {
       }
       if (k.angle < 0) k.angle = 0;
     }
-    cv::ORB::create(std::max<int>(1, static_cast<int>(kps.size())), static_cast<float>(scale_), levels_)
-        ->compute(gray8, out.keypoints, out.descriptors);
+    {
+      auto orb = pool_.acquire();
+      (*orb)->setMaxFeatures(std::max<int>(1, static_cast<int>(kps.size())));  // as a fresh ORB of that size
+      (*orb)->compute(gray8, out.keypoints, out.descriptors);
+    }
     if (out.descriptors.empty()) out.descriptors.create(0, 32, CV_8U);
     out.rejected_border = static_cast<int>(kps.size() - out.keypoints.size());
     return out;
@@ -100,20 +113,25 @@ class OrbDescriptor final : public Descriptor2D {
  private:
   double scale_;
   int levels_;
+  ObjectPool<cv::Ptr<cv::ORB>> pool_;
 };
 
 class BriskDescriptor final : public Descriptor2D {
  public:
+  BriskDescriptor() : pool_([] { return cv::BRISK::create(); }) {}
   Described describe(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
     Described out;
     out.keypoints = kps;
-    cv::BRISK::create()->compute(gray8, out.keypoints, out.descriptors);
+    (*pool_.acquire())->compute(gray8, out.keypoints, out.descriptors);
     if (out.descriptors.empty()) out.descriptors.create(0, 64, CV_8U);
     out.rejected_border = static_cast<int>(kps.size() - out.keypoints.size());
     return out;
   }
   DistanceType distance() const override { return DistanceType::Hamming; }
   double default_threshold() const override { return 128.0; }  // bits of 512
+
+ private:
+  ObjectPool<cv::Ptr<cv::BRISK>> pool_;
 };
 
 struct SiftOptions {

@@ -52,16 +52,19 @@ class PatchDescriptor final : public Descriptor2D {
 
   Described describe(const cv::Mat& gray8, const std::vector<cv::KeyPoint>& kps) const override {
     // Pyramid of smoothings: level k has sigma 2^(k-1) (level 0: the image).
-    std::vector<cv::Mat> levels;
-    cv::Mat f;
-    gray8.convertTo(f, CV_32F);
-    levels.push_back(f);
+    // The planes are this thread's, kept from call to call (reallocated only
+    // when the image size changes): steady-state calls allocate none.
+    thread_local std::vector<cv::Mat> levels;
+    size_t n_levels = 1;
+    if (levels.empty()) levels.resize(1);
+    gray8.convertTo(levels[0], CV_32F);
+    const cv::Mat f = levels[0];  // a header: levels may grow below
     double max_spacing = 0;
     for (const auto& k : kps) max_spacing = std::max(max_spacing, o_.support * k.size / o_.n);
     for (double sigma = 1.0; sigma <= 0.5 * max_spacing + 1e-9; sigma *= 2) {
-      cv::Mat g;
-      cv::GaussianBlur(f, g, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT_101);
-      levels.push_back(g);
+      if (levels.size() <= n_levels) levels.resize(n_levels + 1);
+      cv::GaussianBlur(f, levels[n_levels], cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT_101);
+      ++n_levels;
     }
     Described out;
     out.descriptors.create(0, o_.n * o_.n, CV_32F);
@@ -72,7 +75,7 @@ class PatchDescriptor final : public Descriptor2D {
       const double spacing = o_.support * k.size / o_.n;
       // Smoothing wanted: sigma ~ spacing / 2; take the largest level not above it.
       int level = 0;
-      for (double s = 1.0; level + 1 < static_cast<int>(levels.size()) && s <= 0.5 * spacing; s *= 2) ++level;
+      for (double s = 1.0; level + 1 < static_cast<int>(n_levels) && s <= 0.5 * spacing; s *= 2) ++level;
       const cv::Mat& img = levels[level];
       const double a = (o_.orientation && k.angle >= 0) ? k.angle * CV_PI / 180.0 : 0.0;
       const double ca = std::cos(a) * spacing, sa = std::sin(a) * spacing;

@@ -31,6 +31,9 @@ void check_corner_selection_params(const ParamSet& p, const std::string& path);
 // (detectors/harris.cpp): R = det(A) - alpha trace(A)^2 with Gaussian
 // derivatives of sigma_d (times sigma_d) and a Gaussian window of sigma_i.
 cv::Mat harris_response(const cv::Mat& img01, double sigma_d, double sigma_i, double alpha);
+// The same into `R` (reallocated only when its size or type differs: a
+// caller that keeps R allocates nothing large in a steady state).
+void harris_response(const cv::Mat& img01, double sigma_d, double sigma_i, double alpha, cv::Mat& R);
 
 // R: CV_32F response map. Returns keypoints (response = R at the maximum).
 std::vector<cv::KeyPoint> select_corners(const cv::Mat& R, const CornerSelection& sel);

@@ -67,13 +67,18 @@ class Cumani final : public Edge2D {
   bool uses_color() const override { return true; }
 
   EdgeMap find(const cv::Mat& bgr8) const override {
-    cv::Mat f, fx, fy;
+    // This thread's float planes, kept from call to call: a 2048^2 image needs
+    // ~270 MB of them, which glibc would otherwise map and unmap (and the
+    // kernel fault in afresh) on every call. Only the returned maps are new.
+    thread_local cv::Mat f, fx, fy, E, F, H, n1m, n2m, Dm;
     bgr8.convertTo(f, CV_32FC3);
     const cv::Mat g = gaussian_kernel(sigma_), d = gaussian_derivative_kernel(sigma_);
     cv::sepFilter2D(f, fx, CV_32F, d, g, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
     cv::sepFilter2D(f, fy, CV_32F, g, d, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
     const int W = f.cols, Hh = f.rows;
-    cv::Mat E(f.size(), CV_32F), F(f.size(), CV_32F), H(f.size(), CV_32F);
+    E.create(f.size(), CV_32F);
+    F.create(f.size(), CV_32F);
+    H.create(f.size(), CV_32F);
     for (int y = 0; y < Hh; ++y) {
       const float* a = fx.ptr<float>(y);
       const float* b = fy.ptr<float>(y);
@@ -87,8 +92,11 @@ class Cumani final : public Edge2D {
       }
     }
     // lambda, n and D_S per pixel.
-    cv::Mat strength = cv::Mat::zeros(f.size(), CV_32F), n1m(f.size(), CV_32F), n2m(f.size(), CV_32F),
-            Dm = cv::Mat::zeros(f.size(), CV_32F);
+    cv::Mat strength = cv::Mat::zeros(f.size(), CV_32F);
+    n1m.create(f.size(), CV_32F);
+    n2m.create(f.size(), CV_32F);
+    Dm.create(f.size(), CV_32F);
+    Dm.setTo(0);
     for (int y = 1; y + 1 < Hh; ++y) {
       const float *e = E.ptr<float>(y), *ff = F.ptr<float>(y), *h = H.ptr<float>(y);
       const float *eu = E.ptr<float>(y - 1), *ed = E.ptr<float>(y + 1), *fu = F.ptr<float>(y - 1),

@@ -30,6 +30,29 @@ void sobel8(const cv::Mat& g, cv::Mat& gx, cv::Mat& gy, cv::Mat& mag) {
   cv::magnitude(gx, gy, mag);
 }
 
+// sobel8's values on the one-pixel frame of the image: each side's strip of
+// three pixels is filtered as a region of the image (cv::Sobel reads the
+// neighbours inside the image and extrapolates only at its true border), and
+// its outer row or column is copied into gx, gy.
+void sobel8_frame(const cv::Mat& g, cv::Mat& gx, cv::Mat& gy) {
+  const int W = g.cols, H = g.rows;
+  if (W < 3 || H < 3) {
+    cv::Mat m;
+    sobel8(g, gx, gy, m);
+    return;
+  }
+  const cv::Rect strips[4] = {{0, 0, W, 3}, {0, H - 3, W, 3}, {0, 0, 3, H}, {W - 3, 0, 3, H}};
+  const cv::Rect outer[4] = {{0, 0, W, 1}, {0, 2, W, 1}, {0, 0, 1, H}, {2, 0, 1, H}};
+  const cv::Rect at[4] = {{0, 0, W, 1}, {0, H - 1, W, 1}, {0, 0, 1, H}, {W - 1, 0, 1, H}};
+  cv::Mat sx, sy;
+  for (int k = 0; k < 4; ++k) {
+    cv::Sobel(g(strips[k]), sx, CV_32F, 1, 0, 3, 1.0 / 8, 0, cv::BORDER_REFLECT_101);
+    cv::Sobel(g(strips[k]), sy, CV_32F, 0, 1, 3, 1.0 / 8, 0, cv::BORDER_REFLECT_101);
+    sx(outer[k]).copyTo(gx(at[k]));
+    sy(outer[k]).copyTo(gy(at[k]));
+  }
+}
+
 class Canny final : public Edge2D {
  public:
   Canny(double sigma, double low, double high) : sigma_(sigma), low_(low), high_(high) {}
@@ -38,12 +61,25 @@ class Canny final : public Edge2D {
     cv::Mat g = gray_of(bgr8);
     if (sigma_ > 0) cv::GaussianBlur(g, g, cv::Size(0, 0), sigma_, sigma_, cv::BORDER_REFLECT_101);
     EdgeMap e;
-    cv::Canny(g, e.map, 8 * low_, 8 * high_, 3, true);
-    cv::Mat gx, gy;
-    sobel8(g, gx, gy, e.gradient);
-    for (int y = 0; y < e.map.rows; ++y)
+    // One 3x3 Sobel for both: cv::Canny on the derivatives it would compute
+    // itself (CV_16S, BORDER_REPLICATE: the same edges as cv::Canny on the
+    // image), and the reported gradient from the same integers, exactly
+    // (the 3x3 sums of 8-bit values are integers below 2^11, so dx / 8 is
+    // what cv::Sobel in CV_32F with scale 1/8 returns), except on the
+    // one-pixel frame, where the gradient's BORDER_REFLECT_101 differs and
+    // is recomputed. The orientation is computed at edge points only.
+    thread_local cv::Mat dx, dy, gx, gy;  // this thread's planes, reused
+    cv::Sobel(g, dx, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
+    cv::Sobel(g, dy, CV_16S, 0, 1, 3, 1, 0, cv::BORDER_REPLICATE);
+    cv::Canny(dx, dy, e.map, 8 * low_, 8 * high_, true);
+    dx.convertTo(gx, CV_32F, 1.0 / 8);
+    dy.convertTo(gy, CV_32F, 1.0 / 8);
+    sobel8_frame(g, gx, gy);
+    cv::magnitude(gx, gy, e.gradient);
+    for (int y = 0; y < e.map.rows; ++y) {
+      const uchar* m = e.map.ptr<uchar>(y);
       for (int x = 0; x < e.map.cols; ++x)
-        if (e.map.at<uchar>(y, x)) {
+        if (m[x]) {
           EdgePoint p;
           p.pixel = {x, y};
           p.pt = cv::Point2f(static_cast<float>(x), static_cast<float>(y));
@@ -54,6 +90,7 @@ class Canny final : public Edge2D {
           p.angle = a;
           e.points.push_back(p);
         }
+    }
     return e;
   }
 

@@ -77,19 +77,27 @@ cv::Mat smoothing_kernel(double sigma, int r) {
 }  // namespace
 
 cv::Mat harris_response(const cv::Mat& img, double sigma_d, double sigma_i, double alpha) {
+  cv::Mat R;
+  harris_response(img, sigma_d, sigma_i, alpha, R);
+  return R;
+}
+
+void harris_response(const cv::Mat& img, double sigma_d, double sigma_i, double alpha, cv::Mat& R) {
   expects(img.type() == CV_32F, "harris_response: the image is not CV_32F");
   const int rd = std::max(1, static_cast<int>(std::ceil(3.0 * sigma_d)));
   cv::Mat kd = derivative_kernel(sigma_d, rd), kg = smoothing_kernel(sigma_d, rd);
   kd *= static_cast<float>(sigma_d);  // scale normalisation
   const cv::Mat ki = smoothing_kernel(sigma_i, std::max(1, static_cast<int>(std::ceil(3.0 * sigma_i))));
-  cv::Mat R(img.size(), CV_32F);
+  R.create(img.size(), CV_32F);
   // Horizontal strips with a halo of the integration radius keep the working
   // set in cache. Filtering an ROI reads the parent image beyond it (OpenCV
   // extrapolates only at the true image border), and the halo absorbs the
   // strip-edge extrapolation of the smoothing, so the result is the same as
   // filtering the whole image at once.
   const int ri = ki.rows / 2, strip = std::max(48, 4 * ri);
-  cv::Mat ix, iy, xx, xy, yy;
+  // The strips' planes: this thread's scratch, kept from call to call (no
+  // allocation in a steady state of same-sized calls).
+  thread_local cv::Mat ix, iy, xx, xy, yy;
   const float a32 = static_cast<float>(alpha);
   for (int y0 = 0; y0 < img.rows; y0 += strip) {
     const int y1 = std::min(img.rows, y0 + strip);
@@ -126,7 +134,6 @@ cv::Mat harris_response(const cv::Mat& img, double sigma_d, double sigma_i, doub
       }
     }
   }
-  return R;
 }
 
 namespace {
@@ -135,9 +142,11 @@ class Harris final : public Detector2D {
  public:
   explicit Harris(HarrisOptions o) : o_(o) {}
   std::vector<cv::KeyPoint> find(const cv::Mat& gray8) const override {
-    cv::Mat img;
+    // This thread's image and response planes, reused by its next call.
+    thread_local cv::Mat img, R;
     gray8.convertTo(img, CV_32F, 1.0 / 255.0);
-    return select_corners(harris_response(img, o_.sigma_d, o_.sigma_i, o_.alpha), o_.selection);
+    harris_response(img, o_.sigma_d, o_.sigma_i, o_.alpha, R);
+    return select_corners(R, o_.selection);
   }
   bool provides_scale() const override { return false; }
   bool provides_orientation() const override { return false; }

@@ -60,7 +60,7 @@ class HarrisLaplace final : public Detector2D {
   explicit HarrisLaplace(HarrisLaplaceOptions o) : o_(o) {}
 
   std::vector<cv::KeyPoint> find(const cv::Mat& gray8) const override {
-    cv::Mat img;
+    thread_local cv::Mat img;  // this thread's, reused (as the planes below)
     gray8.convertTo(img, CV_32F, 1.0 / 255.0);
     // Coarse scales are computed on a pyrDown pyramid: level n uses octave k
     // with sigma_n / 2^k >= 2.5 px (measured: 1.6 px loses 0.05 of repeatability
@@ -72,7 +72,15 @@ class HarrisLaplace final : public Detector2D {
     const int L = o_.levels;
     std::vector<double> sigma(L);
     std::vector<int> oct(L);
-    std::vector<cv::Mat> R(L), log(L);
+    // This thread's per-level planes, kept from call to call (reallocated
+    // only when a level's size changes): steady-state calls allocate no
+    // response or Laplacian plane.
+    thread_local std::vector<cv::Mat> R, log;
+    thread_local cv::Mat g, lap;
+    if (static_cast<int>(R.size()) < L) {
+      R.resize(L);
+      log.resize(L);
+    }
     double rmax = 0;
     for (int n = 0; n < L; ++n) {
       sigma[n] = o_.sigma_0 * std::pow(o_.scale_step, n);
@@ -90,10 +98,9 @@ class HarrisLaplace final : public Detector2D {
       const double f = std::pow(2.0, k);
       auto eff = [&](double s) { return std::sqrt(std::max(0.25, s * s - pre[k] * pre[k])); };
       const double si = sigma[n] / f, sd = o_.derivative_ratio * sigma[n] / f;
-      R[n] = harris_response(pyr[k], eff(sd), si, o_.alpha);
+      harris_response(pyr[k], eff(sd), si, o_.alpha, R[n]);
       // The response must be normalised with the nominal derivative scale.
       R[n] *= static_cast<float>(std::pow(sd / eff(sd), 4));
-      cv::Mat g, lap;
       cv::GaussianBlur(pyr[k], g, cv::Size(0, 0), eff(si), eff(si), cv::BORDER_REFLECT_101);
       cv::Laplacian(g, lap, CV_32F, 1, 1.0, 0.0, cv::BORDER_REFLECT_101);
       log[n] = cv::abs(lap) * (si * si);

@@ -1,5 +1,8 @@
-// Wrappers of OpenCV's features2d detectors. Each detect() call builds its own
-// cv::Feature2D so that concurrent calls share no state.
+// Wrappers of OpenCV's features2d detectors. Each component instance keeps its
+// cv::Feature2D objects from call to call (ObjectPool: one per thread calling
+// at the same time, built on that thread's first call and timed apart as
+// setup), so a timed call costs the detection, not the constructor (BRISK's
+// builds a 47 MB pattern table).
 //   sift.opencv   D. Lowe, "Distinctive image features from scale-invariant keypoints", IJCV 2004 (DoG extrema)
 //   orb.opencv    E. Rublee et al., "ORB: an efficient alternative to SIFT or SURF", ICCV 2011
 //   fast.opencv   E. Rosten, T. Drummond, "Machine learning for high-speed corner detection", ECCV 2006
@@ -12,6 +15,7 @@
 
 #include "detectors/detector2d.hpp"
 #include "harness/core/options.hpp"
+#include "harness/core/pool.hpp"
 #include "harness/core/registry.hpp"
 
 namespace fb {
@@ -21,10 +25,10 @@ namespace {
 class OpenCvDetector final : public Detector2D {
  public:
   OpenCvDetector(std::function<cv::Ptr<cv::Feature2D>()> make, bool scale, bool orientation)
-      : make_(std::move(make)), scale_(scale), orientation_(orientation) {}
+      : pool_(std::move(make)), scale_(scale), orientation_(orientation) {}
   std::vector<cv::KeyPoint> find(const cv::Mat& gray8) const override {
     std::vector<cv::KeyPoint> kps;
-    make_()->detect(gray8, kps);
+    (*pool_.acquire())->detect(gray8, kps);
     if (!orientation_)
       for (auto& k : kps) k.angle = -1.f;
     return kps;
@@ -33,7 +37,7 @@ class OpenCvDetector final : public Detector2D {
   bool provides_orientation() const override { return orientation_; }
 
  private:
-  std::function<cv::Ptr<cv::Feature2D>()> make_;
+  ObjectPool<cv::Ptr<cv::Feature2D>> pool_;
   bool scale_, orientation_;
 };
 

@@ -3,6 +3,7 @@ add_executable(featbench_tests
   test_geometry.cpp
   test_harris.cpp
   test_repeatability.cpp
+  test_timing.cpp
   test_registry_suite.cpp
   test_report_runner.cpp
   test_transforms.cpp

@@ -9,6 +9,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
+
 #include "harness/app/builtin.hpp"
 #include "datasets/edges2d.hpp"
 #include "detectors/edge2d.hpp"
@@ -139,6 +141,43 @@ TEST(EdgeClaims, IsoluminantEdgesExistOnlyInColour) {
     if (det->uses_color()) EXPECT_GT(iso, 0.9) << name;
     else EXPECT_LT(iso, 0.02) << name;
   }
+}
+
+// canny.opencv computes one Sobel for cv::Canny and its own gradient and the
+// orientation only at edge points; its output must be bit-identical to the
+// direct computation: cv::Canny on the image, the 3x3 cv::Sobel (CV_32F,
+// scale 1/8, BORDER_REFLECT_101) magnitude and atan2 per edge point (the
+// wrapper as it was before issue 15). Several sizes, odd ones included.
+TEST(CannyOpenCv, SameAsCannyOnTheImageWithItsOwnGradient) {
+  for (const cv::Size size : {cv::Size(128, 96), cv::Size(131, 77), cv::Size(320, 240)})
+    for (const double sigma : {0.0, 1.0}) {
+      EdgeSynthOptions eo;
+      eo.isoluminant_fraction = 0;  // gray edges everywhere
+      eo.noise = 4;
+      eo.size = size;
+      const EdgeItem it = synthetic_edge_image(eo, 7);
+      const auto det = make("canny.opencv", {{"sigma", sigma}});
+      const EdgeMap got = det->detect(it.image);
+      cv::Mat g;
+      cv::cvtColor(it.image, g, cv::COLOR_BGR2GRAY);
+      if (sigma > 0) cv::GaussianBlur(g, g, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT_101);
+      cv::Mat map, gx, gy, mag;
+      cv::Canny(g, map, 8 * 4.0, 8 * 8.0, 3, true);  // the defaults: low 4, high 8
+      cv::Sobel(g, gx, CV_32F, 1, 0, 3, 1.0 / 8, 0, cv::BORDER_REFLECT_101);
+      cv::Sobel(g, gy, CV_32F, 0, 1, 3, 1.0 / 8, 0, cv::BORDER_REFLECT_101);
+      cv::magnitude(gx, gy, mag);
+      EXPECT_EQ(cv::norm(got.map, map, cv::NORM_INF), 0.0) << size << " sigma " << sigma;
+      EXPECT_EQ(cv::norm(got.gradient, mag, cv::NORM_INF), 0.0) << size << " sigma " << sigma;
+      ASSERT_EQ(got.points.size(), static_cast<size_t>(cv::countNonZero(map)));
+      EXPECT_GT(got.points.size(), 20u);
+      for (const EdgePoint& p : got.points) {
+        float a = std::atan2(gy.at<float>(p.pixel), gx.at<float>(p.pixel));
+        if (a <= -float(M_PI) / 2) a += float(M_PI);
+        if (a > float(M_PI) / 2) a -= float(M_PI);
+        EXPECT_EQ(p.angle, a);
+        EXPECT_EQ(p.strength, mag.at<float>(p.pixel));
+      }
+    }
 }
 
 // Larger Gaussian masks beat small ones under noise (seed, section II).

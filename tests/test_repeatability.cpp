@@ -175,6 +175,65 @@ TEST(Repeatability, SpatialIndexMatchesBruteForce) {
   EXPECT_EQ(r.correspondences, ref);
 }
 
+// The overlap bound (RepeatabilityOptions::overlap_bound) must not change any
+// result: the same region pairs with bit-identical overlap errors, the same
+// correspondences, as the path that computes every candidate exactly. Dense
+// circles (many overlapping neighbours) and sheared ellipses (where the
+// circumscribed circle is loose) under a homography with perspective; with and
+// without the scale normalisation. (This test found a near-tangent pair that
+// intersection_area read as contained, error 0.29 for two ellipses that
+// barely touch, which the bound rightly rejected: fixed in geometry2d.cpp.)
+TEST(Repeatability, OverlapBoundGivesBitIdenticalPairs) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> ux(0, 640), uy(0, 480), us(3, 40), un(-2, 2), ua(-0.02f, 0.02f);
+  cv::Matx33d H = rotation_homography({640, 480}, 15) * scale_homography({640, 480}, 1.2);
+  H(2, 0) = 1e-4;
+  std::vector<cv::KeyPoint> a, b;
+  for (int i = 0; i < 3000; ++i) a.push_back(kp(ux(rng), uy(rng), us(rng)));
+  b = project(a, H);
+  for (auto& k : b) {
+    k.pt.x += un(rng);
+    k.pt.y += un(rng);
+    k.size *= 1 + 0.1f * un(rng);
+  }
+  std::vector<AffineShape> sa, sb;
+  for (const auto& k : a) {
+    const double r = k.size / 2, e = ua(rng) * 30;  // eccentric ellipses around the circle's area
+    sa.push_back({static_cast<float>((1 + e) / (r * r)), static_cast<float>(ua(rng) / (r * r)),
+                  static_cast<float>(1 / ((1 + e) * r * r))});
+  }
+  for (const auto& k : b) {
+    const double r = k.size / 2;
+    sb.push_back(
+        {static_cast<float>(1 / (r * r)), static_cast<float>(ua(rng) / (r * r)), static_cast<float>(1 / (r * r))});
+  }
+  for (const bool shapes : {false, true})
+    for (const double norm : {30.0, 0.0}) {
+      RepeatabilityOptions on, off;
+      on.normalised_radius = off.normalised_radius = norm;
+      off.overlap_bound = false;
+      const std::vector<AffineShape> none;
+      const RegionPairs p1 = region_pairs(a, b, H, {640, 480}, {640, 480}, on, shapes ? sa : none, shapes ? sb : none);
+      const RegionPairs p0 = region_pairs(a, b, H, {640, 480}, {640, 480}, off, shapes ? sa : none, shapes ? sb : none);
+      // The bound must reject most candidates here (issue #15: "most candidate pairs").
+      EXPECT_GT(p1.bounded_pairs, p1.candidate_pairs) << "shapes " << shapes << " norm " << norm;
+      EXPECT_EQ(p1.candidate_pairs + p1.bounded_pairs, p0.candidate_pairs);
+      ASSERT_EQ(p1.pairs.size(), p0.pairs.size());
+      EXPECT_GT(p0.pairs.size(), 1000u);
+      for (size_t k = 0; k < p0.pairs.size(); ++k) {
+        EXPECT_EQ(p1.pairs[k].i, p0.pairs[k].i);
+        EXPECT_EQ(p1.pairs[k].j, p0.pairs[k].j);
+        EXPECT_EQ(p1.pairs[k].error, p0.pairs[k].error);  // bit-identical
+      }
+      const RepeatabilityResult r1 =
+          evaluate_repeatability(a, b, H, {640, 480}, {640, 480}, on, shapes ? sa : none, shapes ? sb : none);
+      const RepeatabilityResult r0 =
+          evaluate_repeatability(a, b, H, {640, 480}, {640, 480}, off, shapes ? sa : none, shapes ? sb : none);
+      EXPECT_EQ(r1.matches, r0.matches);
+      EXPECT_EQ(r1.mean_overlap_error, r0.mean_overlap_error);
+    }
+}
+
 // ---- properties of every registered detector ----
 
 class DetectorProperty : public ::testing::TestWithParam<std::string> {

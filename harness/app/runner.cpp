@@ -131,6 +131,12 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   reset_input_violation();
   reset_external_commands();
   set_case_budget(settings.case_timeout_s);
+  // The series policy holds for this run only (unit tests run suites and time calls in one process).
+  struct MinTimeScope {
+    double before = series_min_time();
+    explicit MinTimeScope(double s) { set_series_min_time(s); }
+    ~MinTimeScope() { set_series_min_time(before); }
+  } min_time_scope(settings.min_time_s);
   for (size_t ti = 0; ti < suite.tasks.size(); ++ti) {
     auto& t = suite.tasks[ti];
     if (const int sig = interrupt_signal()) throw Interrupted(sig);
@@ -167,6 +173,7 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   json prov = provenance(settings.seed, threads, settings.repetitions, suite.hash, start, iso8601_utc_now());
   prov["wall_s"] = wall_s;
   prov["case_timeout_s"] = settings.case_timeout_s;
+  prov["min_time_s"] = settings.min_time_s;
   prov["plugins"] = suite.plugins;
   // The external commands the run's components ran (template, program, an
   // example command line, start-up cost); [] when none.

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include <sys/resource.h>
+
 namespace fb {
 
 std::uint64_t fnv1a64(const std::string& s) {
@@ -77,6 +79,25 @@ std::vector<std::string> split_list(const std::string& s) {
 
 namespace {
 std::atomic<double> g_case_budget_s{0.0};
+std::atomic<double> g_series_min_time_s{0.0};
+}  // namespace
+
+void set_series_min_time(double seconds) { g_series_min_time_s = seconds; }
+double series_min_time() { return g_series_min_time_s.load(); }
+
+SetupCosts& this_thread_setup_costs() {
+  thread_local SetupCosts costs;
+  return costs;
+}
+
+ResourceSample this_thread_resources() {
+  struct rusage u {};
+  ResourceSample r;
+  if (getrusage(RUSAGE_THREAD, &u) == 0) {
+    r.minor_faults = u.ru_minflt;
+    r.max_rss_kb = u.ru_maxrss;  // Linux: the process's peak, in KiB
+  }
+  return r;
 }
 
 void set_case_budget(double seconds) { g_case_budget_s = seconds; }

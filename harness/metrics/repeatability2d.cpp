@@ -112,6 +112,34 @@ void check_shapes(const std::vector<cv::KeyPoint>& kps, const std::vector<Affine
                                 std::to_string(kps.size()) + " keypoints of image " + which);
 }
 
+constexpr double kPi = 3.14159265358979323846;
+
+// Largest semi-axis of the ellipse: 1 / sqrt(smallest eigenvalue of M).
+double max_semi_axis(const Ellipse& e) {
+  const double a = e.M(0, 0), b = e.M(0, 1), c = e.M(1, 1);
+  const double lmin = 0.5 * (a + c - std::hypot(a - c, 2 * b));
+  return lmin > 0 ? 1.0 / std::sqrt(lmin) : std::numeric_limits<double>::infinity();
+}
+
+// Area of the intersection of two discs (radii r1, r2, centres d apart).
+double lens_area(double r1, double r2, double d) {
+  if (d >= r1 + r2) return 0;
+  const double rmin = std::min(r1, r2);
+  if (d <= std::fabs(r1 - r2)) return kPi * rmin * rmin;
+  auto clamp1 = [](double x) { return std::max(-1.0, std::min(1.0, x)); };
+  const double a1 = std::acos(clamp1((d * d + r1 * r1 - r2 * r2) / (2 * d * r1)));
+  const double a2 = std::acos(clamp1((d * d + r2 * r2 - r1 * r1) / (2 * d * r2)));
+  const double k = (-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2);
+  return r1 * r1 * a1 + r2 * r2 * a2 - 0.5 * std::sqrt(std::max(0.0, k));
+}
+
+// Margin of the bound: the exact intersection is accurate to ~1e-9 relative
+// (geometry2d.hpp) and the bound's own rounding is far below that, so a pair
+// is rejected only when its bound clears the threshold by 1e-7: a pair the
+// bound rejects has an exact overlap error at or above the threshold, and
+// every other pair is computed exactly as without the bound.
+constexpr double kBoundMargin = 1e-7;
+
 }  // namespace
 
 RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b, const cv::Matx33d& H,
@@ -144,6 +172,11 @@ RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<c
     centres_b.push_back(e.c);
     area_b.push_back(ellipse_area(e));
   }
+  std::vector<double> rho_b;  // largest semi-axes, for the overlap bound
+  if (opt.overlap_bound) {
+    rho_b.reserve(rb_in_a.size());
+    for (const auto& e : rb_in_a) rho_b.push_back(max_semi_axis(e));
+  }
   Grid grid(centres_b, 32.0);
   const double min_ratio = 1.0 - opt.overlap_threshold;  // IoU <= min(area)/max(area)
   for (size_t i = 0; i < ra.size(); ++i) {
@@ -151,9 +184,26 @@ RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<c
     const double fac = opt.normalised_radius > 0 ? opt.normalised_radius / r_eq : 1.0;
     const Ellipse na = scale_shape(ra[i], fac);
     const double area_a = ellipse_area(ra[i]);
+    const double rho_a = opt.overlap_bound ? max_semi_axis(ra[i]) : 0.0;
     grid.query(ra[i].c, opt.candidate_radius * r_eq, [&](int j) {
       const double ratio = std::min(area_a, area_b[j]) / std::max(area_a, area_b[j]);
       if (ratio <= min_ratio) return;
+      if (opt.overlap_bound) {
+        // Each region lies in its circumscribed circle, so the intersection is
+        // at most the lens of the two circles (and the smaller area), and the
+        // overlap error 1 - I / (A + B - I), falling in I, at least that at
+        // the bound; all in the frame of the exact test, where both shapes
+        // are scaled by fac about their own centres (radii times fac, areas
+        // times fac^2, the centres' distance unchanged).
+        const double d = std::hypot(rb_in_a[j].c.x - ra[i].c.x, rb_in_a[j].c.y - ra[i].c.y);
+        const double f2 = fac * fac, sa = area_a * f2, sb = area_b[j] * f2;
+        const double inter = std::min(lens_area(rho_a * fac, rho_b[j] * fac, d), std::min(sa, sb));
+        const double lower = 1.0 - inter / (sa + sb - inter);
+        if (lower >= opt.overlap_threshold + kBoundMargin) {
+          ++out.bounded_pairs;
+          return;
+        }
+      }
       ++out.candidate_pairs;
       const double err = overlap_error(na, scale_shape(rb_in_a[j], fac));
       if (err < opt.overlap_threshold) out.pairs.push_back({err, static_cast<int>(i), j});
@@ -183,6 +233,7 @@ RepeatabilityResult evaluate_repeatability(const std::vector<cv::KeyPoint>& a, c
   res.n_a_common = static_cast<int>(ia.size());
   res.n_b_common = static_cast<int>(ib.size());
   res.candidate_pairs = rp.candidate_pairs;
+  res.bounded_pairs = rp.bounded_pairs;
   std::vector<Pair> cand;
   for (const auto& p : rp.pairs) cand.push_back({p.error, p.i, p.j});
   const auto matched = greedy_one_to_one(std::move(cand), ia.size(), ib.size());

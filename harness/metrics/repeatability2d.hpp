@@ -42,6 +42,12 @@ struct RepeatabilityOptions {
   double point_tolerance = 1.5;     // px, point version
   double candidate_radius = 4.0;    // candidates: centre distance < candidate_radius * sqrt(a b) px
   enum class CommonPart { Vgg, OpenCv } common_part = CommonPart::Vgg;
+  // Reject a candidate pair without the exact intersection when a cheap exact
+  // bound already puts its overlap error at or above the threshold (the lens
+  // of the two regions' circumscribed circles bounds their intersection; see
+  // region_pairs). Results are bit-identical either way (tests); false: every
+  // candidate's overlap computed exactly (the reference path of the tests).
+  bool overlap_bound = true;
 };
 
 struct RepeatabilityResult {
@@ -57,6 +63,7 @@ struct RepeatabilityResult {
   double point_localisation_error = 0;       // NaN when none
   std::vector<std::pair<int, int>> matches;  // region correspondences (index in A, index in B)
   long long candidate_pairs = 0;             // pairs whose overlap was computed exactly
+  long long bounded_pairs = 0;               // pairs rejected by the overlap bound before that
 };
 
 // The common part and every candidate region pair under the overlap threshold
@@ -69,7 +76,8 @@ struct RegionPairs {
     int i, j;  // indices into ia, ib
   };
   std::vector<P> pairs;
-  long long candidate_pairs = 0;
+  long long candidate_pairs = 0;  // pairs whose overlap was computed exactly
+  long long bounded_pairs = 0;    // pairs rejected by the overlap bound (RepeatabilityOptions::overlap_bound)
 };
 // `shapes_a` / `shapes_b`: the affine regions of an affine detector (one per
 // keypoint, detectors/detector2d.hpp), scored as those ellipses; empty: each

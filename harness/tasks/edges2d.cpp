@@ -182,8 +182,9 @@ class Plan final : public TaskPlan {
 
   void evaluate(json& rec, const Edge2D& det, const Image& im, const EdgeItem& it, int reps) const {
     std::vector<double> wall, cpu;
+    ChildTiming res;
     const InputGuard guard("edge detector " + rec["components"]["detector"]["name"].get<std::string>(), im.bgr);
-    EdgeMap e = timed_repetitions(reps, wall, cpu, [&] { return det.detect(im.bgr); });
+    EdgeMap e = timed_repetitions(reps, wall, cpu, &res, [&] { return det.detect(im.bgr); });
     guard.check();
     if (e.map.size() != it.truth.size() || e.map.type() != CV_8U)
       throw std::runtime_error("edge map of the wrong size or type");
@@ -208,7 +209,7 @@ class Plan final : public TaskPlan {
     put(sc.iso, "_iso");
     put(sc.ord, "_ord");
     json timing = json::object();
-    timing["detect"] = timing_json(wall, cpu);
+    timing["detect"] = timing_json(wall, cpu, &res);
     timing["detect"]["input_size"] = im.bgr.total();
     timing["detect"]["input_unit"] = "px";
     timing["evaluate"] = timing_json({eval_wall}, {eval_cpu});

@@ -207,6 +207,15 @@ class Plan final : public TaskPlan {
       } else {
         try {
           evaluate(rec, *descs[c], da, db, set.gray_a[p.item].size(), p.gray_b.size(), p.H, s.repetitions);
+          // The detections the descriptions started from: once per (detector, image), timed there.
+          const Detection& ka = det[pairs[c].detector * n_img + p.item];
+          const Detection& kb = det[pairs[c].detector * n_img + n_items + pi];
+          json& timing = rec["timing"];
+          timing["detect_a"] = timing_json(ka.wall, ka.cpu, &ka.child);
+          timing["detect_b"] = timing_json(kb.wall, kb.cpu, &kb.child);
+          timing["detect_a"]["input_size"] = set.gray_a[p.item].total();
+          timing["detect_b"]["input_size"] = p.gray_b.total();
+          timing["detect_a"]["input_unit"] = timing["detect_b"]["input_unit"] = "px";
         } catch (const std::exception& e) {
           fail_record(rec, std::string("evaluation failed: ") + e.what());
         }
@@ -231,7 +240,8 @@ class Plan final : public TaskPlan {
     // Nearest neighbours, timed over the repetitions.
     Knn2 ab, ba;
     std::vector<double> mw, mc;
-    timed_repetitions(reps, mw, mc, [&] {
+    ChildTiming mr;
+    timed_repetitions(reps, mw, mc, &mr, [&] {
       ab = knn2(qa, tb, dt);
       if (opt.strategy == Strategy::Mutual) ba = knn2(tb, qa, dt);
     });
@@ -360,7 +370,7 @@ class Plan final : public TaskPlan {
     timing["describe_b"] = timing_json(db.wall, db.cpu, &db.child);
     if (!db.d.keypoints.empty())
       timing["describe_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.d.keypoints.size();
-    timing["match"] = timing_json(mw, mc);
+    timing["match"] = timing_json(mw, mc, &mr);
     // Input sizes for timing-versus-size plots (REPORT_FORMAT.md: timing).
     timing["describe_a"]["input_size"] = da.d.keypoints.size();
     timing["describe_b"]["input_size"] = db.d.keypoints.size();

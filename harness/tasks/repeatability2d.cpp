@@ -14,6 +14,7 @@
 #include "harness/core/options.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/metrics/repeatability2d.hpp"
+#include "harness/core/timed.hpp"
 #include "harness/core/util.hpp"
 
 namespace fb {
@@ -81,10 +82,12 @@ class Plan final : public TaskPlan {
         fail_record(rec, "detector " + dl + " on " + it.id + "/" + p.id + ": " + db.error);
       } else {
         try {
-          Stopwatch sw;
-          const RepeatabilityResult r = evaluate_repeatability(da.kps, db.kps, p.H, set.gray_a[p.item].size(),
-                                                               p.gray_b.size(), opt, da.shapes, db.shapes);
-          const double eval_wall = sw.wall_ms(), eval_cpu = sw.cpu_ms();
+          std::vector<double> eval_wall, eval_cpu;  // one call (the evaluation is not a component)
+          ChildTiming eval_res;
+          const RepeatabilityResult r = timed_repetitions(1, eval_wall, eval_cpu, &eval_res, [&] {
+            return evaluate_repeatability(da.kps, db.kps, p.H, set.gray_a[p.item].size(), p.gray_b.size(), opt,
+                                          da.shapes, db.shapes);
+          });
           const char* none = "no region in the common part of one image";
           const char* nocorr = "no correspondence";
           set_metric(rec, "n_a", r.n_a, "");
@@ -104,7 +107,7 @@ class Plan final : public TaskPlan {
           timing["detect_a"] = timing_json(da.wall, da.cpu, &da.child);
           timing["detect_b"] = timing_json(db.wall, db.cpu, &db.child);
           if (!db.kps.empty()) timing["detect_b"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.kps.size();
-          timing["evaluate"] = timing_json({eval_wall}, {eval_cpu});
+          timing["evaluate"] = timing_json(eval_wall, eval_cpu, &eval_res);
           // Input sizes for timing-versus-size plots (REPORT_FORMAT.md: timing).
           timing["detect_a"]["input_size"] = set.gray_a[p.item].total();
           timing["detect_b"]["input_size"] = p.gray_b.total();

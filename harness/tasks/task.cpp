@@ -83,6 +83,12 @@ json timing_json(const std::vector<double>& wall, const std::vector<double>& cpu
                 {"samples", v}};
   };
   json t{{"repetitions", wall.size()}, {"wall_ms", stats(wall)}, {"cpu_ms", stats(cpu)}};
+  if (child && !child->minor_faults.empty()) {
+    t["minor_faults"] = stats(child->minor_faults);
+    t["rss_growth_kb"] = stats(child->rss_growth_kb);
+  }
+  if (child && child->setup.count > 0)
+    t["setup"] = {{"objects", child->setup.count}, {"wall_ms", child->setup.wall_ms}, {"cpu_ms", child->setup.cpu_ms}};
   if (child && child->any()) {
     t["child_cpu_ms"] = stats(child->cpu_ms);
     t["child_wall_ms"] = stats(child->wall_ms);

@@ -18,8 +18,11 @@ struct ChildTiming;  // harness/core/timed.hpp
 
 struct RunSettings {
   std::uint64_t seed = 1;
-  int repetitions = 3;  // timed repetitions of every component call
-  int threads = 0;      // 0: all cores
+  int repetitions = 3;  // timed repetitions of every component call: the most a series runs
+  // A series stops early once its calls have taken this long (seconds of
+  // wall time; 0: always `repetitions` calls): harness/core/timed.hpp.
+  double min_time_s = 0.5;
+  int threads = 0;  // 0: all cores
   // Budget of each timed series of component calls (seconds; 0: none): past
   // it the case fails with the reason and the run goes on (harness/core/timed.hpp).
   double case_timeout_s = 600;
