@@ -236,13 +236,13 @@ double intersection_area(const Ellipse& A, const Ellipse& B) {
     // A thin ellipse can cross the circle twice between two circle samples;
     // sampled along the ellipse, those crossings are far apart. (A pair of
     // crossings missed otherwise bounds a sliver of relative area < 1e-4.)
-    // With no crossing on the circle, the ellipse's samples are searched too,
-    // so that "no crossing" below means both curves' samples are each all
-    // inside or all outside the other curve: one sample then tells
-    // containment. (Near tangency, two crossings between two circle samples
-    // once put the ellipse's first sample in the sliver, which read as the
-    // ellipse inside the circle: error 0.29 for a pair that barely touches.)
-    if (e.b < 0.25 || e.a < 0.25 || pts.empty()) {
+    // With no crossing on the circle and the circle outside the ellipse, the
+    // ellipse's samples are searched too, so that the containment test below
+    // (one sample of the ellipse inside the circle) sees all of them alike.
+    // (Near tangency, two crossings between two circle samples once put the
+    // ellipse's first sample in the sliver, which read as the ellipse inside
+    // the circle: error 0.29 for a pair that barely touches.)
+    if (e.b < 0.25 || e.a < 0.25 || (pts.empty() && !in(e.f({1.0, 0.0})))) {
       auto pts_e = crossings_on_ellipse(e);
       if (pts_e.size() > pts.size()) pts.swap(pts_e);
     }
