@@ -9,7 +9,11 @@ add_library(featbench_detectors STATIC
   harris.cpp
   harris_opencv.cpp
   harris_laplace.cpp
+  hessian_laplace.cpp
+  affine_adaptation.cpp
+  affine_detectors.cpp
   opencv_detectors.cpp
+  mser_opencv.cpp
   edge2d.cpp
   cumani.cpp
   edges_opencv.cpp

@@ -10,7 +10,10 @@ namespace fb {
 void register_harris(Registry& r);                   // harris.cpp: detector2d
 void register_harris_opencv(Registry& r);            // harris_opencv.cpp: detector2d
 void register_harris_laplace(Registry& r);           // harris_laplace.cpp: detector2d
+void register_hessian_laplace(Registry& r);          // hessian_laplace.cpp: detector2d
+void register_affine_detectors(Registry& r);         // affine_detectors.cpp: detector2d: harris-affine, hessian-affine
 void register_opencv_detectors(Registry& r);         // opencv_detectors.cpp: detector2d: the OpenCV Feature2D wrappers
+void register_mser_opencv(Registry& r);              // mser_opencv.cpp: detector2d: mser.opencv (ellipses)
 void register_cumani(Registry& r);                   // cumani.cpp: edge2d
 void register_edges_opencv(Registry& r);             // edges_opencv.cpp: edge2d
 void register_log_edges(Registry& r);                // log_edges.cpp: edge2d
@@ -32,7 +35,10 @@ void register_detectors(Registry& r) {
   register_harris(r);
   register_harris_opencv(r);
   register_harris_laplace(r);
+  register_hessian_laplace(r);
+  register_affine_detectors(r);  // after harris-laplace and hessian-laplace, whose parameters it takes
   register_opencv_detectors(r);
+  register_mser_opencv(r);
   register_cumani(r);
   register_edges_opencv(r);
   register_log_edges(r);

@@ -8,6 +8,7 @@ add_executable(featbench_tests
   test_transforms.cpp
   test_opencv_evaluation.cpp
   test_descriptors.cpp
+  test_affine.cpp
   test_3d.cpp
   test_pcl_direct.cpp
   test_compare.cpp

@@ -34,7 +34,8 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("detector2d"),
             fbtest::built_only("detector2d",
                                {"akaze.opencv", "brisk.opencv", "command", "fast.opencv", "features.file", "harris",
-                                "harris-laplace", "harris.opencv", "orb.opencv", "sift.opencv"}));
+                                "harris-affine", "harris-laplace", "harris.opencv", "hessian-affine", "hessian-laplace",
+                                "mser.opencv", "orb.opencv", "sift.opencv"}));
   EXPECT_EQ(r.names("descriptor2d"), fbtest::built_only("descriptor2d", {"brisk.opencv", "command", "features.file",
                                                                          "orb.opencv", "sift.opencv", "ssd", "zncc"}));
   EXPECT_EQ(r.names("transform2d"),
