@@ -105,6 +105,33 @@ option(FEATBENCH_BENCH "build the Google Benchmark binary (bench/)" ON)
 
 set(FB_DATA_DIR "/usr/share/doc/opencv-doc/examples" CACHE PATH "Root of the opencv-doc examples (real data)")
 
+# Real labelled LiDAR (issue 13): Debian's libcgal-demo ships CGAL's data as a
+# tarball; the labelled-cloud dataset's cgal-data:<path> reads the files
+# extracted from it here, into the build directory (re-extracted when the
+# tarball changes). Missing tarball: a warning, and the b9 tests fail.
+set(FB_CGAL_DATA_TARBALL "/usr/share/doc/libcgal-dev/data.tar.gz" CACHE FILEPATH
+    "libcgal-demo's data tarball (b9_training.ply)")
+set(FB_CGAL_DATA_DIR "")
+if(FEATBENCH_WITH_CGAL)
+  set(FB_CGAL_DATA_DIR "${CMAKE_BINARY_DIR}/data/cgal")
+  if(EXISTS "${FB_CGAL_DATA_TARBALL}")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${FB_CGAL_DATA_TARBALL}")
+    if(NOT EXISTS "${FB_CGAL_DATA_DIR}/points_3/b9_training.ply"
+       OR "${FB_CGAL_DATA_TARBALL}" IS_NEWER_THAN "${FB_CGAL_DATA_DIR}/points_3/b9_training.ply")
+      file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/data/cgal-extract")
+      file(ARCHIVE_EXTRACT INPUT "${FB_CGAL_DATA_TARBALL}" DESTINATION "${CMAKE_BINARY_DIR}/data/cgal-extract"
+           PATTERNS "data/points_3/b9_training.ply")
+      file(MAKE_DIRECTORY "${FB_CGAL_DATA_DIR}/points_3")
+      file(COPY "${CMAKE_BINARY_DIR}/data/cgal-extract/data/points_3/b9_training.ply"
+           DESTINATION "${FB_CGAL_DATA_DIR}/points_3")
+      file(REMOVE_RECURSE "${CMAKE_BINARY_DIR}/data/cgal-extract")
+    endif()
+  else()
+    message(WARNING "${FB_CGAL_DATA_TARBALL} not found (Debian's libcgal-demo): the labelled-cloud dataset's "
+                    "cgal-data: files (b9_training.ply) are missing and their tests fail")
+  endif()
+endif()
+
 # One static library per layer (README: Layout). Each folder's CMakeLists.txt
 # lists its sources and declares what it depends on; tests/check_layers.cmake
 # (ctest "layers") checks that every #include goes down the layers.

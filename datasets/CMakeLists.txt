@@ -11,10 +11,14 @@ add_library(featbench_datasets STATIC
   io3d_pcl.cpp
   transforms3d.cpp
   range_scan.cpp
+  labelled_cloud.cpp
 )
 target_link_libraries(featbench_datasets PUBLIC featbench_geometry)
 target_compile_options(featbench_datasets PRIVATE -Wall -Wextra)
 set_property(SOURCE images2d.cpp APPEND PROPERTY COMPILE_DEFINITIONS FB_DATA_DIR="${FB_DATA_DIR}")
+# cgal-data:<path> of the labelled-cloud dataset: the files the top-level
+# CMakeLists.txt extracts from libcgal-demo's data tarball (empty without CGAL).
+set_property(SOURCE labelled_cloud.cpp APPEND PROPERTY COMPILE_DEFINITIONS FB_CGAL_DATA_DIR="${FB_CGAL_DATA_DIR}")
 # The one PCL translation unit of this folder: featbench's own PLY/PCD reader,
 # which takes only PCL's LZF decoder for binary_compressed PCD (without PCL
 # such a file is refused).

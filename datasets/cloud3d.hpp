@@ -52,6 +52,18 @@ CloudFileInfo check_cloud_file(const std::string& path);
 // check_cloud; non-finite points are dropped and counted in *dropped.
 Cloud load_cloud_file(const std::string& path, size_t* dropped);
 
+// A point cloud file's points with x, y, z as doubles (georeferenced LiDAR
+// loses centimetres in float) and the named scalar point properties (e.g. a
+// PLY's "label"), one value per point in file order; non-finite points are
+// kept (the caller decides). The same reader and checks as load_cloud_file,
+// but not check_cloud. Throws InputError naming the file and the missing
+// property (listing those the header declares).
+struct CloudColumns {
+  std::vector<Eigen::Vector3d> xyz;
+  std::vector<std::vector<double>> columns;  // [property][point]
+};
+CloudColumns load_cloud_columns(const std::string& path, const std::vector<std::string>& properties);
+
 // Writes a cloud as a binary little-endian PLY (float x, y, z and, when the
 // cloud has normals, nx, ny, nz; NaN normals as they are), the file an
 // external command reads (datasets/cloud_write.cpp; load_cloud_file reads it

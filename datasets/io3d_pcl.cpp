@@ -536,9 +536,16 @@ struct Reader {
   const std::string& bytes;
   const Layout& L;
   Cloud cloud;
+  // load_cloud_columns: the vertex properties wanted (indices) and where they go.
+  std::vector<size_t> want;
+  CloudColumns* columns = nullptr;
 
   void point(const std::vector<double>& v, size_t i) {
     const Element& el = L.elements[L.vertex];
+    if (columns) {
+      columns->xyz.emplace_back(v[static_cast<size_t>(L.x)], v[static_cast<size_t>(L.y)], v[static_cast<size_t>(L.z)]);
+      for (size_t k = 0; k < want.size(); ++k) columns->columns[k].push_back(v[want[k]]);
+    }
     Eigen::Vector3f p;
     int k = 0;
     for (int a : {L.x, L.y, L.z}) {
@@ -780,10 +787,9 @@ CloudFileInfo check_cloud_file(const std::string& path) {
   return info;
 }
 
-Cloud load_cloud_file(const std::string& path, size_t* dropped) {
-  const std::string bytes = read_file_bytes(path);
-  const Layout L = read_layout(path, bytes);
-  Reader r{path, bytes, L, {}};
+namespace {
+void read_data(Reader& r) {
+  const Layout& L = r.L;
   r.cloud.points.reserve(L.elements[L.vertex].count);
   switch (L.encoding) {
     case Encoding::Ascii: r.ascii(); break;
@@ -794,6 +800,37 @@ Cloud load_cloud_file(const std::string& path, size_t* dropped) {
       break;
     case Encoding::Compressed: r.compressed_pcd(); break;
   }
+}
+}  // namespace
+
+CloudColumns load_cloud_columns(const std::string& path, const std::vector<std::string>& properties) {
+  const std::string bytes = read_file_bytes(path);
+  const Layout L = read_layout(path, bytes);
+  CloudColumns out;
+  Reader r{path, bytes, L, {}, {}, &out};
+  const Element& el = L.elements[L.vertex];
+  for (const auto& name : properties) {
+    size_t k = 0;
+    while (k < el.props.size() && el.props[k].name != name) ++k;
+    if (k == el.props.size()) {
+      std::string have;
+      for (const auto& p : el.props) have += (have.empty() ? "" : ", ") + p.name;
+      throw InputError(path, "no point property '" + name + "' (the header declares: " + have + ")");
+    }
+    if (el.props[k].is_list || el.props[k].count != 1)
+      throw InputError(path, "point property '" + name + "' is not a single number");
+    r.want.push_back(k);
+  }
+  out.columns.assign(properties.size(), {});
+  read_data(r);
+  return out;
+}
+
+Cloud load_cloud_file(const std::string& path, size_t* dropped) {
+  const std::string bytes = read_file_bytes(path);
+  const Layout L = read_layout(path, bytes);
+  Reader r{path, bytes, L, {}, {}, nullptr};
+  read_data(r);
   Cloud c = std::move(r.cloud);
   const size_t d = drop_non_finite(c);
   if (dropped) *dropped = d;

@@ -29,6 +29,23 @@ std::vector<std::string> scan_class_names() {
   return v;
 }
 
+const std::vector<std::string>& labelled_class_vocabulary() {
+  static const std::vector<std::string> v = [] {
+    std::vector<std::string> out = scan_class_names();
+    std::vector<std::string> more = {"vegetation", "roof"};  // CGAL's b9 labels (with ground)
+    const auto& s3d = semantic3d_class_names();
+    more.insert(more.end(), s3d.begin(), s3d.end());
+    // ISPRS 3D semantic labelling (Vaihingen), Niemeyer et al. 2014.
+    for (const char* c :
+         {"powerline", "low_vegetation", "impervious_surfaces", "car", "fence", "roof", "facade", "shrub", "tree"})
+      more.emplace_back(c);
+    for (const auto& m : more)
+      if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+    return out;
+  }();
+  return v;
+}
+
 size_t ScanPolygons::edge_count() const {
   size_t n = 0;
   for (const auto& a : adjacency) n += a.size();

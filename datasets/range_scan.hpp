@@ -30,6 +30,12 @@ namespace fb {
 enum ScanClass : int { kGround = 0, kTree, kBuilding, kStep, kCar, kPerson, kScanClasses };
 const char* scan_class_name(int c);
 std::vector<std::string> scan_class_names();
+// Semantic3D's 8 classes (labels 1..8 of its .labels files, in order).
+const std::vector<std::string>& semantic3d_class_names();
+// Every class name a scanset3d dataset may use (per-class metric names are
+// declared for these): the simulated scan classes, CGAL's b9 labels (ground,
+// vegetation, roof), Semantic3D's and the ISPRS 3D Vaihingen benchmark's.
+const std::vector<std::string>& labelled_class_vocabulary();
 
 struct SceneMesh {
   std::vector<Eigen::Vector3d> vertices;
@@ -75,13 +81,17 @@ RangeScan simulate_scan(const SceneMesh& scene, const ScannerSpec& spec, std::ui
 std::vector<double> cast_rays(const SceneMesh& scene, const std::vector<Eigen::Vector3d>& origins,
                               const std::vector<Eigen::Vector3d>& dirs);
 
+// The items a classifier labels: the polygons of a reconstructed scan, or,
+// for a labelled point cloud read from disk (labelled-cloud), its points
+// (then `triangles` is empty, every item's centroid is its point, and the
+// adjacency is the symmetric k-nearest-neighbour graph).
 struct ScanPolygons {
   std::vector<Eigen::Vector3f> points;            // the scan's returns (hit only)
-  std::vector<std::array<int, 3>> triangles;      // indices into points
-  std::vector<Eigen::Vector3f> centroid, normal;  // per polygon; normals face the sensor
-  std::vector<int> label, instance;               // ground truth per polygon
-  std::vector<std::vector<int>> adjacency;        // polygons sharing an edge, sorted
-  size_t size() const { return triangles.size(); }
+  std::vector<std::array<int, 3>> triangles;      // indices into points (empty for a point cloud)
+  std::vector<Eigen::Vector3f> centroid, normal;  // per item; normals face the sensor
+  std::vector<int> label, instance;               // ground truth per item; -1: unlabelled / no instance
+  std::vector<std::vector<int>> adjacency;        // polygons sharing an edge (or k-NN graph), sorted
+  size_t size() const { return centroid.size(); }
   size_t edge_count() const;  // undirected adjacency edges
 };
 
@@ -95,16 +105,30 @@ struct ScanScene {
   std::uint64_t seed = 0;
   ScanPolygons polygons;
 };
+// A file a dataset read, for the record's provenance.
+struct ScanInputFile {
+  std::string path;
+  double bytes = 0;
+  std::string sha256;  // lower-case hex (harness/core/sha256.hpp)
+};
 struct ScanSplit {
   std::vector<ScanScene> train, test;
+  // Class i's name (labels index it; -1 is unlabelled: never trained on nor scored).
+  std::vector<std::string> classes = scan_class_names();
+  std::vector<ScanInputFile> files;  // empty for simulated scenes
+  std::string unit = "polygons";     // what an item is, for messages: "polygons" or "points"
 };
 
-// Dataset kind "scanset3d": simulated scenes, split into train and test by scene seed.
+// Dataset kind "scanset3d": simulated scenes split into train and test by
+// scene seed (simulated-scans), or a labelled point cloud from disk split in
+// space (labelled-cloud, datasets/labelled_cloud.cpp).
 class ScanDataset {
  public:
   virtual ~ScanDataset() = default;
   virtual ScanSplit load(std::uint64_t seed) const = 0;
   virtual Footprint footprint() const { return {}; }  // harness/core/footprint.hpp
+  // Checks every file load() will read (throws InputError naming the file).
+  virtual void check() const {}
 };
 template <>
 struct Kind<ScanDataset> {

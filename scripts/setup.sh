@@ -41,7 +41,7 @@ packages=(
 )
 # The optional parts (README: Build options), each on unless switched off.
 if option_on PCL; then packages+=(libpcl-dev); fi
-if option_on CGAL; then packages+=(libcgal-dev); fi
+if option_on CGAL; then packages+=(libcgal-dev libcgal-demo); fi  # libcgal-demo: its data tarball holds b9_training.ply (real labelled LiDAR)
 if option_on BROWSER_TESTS; then packages+=(chromium); fi
 
 # FEATBENCH_EXTRA_PACKAGES: more packages for a special build (scripts/sanitize.sh: clang).

@@ -17,6 +17,9 @@ add_executable(featbench_tests
   test_hmm.cpp
   test_places.cpp
   test_classification3d.cpp
+  test_labelled_cloud.cpp
+  test_registration3d.cpp
+  test_place_retrieval.cpp
   test_cgal_classification.cpp
   test_determinism.cpp
   test_output_safety.cpp

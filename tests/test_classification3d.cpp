@@ -468,6 +468,47 @@ TEST(Classification3D, MetricsAgreeWithCgalEvaluation) {
 #endif
 }
 
+// F1 and mean F1 against CGAL's Evaluation::f1_score / mean_f1_score, with
+// a third of the truth unlabelled (-1: CGAL's Evaluation skips such items,
+// as classification3d's scoring does) and class 3 true but never predicted
+// (F1 0 in both), class 4 neither (F1 undefined: CGAL's NaN, featbench's
+// null, left out of both means).
+TEST(Classification3D, F1AgreesWithCgalEvaluationWithUnlabelledItems) {
+  FBTEST_REQUIRE(CGAL);
+#if FB_BUILT(CGAL)
+  std::mt19937 rng(17);
+  const int L = 5;
+  std::vector<int> truth(4000), result(4000);
+  std::vector<std::vector<double>> conf(L, std::vector<double>(L, 0));
+  for (size_t i = 0; i < truth.size(); ++i) {
+    truth[i] = rng() % 3 == 0 ? -1 : static_cast<int>(rng() % 4);
+    result[i] = rng() % 2 ? std::max(truth[i], 0) : static_cast<int>(rng() % 3);
+    if (result[i] == 3) result[i] = 2;
+    if (truth[i] >= 0) conf[truth[i]][result[i]] += 1;
+  }
+  CGAL::Classification::Label_set labels;
+  const std::vector<std::string> names = {"ground", "vegetation", "roof", "car", "fence"};
+  for (const auto& n : names) labels.add(n.c_str());
+  CGAL::Classification::Evaluation ev(labels, truth, result);
+  json rec = json::object();
+  classification_metrics(rec, conf, names);
+  const json& m = rec["metrics"];
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(m["f1." + names[k]].get<double>(), ev.f1_score(labels[k]), 1e-6) << names[k];
+    EXPECT_NEAR(m["recall." + names[k]].get<double>(), ev.recall(labels[k]), 1e-6) << names[k];
+  }
+  EXPECT_EQ(m["f1.car"].get<double>(), 0.0);
+  EXPECT_TRUE(m["f1.fence"].is_null());
+  EXPECT_TRUE(std::isnan(ev.f1_score(labels[4])));
+  EXPECT_NEAR(m["mean_f1"].get<double>(), ev.mean_f1_score(), 1e-6);
+  EXPECT_NEAR(m["overall_accuracy"].get<double>(), ev.accuracy(), 1e-6);
+  EXPECT_NEAR(m["mean_iou"].get<double>(), ev.mean_intersection_over_union(), 1e-6);
+  EXPECT_EQ(static_cast<double>(ev.number_of_items()),
+            m["polygons.ground"].get<double>() + m["polygons.vegetation"].get<double>() +
+                m["polygons.roof"].get<double>() + m["polygons.car"].get<double>());
+#endif
+}
+
 TEST(Classification3D, BadInputNamesItsPath) {
   FBTEST_REQUIRE(CGAL);
   auto err = [](const std::string& text) {

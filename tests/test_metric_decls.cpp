@@ -53,8 +53,10 @@ TEST(MetricDecls, TablesAreWellFormed) {
       }
     }
   }
-  // 13 + 18 + 9 + 2 + 31 + 9 + 38 + 18 + 6 names (the survey of issue 12).
-  EXPECT_EQ(n, 144u);
+  // 13 + 18 + 9 + 2 + 31 + 9 + 38 + 18 + 6 names (the survey of issue 12);
+  // issue 13: matching3d + 4 (FPR95, registration), classification 7 per-class
+  // patterns over the 19-name class vocabulary + 18 exact = 151, places + 5.
+  EXPECT_EQ(n, 13u + 18 + 13 + 2 + 31 + 9 + 151 + 23 + 6);
 }
 
 TEST(MetricDecls, EveryTaskDeclaresItsSummaryColumns) {

@@ -60,7 +60,7 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("classifier"), fbtest::built_only("classifier", {"hmm", "place-votes"}));
   EXPECT_EQ(r.names("classifier3d"), fbtest::built_only("classifier3d", {"cgal.random-forest", "knn-codebook",
                                                                          "mrf.alpha-expansion", "object-features"}));
-  EXPECT_EQ(r.names("scanset3d"), fbtest::built_only("scanset3d", {"simulated-scans"}));
+  EXPECT_EQ(r.names("scanset3d"), fbtest::built_only("scanset3d", {"labelled-cloud", "simulated-scans"}));
 }
 
 // Every kind, every component: it resolves from its defaults, is documented,

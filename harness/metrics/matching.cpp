@@ -1,5 +1,6 @@
 #include "harness/metrics/matching.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -64,6 +65,24 @@ double homography_corner_error(const cv::Matx33d& E, const cv::Matx33d& H, cv::S
     sum += std::hypot(t[0] / t[2] - e[0] / e[2], t[1] / t[2] - e[1] / e[2]);
   }
   return sum / 4;
+}
+
+double fpr_at_recall(std::vector<std::pair<float, bool>> scored, double recall) {
+  std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  double pos = 0, neg = 0;
+  for (const auto& s : scored) (s.second ? pos : neg) += 1;
+  if (pos == 0 || neg == 0) return std::nan("");
+  double tp = 0, fp = 0;
+  for (size_t k = 0; k < scored.size();) {
+    size_t e = k;
+    while (e < scored.size() && scored[e].first == scored[k].first) {
+      (scored[e].second ? tp : fp) += 1;
+      ++e;
+    }
+    if (tp >= recall * pos - 1e-9) return fp / neg;
+    k = e;
+  }
+  return fp / neg;
 }
 
 }  // namespace fb

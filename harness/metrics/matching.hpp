@@ -6,6 +6,7 @@
 // the ranking; declarations: metrics::matching2d_metrics().
 #include <opencv2/core.hpp>
 
+#include <utility>
 #include <vector>
 
 #include "harness/metrics/repeatability2d.hpp"
@@ -42,5 +43,13 @@ double average_precision(const RankingCounts& c, int n_gt);
 // estimated homography E and by the true H (HPatches' homography accuracy);
 // infinite when E maps a corner to infinity.
 double homography_corner_error(const cv::Matx33d& E, const cv::Matx33d& H, cv::Size a);
+
+// False-positive rate at `recall` (0.95: "FPR95", Brown, Hua, Winder, PAMI
+// 2011; HPatches' verification): candidates sorted by score (lower first);
+// the smallest acceptance threshold whose accepted correct candidates reach
+// recall x (all correct ones) gives FPR = accepted wrong / all wrong. A
+// threshold cannot split equal scores, so a tie group is accepted whole.
+// NaN when there is no correct or no wrong candidate.
+double fpr_at_recall(std::vector<std::pair<float, bool>> scored, double recall);
 
 }  // namespace fb

@@ -24,6 +24,12 @@ const char* kSrcNormals = "featbench: angle to the dataset's analytic normals ca
 const char* kSrcVfh = "PCL features tutorial (seed 000); Rusu et al., VFH, IROS 2010: top-1 / top-k retrieval";
 const char* kSrcSemantic3D = "Semantic3D metric (DESIGN.md); MMM seed: Agrawal, Nakazawa, Takemura, ICRA 2009";
 const char* kSrcMrf = "MMM seed (Agrawal et al., ICRA 2009): alpha-expansion MRF smoothing";
+const char* kSrcFpr95 = "Brown, Hua, Winder, PAMI 33(1) (2011): FPR at 95% recall (HPatches verification)";
+const char* kSrcRecallAtN = "Torii et al., CVPR 2013; Arandjelovic et al., NetVLAD, CVPR 2016: Recall@N";
+const char* kSrcLoopClosure = "Cummins & Newman, FAB-MAP, IJRR 27(6) (2008); Lowry et al., T-RO 32(1) (2016)";
+const char* kSrcWilson = "Wilson score interval, JASA 22 (1927); Agresti & Coull, Am. Stat. 52 (1998)";
+const char* kSrcF1 =
+    "CGAL Classification::Evaluation::f1_score / mean_f1_score; ISPRS 3D labelling benchmark (Niemeyer et al. 2014)";
 const char* kSrcKosecka = "Kosecka et al., CVPR 2003, as the seed (Robertson, Introduction to SLAM II) reports it";
 
 const std::vector<std::string> kEdgeClasses = {"", "_iso", "_ord"};
@@ -126,6 +132,20 @@ const MetricTable& matching3d_metrics() {
        kSrcPclMatch},
       {"feature_match_recall", H, Unit::Indicator, "1 when inlier_ratio > tau2 (0.05), else 0; mean over cases: FMR",
        kSrc3DMatch},
+      {"fpr_at_95_recall", L, Unit::Ratio,
+       "share of wrong NN matches accepted at the smallest distance-ratio threshold that accepts 95% of the correct "
+       "ones; null without correct or wrong matches",
+       kSrcFpr95},
+      {"registration_inliers", N, Unit::Count, "NN matches within ransac_threshold of the RANSAC estimate",
+       kSrc3DMatch},
+      {"registration_rmse", L, Unit::Length,
+       "RMSE (mesh resolutions) between the model moved by the estimate and by the true motion, over every model "
+       "point; null when RANSAC found no motion",
+       kSrc3DMatch},
+      {"registration_recall", H, Unit::Indicator,
+       "1 when registration_rmse < registration_rmse threshold (8 mesh resolutions), else 0; mean over cases: "
+       "registration recall",
+       kSrc3DMatch},
   };
   return t;
 }
@@ -211,6 +231,19 @@ const MetricTable& recognition3d_metrics() {
 const MetricTable& places_metrics() {
   static const MetricTable t = {
       {"frames", N, Unit::Count, "frames of the test route", kSrcDiag},
+      {"recall_at_{}",
+       H,
+       Unit::Ratio,
+       "share of route frames whose {} best-scored places (single view) hold a place within positive_hops of the "
+       "true one; ties ranked against the frame",
+       kSrcRecallAtN,
+       {"1", "5", "10"}},
+      {"recall_at_100_precision", H, Unit::Ratio,
+       "largest share of frames correctly closed by single-view decisions (confidence C(best)/sum C) at a threshold "
+       "with no wrong decision",
+       kSrcLoopClosure},
+      {"loop_closure_ap", H, Unit::Ratio, "area under that precision-recall curve (sum of precision x recall step)",
+       kSrcLoopClosure},
       {"places", N, Unit::Count, "places in the world's graph", kSrcDiag},
       {"boundary_frames", N, Unit::Count, "route frames showing a neighbouring place (transitions)", kSrcDiag},
       {"degraded_frames", N, Unit::Count, "route frames heavily degraded", kSrcDiag},
@@ -239,17 +272,32 @@ const MetricTable& places_metrics() {
 }
 
 const MetricTable& classification_metrics() {
-  static const std::vector<std::string> classes = scan_class_names();  // datasets/range_scan.hpp
+  // Every class name a scanset3d dataset may use (datasets/range_scan.hpp).
+  static const std::vector<std::string> classes = labelled_class_vocabulary();
   static const MetricTable t = {
       {"precision.{}", H, Unit::Ratio,
        "c_ii / column i of confusion c[truth][predicted]; null when nothing predicted as {}", kSrcSemantic3D, classes},
-      {"recall.{}", H, Unit::Ratio, "c_ii / row i; null when no test polygon of class {}", kSrcSemantic3D, classes},
+      {"recall.{}", H, Unit::Ratio, "c_ii / row i; null when no test item of class {}", kSrcSemantic3D, classes},
+      {"recall_ci95_low.{}", N, Unit::Ratio,
+       "lower end of the 95% Wilson score interval of recall.{} (row i trials); null when no test item of class {}",
+       kSrcWilson, classes},
+      {"recall_ci95_high.{}", N, Unit::Ratio, "upper end of that interval of recall.{}", kSrcWilson, classes},
       {"iou.{}", H, Unit::Ratio, "c_ii / (row i + column i - c_ii); null when {} is neither present nor predicted",
        kSrcSemantic3D, classes},
-      {"polygons.{}", N, Unit::Count, "test polygons of class {} (row i)", kSrcDiag, classes},
-      {"overall_accuracy", H, Unit::Ratio, "trace(c) / sum(c); null without test polygon", kSrcSemantic3D},
+      {"f1.{}", H, Unit::Ratio,
+       "2 c_ii / (row i + column i) (= 2PR/(P+R); 0 when none predicted); null when no test item of class {}", kSrcF1,
+       classes},
+      {"polygons.{}", N, Unit::Count, "scored test items (polygons, or labelled points) of class {} (row i: support)",
+       kSrcDiag, classes},
+      {"overall_accuracy", H, Unit::Ratio, "trace(c) / sum(c); null without scored test item", kSrcSemantic3D},
+      {"overall_accuracy_ci95_low", N, Unit::Ratio,
+       "lower end of the 95% Wilson score interval of overall_accuracy (sum(c) trials)", kSrcWilson},
+      {"overall_accuracy_ci95_high", N, Unit::Ratio, "upper end of that interval", kSrcWilson},
       {"mean_iou", H, Unit::Ratio,
        "mean of iou.<class> over classes present in truth or predictions (DESIGN.md: all classes)", kSrcSemantic3D},
+      {"mean_f1", H, Unit::Ratio, "mean of f1.<class> over classes with test items (CGAL's mean_f1_score)", kSrcF1},
+      {"unlabelled_test_items", N, Unit::Count,
+       "test items without ground truth (label -1): in the graph and the features, never scored", kSrcDiag},
       {"train_scenes", N, Unit::Count, "training scenes", kSrcDiag},
       {"test_scenes", N, Unit::Count, "test scenes", kSrcDiag},
       {"train_polygons", N, Unit::Count, "polygons of the training scenes", kSrcDiag},

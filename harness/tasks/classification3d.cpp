@@ -76,7 +76,7 @@ class Plan final : public TaskPlan {
   const Registry* reg = nullptr;
 
   size_t case_count() const override { return variants().size() + peers.size(); }
-  void check_data() const override {}
+  void check_data() const override { dataset->check(); }
   Footprint footprint() const override {
     Footprint f = dataset->footprint();
     f.cases = static_cast<double>(case_count());
@@ -110,21 +110,37 @@ class Plan final : public TaskPlan {
     return record_for(component_label(peers[k]), {{"classifier", peers[k].to_json()}});
   }
 
-  // Confusion, per-class and overall metrics of labels[k] (one per polygon
-  // of split.test[k]), and the scene/polygon counts.
+  // Confusion, per-class and overall metrics of labels[k] (one per item of
+  // split.test[k]; items whose truth is -1, unlabelled, are not scored), the
+  // scene/item counts, and the files the dataset read (path, bytes, SHA-256).
   static void score(json& rec, const ScanSplit& split, const std::vector<std::vector<int>>& labels) {
-    std::vector<std::vector<double>> conf(kScanClasses, std::vector<double>(kScanClasses, 0));
-    double train_polys = 0, test_polys = 0;
+    const size_t nc = split.classes.size();
+    std::vector<std::vector<double>> conf(nc, std::vector<double>(nc, 0));
+    double train_polys = 0, test_polys = 0, unlabelled = 0;
     for (const auto& sc : split.train) train_polys += static_cast<double>(sc.polygons.size());
     for (size_t k = 0; k < split.test.size(); ++k) {
       test_polys += static_cast<double>(split.test[k].polygons.size());
-      for (size_t i = 0; i < labels[k].size(); ++i) conf[split.test[k].polygons.label[i]][labels[k][i]] += 1;
+      for (size_t i = 0; i < labels[k].size(); ++i) {
+        const int t = split.test[k].polygons.label[i];
+        if (t < 0) {
+          unlabelled += 1;
+          continue;
+        }
+        conf[static_cast<size_t>(t)][static_cast<size_t>(labels[k][i])] += 1;
+      }
     }
-    classification_metrics(rec, conf);
+    classification_metrics(rec, conf, split.classes);
     set_metric(rec, "train_scenes", static_cast<double>(split.train.size()), "");
     set_metric(rec, "test_scenes", static_cast<double>(split.test.size()), "");
     set_metric(rec, "train_polygons", train_polys, "");
     set_metric(rec, "test_polygons", test_polys, "");
+    set_metric(rec, "unlabelled_test_items", unlabelled, "");
+    rec["dataset"]["unit"] = split.unit;
+    if (!split.files.empty()) {
+      json files = json::array();
+      for (const auto& f : split.files) files.push_back({{"path", f.path}, {"bytes", f.bytes}, {"sha256", f.sha256}});
+      rec["dataset"]["files"] = files;
+    }
   }
 
   // Peer k trained on the training scenes and run on every test scene.
@@ -135,7 +151,8 @@ class Plan final : public TaskPlan {
       std::vector<const ScanPolygons*> train;
       for (const auto& sc : split.train) train.push_back(&sc.polygons);
       Clock clk_train;
-      const auto model = peer->train(train, kScanClasses, mix_seed(seed, "classifier3d:" + peers[k].key()));
+      const int nc = static_cast<int>(split.classes.size());
+      const auto model = peer->train(train, nc, mix_seed(seed, "classifier3d:" + peers[k].key()));
       const Ms train_ms = clk_train.read();
       std::vector<std::vector<int>> labels;
       Clock clk_pred;
@@ -145,7 +162,7 @@ class Plan final : public TaskPlan {
           throw std::logic_error(peers[k].name + ": " + std::to_string(labels.back().size()) + " labels for " +
                                  std::to_string(sc.polygons.size()) + " polygons");
         for (int l : labels.back())
-          if (l < 0 || l >= kScanClasses)
+          if (l < 0 || l >= nc)
             throw std::logic_error(peers[k].name + ": label " + std::to_string(l) + " out of range");
       }
       const Ms predict_ms = clk_pred.read();
@@ -183,7 +200,8 @@ class Plan final : public TaskPlan {
       progress.tick();
       const auto clf = reg->create<PolygonClassifier>(classifier_ref);
       Clock clk_train;
-      const auto model = clf->train(train, kScanClasses, mix_seed(s.seed, "classifier3d:" + classifier_ref.key()));
+      const int nc = static_cast<int>(split.classes.size());
+      const auto model = clf->train(train, nc, mix_seed(s.seed, "classifier3d:" + classifier_ref.key()));
       const Ms train_ms = clk_train.read();
       std::vector<cv::Mat> P;
       Clock clk_pred;
@@ -196,7 +214,7 @@ class Plan final : public TaskPlan {
       size_t segments = 0;
       if (objects_ref) {
         Clock ct;
-        objects = reg->create<ObjectClassifier>(*objects_ref)->train(train, kScanClasses);
+        objects = reg->create<ObjectClassifier>(*objects_ref)->train(train, nc);
         objects_train = ct.read();
         Clock cp;
         for (size_t t = 0; t < test.size(); ++t) PO.push_back(objects->predict(test[t], P[t]));
@@ -327,19 +345,30 @@ class Classification3D final : public Task {
 
 }  // namespace
 
-json classification_metrics(json& rec, const std::vector<std::vector<double>>& c) {
+json classification_metrics(json& rec, const std::vector<std::vector<double>>& c,
+                            const std::vector<std::string>& classes) {
+  expects(classes.size() == c.size(), "classification_metrics: one class name per confusion row");
   const metrics::ClassScores s = metrics::classification_scores(c);
   for (size_t i = 0; i < c.size(); ++i) {
-    const std::string name = scan_class_name(static_cast<int>(i));
-    set_metric(rec, "precision." + name, s.precision[i], "no polygon predicted as " + name);
-    set_metric(rec, "recall." + name, s.recall[i], "no test polygon of class " + name);
+    const std::string& name = classes[i];
+    set_metric(rec, "precision." + name, s.precision[i], "no item predicted as " + name);
+    set_metric(rec, "recall." + name, s.recall[i], "no test item of class " + name);
+    set_metric(rec, "recall_ci95_low." + name, s.recall_low[i], "no test item of class " + name);
+    set_metric(rec, "recall_ci95_high." + name, s.recall_high[i], "no test item of class " + name);
     set_metric(rec, "iou." + name, s.iou[i], "class " + name + " neither present nor predicted");
+    set_metric(rec, "f1." + name, s.f1[i], "no test item of class " + name);
     set_metric(rec, "polygons." + name, s.support[i], "");
   }
-  set_metric(rec, "overall_accuracy", s.overall_accuracy, "no test polygon");
-  set_metric(rec, "mean_iou", s.mean_iou, "no test polygon");
-  rec["confusion"] = {{"classes", scan_class_names()}, {"matrix", c}};
+  set_metric(rec, "overall_accuracy", s.overall_accuracy, "no test item");
+  set_metric(rec, "overall_accuracy_ci95_low", s.overall_accuracy_low, "no test item");
+  set_metric(rec, "overall_accuracy_ci95_high", s.overall_accuracy_high, "no test item");
+  set_metric(rec, "mean_iou", s.mean_iou, "no test item");
+  set_metric(rec, "mean_f1", s.mean_f1, "no test item");
+  rec["confusion"] = {{"classes", classes}, {"matrix", c}};
   return rec;
+}
+json classification_metrics(json& rec, const std::vector<std::vector<double>>& c) {
+  return classification_metrics(rec, c, scan_class_names());
 }
 
 void register_classification3d(Registry& r) {

@@ -9,13 +9,23 @@
 // counts a pair as registered when the inlier ratio of all nearest-neighbour
 // matches exceeds tau2 = 5% (tau1 = epsilon); its mean over cases is the FMR.
 // Invalid descriptors (NaN normals, empty neighbourhoods) are excluded and
-// counted.
+// counted. FPR at 95% recall over the NN matches ranked by distance ratio
+// (correct ones positive, wrong ones negative). Registration (issue 13): a
+// rigid motion estimated by RANSAC on the NN matches (native,
+// harness/geometry/rigid.hpp; inlier threshold `ransac_threshold` mesh
+// resolutions, `ransac_iterations` hypotheses), its RMSE against the true
+// motion over every model point, and success when that RMSE is below
+// `registration_rmse` mesh resolutions (3DMatch's registration recall: RMSE
+// under 0.2 m; its mean over cases is the recall).
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
+#include "harness/geometry/rigid.hpp"
+#include "harness/metrics/matching.hpp"
 #include "harness/metrics/metric_decl.hpp"
 #include "descriptors/matching.hpp"
 #include "harness/core/options.hpp"
@@ -32,16 +42,26 @@ struct Matching3DOptions {
   double epsilon = 2.0;
   double tau2 = 0.05;
   int curve_points = 25;
+  int ransac_iterations = 10000;
+  double ransac_threshold = 2.0;
+  double registration_rmse = 8.0;
 };
 
 // The defaults above; ranges (inclusive) and docs here, once.
 const ParamBinding<Matching3DOptions>& matching3d_params() {
   using O = Matching3DOptions;
-  static const auto b = ParamBinding<O>()
-                            .number("epsilon", &O::epsilon, 0.1, 50.0,
-                                    "a match is correct within this distance (mesh resolutions); tau1 of 3DMatch")
-                            .number("tau2", &O::tau2, 0.0, 1.0, "feature-match recall: inlier ratio needed")
-                            .integer("curve_points", &O::curve_points, 2, 1000, "points stored per curve");
+  static const auto b =
+      ParamBinding<O>()
+          .number("epsilon", &O::epsilon, 0.1, 50.0,
+                  "a match is correct within this distance (mesh resolutions); tau1 of 3DMatch")
+          .number("tau2", &O::tau2, 0.0, 1.0, "feature-match recall: inlier ratio needed")
+          .integer("curve_points", &O::curve_points, 2, 1000, "points stored per curve")
+          .integer("ransac_iterations", &O::ransac_iterations, 0, 10000000,
+                   "RANSAC hypotheses of the registration (0: no registration)")
+          .number("ransac_threshold", &O::ransac_threshold, 0.01, 100.0, "RANSAC inlier distance (mesh resolutions)")
+          .number("registration_rmse", &O::registration_rmse, 0.01, 1000.0,
+                  "a registration succeeds below this RMSE (mesh resolutions; 3DMatch: 0.2 m, 8 "
+                  "voxels of 2.5 cm)");
   return b;
 }
 
@@ -67,6 +87,8 @@ class Plan final : public TaskPlan {
   std::vector<Pair3> pairs;
   double epsilon = 2.0, tau2 = 0.05;
   int curve_points = 25;
+  int ransac_iterations = 10000;
+  double ransac_threshold = 2.0, registration_rmse = 8.0;
   const Registry* reg = nullptr;
 
   size_t case_count() const override { return pairs.size() * src.dataset->count() * src.pairs_per_item(); }
@@ -148,7 +170,7 @@ class Plan final : public TaskPlan {
       if (!err.empty()) {
         fail_record(rec, err);
       } else {
-        evaluate(rec, m, p, da, db, s.repetitions);
+        evaluate(rec, m, p, da, db, s.repetitions, mix_seed(s.seed, "ransac:" + cl + ":" + m.item.id + ":" + p.id));
       }
       records[k] = std::move(rec);
       progress.tick();
@@ -156,8 +178,8 @@ class Plan final : public TaskPlan {
     return records;
   }
 
-  void evaluate(json& rec, const ModelCloud& m, const CloudPair& p, const Described& da, const Described& db,
-                int reps) const {
+  void evaluate(json& rec, const ModelCloud& m, const CloudPair& p, const Described& da, const Described& db, int reps,
+                std::uint64_t ransac_seed) const {
     const double mr = m.item.mesh_resolution;
     const Eigen::Matrix3f R = p.scene.T.topLeftCorner<3, 3>();
     const Eigen::Vector3f t = p.scene.T.topRightCorner<3, 1>();
@@ -181,6 +203,7 @@ class Plan final : public TaskPlan {
       bool correct;
     };
     std::vector<M> ms;
+    std::vector<Eigen::Vector3d> match_src, match_dst;  // model keypoint -> scene keypoint of every NN match
     int nn_correct = 0;
     for (int j = 0; j < db.desc.rows; ++j) {
       const int i = knn.nn1[j];
@@ -189,7 +212,13 @@ class Plan final : public TaskPlan {
       nn_correct += ok;
       const float ratio = std::isinf(knn.d2[j]) ? 0.f : (knn.d2[j] > 0 ? knn.d1[j] / knn.d2[j] : 1.f);
       ms.push_back({ratio, j, ok});
+      match_src.push_back(m.item.cloud.points[da.kps[i]].cast<double>());
+      match_dst.push_back(p.scene.cloud.points[db.kps[j]].cast<double>());
     }
+    std::vector<std::pair<float, bool>> scored;
+    for (const M& x : ms) scored.emplace_back(x.ratio, x.correct);
+    set_metric(rec, "fpr_at_95_recall", fpr_at_recall(scored, 0.95), "no correct or no wrong NN match");
+    if (ransac_iterations > 0) register_pair(rec, m, p, match_src, match_dst, reps, ransac_seed);
     std::sort(ms.begin(), ms.end(),
               [](const M& a, const M& b) { return std::tie(a.ratio, a.j) < std::tie(b.ratio, b.j); });
     double ap = 0;
@@ -225,7 +254,7 @@ class Plan final : public TaskPlan {
     set_normal_metrics(rec, "scene_", p.normal_error, p.normal_error.compared > 0);
     rec["curves"] = {{"recall_vs_1-precision",
                       {{"x", xs}, {"y", ys}, {"threshold", th}, {"x_label", "1 - precision"}, {"y_label", "recall"}}}};
-    json timing = json::object();
+    json timing = rec.contains("timing") ? rec["timing"] : json::object();
     timing["detect_scene"] = timing_json(db.det_wall, db.det_cpu, &db.det_child);
     timing["describe_model"] = timing_json(da.wall, da.cpu, &da.child);
     timing["describe_scene"] = timing_json(db.wall, db.cpu, &db.child);
@@ -234,6 +263,33 @@ class Plan final : public TaskPlan {
     timing["describe_scene"]["input_unit"] = "keypoints";
     timing["match"] = timing_json(mw, mc);
     rec["timing"] = timing;
+  }
+
+  // RANSAC on the NN matches; RMSE of the estimate against the true motion
+  // over every model point, in mesh resolutions.
+  void register_pair(json& rec, const ModelCloud& m, const CloudPair& p, const std::vector<Eigen::Vector3d>& src,
+                     const std::vector<Eigen::Vector3d>& dst, int reps, std::uint64_t seed) const {
+    const double mr = m.item.mesh_resolution;
+    RigidRansacOptions o;
+    o.inlier_threshold = ransac_threshold * mr;
+    o.iterations = ransac_iterations;
+    o.seed = seed;
+    RigidEstimate est;
+    std::vector<double> w, c;
+    timed_repetitions(reps, w, c, [&] { est = ransac_rigid(src, dst, o); });
+    const double rmse = est.ok ? transform_rmse(m.item.cloud.points, est.T, p.scene.T.cast<double>()) / mr
+                               : std::numeric_limits<double>::infinity();
+    set_metric(rec, "registration_inliers", est.inliers, "");
+    set_metric(rec, "registration_rmse", std::isfinite(rmse) ? rmse : std::nan(""),
+               "fewer than 3 matches or no RANSAC hypothesis with 3 inliers");
+    set_metric(rec, "registration_recall", rmse < registration_rmse ? 1.0 : 0.0, "");
+    rec["registration"] = {{"estimator", "ransac.native"},
+                           {"inlier_threshold", ransac_threshold},
+                           {"iterations", ransac_iterations},
+                           {"rmse_threshold", registration_rmse},
+                           {"unit", "mesh resolutions"},
+                           {"matches", "nearest neighbour (L2) of every valid scene descriptor"}};
+    rec["timing"]["register"] = timing_json(w, c);
   }
 };
 
@@ -251,6 +307,9 @@ class Matching3D final : public Task {
     plan->epsilon = opt.epsilon;
     plan->tau2 = opt.tau2;
     plan->curve_points = opt.curve_points;
+    plan->ransac_iterations = opt.ransac_iterations;
+    plan->ransac_threshold = opt.ransac_threshold;
+    plan->registration_rmse = opt.registration_rmse;
     DetectorDescriptorPairs dp =
         parse_detector_descriptor_pairs(spec, path, Kind<Keypoint3D>::name, Kind<Descriptor3D>::name, reg);
     plan->detectors = std::move(dp.detectors);

@@ -12,13 +12,21 @@
 //  - per-frame recognition rate (accuracy) of each, their gains, the rates on
 //    the hard frames (boundary, degraded or occluded), the share of each
 //    method's errors that falls on boundary frames (transitions between
-//    places), confusion matrices [truth][label].
+//    places), confusion matrices [truth][label];
+//  - the retrieval metrics of visual place recognition (issue 13): Recall@N
+//    (N = 1, 5, 10) of the single-view place ranking C(i), a place being a
+//    positive when it lies within `positive_hops` hops of the true place on
+//    the place graph (the route distance of a topological map; 0: the true
+//    place only), and the loop-closure precision-recall curve of the
+//    single-view decisions (argmax place, confidence C(best) / sum C) with
+//    its recall at 100% precision (harness/metrics/places.hpp).
 // The filter is fitted once per (recognizer, filter) from the training
 // routes' scores (Baum-Welch when the filter asks for it).
 #include <tbb/parallel_for.h>
 
 #include <limits>
 #include <mutex>
+#include <queue>
 #include <set>
 
 #include "harness/metrics/metric_decl.hpp"
@@ -28,6 +36,7 @@
 #include "datasets/places.hpp"
 #include "harness/tasks/input_guard.hpp"
 #include "harness/tasks/pairs2d.hpp"
+#include "harness/core/options.hpp"
 #include "harness/core/timed.hpp"
 #include "harness/core/util.hpp"
 
@@ -50,6 +59,36 @@ json confusion_json(const PlaceGraph& g, const std::vector<int>& truth, const st
   return {{"classes", g.names}, {"matrix", place_confusion(g.size(), truth, label)}};
 }
 
+struct PlacesOptions {
+  int positive_hops = 0;
+};
+const ParamBinding<PlacesOptions>& places_params() {
+  using O = PlacesOptions;
+  static const auto b =
+      ParamBinding<O>()
+          .integer("positive_hops", &O::positive_hops, 0, 100,
+                   "Recall@N and loop closure: a place within this many graph hops of the true place is a positive");
+  return b;
+}
+
+// Hops from place `from` to every place of g (breadth first; -1: unreachable).
+std::vector<int> hops_from(const PlaceGraph& g, int from) {
+  std::vector<int> d(g.size(), -1);
+  std::queue<int> q;
+  d[from] = 0;
+  q.push(from);
+  while (!q.empty()) {
+    const int u = q.front();
+    q.pop();
+    for (int v : g.neighbours[u])
+      if (d[v] < 0) {
+        d[v] = d[u] + 1;
+        q.push(v);
+      }
+  }
+  return d;
+}
+
 struct Scored {
   std::vector<double> c;
   std::vector<double> wall, cpu;
@@ -61,6 +100,7 @@ class Plan final : public TaskPlan {
   ComponentRef dataset_ref;
   std::shared_ptr<PlaceDataset> dataset;
   std::vector<ComponentRef> recognizers, filters;
+  int positive_hops = 0;
   const Registry* reg = nullptr;
 
   size_t case_count() const override { return recognizers.size() * filters.size() * dataset->test_routes(); }
@@ -235,6 +275,7 @@ class Plan final : public TaskPlan {
     const char* no_error = "no error on the route";
     set_metric(rec, "single_view_boundary_error_share", boundary_share(single), no_error);
     set_metric(rec, "forward_boundary_error_share", boundary_share(fwd), no_error);
+    retrieval_metrics(rec, w.graph, truth, sc);
     rec["confusion"] = confusion_json(w.graph, truth, fwd);
     rec["confusion_single_view"] = confusion_json(w.graph, truth, single);
     rec["confusion_viterbi"] = confusion_json(w.graph, truth, vit);
@@ -251,15 +292,52 @@ class Plan final : public TaskPlan {
     timing["filter_step"]["input_unit"] = timing["viterbi_step"]["input_unit"] = "places";
     rec["timing"] = timing;
   }
+
+  // Recall@N of the single-view ranking and the loop-closure PR curve.
+  void retrieval_metrics(json& rec, const PlaceGraph& g, const std::vector<int>& truth, const PlaceScores& sc) const {
+    std::vector<std::vector<int>> hops(g.size());
+    for (int p = 0; p < g.size(); ++p) hops[p] = hops_from(g, p);
+    std::vector<std::vector<double>> scores;
+    std::vector<std::vector<char>> positive;
+    std::vector<double> confidence;
+    std::vector<char> correct, has_match;
+    for (size_t k = 0; k < truth.size(); ++k) {
+      scores.emplace_back(sc[k].begin(), sc[k].end());
+      std::vector<char> pos(g.size());
+      for (int p = 0; p < g.size(); ++p) pos[p] = hops[truth[k]][p] >= 0 && hops[truth[k]][p] <= positive_hops;
+      double sum = 0;
+      for (double v : sc[k]) sum += v;
+      const int best = argmax(sc[k]);
+      confidence.push_back(sum > 0 ? sc[k][best] / sum : 0.0);
+      correct.push_back(pos[best]);
+      has_match.push_back(1);  // every place is in the database (the exploration route visits all)
+      positive.push_back(std::move(pos));
+    }
+    const std::vector<int> ns = {1, 5, 10};
+    const std::vector<double> r = recall_at_n(scores, positive, ns);
+    for (size_t k = 0; k < ns.size(); ++k) set_metric(rec, "recall_at_" + std::to_string(ns[k]), r[k], "empty route");
+    const PrCurve pr = loop_closure_pr(confidence, correct, has_match);
+    set_metric(rec, "recall_at_100_precision", pr.recall_at_full_precision, "empty route");
+    set_metric(rec, "loop_closure_ap", pr.average_precision, "empty route");
+    rec["curves"]["loop_closure_precision_vs_recall"] = {{"x", pr.recall},
+                                                         {"y", pr.precision},
+                                                         {"threshold", pr.threshold},
+                                                         {"x_label", "recall"},
+                                                         {"y_label", "precision"}};
+    rec["retrieval"] = {{"positive_hops", positive_hops},
+                        {"ranking", "single-view scores C(i)"},
+                        {"confidence", "C(best) / sum C"}};
+  }
 };
 
 class Places final : public Task {
  public:
-  std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet&,
+  std::unique_ptr<TaskPlan> plan(const json& spec, const std::string& path, const ParamSet& o,
                                  const Registry& reg) const override {
     check_task_keys(spec, path, "places", {"task", "label", "recognizers", "filters", "dataset", "options"});
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
+    plan->positive_hops = places_params().decode(o).positive_hops;
     plan->label = spec.value("label", std::string("places"));
     plan->recognizers = parse_classifier_list<PlaceRecognizer>(spec, "recognizers", path, reg);
     plan->filters = parse_classifier_list<SequenceFilter>(spec, "filters", path, reg);
@@ -278,6 +356,7 @@ void register_places(Registry& r) {
   i.name = "places";
   i.doc = "place recognition along routes: single-view votes vs HMM filtering (forward) and smoothing (Viterbi)";
   i.origin = "native";
+  i.params = places_params().schema();
   i.extra["metrics"] = decls.directions();
   i.extra["summary"] = {{"metrics", json::array({json::array({"single_view_accuracy", "single"}),
                                                  json::array({"forward_accuracy", "forward"}),

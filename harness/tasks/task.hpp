@@ -92,10 +92,13 @@ json timing_json(const std::vector<double>& wall_ms, const std::vector<double>& 
                  const ChildTiming* child = nullptr);
 void fail_record(json& record, const std::string& message);
 // Writes the classification metrics (harness/metrics/classification.hpp) of
-// confusion matrix c[truth][predicted] over the range-scan classes
-// (harness/tasks/classification3d.cpp) into rec: per-class
-// precision / recall / IoU / polygons, overall_accuracy, mean_iou, and
-// rec["confusion"]. Returns rec.
+// confusion matrix c[truth][predicted] over `classes` (default: the
+// range-scan classes; harness/tasks/classification3d.cpp) into rec:
+// per-class precision / recall (with its 95% Wilson interval) / IoU / F1 /
+// polygons (support), overall_accuracy (with its interval), mean_iou,
+// mean_f1, and rec["confusion"]. Returns rec.
+json classification_metrics(json& rec, const std::vector<std::vector<double>>& c,
+                            const std::vector<std::string>& classes);
 json classification_metrics(json& rec, const std::vector<std::vector<double>>& c);
 
 // Short display name of a component: its name, plus the parameters the suite set.
