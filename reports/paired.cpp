@@ -109,7 +109,7 @@ PairedComparison compare_within(const json& report, const std::string& path, con
   out.median_difference = s.size() % 2 ? s[s.size() / 2] : 0.5 * (s[s.size() / 2 - 1] + s[s.size() / 2]);
   const std::string p = "p = " + num(out.test.p_value);
   if (out.test.n == 0) out.verdict = "no difference: every pair is equal";
-  else if (out.test.p_value >= alpha) out.verdict = "no significant difference (" + p + " >= " + num(alpha) + ")";
+  else if (out.test.p_value >= alpha) out.verdict = "no significant difference (" + p + ", alpha " + num(alpha) + ")";
   else if (out.direction == "none")
     out.verdict = std::string(out.test.w_plus > out.test.w_minus ? a : b) + " is significantly larger (" + p +
                   "; the metric has no direction)";
