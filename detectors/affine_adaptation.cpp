@@ -32,8 +32,8 @@ cv::Matx22d sym_pow(const cv::Matx22d& S, double p) {
 // with levels down to kMinOctaveSigma (also used by hessian-laplace).
 constexpr double kMinOctaveSigma = 2.5;
 constexpr double kMinWindowSigma = 4.0;
-constexpr double kScaleRange = 1.4;      // integration scale search t in [1/1.4, 1.4]
-constexpr int kScaleSteps = 4;           // t = 1.4^(j / 4), j = -4..4
+constexpr double kScaleRange = 1.4;  // integration scale search t in [1/1.4, 1.4]
+constexpr int kScaleSteps = 4;       // t = 1.4^(j / 4), j = -4..4
 constexpr std::array<double, 3> kDerivativeRatios = {0.5, 0.625, 0.75};
 
 // Gaussian smoothing of a window region (pixels outside the ROI are used
@@ -269,8 +269,8 @@ std::optional<AdaptedRegion> adapt_affine(const AdaptationPyramid& pyr, cv::Poin
         dy = vertex(m[1], m[4], m[7]);
       }
       a.pt += cv::Point2d(w.f * (a.U(0, 0) * dx + a.U(0, 1) * dy), w.f * (a.U(1, 0) * dx + a.U(1, 1) * dy));
-      if (std::hypot(a.pt.x - pt.x, a.pt.y - pt.y) > max_drift || a.pt.x < 0 || a.pt.y < 0 ||
-          a.pt.x > size.width - 1 || a.pt.y > size.height - 1)
+      if (std::hypot(a.pt.x - pt.x, a.pt.y - pt.y) > max_drift || a.pt.x < 0 || a.pt.y < 0 || a.pt.x > size.width - 1 ||
+          a.pt.y > size.height - 1)
         return std::nullopt;
     }
     a.sigma_i = si * w.f;

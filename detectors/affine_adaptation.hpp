@@ -17,6 +17,8 @@
 // within max_iterations, whose U becomes more elongated than max_elongation,
 // whose scale leaves [min_sigma, max_sigma], or which drifts off its window.
 #include <opencv2/core.hpp>
+
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -28,13 +30,13 @@ struct AffineAdaptationOptions {
   enum class Measure { Harris, Hessian };
   Measure measure = Measure::Harris;
   int max_iterations = 16;
-  double convergence = 0.05;     // epsilon_C: stop when 1 - Q < convergence
-  double max_elongation = 6.0;   // reject when sigma_max(U) / sigma_min(U) exceeds it
-  double region_scale = 3.0;     // region radius = region_scale * sigma_i in the normalised frame
-  double alpha = 0.04;           // Harris measure's alpha
-  bool reselect_scales = true;   // false: shape only, sigma_i and sigma_d fixed
-  bool relocalise = true;        // false: the centre stays where it started
-  double min_sigma = 0.8;        // integration scale limits (px)
+  double convergence = 0.05;    // epsilon_C: stop when 1 - Q < convergence
+  double max_elongation = 6.0;  // reject when sigma_max(U) / sigma_min(U) exceeds it
+  double region_scale = 3.0;    // region radius = region_scale * sigma_i in the normalised frame
+  double alpha = 0.04;          // Harris measure's alpha
+  bool reselect_scales = true;  // false: shape only, sigma_i and sigma_d fixed
+  bool relocalise = true;       // false: the centre stays where it started
+  double min_sigma = 0.8;       // integration scale limits (px)
   double max_sigma = 64.0;
 };
 
@@ -55,6 +57,12 @@ struct AdaptedRegion {
   // The ellipse (x - pt)^T M (x - pt) <= 1 with M = (U U^T)^(-1) / (region_scale sigma_i)^2.
   AffineShape shape(double region_scale) const;
 };
+
+// The diameter of the circle of the ellipse's area (an affine keypoint's size,
+// detectors/detector2d.hpp): 2 / det(M)^(1/4).
+inline float equal_area_diameter(const AffineShape& s) {
+  return static_cast<float>(2.0 / std::sqrt(std::sqrt(double(s.a) * s.c - double(s.b) * s.b)));
+}
 
 // Adapts the point (pt, sigma_i, sigma_d) found by a scale-selecting detector;
 // nothing when the adaptation is rejected.

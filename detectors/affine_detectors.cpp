@@ -27,8 +27,7 @@ const ParamBinding<AffineAdaptationOptions>& affine_params() {
           .integer("max_iterations", &O::max_iterations, 1, 100, "adaptation iterations before a point is rejected")
           .number("convergence", &O::convergence, 1e-4, 0.5,
                   "stop when 1 - lambda_min(mu) / lambda_max(mu) is below it (epsilon_C)")
-          .number("max_elongation", &O::max_elongation, 1.0, 100.0,
-                  "reject a region whose axis ratio exceeds it")
+          .number("max_elongation", &O::max_elongation, 1.0, 100.0, "reject a region whose axis ratio exceeds it")
           .flag("reselect_scales", &O::reselect_scales,
                 "re-select the integration and derivative scales in each iteration")
           .flag("relocalise", &O::relocalise, "move the point to the measure's maximum in each iteration");
@@ -55,7 +54,7 @@ class AffineAdapted final : public Detector2D {
       if (duplicate(out, a->pt, s)) continue;
       cv::KeyPoint kp = k;
       kp.pt = cv::Point2f(static_cast<float>(a->pt.x), static_cast<float>(a->pt.y));
-      kp.size = static_cast<float>(2.0 / std::sqrt(std::sqrt(double(s.a) * s.c - double(s.b) * s.b)));
+      kp.size = equal_area_diameter(s);
       out.keypoints.push_back(kp);
       out.shapes.push_back(s);
     }
@@ -84,7 +83,8 @@ class AffineAdapted final : public Detector2D {
 };
 
 // Registers `name`: `base`'s parameters (forwarded to it) and the adaptation's.
-void add_affine(Registry& r, const std::string& name, const std::string& base, Measure measure, const std::string& doc) {
+void add_affine(Registry& r, const std::string& name, const std::string& base, Measure measure,
+                const std::string& doc) {
   const ComponentInfo* b = r.find(base, "detector2d");
   if (!b) throw std::logic_error(name + ": register " + base + " first");
   ComponentInfo info;

@@ -127,7 +127,9 @@ void register_hessian_laplace(Registry& r) {
   info.extra["provides_orientation"] = false;
   info.params = hessian_laplace_params().schema();
   info.check = check_corner_selection_params;
-  r.add<Detector2D>(info, [](const ParamSet& p) { return std::make_unique<HessianLaplace>(hessian_laplace_params().decode(p)); });
+  r.add<Detector2D>(info, [](const ParamSet& p) {
+    return std::make_unique<HessianLaplace>(hessian_laplace_params().decode(p));
+  });
 }
 
 }  // namespace fb

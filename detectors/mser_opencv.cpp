@@ -12,6 +12,7 @@
 
 #include <cmath>
 
+#include "detectors/affine_adaptation.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/core/options.hpp"
 #include "harness/core/registry.hpp"
@@ -29,14 +30,14 @@ struct MserOptions {
 
 const ParamBinding<MserOptions>& mser_params() {
   using O = MserOptions;
-  static const auto b = ParamBinding<O>()
-                            .integer("delta", &O::delta, 1, 100, "intensity step over which stability is measured")
-                            .integer("min_area", &O::min_area, 1, 10000000, "smallest region (px)")
-                            .integer("max_area", &O::max_area, 1, 100000000, "largest region (px)")
-                            .number("max_variation", &O::max_variation, 0.0, 10.0,
-                                    "largest relative area change over delta (stability)")
-                            .number("min_diversity", &O::min_diversity, 0.0, 1.0,
-                                    "prune a region whose parent is less than this much larger");
+  static const auto b =
+      ParamBinding<O>()
+          .integer("delta", &O::delta, 1, 100, "intensity step over which stability is measured")
+          .integer("min_area", &O::min_area, 1, 10000000, "smallest region (px)")
+          .integer("max_area", &O::max_area, 1, 100000000, "largest region (px)")
+          .number("max_variation", &O::max_variation, 0.0, 10.0, "largest relative area change over delta (stability)")
+          .number("min_diversity", &O::min_diversity, 0.0, 1.0,
+                  "prune a region whose parent is less than this much larger");
   return b;
 }
 
@@ -71,11 +72,9 @@ class Mser final : public Detector2D {
       const double det = cxx * cyy - cxy * cxy;
       if (!(det > 0)) continue;
       const AffineShape s{static_cast<float>(cyy / det), static_cast<float>(-cxy / det), static_cast<float>(cxx / det)};
-      const double sdet = double(s.a) * s.c - double(s.b) * s.b;
-      if (!(s.a > 0 && s.c > 0 && sdet > 0)) continue;
-      cv::KeyPoint k(cv::Point2f(static_cast<float>(mx), static_cast<float>(my)),
-                     static_cast<float>(2.0 / std::sqrt(std::sqrt(sdet))), -1.f, static_cast<float>(n));
-      out.keypoints.push_back(k);
+      if (!(s.a > 0 && s.c > 0 && double(s.a) * s.c - double(s.b) * s.b > 0)) continue;  // float rounding
+      out.keypoints.emplace_back(cv::Point2f(static_cast<float>(mx), static_cast<float>(my)), equal_area_diameter(s),
+                                 -1.f, static_cast<float>(n));
       out.shapes.push_back(s);
     }
     return out;

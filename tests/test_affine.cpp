@@ -93,7 +93,8 @@ TEST(AffineAdaptation, IsCovariantOnAnAffinelyWarpedCorner) {
   const cv::Point2d start(92, 92);  // near the top-left corner (90, 90)
   const auto a0 = adapt_affine(p0, start, 3.0, 2.1, o);
   ASSERT_TRUE(a0.has_value());
-  EXPECT_LT(std::hypot(a0->pt.x - 90, a0->pt.y - 90), 6.0);  // a corner point (on the bisector), not the square's centre
+  // A corner point (on the bisector), not the square's centre.
+  EXPECT_LT(std::hypot(a0->pt.x - 90, a0->pt.y - 90), 6.0);
   const cv::Vec2d s1 = A * cv::Vec2d(start.x, start.y) + t;
   const auto a1 = adapt_affine(p1, {s1[0], s1[1]}, 3.0, 2.1, o);
   ASSERT_TRUE(a1.has_value());
