@@ -18,6 +18,7 @@
 #include "harness/app/suite.hpp"
 #include "harness/core/sha256.hpp"
 #include "harness/metrics/hpatches_protocol.hpp"
+#include "harness/metrics/keypoint_consistency.hpp"
 #include "harness/metrics/matching.hpp"
 #include "test_util.hpp"
 
@@ -369,4 +370,48 @@ TEST(MatchingMetrics, TiedScoresGiveThePositiveRate) {
   // A tie inside a ranking: [c] then a tie of {c, w}: steps 1 * 1/1 + 1 * 2/3, over 2.
   const std::vector<Candidate> mixed = {{0.1f, 0, 0, true}, {0.2f, 1, 1, false}, {0.2f, 2, 2, true}};
   EXPECT_DOUBLE_EQ(average_precision(count_ranking(mixed, 3, 3), 2), (1.0 + 2.0 / 3) / 2);
+}
+
+// ---- orientation / scale consistency (repeatability2d), hand computations ----
+
+TEST(KeypointConsistency, AnglesAndSizesCarriedByTheHomography) {
+  // H: rotation by 90 deg and scale 2. A0 (angle 0, size 10) -> expected 90 deg, size 20;
+  // A1 (45 deg, 12) -> expected 135 deg, size 24.
+  const cv::Matx33d H(0, -2, 0, 2, 0, 0, 0, 0, 1);
+  const std::vector<cv::KeyPoint> a = {cv::KeyPoint(10, 10, 10, 0), cv::KeyPoint(30, 20, 12, 45)};
+  // B0: 95 deg (5 off), size 19 (ratio 0.95): consistent; B1: 165 deg (30 off), size 12 (0.5): not.
+  const std::vector<cv::KeyPoint> b = {cv::KeyPoint(-20, 20, 19, 95), cv::KeyPoint(-40, 60, 12, 165)};
+  const KeypointConsistency c = keypoint_consistency(a, b, H, {{0, 0}, {1, 1}});
+  EXPECT_DOUBLE_EQ(c.orientation, 0.5);
+  EXPECT_DOUBLE_EQ(c.scale, 0.5);
+  // Angles wrap: 355 deg against an expected 5 deg is 10 deg off.
+  const std::vector<cv::KeyPoint> a2 = {cv::KeyPoint(0, 0, 10, 5), cv::KeyPoint(5, 5, 11, 200)};
+  const std::vector<cv::KeyPoint> b2 = {cv::KeyPoint(0, 0, 10, 355), cv::KeyPoint(5, 5, 11, 200)};
+  EXPECT_DOUBLE_EQ(keypoint_consistency(a2, b2, cv::Matx33d::eye(), {{0, 0}, {1, 1}}).orientation, 1.0);
+  // Fixed-scale, unoriented keypoints (Harris: size 7, angle -1): both null, with the reason.
+  const std::vector<cv::KeyPoint> h = {cv::KeyPoint(0, 0, 7), cv::KeyPoint(5, 5, 7)};
+  const KeypointConsistency n = keypoint_consistency(h, h, cv::Matx33d::eye(), {{0, 0}, {1, 1}});
+  EXPECT_TRUE(std::isnan(n.orientation));
+  EXPECT_TRUE(std::isnan(n.scale));
+  EXPECT_NE(n.orientation_why.find("no orientation"), std::string::npos);
+}
+
+// Through the task: SIFT keeps its orientation and scale under a 30 deg rotation
+// of graf1 (measured: orientation 0.875, scale 0.994 of 1488 correspondences;
+// margin to 0.8), Harris (fixed scale, no orientation) gets nulls.
+TEST(KeypointConsistency, SiftUnderRotationAndHarrisWithout) {
+  const json r = run_text(R"({"tasks": [{"task": "repeatability2d", "detectors": ["sift.opencv", "harris"],
+      "dataset": {"name": "opencv-doc", "params": {"images": "graf1.png", "max_side": 0}},
+      "transforms": [{"name": "rotation", "levels": [30]}]}]})");
+  ASSERT_EQ(r["records"].size(), 2u);
+  for (const auto& rec : r["records"]) {
+    ASSERT_EQ(rec["status"], "ok");
+    if (rec["components"]["detector"]["name"] == "sift.opencv") {
+      EXPECT_GT(rec["metrics"]["orientation_consistency"].get<double>(), 0.8) << rec["metrics"].dump();
+      EXPECT_GT(rec["metrics"]["scale_consistency"].get<double>(), 0.8) << rec["metrics"].dump();
+    } else {
+      EXPECT_TRUE(rec["metrics"]["orientation_consistency"].is_null());
+      EXPECT_TRUE(rec["metrics"]["scale_consistency"].is_null());
+    }
+  }
 }

@@ -6,6 +6,7 @@ add_library(featbench_metrics STATIC
   normal_error.cpp
   matching.cpp
   hpatches_protocol.cpp
+  keypoint_consistency.cpp
   repeatability3d.cpp
   places.cpp
   classification.cpp

@@ -9,6 +9,7 @@
 
 #include <sstream>
 
+#include "harness/metrics/keypoint_consistency.hpp"
 #include "harness/metrics/metric_decl.hpp"
 #include "harness/tasks/pairs2d.hpp"
 #include "harness/core/options.hpp"
@@ -100,6 +101,9 @@ class Plan final : public TaskPlan {
           set_metric(rec, "point_correspondences", r.point_correspondences, "");
           set_metric(rec, "point_repeatability", r.point_repeatability, none);
           set_metric(rec, "point_localisation_error_px", r.point_localisation_error, nocorr);
+          const KeypointConsistency kc = keypoint_consistency(da.kps, db.kps, p.H, r.matches);
+          set_metric(rec, "orientation_consistency", kc.orientation, kc.orientation_why);
+          set_metric(rec, "scale_consistency", kc.scale, kc.scale_why);
           json timing = json::object();
           timing["detect_a"] = timing_json(da.wall, da.cpu, &da.child);
           timing["detect_b"] = timing_json(db.wall, db.cpu, &db.child);
@@ -139,7 +143,8 @@ class Repeatability2D final : public Task {
 }  // namespace
 
 void register_repeatability2d(Registry& r) {
-  static const metrics::TaskMetrics decls({&metrics::repeatability2d_metrics()});
+  static const metrics::TaskMetrics decls(
+      {&metrics::repeatability2d_metrics(), &metrics::keypoint_consistency_metrics()});
   ComponentInfo i;
   i.name = "repeatability2d";
   i.doc = "detector repeatability under homographies: VGG region overlap and 1.5 px point distance";
