@@ -48,7 +48,13 @@ endif()
 target_compile_definitions(featbench_tests PRIVATE FB_CLI_PATH="$<TARGET_FILE:featbench>" FB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   FB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(featbench_tests featbench)
-gtest_discover_tests(featbench_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+# Each build's tests write their scratch files under the build directory
+# (::testing::TempDir() reads TEST_TMPDIR), so two checkouts testing at once on
+# one machine never remove each other's fixtures in a shared /tmp.
+set(FB_TEST_TMPDIR ${CMAKE_CURRENT_BINARY_DIR}/tmp/)
+file(MAKE_DIRECTORY ${FB_TEST_TMPDIR})
+gtest_discover_tests(featbench_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "TEST_TMPDIR=${FB_TEST_TMPDIR}")
 # The layering rule (tests/check_layers.cmake): a wrong-way #include fails CI.
 add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
 
