@@ -55,8 +55,9 @@
 namespace fb {
 
 const std::vector<std::string>& semantic3d_class_names() {
-  static const std::vector<std::string> v = {"man_made_terrain", "natural_terrain", "high_vegetation",
-                                             "low_vegetation",   "building",        "hard_scape",
+  static const std::vector<std::string> v = {"man_made_terrain",  "natural_terrain",
+                                             "high_vegetation",   "low_vegetation",
+                                             "building",          "hard_scape",
                                              "scanning_artefact", "car"};
   return v;
 }
@@ -175,8 +176,8 @@ Points read_semantic3d(const std::string& txt) {
                                    " has more points (line " + std::to_string(line) + ")");
     char* e = nullptr;
     const long k = std::strtol(ll.c_str(), &e, 10);
-    if (e == ll.c_str() || k < 0 || k > 8 || ll.find_first_not_of(" \t\r", static_cast<size_t>(e - ll.c_str())) !=
-                                                 std::string::npos)
+    if (e == ll.c_str() || k < 0 || k > 8 ||
+        ll.find_first_not_of(" \t\r", static_cast<size_t>(e - ll.c_str())) != std::string::npos)
       throw InputError(labels + ":" + std::to_string(P.label.size() + 1),
                        "'" + ll.substr(0, 20) + "' is not a Semantic3D label 0 (unlabelled) .. 8");
     if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]))) continue;
@@ -185,7 +186,8 @@ Points read_semantic3d(const std::string& txt) {
   }
   while (std::getline(lin, ll))
     if (ll.find_first_not_of(" \t\r") != std::string::npos)
-      throw InputError(labels, "holds more labels than " + txt + " has points (" + std::to_string(P.label.size()) + ")");
+      throw InputError(labels,
+                       "holds more labels than " + txt + " has points (" + std::to_string(P.label.size()) + ")");
   P.files.push_back(input_file(txt));
   P.files.push_back(input_file(labels));
   return P;
@@ -326,7 +328,8 @@ void register_labelled_cloud(Registry& r) {
         for (const auto& v : vocab) all += (all.empty() ? "" : ", ") + v;
         throw InputError(path + ".classes", "unknown class '" + names[k] + "' (declared: " + all + ")");
       }
-      if (std::find(names.begin(), names.begin() + static_cast<long>(k), names[k]) != names.begin() + static_cast<long>(k))
+      if (std::find(names.begin(), names.begin() + static_cast<long>(k), names[k]) !=
+          names.begin() + static_cast<long>(k))
         throw InputError(path + ".classes", "class '" + names[k] + "' named twice");
     }
   };

@@ -25,6 +25,7 @@
 #include "harness/metrics/classification.hpp"
 #include "harness/tasks/task.hpp"
 #include "test_parts.hpp"
+#include "test_run.hpp"
 
 using namespace fb;
 
@@ -67,14 +68,7 @@ void write_labelled_ply(const std::string& path, const std::vector<Pt>& pts, con
   }
 }
 
-json run_text(const std::string& text, int threads = 0) {
-  Suite s = parse_suite(text, "t.json", builtin_registry());
-  RunSettings rs;
-  rs.seed = 1;
-  rs.repetitions = 1;
-  rs.threads = threads;
-  return run_suite(s, rs, false).report;
-}
+json run_text(const std::string& text, int threads = 0) { return fbtest::run_suite_text(text, threads); }
 
 std::string suite_for(const std::string& dataset_params, const std::string& extra = "") {
   return R"({"name": "lc", "seed": 1, "repetitions": 1, "tasks": [{"task": "classification3d",
@@ -88,9 +82,8 @@ std::string suite_for(const std::string& dataset_params, const std::string& extr
 std::string load_error(const std::string& params) {
   try {
     const Registry& reg = builtin_registry();
-    const auto d = reg.create<ScanDataset>(reg.resolve(json::parse(R"({"name": "labelled-cloud", "params": )" +
-                                                                   params + "}"),
-                                                       "scanset3d", "$"));
+    const auto d = reg.create<ScanDataset>(
+        reg.resolve(json::parse(R"({"name": "labelled-cloud", "params": )" + params + "}"), "scanset3d", "$"));
     d->load(1);
   } catch (const InputError& e) {
     return e.what();
@@ -120,7 +113,7 @@ TEST(LabelledCloud, F1AndWilsonIntervalByHand) {
   const metrics::Interval oa = metrics::wilson_interval(11, 14);
   EXPECT_NEAR(s.overall_accuracy_low, oa.low, 1e-12);
   EXPECT_NEAR(s.overall_accuracy_high, oa.high, 1e-12);
-  EXPECT_LT(oa.low, 11.0 / 14) ;
+  EXPECT_LT(oa.low, 11.0 / 14);
   EXPECT_GT(oa.high, 11.0 / 14);
   // F1 of a class with truth but no prediction is 0 (CGAL: p = 0, r = 0 -> 0).
   const metrics::ClassScores z = metrics::classification_scores({{5, 0}, {3, 0}});
@@ -252,8 +245,8 @@ TEST(LabelledCloud, PlyErrorsNameTheFileAndValue) {
 // build). Missing in a CGAL build is a failure, not a skip.
 TEST(LabelledCloud, CgalB9RealLidar) {
   FBTEST_REQUIRE(CGAL);
-  const json rep = run_text(suite_for(R"({"file": "cgal-data:points_3/b9_training.ply"})",
-                                      R"(, "peers": ["cgal.random-forest"])"));
+  const json rep =
+      run_text(suite_for(R"({"file": "cgal-data:points_3/b9_training.ply"})", R"(, "peers": ["cgal.random-forest"])"));
   const auto& recs = rep["records"];
   ASSERT_EQ(recs.size(), 3u);
   for (const auto& r : recs) ASSERT_EQ(r["status"], "ok") << r.dump();
@@ -261,11 +254,12 @@ TEST(LabelledCloud, CgalB9RealLidar) {
   // counted in the file); the 10 m checkerboard puts about half in the test tiles.
   const auto& m0 = recs[0]["metrics"];
   EXPECT_EQ(m0["train_polygons"].get<double>() + m0["test_polygons"].get<double>(), 22300.0);
-  const double scored = m0["polygons.ground"].get<double>() + m0["polygons.vegetation"].get<double>() +
-                        m0["polygons.roof"].get<double>();
+  const double scored =
+      m0["polygons.ground"].get<double>() + m0["polygons.vegetation"].get<double>() + m0["polygons.roof"].get<double>();
   EXPECT_GT(scored, 2447.0 * 0.3);
   EXPECT_LT(scored, 2447.0 * 0.7);
-  for (const char* c : {"ground", "vegetation", "roof"}) EXPECT_GT(m0[std::string("polygons.") + c].get<double>(), 0.0) << c;
+  for (const char* c : {"ground", "vegetation", "roof"})
+    EXPECT_GT(m0[std::string("polygons.") + c].get<double>(), 0.0) << c;
   EXPECT_EQ(m0["test_polygons"].get<double>() - m0["unlabelled_test_items"].get<double>(), scored);
   EXPECT_EQ(recs[0]["dataset"]["files"][0]["sha256"],
             sha256_file(recs[0]["dataset"]["files"][0]["path"].get<std::string>()));
@@ -294,8 +288,8 @@ TEST(LabelledCloud, CgalB9RealLidar) {
   EXPECT_GT(rf["mean_f1"].get<double>(), 0.95);
   EXPECT_GT(rf["mean_f1"].get<double>(), mrf["mean_f1"].get<double>() + 0.2);
   // The same labels on one thread.
-  const json rep1 = run_text(suite_for(R"({"file": "cgal-data:points_3/b9_training.ply"})",
-                                       R"(, "peers": ["cgal.random-forest"])"),
-                             1);
+  const json rep1 =
+      run_text(suite_for(R"({"file": "cgal-data:points_3/b9_training.ply"})", R"(, "peers": ["cgal.random-forest"])"),
+               1);
   for (size_t k = 0; k < 3; ++k) EXPECT_EQ(rep1["records"][k]["confusion"], recs[k]["confusion"]) << k;
 }

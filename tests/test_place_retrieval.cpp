@@ -10,6 +10,7 @@
 #include "harness/app/runner.hpp"
 #include "harness/app/suite.hpp"
 #include "harness/metrics/places.hpp"
+#include "test_run.hpp"
 
 using namespace fb;
 
@@ -19,8 +20,10 @@ using namespace fb;
 //  q2: scores 0.5 0.5 0.5 0.5 (constant), positive {0}: rank 4 (not 1).
 //  q3: no positive: left out. Recall@1 = 0, @2 = 2/3, @4 = 1.
 TEST(PlaceRetrieval, RecallAtNByHandWithTiesAgainstTheQuery) {
-  const std::vector<std::vector<double>> s = {
-      {0.9, 0.5, 0.3, 0.1}, {0.2, 0.8, 0.8, 0.1}, {0.5, 0.5, 0.5, 0.5}, {1, 0, 0, 0}};
+  const std::vector<std::vector<double>> s = {{0.9, 0.5, 0.3, 0.1},
+                                              {0.2, 0.8, 0.8, 0.1},
+                                              {0.5, 0.5, 0.5, 0.5},
+                                              {1, 0, 0, 0}};
   const std::vector<std::vector<char>> p = {{0, 1, 0, 0}, {0, 0, 1, 0}, {1, 0, 0, 0}, {0, 0, 0, 0}};
   const std::vector<double> r = recall_at_n(s, p, {1, 2, 3, 4});
   EXPECT_DOUBLE_EQ(r[0], 0.0);
@@ -55,11 +58,7 @@ TEST(PlaceRetrieval, PlacesTaskRecallAtN) {
     "filters": ["hmm"], "options": {"positive_hops": 0},
     "dataset": {"name": "synthetic-places", "params": {"places": 6, "test_routes": 1, "route_length": 40,
                 "training_routes": 0, "exploration_frames": 2, "width": 160, "height": 120}}}]})";
-  Suite s = parse_suite(suite, "t.json", builtin_registry());
-  RunSettings rs;
-  rs.seed = 1;
-  rs.repetitions = 1;
-  const json rep = run_suite(s, rs, false).report;
+  const json rep = fbtest::run_suite_text(suite);
   ASSERT_EQ(rep["records"].size(), 1u);
   const json& r = rep["records"][0];
   ASSERT_EQ(r["status"], "ok") << r.dump();
@@ -75,9 +74,8 @@ TEST(PlaceRetrieval, PlacesTaskRecallAtN) {
   EXPECT_EQ(r["retrieval"]["positive_hops"], 0);
   ASSERT_TRUE(r["curves"].contains("loop_closure_precision_vs_recall"));
   // One hop: the neighbours count too, so recall can only grow.
-  Suite s1 = parse_suite(std::string(suite).replace(std::string(suite).find("\"positive_hops\": 0"), 18,
-                                                    "\"positive_hops\": 1"),
-                         "t.json", builtin_registry());
-  const json rep1 = run_suite(s1, rs, false).report;
+  std::string one = suite;
+  one.replace(one.find("\"positive_hops\": 0"), 18, "\"positive_hops\": 1");
+  const json rep1 = fbtest::run_suite_text(one);
   EXPECT_GE(rep1["records"][0]["metrics"]["recall_at_1"].get<double>(), m["recall_at_1"].get<double>());
 }

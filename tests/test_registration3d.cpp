@@ -13,6 +13,7 @@
 #include "harness/geometry/rigid.hpp"
 #include "harness/metrics/matching.hpp"
 #include "test_parts.hpp"
+#include "test_run.hpp"
 
 using namespace fb;
 
@@ -44,8 +45,7 @@ TEST(Registration3D, RansacRecoversTheMotionAmongOutliers) {
     if (i % 5 < 2)
       dst.push_back(T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>() +
                     Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
-    else
-      dst.emplace_back(3 * u(rng), 3 * u(rng), 3 * u(rng));
+    else dst.emplace_back(3 * u(rng), 3 * u(rng), 3 * u(rng));
   }
   RigidRansacOptions o;
   o.inlier_threshold = 0.01;
@@ -77,8 +77,8 @@ TEST(Registration3D, RmseOfATranslationIsItsLength) {
 // At 50% recall (2 positives): up to 0.2, FPR 0. A tie group is taken whole:
 // with 0.6 and 0.7 tied, reaching the 4th positive accepts 3 negatives.
 TEST(Registration3D, FprAt95RecallByHand) {
-  std::vector<std::pair<float, bool>> s = {{0.5f, false}, {0.1f, true},  {0.7f, false}, {0.2f, true},
-                                           {0.3f, false}, {0.4f, true},  {0.6f, true},  {0.8f, false}};
+  std::vector<std::pair<float, bool>> s = {{0.5f, false}, {0.1f, true}, {0.7f, false}, {0.2f, true},
+                                           {0.3f, false}, {0.4f, true}, {0.6f, true},  {0.8f, false}};
   EXPECT_DOUBLE_EQ(fpr_at_recall(s, 0.95), 0.5);
   EXPECT_DOUBLE_EQ(fpr_at_recall(s, 0.5), 0.0);
   s[2].first = 0.6f;  // 0.7 (negative) tied with the positive at 0.6
@@ -91,15 +91,11 @@ TEST(Registration3D, FprAt95RecallByHand) {
 // threshold), and the record states the estimator and its thresholds.
 TEST(Registration3D, Matching3DRegistersRigidPairs) {
   FBTEST_REQUIRE(PCL);
-  Suite s = parse_suite(R"({"tasks": [
+  const json rep = fbtest::run_suite_text(R"({"tasks": [
     {"task": "matching3d", "pairs": [{"detector": "iss3d.pcl", "descriptor": "fpfh.pcl"}],
      "dataset": {"name": "shapes3d", "params": {"shapes": "scene", "points": 4000}},
      "transforms": [{"name": "rigid", "levels": [0, 20]}],
-     "options": {"ransac_iterations": 3000}}]})",
-                        "t.json", builtin_registry());
-  RunSettings rs;
-  rs.repetitions = 1;
-  const json rep = run_suite(s, rs, false).report;
+     "options": {"ransac_iterations": 3000}}]})");
   ASSERT_EQ(rep["records"].size(), 2u);
   for (const auto& r : rep["records"]) {
     ASSERT_EQ(r["status"], "ok") << r.dump();

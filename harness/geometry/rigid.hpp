@@ -22,7 +22,7 @@ struct RigidRansacOptions {
 struct RigidEstimate {
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();  // maps src onto dst
   int inliers = 0;                                  // of the refitted T
-  bool ok = false;  // false: fewer than 3 matches, or no hypothesis with 3 inliers
+  bool ok = false;                                  // false: fewer than 3 matches, or no hypothesis with 3 inliers
 };
 
 // src[i] <-> dst[i]. Deterministic for a fixed seed.
