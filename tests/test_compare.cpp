@@ -111,9 +111,10 @@ TEST(Compare, ASeededReportAgainstItselfPasses) {
   const CompareResult r = cmp(seeded_report(), seeded_report());
   EXPECT_TRUE(r.passed()) << r.to_markdown();
   EXPECT_EQ(count(r, "regressed") + count(r, "improved") + count(r, "missing") + count(r, "new"), 0);
-  // 4 cases x 13 metrics, all unchanged, plus 4 x 3 timings less the 2
-  // detections of the reference image that two transforms share (compared once).
-  EXPECT_EQ(count(r, "unchanged"), 4 * 13 + 4 * 3 - 2);
+  // 4 cases x 15 metrics (repeatability2d's 13 and the orientation and scale
+  // consistency), all unchanged, plus 4 x 3 timings less the 2 detections of
+  // the reference image that two transforms share (compared once).
+  EXPECT_EQ(count(r, "unchanged"), 4 * 15 + 4 * 3 - 2);
   EXPECT_NE(r.to_markdown().find("## featbench compare: PASS"), std::string::npos);
 }
 
@@ -483,7 +484,7 @@ TEST(CompareGate, RollupIsTheGeometricMeanOfTimingRatiosPerComponent) {
     EXPECT_EQ(row.label, "syn");
     // Per case: detect_a (shared by the two cases: once), detect_b, evaluate: 1 + 2 + 2 timings.
     EXPECT_EQ(row.timings, 5) << row.component;
-    EXPECT_EQ(row.quality, 2 * 13);
+    EXPECT_EQ(row.quality, 2 * 15);  // repeatability2d's 15 metrics in each of 2 cases
     if (row.component == "harris") {
       // detect_b: new/base = 3 twice, the other three timings 1: (3 * 3)^(1/5).
       EXPECT_NEAR(*row.geomean, std::pow(9.0, 1.0 / 5), 1e-9);

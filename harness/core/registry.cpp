@@ -116,11 +116,12 @@ ComponentRef Registry::resolve(const json& j, const std::string& kind, const std
                          "unknown key '" + it.key() + "' (a component takes \"name\", \"params\" and \"as\")");
     if (j.contains("as")) {
       const json& a = j["as"];
-      if (!a.is_string() || a.get<std::string>().empty() ||
-          std::any_of(a.get<std::string>().begin(), a.get<std::string>().end(),
-                      [](char c) { return static_cast<unsigned char>(c) < 0x20; }))
+      // One string (get<std::string>() returns a copy: begin() and end() of two copies never meet).
+      const std::string text = a.is_string() ? a.get<std::string>() : std::string();
+      if (text.empty() ||
+          std::any_of(text.begin(), text.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20; }))
         throw InputError(path + ".as", "expected a non-empty one-line display name, got " + a.dump());
-      alias = a.get<std::string>();
+      alias = text;
     }
     if (!j.contains("name")) throw InputError(path, "missing \"name\"");
     if (!j["name"].is_string()) throw InputError(path + ".name", "expected a string, got " + j["name"].dump());
