@@ -10,6 +10,7 @@ add_library(featbench_metrics STATIC
   repeatability3d.cpp
   places.cpp
   classification.cpp
+  ranking.cpp
 )
 target_link_libraries(featbench_metrics PUBLIC featbench_classifiers)
 target_compile_options(featbench_metrics PRIVATE -Wall -Wextra)
