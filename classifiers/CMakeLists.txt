@@ -1,5 +1,6 @@
 # classifiers/: range-scan classification (codebook k-NN, object features,
 # alpha-expansion MRF, CGAL's classifier) and place recognition (SIFT votes, HMM).
+# visual_words.cpp: vocabulary, inverted file and descriptor voting for retrieval (issue #16).
 add_library(featbench_classifiers STATIC
   register.cpp
   scan_classifiers.cpp
@@ -7,6 +8,7 @@ add_library(featbench_classifiers STATIC
   alpha_expansion.cpp
   hmm.cpp
   place_votes.cpp
+  visual_words.cpp
 )
 target_link_libraries(featbench_classifiers PUBLIC featbench_descriptors PRIVATE PkgConfig::OPENBLAS PkgConfig::MAXFLOW)
 target_compile_options(featbench_classifiers PRIVATE -Wall -Wextra)

@@ -3,11 +3,17 @@
 // with and without ties; tie handling (a constant score gives the positive
 // rate, and the order of tied entries never changes a value); agreement with
 // matching's average_precision, whose definition the ranking AP reuses.
+// The visual-word building blocks (classifiers/visual_words.hpp): identity
+// queries return their own image first; well-separated ("perfect")
+// descriptors give mAP 1 through the vocabulary and through voting; the
+// vocabulary depends on the seed only.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <thread>
 #include <vector>
 
+#include "classifiers/visual_words.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/metrics/matching.hpp"
 #include "harness/metrics/ranking.hpp"
@@ -57,8 +63,8 @@ TEST(RetrievalRanking, HandComputedAveragePrecisionWithTies) {
 TEST(RetrievalRanking, ConstantScoresGiveThePositiveRate) {
   // A constant score ranks nothing: AP = precision@k = top-1 = 3/10, the
   // positive rate (HPatches issue 16's lesson), wherever the positives sit.
-  for (const std::vector<char>& r : {std::vector<char>{1, 1, 1, 0, 0, 0, 0, 0, 0, 0},
-                                     std::vector<char>{0, 0, 0, 0, 0, 0, 0, 1, 1, 1}}) {
+  for (const std::vector<char>& r :
+       {std::vector<char>{1, 1, 1, 0, 0, 0, 0, 0, 0, 0}, std::vector<char>{0, 0, 0, 0, 0, 0, 0, 1, 1, 1}}) {
     const std::vector<double> s(10, 0.25);
     EXPECT_NEAR(tie_aware_average_precision(s, r), 0.3, kEps);
     EXPECT_NEAR(tie_aware_precision_at_k(s, r, 1), 0.3, kEps);
@@ -95,4 +101,118 @@ TEST(RetrievalRanking, UndefinedAndBadInput) {
   EXPECT_THROW(tie_aware_precision_at_k({std::nan("")}, {1}, 1), PreconditionError);
   EXPECT_NEAR(mean_of_defined({0.5, std::nan(""), 1.0}), 0.75, kEps);
   EXPECT_TRUE(std::isnan(mean_of_defined({std::nan("")})));
+}
+
+namespace {
+
+// Database of `images` images, each `per` descriptors drawn around the
+// image's own `clusters` centres (spread 0.01 against centres 10 apart in
+// 8-D): each descriptor's nearest centre and neighbour lie in its own image,
+// the "perfect descriptor" setting.
+std::vector<cv::Mat> separated_database(int images, int per, int clusters, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  std::vector<cv::Mat> db;
+  for (int i = 0; i < images; ++i) {
+    cv::Mat centres(clusters, 8, CV_32F);
+    rng.fill(centres, cv::RNG::UNIFORM, 0.f, 10.f * images);
+    cv::Mat d(per, 8, CV_32F);
+    for (int r = 0; r < per; ++r) {
+      cv::Mat noise(1, 8, CV_32F);
+      rng.fill(noise, cv::RNG::NORMAL, 0.f, 0.01f);
+      d.row(r) = centres.row(r % clusters) + noise;
+    }
+    db.push_back(d);
+  }
+  return db;
+}
+
+cv::Mat stacked(const std::vector<cv::Mat>& db) {
+  cv::Mat all;
+  cv::vconcat(db, all);
+  return all;
+}
+
+}  // namespace
+
+TEST(RetrievalIndex, IdentityQueriesReturnTheirImageFirstAndPerfectDescriptorsGiveMapOne) {
+  const auto db = separated_database(6, 40, 4, 7);
+  const VisualVocabulary vocab(stacked(db), 24, 11);  // 6 images x 4 clusters: one word per cluster
+  ASSERT_EQ(vocab.size(), 24);
+  InvertedFile index(vocab.size());
+  for (const cv::Mat& d : db) index.add(vocab.quantize(d));
+  index.finalize();
+  EXPECT_GT(index.bytes(), 0u);
+  std::vector<double> ap, ap_votes;
+  for (size_t q = 0; q < db.size(); ++q) {
+    const std::vector<double> s = index.scores(vocab.quantize(db[q]));
+    std::vector<char> rel(db.size(), 0);
+    rel[q] = 1;
+    // Identity query: cosine 1 with its own image (same tf-idf vector), 0 with
+    // the others (no shared word), within rounding.
+    EXPECT_NEAR(s[q], 1.0, 1e-12) << q;
+    for (size_t i = 0; i < db.size(); ++i) {
+      if (i != q) {
+        EXPECT_NEAR(s[i], 0.0, 1e-12) << q << " " << i;
+      }
+    }
+    EXPECT_EQ(tie_aware_top1(s, rel), 1.0);
+    ap.push_back(tie_aware_average_precision(s, rel));
+    // A perturbed copy (noise 0.01, as the clusters' spread) still ranks first.
+    cv::Mat noisy = db[q].clone(), noise(noisy.size(), CV_32F);
+    cv::randn(noise, 0, 0.01);
+    ap_votes.push_back(tie_aware_average_precision(descriptor_votes(db, noisy + noise), rel));
+  }
+  EXPECT_EQ(mean_of_defined(ap), 1.0);
+  EXPECT_EQ(mean_of_defined(ap_votes), 1.0);
+  // Voting with the identity query: every descriptor finds itself.
+  EXPECT_EQ(descriptor_votes(db, db[2]), (std::vector<double>{0, 0, 40, 0, 0, 0}));
+}
+
+TEST(RetrievalIndex, TfIdfByHand) {
+  // Three images over 3 words: image 0 = {0, 0, 1}, image 1 = {1, 2}, image 2 = {2}.
+  // idf = log(3/1), log(3/2), log(3/2). Query {0}: only image 0 holds word 0;
+  // its tf-idf vector (2/3 idf0, 1/3 idf1, 0) has cosine with (1, 0, 0) of
+  // 2 idf0 / sqrt(4 idf0^2 + idf1^2) (hand computation).
+  InvertedFile f(3);
+  f.add({0, 0, 1});
+  f.add({1, 2});
+  f.add({2});
+  f.finalize();
+  const double i0 = std::log(3.0), i1 = std::log(1.5);
+  const std::vector<double> s = f.scores({0});
+  EXPECT_NEAR(s[0], 2 * i0 / std::sqrt(4 * i0 * i0 + i1 * i1), 1e-12);
+  EXPECT_EQ(s[1], 0.0);
+  EXPECT_EQ(s[2], 0.0);
+  // Query {2}: images 1 and 2 hold word 2; image 2 is only word 2 (cosine 1),
+  // image 1 is (0, idf1/2, idf2/2): cosine 1/sqrt(2).
+  const std::vector<double> t = f.scores({2});
+  EXPECT_NEAR(t[2], 1.0, 1e-12);
+  EXPECT_NEAR(t[1], 1 / std::sqrt(2.0), 1e-12);
+  // Bytes: idf and norms (3 doubles each) and 5 postings (word 0: image 0;
+  // word 1: images 0, 1; word 2: images 1, 2), each an image id and a weight.
+  struct PostingLayout {
+    int image;
+    double weight;
+  };
+  EXPECT_EQ(f.bytes(), 6 * sizeof(double) + 5 * sizeof(PostingLayout));
+}
+
+TEST(RetrievalIndex, VocabularyDependsOnTheSeedOnlyAndBadInputIsRefused) {
+  const cv::Mat train = stacked(separated_database(4, 30, 5, 3));
+  const VisualVocabulary a(train, 10, 5), b(train, 10, 5);
+  EXPECT_EQ(cv::norm(a.centres(), b.centres(), cv::NORM_INF), 0.0);  // same seed, same centres
+  // On another thread (its own cv::theRNG(), never seeded by the caller): the same centres.
+  cv::Mat other;
+  std::thread([&] { other = VisualVocabulary(train, 10, 5).centres().clone(); }).join();
+  EXPECT_EQ(cv::norm(a.centres(), other, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a.centres(), VisualVocabulary(train, 10, 6).centres(), cv::NORM_INF), 0.0);  // another seed
+  EXPECT_THROW(VisualVocabulary(train, 0, 1), PreconditionError);
+  EXPECT_THROW(VisualVocabulary(train.rowRange(0, 5), 10, 1), PreconditionError);
+  cv::Mat as_u8;
+  train.convertTo(as_u8, CV_8U);
+  EXPECT_THROW(VisualVocabulary(as_u8, 4, 1), PreconditionError);
+  EXPECT_THROW(InvertedFile(0), PreconditionError);
+  InvertedFile f(2);
+  EXPECT_THROW(f.add({2}), PreconditionError);
+  EXPECT_THROW(f.scores({0}), PreconditionError);  // before finalize()
 }

@@ -25,8 +25,8 @@ std::vector<size_t> order_by_score(const std::vector<double>& scores, const std:
 }  // namespace
 
 double tie_aware_average_precision(const std::vector<double>& scores, const std::vector<char>& relevant) {
-  const auto order =
-      order_by_score(scores, relevant, "tie_aware_average_precision: scores and relevance differ in length or hold NaN");
+  const auto order = order_by_score(scores, relevant,
+                                    "tie_aware_average_precision: scores and relevance differ in length or hold NaN");
   // As candidates of matching's ranking: lower score ranks first, one region
   // per entry so that every relevant entry credits once.
   std::vector<Candidate> ranked;

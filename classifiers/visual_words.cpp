@@ -1,0 +1,132 @@
+#include "classifiers/visual_words.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "harness/core/errors.hpp"
+
+namespace fb {
+namespace {
+
+// Index of the row of `rows` nearest to row r of `q` (L2; lowest index on ties).
+int nearest_row(const cv::Mat& rows, const cv::Mat& q, int r) {
+  int best = -1;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < rows.rows; ++i) {
+    const double d = cv::norm(rows.row(i), q.row(r), cv::NORM_L2SQR);
+    if (d < best_d) {
+      best_d = d;
+      best = i;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+VisualVocabulary::VisualVocabulary(const cv::Mat& training, int words, std::uint64_t seed, int attempts,
+                                   int iterations) {
+  expects(words >= 1, "VisualVocabulary: words must be >= 1");
+  expects(training.type() == CV_32F, "VisualVocabulary: training descriptors must be CV_32F rows");
+  expects(training.rows >= words, "VisualVocabulary: fewer training descriptors than words");
+  expects(attempts >= 1 && iterations >= 1, "VisualVocabulary: attempts and iterations must be >= 1");
+  cv::theRNG().state = seed == 0 ? 0x9e3779b97f4a7c15ULL : seed;  // cv::RNG treats state 0 as special
+  cv::Mat labels;
+  cv::kmeans(training, words, labels, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations, 1e-4),
+             attempts, cv::KMEANS_PP_CENTERS, centres_);
+}
+
+std::vector<int> VisualVocabulary::quantize(const cv::Mat& descriptors) const {
+  expects(descriptors.empty() || (descriptors.type() == CV_32F && descriptors.cols == centres_.cols),
+          "VisualVocabulary::quantize: descriptors must be CV_32F rows of the vocabulary's width");
+  std::vector<int> w(descriptors.rows);
+  for (int r = 0; r < descriptors.rows; ++r) w[r] = nearest_row(centres_, descriptors, r);
+  return w;
+}
+
+InvertedFile::InvertedFile(int words) : postings_(words > 0 ? words : 0), idf_(words > 0 ? words : 0, 0.0) {
+  expects(words >= 1, "InvertedFile: words must be >= 1");
+}
+
+int InvertedFile::add(const std::vector<int>& words) {
+  expects(!final_, "InvertedFile::add: called after finalize()");
+  std::map<int, int> c;
+  for (int w : words) {
+    expects(w >= 0 && w < static_cast<int>(postings_.size()), "InvertedFile::add: word out of range");
+    ++c[w];
+  }
+  counts_.emplace_back(c.begin(), c.end());
+  norms_.push_back(0);
+  return static_cast<int>(counts_.size()) - 1;
+}
+
+void InvertedFile::finalize() {
+  expects(!final_, "InvertedFile::finalize: called twice");
+  final_ = true;
+  const double n = static_cast<double>(counts_.size());
+  std::vector<int> df(postings_.size(), 0);
+  for (const auto& img : counts_)
+    for (const auto& wc : img) ++df[wc.first];
+  for (size_t w = 0; w < df.size(); ++w) idf_[w] = df[w] > 0 ? std::log(n / df[w]) : 0.0;
+  for (size_t i = 0; i < counts_.size(); ++i) {
+    double total = 0, norm2 = 0;
+    for (const auto& wc : counts_[i]) total += wc.second;
+    for (const auto& wc : counts_[i]) norm2 += std::pow(wc.second / total * idf_[wc.first], 2);
+    norms_[i] = std::sqrt(norm2);
+    for (const auto& wc : counts_[i])
+      if (norms_[i] > 0 && idf_[wc.first] > 0)
+        postings_[wc.first].push_back({static_cast<int>(i), wc.second / total * idf_[wc.first] / norms_[i]});
+  }
+  counts_.clear();
+  counts_.shrink_to_fit();
+}
+
+std::vector<double> InvertedFile::scores(const std::vector<int>& words) const {
+  expects(final_, "InvertedFile::scores: called before finalize()");
+  std::vector<double> s(norms_.size(), 0.0);
+  std::map<int, int> c;
+  for (int w : words) {
+    expects(w >= 0 && w < static_cast<int>(postings_.size()), "InvertedFile::scores: word out of range");
+    ++c[w];
+  }
+  double norm2 = 0;
+  for (const auto& wc : c) norm2 += std::pow(wc.second * idf_[wc.first], 2);
+  if (norm2 <= 0) return s;
+  const double inv = 1.0 / std::sqrt(norm2);
+  for (const auto& wc : c)
+    for (const Posting& p : postings_[wc.first]) s[p.image] += wc.second * idf_[wc.first] * inv * p.weight;
+  for (double& v : s) v = std::min(v, 1.0);  // rounding may pass 1 by an ulp
+  return s;
+}
+
+size_t InvertedFile::bytes() const {
+  size_t b = idf_.size() * sizeof(double) + norms_.size() * sizeof(double);
+  for (const auto& p : postings_) b += p.size() * sizeof(Posting);
+  return b;
+}
+
+std::vector<double> descriptor_votes(const std::vector<cv::Mat>& database, const cv::Mat& query) {
+  std::vector<double> votes(database.size(), 0.0);
+  for (const cv::Mat& d : database)
+    expects(d.empty() || (d.type() == CV_32F && d.cols == query.cols),
+            "descriptor_votes: database and query descriptors must be CV_32F rows of one width");
+  expects(query.empty() || query.type() == CV_32F, "descriptor_votes: query descriptors must be CV_32F");
+  for (int r = 0; r < query.rows; ++r) {
+    int best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < database.size(); ++i)
+      for (int j = 0; j < database[i].rows; ++j) {
+        const double d = cv::norm(database[i].row(j), query.row(r), cv::NORM_L2SQR);
+        if (d < best_d) {
+          best_d = d;
+          best = static_cast<int>(i);
+        }
+      }
+    if (best >= 0) votes[best] += 1;
+  }
+  return votes;
+}
+
+}  // namespace fb
