@@ -5,6 +5,9 @@
 #include <limits>
 #include <map>
 
+#include <numeric>
+#include <opencv2/calib3d.hpp>
+
 #include "harness/core/errors.hpp"
 
 namespace fb {
@@ -34,8 +37,9 @@ VisualVocabulary::VisualVocabulary(const cv::Mat& training, int words, std::uint
   expects(attempts >= 1 && iterations >= 1, "VisualVocabulary: attempts and iterations must be >= 1");
   cv::theRNG().state = seed == 0 ? 0x9e3779b97f4a7c15ULL : seed;  // cv::RNG treats state 0 as special
   cv::Mat labels;
-  cv::kmeans(training, words, labels, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations, 1e-4),
-             attempts, cv::KMEANS_PP_CENTERS, centres_);
+  cv::kmeans(training, words, labels,
+             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations, 1e-4), attempts,
+             cv::KMEANS_PP_CENTERS, centres_);
 }
 
 std::vector<int> VisualVocabulary::quantize(const cv::Mat& descriptors) const {
@@ -105,6 +109,63 @@ size_t InvertedFile::bytes() const {
   size_t b = idf_.size() * sizeof(double) + norms_.size() * sizeof(double);
   for (const auto& p : postings_) b += p.size() * sizeof(Posting);
   return b;
+}
+
+int homography_inliers(const std::vector<cv::Point2f>& query_points, const cv::Mat& query_descriptors,
+                       const std::vector<cv::Point2f>& image_points, const cv::Mat& image_descriptors, double ratio,
+                       double threshold_px) {
+  expects(query_descriptors.rows == static_cast<int>(query_points.size()) &&
+              image_descriptors.rows == static_cast<int>(image_points.size()),
+          "homography_inliers: one point per descriptor row");
+  expects(query_descriptors.empty() || image_descriptors.empty() ||
+              (query_descriptors.type() == CV_32F && image_descriptors.type() == CV_32F &&
+               query_descriptors.cols == image_descriptors.cols),
+          "homography_inliers: descriptors must be CV_32F rows of one width");
+  expects(ratio > 0 && ratio <= 1 && threshold_px > 0, "homography_inliers: ratio in (0, 1], threshold > 0");
+  std::vector<cv::Point2f> a, b;
+  if (image_descriptors.rows >= 2)
+    for (int r = 0; r < query_descriptors.rows; ++r) {
+      double d1 = std::numeric_limits<double>::infinity(), d2 = d1;
+      int best = -1;
+      for (int j = 0; j < image_descriptors.rows; ++j) {
+        const double d = cv::norm(image_descriptors.row(j), query_descriptors.row(r), cv::NORM_L2);
+        if (d < d1) {
+          d2 = d1;
+          d1 = d;
+          best = j;
+        } else if (d < d2) {
+          d2 = d;
+        }
+      }
+      if (best >= 0 && d1 < ratio * d2) {
+        a.push_back(query_points[r]);
+        b.push_back(image_points[best]);
+      }
+    }
+  if (a.size() < 4) return 0;
+  cv::Mat mask;
+  const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, threshold_px, mask);
+  return H.empty() ? 0 : cv::countNonZero(mask);
+}
+
+std::vector<int> top_k_entries(const std::vector<double>& scores, int k) {
+  std::vector<int> order(scores.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return scores[a] > scores[b]; });
+  order.resize(std::min(order.size(), static_cast<size_t>(std::max(k, 0))));
+  return order;
+}
+
+std::vector<double> rerank_by_inliers(const std::vector<double>& scores, const std::vector<int>& top_k,
+                                      const std::vector<int>& inliers) {
+  expects(top_k.size() == inliers.size(), "rerank_by_inliers: one inlier count per verified entry");
+  std::vector<double> s = scores;
+  const double above = scores.empty() ? 0 : *std::max_element(scores.begin(), scores.end()) + 1;
+  for (size_t j = 0; j < top_k.size(); ++j) {
+    expects(top_k[j] >= 0 && top_k[j] < static_cast<int>(s.size()), "rerank_by_inliers: entry out of range");
+    s[top_k[j]] = above + inliers[j];
+  }
+  return s;
 }
 
 std::vector<double> descriptor_votes(const std::vector<cv::Mat>& database, const cv::Mat& query) {

@@ -9,6 +9,7 @@
 // Descriptors are rows of a CV_32F matrix (binary descriptors: convert
 // first). Const methods may be called concurrently.
 #include <opencv2/core.hpp>
+#include <opencv2/core/types.hpp>
 
 #include <cstdint>
 #include <vector>
@@ -56,6 +57,24 @@ class InvertedFile {
   std::vector<std::vector<std::pair<int, int>>> counts_;  // per image: (word, count), until finalize()
   bool final_ = false;
 };
+
+// Spatial verification (Philbin et al., CVPR 2007; seed 001): matches of
+// query rows to image rows that pass Lowe's ratio test (nearest / second
+// nearest L2 distance < ratio), then cv::findHomography by RANSAC
+// (reprojection threshold `threshold_px`, fixed RANSAC seed inside OpenCV:
+// deterministic). Returns the inlier count; 0 with fewer than 4 matches.
+int homography_inliers(const std::vector<cv::Point2f>& query_points, const cv::Mat& query_descriptors,
+                       const std::vector<cv::Point2f>& image_points, const cv::Mat& image_descriptors, double ratio,
+                       double threshold_px);
+
+// Re-ranking after verification: the `k` best entries of `scores` (stable:
+// ties to the lower index) are ranked above all others by their inlier
+// count (inliers[j] for the j-th of them); the others keep their score.
+// Returns the new scores (verified entry: max(scores) + 1 + inliers).
+std::vector<double> rerank_by_inliers(const std::vector<double>& scores, const std::vector<int>& top_k,
+                                      const std::vector<int>& inliers);
+// The indices of the k best entries (stable order, ties to the lower index).
+std::vector<int> top_k_entries(const std::vector<double>& scores, int k);
 
 // Brute force: each query row votes for the image of its nearest database
 // row (L2; ties to the lowest image, then row). One vote count per image.

@@ -216,3 +216,32 @@ TEST(RetrievalIndex, VocabularyDependsOnTheSeedOnlyAndBadInputIsRefused) {
   EXPECT_THROW(f.add({2}), PreconditionError);
   EXPECT_THROW(f.scores({0}), PreconditionError);  // before finalize()
 }
+
+TEST(RetrievalIndex, SpatialVerificationCountsHomographyInliersAndReranks) {
+  // 60 points with distinct random descriptors; the query sees them through a
+  // homography (30 degrees rotation, scale 1.2, shift): every ratio-test match
+  // is correct, so RANSAC keeps all 60 (within 1 px by construction). An image
+  // with unrelated random descriptors passes few ratio tests at 0.8 and fits
+  // far fewer inliers (expectation: random 32-D descriptors give nearest /
+  // second-nearest ratios near 1; measured: 0, asserted below 15).
+  cv::RNG rng(5);
+  std::vector<cv::Point2f> p(60), pq;
+  for (auto& x : p) x = cv::Point2f(rng.uniform(0.f, 640.f), rng.uniform(0.f, 480.f));
+  const cv::Matx33d H(1.2 * std::cos(0.5236), -1.2 * std::sin(0.5236), 30, 1.2 * std::sin(0.5236),
+                      1.2 * std::cos(0.5236), -20, 0, 0, 1);
+  cv::perspectiveTransform(p, pq, cv::Mat(H));
+  cv::Mat d(60, 32, CV_32F), other(60, 32, CV_32F);
+  rng.fill(d, cv::RNG::UNIFORM, 0.f, 1.f);
+  rng.fill(other, cv::RNG::UNIFORM, 0.f, 1.f);
+  EXPECT_EQ(homography_inliers(pq, d, p, d, 0.8, 3.0), 60);
+  EXPECT_LT(homography_inliers(pq, d, p, other, 0.8, 3.0), 15);
+  EXPECT_THROW(homography_inliers(pq, d, p, d, 1.5, 3.0), PreconditionError);
+  // Re-ranking: entries 3 and 1 are the top 2; 1 has more inliers, so it
+  // ranks first, 3 second, then the rest in their old order.
+  const std::vector<double> s = {0.1, 0.5, 0.2, 0.9, 0.3};
+  const std::vector<int> top = top_k_entries(s, 2);
+  EXPECT_EQ(top, (std::vector<int>{3, 1}));
+  const std::vector<double> r = rerank_by_inliers(s, top, {4, 20});
+  EXPECT_EQ(top_k_entries(r, 5), (std::vector<int>{1, 3, 4, 2, 0}));
+  EXPECT_EQ(tie_aware_top1(r, {0, 1, 0, 0, 0}), 1.0);
+}
