@@ -21,7 +21,7 @@ namespace fb {
 struct KeypointConsistency {
   double orientation = std::numeric_limits<double>::quiet_NaN();  // share with angle error < max_angle_deg
   double scale = std::numeric_limits<double>::quiet_NaN();        // share with size ratio > min_size_ratio
-  std::string orientation_why, scale_why;                          // why a share is null
+  std::string orientation_why, scale_why;                         // why a share is null
 };
 
 KeypointConsistency keypoint_consistency(const std::vector<cv::KeyPoint>& a, const std::vector<cv::KeyPoint>& b,
