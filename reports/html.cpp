@@ -26,6 +26,26 @@ std::string val(const json& j) {
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
+std::string base64(const std::string& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
+                       static_cast<unsigned char>(in[i + 2]);
+    out += t[v >> 18], out += t[(v >> 12) & 63], out += t[(v >> 6) & 63], out += t[v & 63];
+  }
+  if (i + 1 == in.size()) {
+    const unsigned v = static_cast<unsigned char>(in[i]) << 16;
+    out += t[v >> 18], out += t[(v >> 12) & 63], out += "==";
+  } else if (i + 2 == in.size()) {
+    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8);
+    out += t[v >> 18], out += t[(v >> 12) & 63], out += t[(v >> 6) & 63], out += '=';
+  }
+  return out;
+}
+
 // Removes the figures' scratch folder (flat: gnuplot scripts, data, SVGs).
 void remove_scratch(const std::string& dir) {
   if (DIR* d = ::opendir(dir.c_str())) {
@@ -73,7 +93,7 @@ table.fb-sortable thead th[aria-sort=ascending]::after{content:" \25B2"}
 table.fb-sortable thead th[aria-sort=descending]::after{content:" \25BC"}
 table.fb-provenance td,table.fb-failed-cases td{text-align:left;overflow-wrap:anywhere}
 tr.fb-foot td,tr.fb-foot th{border-top:2px solid #888}
-figure.fb-figure{margin:1em 0}figure.fb-figure svg{max-width:100%;height:auto}
+figure.fb-figure{margin:1em 0}figure.fb-figure svg,figure.fb-figure img{max-width:100%;height:auto}
 details.fb-provenance>summary{cursor:pointer;font-size:1.3em;font-weight:bold;margin-top:2em}
 .fb-failed{color:#a00}.fb-note{color:#555;font-size:.9em}code{background:#f4f4f4;padding:0 .2em})";
 
@@ -189,7 +209,7 @@ std::string html_report(const json& report, const std::string& source, const Htm
   for (size_t li = 0; li < labels.size(); ++li) {
     const std::string& l = labels[li];
     os << "<h3 id=\"" << anchor("task-", li) << "\">" << esc(l) << "</h3>\n";
-    const std::vector<std::string> head = headline_metrics(report, l);
+    const std::vector<std::string> head = display_metrics(report, l);
     for (const auto& m : head) {
       TableOptions t;
       t.metric = m;
@@ -246,9 +266,10 @@ std::string html_report(const json& report, const std::string& source, const Htm
       throw;
     }
     // Grouped by task label, in the order of the results; past the budget,
-    // figures are listed instead of embedded.
-    size_t embedded_bytes = 0;
-    std::vector<const Figure*> left_out;
+    // figures are lazily loaded images (the SVG as a data: URI, decoded only
+    // when scrolled into view), so the page stays self-contained while its
+    // inline SVG (DOM) stays under the budget.
+    size_t embedded_bytes = 0, lazy = 0;
     int k = 0;
     std::vector<std::string> groups = labels;
     for (const auto& f : figs)
@@ -261,25 +282,24 @@ std::string html_report(const json& report, const std::string& source, const Htm
         std::stringstream ss;
         ss << in.rdbuf();
         const std::string svg = ss.str();
-        if (opt.figure_budget_bytes > 0 && embedded_bytes + svg.size() > opt.figure_budget_bytes) {
-          left_out.push_back(&f);
-          continue;
-        }
         if (!header) os << "<h3>" << esc(g) << "</h3>\n";
         header = true;
-        embedded_bytes += svg.size();
-        os << "<figure class=\"fb-figure\" id=\"fig-" << esc(f.name) << "\">\n"
-           << inline_svg(svg, "f" + std::to_string(++k) + "-") << "\n<figcaption>" << esc(f.title)
-           << "</figcaption>\n</figure>\n";
+        os << "<figure class=\"fb-figure\" id=\"fig-" << esc(f.name) << "\">\n";
+        if (opt.figure_budget_bytes > 0 && embedded_bytes + svg.size() > opt.figure_budget_bytes) {
+          ++lazy;
+          os << "<img class=\"fb-lazy\" loading=\"lazy\" decoding=\"async\" width=\"800\" height=\"520\" alt=\""
+             << esc(f.title) << "\" src=\"data:image/svg+xml;base64," << base64(svg) << "\">";
+        } else {
+          embedded_bytes += svg.size();
+          os << inline_svg(svg, "f" + std::to_string(++k) + "-");
+        }
+        os << "\n<figcaption>" << esc(f.title) << "</figcaption>\n</figure>\n";
       }
     }
-    if (!left_out.empty()) {
-      os << "<p class=\"fb-note\" id=\"figures-left-out\">" << left_out.size()
-         << " more figure(s) not embedded: the page keeps its figures under " << opt.figure_budget_bytes
-         << " bytes of SVG. <code>featbench plot " << esc(source) << " --out DIR</code> draws every one:</p>\n<ul>\n";
-      for (const auto* f : left_out) os << "<li>" << esc(f->name) << ": " << esc(f->title) << "</li>\n";
-      os << "</ul>\n";
-    }
+    if (lazy)
+      os << "<p class=\"fb-note\" id=\"figures-lazy\">" << lazy << " figure(s) past the first "
+         << opt.figure_budget_bytes
+         << " bytes of inline SVG are embedded as lazily loaded images (decoded when scrolled into view).</p>\n";
     if (figs.empty()) os << "<p>No figure: no transform levels, curves or input sizes in this report.</p>\n";
     remove_scratch(dir);
   }

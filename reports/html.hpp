@@ -4,7 +4,7 @@
 // a table of contents; results first (per task label, a pivot table per
 // headline metric and one per timing key, a shared measurement in one
 // column); confusion matrices; the figures of `featbench plot` grouped by
-// task, within a size budget; the failed cases; the provenance folded last.
+// task, inline SVG up to a size budget and lazily loaded images past it; the failed cases; the provenance folded last.
 // Tables scroll inside their box with a sticky first column and sort by
 // clicking a column header.
 #include <string>
@@ -18,8 +18,10 @@ namespace fb {
 struct HtmlOptions {
   bool plots = true;  // false: no figures (gnuplot not needed)
   PlotOptions plot;
-  // Inline SVG beyond this many bytes is not embedded: the figures past it
-  // are listed by name (0: no budget).
+  // Inline SVG beyond this many bytes: the figures past it are embedded as
+  // <img loading="lazy"> with the SVG as a data: URI (the page stays
+  // self-contained; the browser decodes them when scrolled into view) instead
+  // of inline SVG (0: no budget, every figure inline).
   size_t figure_budget_bytes = 1500000;
 };
 

@@ -112,6 +112,31 @@ void separate_styles(Figure& f) {
   }
 }
 
+double sample_std(const std::vector<double>& v) {
+  if (v.size() < 2) return 0;
+  double m = 0;
+  for (double x : v) m += x;
+  m /= v.size();
+  double ss = 0;
+  for (double x : v) ss += (x - m) * (x - m);
+  return std::sqrt(ss / (v.size() - 1));
+}
+
+// A curve's y at x by linear interpolation between its points sorted by x
+// (at a repeated x, the largest y); false outside [x_min, x_max].
+bool curve_at(const std::vector<std::pair<double, double>>& c, double x, double& y) {
+  if (c.empty() || x < c.front().first || x > c.back().first) return false;
+  for (size_t i = 0; i + 1 < c.size(); ++i)
+    if (x <= c[i + 1].first) {
+      const double x0 = c[i].first, x1 = c[i + 1].first;
+      y = x1 == x0 ? std::max(c[i].second, c[i + 1].second)
+                   : c[i].second + (c[i + 1].second - c[i].second) * (x - x0) / (x1 - x0);
+      return true;
+    }
+  y = c.back().second;
+  return true;
+}
+
 bool in_unit_interval(const std::vector<Series>& ss, bool x) {
   for (const auto& s : ss)
     for (const auto& p : s.points)
@@ -163,8 +188,14 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
   // seeds: component -> x -> seed -> values (multi-seed reports): error bars
   // of one standard deviation over the seeds of the point's per-seed value.
   using SeedAcc = std::map<std::string, std::map<double, std::map<size_t, std::vector<double>>>>;
-  auto series_of = [&](std::map<std::string, std::map<double, std::vector<double>>>& acc, SeedAcc& seeds) {
+  // Error bars: one standard deviation over the seeds of the point's
+  // per-seed value when the report has seeds; otherwise, when a point
+  // aggregates several dataset items, one standard deviation over them
+  // (a point of one item has a bar of 0). `source` says which.
+  auto series_of = [&](std::map<std::string, std::map<double, std::vector<double>>>& acc, SeedAcc& seeds,
+                       std::string& source) {
     std::vector<Series> out;
+    bool any_seed = false, any_items = false;
     for (auto& [comp, pts] : acc) {
       Series s;
       s.label = comp;
@@ -174,16 +205,19 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
         s.points.emplace_back(x, aggregate_values(ys, opt.agg));
         std::vector<double> per;
         for (auto& [k, v] : seeds[comp][x]) per.push_back(aggregate_values(v, opt.agg));
-        if (per.size() >= 2) {
-          const double m = aggregate_values(per, "mean");
-          double ss = 0;
-          for (double p : per) ss += (p - m) * (p - m);
-          s.errors.push_back(std::sqrt(ss / (per.size() - 1)));
-        }
+        if (per.size() >= 2) s.errors.push_back(sample_std(per));
+        any_items = any_items || ys.size() >= 2;
       }
       if (s.errors.size() != s.points.size()) s.errors.clear();
+      any_seed = any_seed || !s.errors.empty();
       if (!s.points.empty()) out.push_back(s);
     }
+    source = any_seed ? "seeds" : any_items ? "items" : "";
+    if (!any_seed && any_items)
+      for (auto& s : out) {
+        s.errors.clear();
+        for (auto& [x, ys] : acc[s.label]) s.errors.push_back(ys.size() >= 2 ? sample_std(ys) : 0.0);
+      }
     return out;
   };
   std::vector<std::string> task_labels;
@@ -203,7 +237,7 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
         units[t] = string_member(r["transform"], "unit");
       }
     std::sort(transforms.begin(), transforms.end());
-    const std::vector<std::string> metrics = opt.metrics.empty() ? headline_metrics(report, tl) : opt.metrics;
+    const std::vector<std::string> metrics = opt.metrics.empty() ? display_metrics(report, tl) : opt.metrics;
     for (const auto& m : metrics)
       for (const auto& t : transforms) {
         std::map<std::string, std::map<double, std::vector<double>>> acc;
@@ -225,50 +259,123 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
         Figure f;
         f.name = safe_name(tl + "--" + m + "-vs-" + t);
         f.group = tl;
-        f.title = tl + ": " + m + " versus " + t + " (" + opt.agg + " over dataset items)";
+        std::string source;
+        f.series = series_of(acc, seeds, source);
+        f.title = tl + ": " + m + " versus " + t + " (" + opt.agg + " over dataset items" +
+                  (source == "seeds"   ? "; bars: 1 std over seeds"
+                   : source == "items" ? "; bars: 1 std over items"
+                                       : "") +
+                  ")";
         f.xlabel = t + (units[t].empty() ? "" : " (" + units[t] + ")");
         f.ylabel = m;
-        f.y_unit_interval = m.find("repeatability") != std::string::npos || m.find("precision") != std::string::npos ||
-                            m.find("recall") != std::string::npos || m.find("accuracy") != std::string::npos;
-        f.series = series_of(acc, seeds);
+        f.y_unit_interval = (m.find("repeatability") != std::string::npos && m != "absolute_repeatability") ||
+                            m.find("precision") != std::string::npos || m.find("recall") != std::string::npos ||
+                            m.find("accuracy") != std::string::npos;
         if (!f.series.empty()) figs.push_back(f);
       }
-    // 2. curves stored in records: one figure per (curve, case without components)
+    // 2. curves stored in records. By default one figure per curve name,
+    // averaged per component over every case (items and levels) of the label;
+    // opt.curves "per-item" adds one per item (averaged over its levels),
+    // "per-case" one per (item, transform@level) with the curves as measured.
     std::map<std::string, Figure> curve_figs;
     std::vector<std::string> curve_order;
+    // figure key -> component -> the cases' curves (sorted by x)
+    std::map<std::string, std::map<std::string, std::vector<std::vector<std::pair<double, double>>>>> averaged;
     for (size_t i = 0; i < recs.size(); ++i) {
       const json& r = recs[i];
       if (string_member(r, "label") != tl || string_member(r, "status") != "ok" || !member(r, "curves").is_object())
         continue;
-      const std::string where =
-          dimension_value(r, "item", labels[i]) + "--" + dimension_value(r, "transform@level", labels[i]);
+      const std::string item = dimension_value(r, "item", labels[i]);
+      const std::string where = item + "--" + dimension_value(r, "transform@level", labels[i]);
       for (auto it = r["curves"].begin(); it != r["curves"].end(); ++it) {
         const json& c = *it;
         const std::string at = json_path_member(json_path_index("$.records", i) + ".curves", it.key());
         if (!c.is_object() || !c.contains("x") || !c.contains("y") || !c["x"].is_array() || !c["y"].is_array() ||
             c["x"].size() != c["y"].size())
           throw InputError(at, "expected {\"x\": [...], \"y\": [...]} of equal length");
-        const std::string key = it.key() + "|" + where;
-        if (!curve_figs.count(key)) {
+        std::vector<std::pair<double, double>> pts;
+        for (size_t p = 0; p < c["x"].size(); ++p)
+          if (c["x"][p].is_number() && c["y"][p].is_number())
+            pts.emplace_back(c["x"][p].get<double>(), c["y"][p].get<double>());
+        if (pts.empty()) continue;
+        auto add_figure = [&](const std::string& key, const std::string& stem, const std::string& title) {
+          if (curve_figs.count(key)) return;
           Figure f;
-          f.name = safe_name(tl + "--" + it.key() + "--" + where);
+          f.name = safe_name(stem);
           f.group = tl;
-          f.title = tl + ": " + it.key() + ", " + dimension_value(r, "item", labels[i]) + ", " +
-                    dimension_value(r, "transform@level", labels[i]);
+          f.title = title;
           f.xlabel = string_member(c, "x_label", "x");
           f.ylabel = string_member(c, "y_label", "y");
           curve_figs[key] = f;
           curve_order.push_back(key);
+        };
+        const std::string avg_key = "avg|" + it.key();
+        add_figure(avg_key, tl + "--" + it.key(), tl + ": " + it.key() + ", mean over items and levels");
+        std::stable_sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        averaged[avg_key][labels[i]].push_back(pts);
+        if (opt.curves == "per-item") {
+          const std::string key = "item|" + it.key() + "|" + item;
+          add_figure(key, tl + "--" + it.key() + "--" + item, tl + ": " + it.key() + ", " + item + ", mean over levels");
+          averaged[key][labels[i]].push_back(pts);
         }
-        Series s;
-        s.label = labels[i];
-        s.colour = style[labels[i]].first;
-        s.point_type = style[labels[i]].second;
-        for (size_t p = 0; p < c["x"].size(); ++p)
-          if (c["x"][p].is_number() && c["y"][p].is_number())
-            s.points.emplace_back(c["x"][p].get<double>(), c["y"][p].get<double>());
-        if (!s.points.empty()) curve_figs[key].series.push_back(s);
+        if (opt.curves == "per-case") {
+          const std::string key = "case|" + it.key() + "|" + where;
+          add_figure(key, tl + "--" + it.key() + "--" + where,
+                     tl + ": " + it.key() + ", " + item + ", " + dimension_value(r, "transform@level", labels[i]));
+          Series s;
+          s.label = labels[i];
+          s.colour = style[labels[i]].first;
+          s.point_type = style[labels[i]].second;
+          for (size_t p = 0; p < c["x"].size(); ++p)
+            if (c["x"][p].is_number() && c["y"][p].is_number())
+              s.points.emplace_back(c["x"][p].get<double>(), c["y"][p].get<double>());
+          curve_figs[key].series.push_back(s);
+        }
       }
+    }
+    // Averaging: every case's curve resampled on a common grid of
+    // kCurveGrid x values (over [0, 1] when every x lies in it, else over the
+    // figure's x range) by linear interpolation; a grid point is the mean of
+    // the cases whose curve spans that x, its bar one standard deviation over
+    // them (a bar only where two or more cases average).
+    constexpr int kCurveGrid = 51;
+    for (auto& [key, comps] : averaged) {
+      Figure& f = curve_figs[key];
+      double lo = 0, hi = 1;
+      bool unit = true, first = true;
+      for (const auto& [comp, cs] : comps)
+        for (const auto& c : cs)
+          for (const auto& p : c) {
+            unit = unit && p.first >= 0 && p.first <= 1;
+            lo = first ? p.first : std::min(lo, p.first);
+            hi = first ? p.first : std::max(hi, p.first);
+            first = false;
+          }
+      if (unit) lo = 0, hi = 1;
+      bool any_bars = false;
+      for (const auto& [comp, cs] : comps) {
+        Series s;
+        s.label = comp;
+        s.colour = style[comp].first;
+        s.point_type = style[comp].second;
+        for (int g = 0; g < kCurveGrid; ++g) {
+          const double x = hi == lo ? lo : lo + (hi - lo) * g / (kCurveGrid - 1);
+          std::vector<double> ys;
+          for (const auto& c : cs) {
+            double y;
+            if (curve_at(c, x, y)) ys.push_back(y);
+          }
+          if (ys.empty()) continue;
+          s.points.emplace_back(x, aggregate_values(ys, "mean"));
+          s.errors.push_back(sample_std(ys));
+          any_bars = any_bars || ys.size() >= 2;
+          if (hi == lo) break;
+        }
+        if (!s.points.empty()) f.series.push_back(s);
+      }
+      if (any_bars) f.title += " (bars: 1 std over cases)";
+      else
+        for (auto& s : f.series) s.errors.clear();
     }
     for (const auto& key : curve_order)
       if (!curve_figs[key].series.empty()) {

@@ -4,11 +4,17 @@
 //   - metric versus transform level, one line per component (repeatability
 //     versus viewpoint angle), for every task label, transform and headline metric;
 //   - curves stored in records (REPORT_FORMAT.md: "curves"), e.g. recall versus
-//     1 - precision, one line per component per case;
+//     1 - precision: per curve name one figure, one line per component, the
+//     mean over the label's cases (items and levels) of each case's curve
+//     resampled on 51 x values (linear interpolation, a point averaging the
+//     cases whose curve spans it), bars of 1 std over those cases; per item
+//     or per case on request (PlotOptions::curves);
 //   - timing versus input size (timing.<key>.input_size), one line per component.
 //   - every confusion matrix stored in records, as a heatmap.
 // Multi-seed reports (reports/seeds.hpp) get error bars of one standard
-// deviation over the seeds on the metric-versus-level figures.
+// deviation over the seeds on the metric-versus-level figures; single-seed
+// reports whose points aggregate several dataset items get bars of one
+// standard deviation over the items; the title says which.
 // SVG, PNG (pngcairo), PDF (pdfcairo) and LaTeX/TikZ (gnuplot's tikz terminal,
 // a tikzpicture for \input, needing gnuplot-lua-tikz.sty). Styles: each
 // component gets a style index k, allocated task label by task label (a
@@ -34,6 +40,11 @@ using json = nlohmann::json;
 struct PlotOptions {
   std::vector<std::string> metrics;  // empty: each task's headline metrics
   std::string agg = "mean";          // over dataset items: "mean" | "median"
+  // Curves stored in records: "averaged" (one figure per curve name, the mean
+  // per component over every item and level), "per-item" (those, and one per
+  // item averaged over its levels) or "per-case" (those, and one per item and
+  // level with the curves as measured).
+  std::string curves = "averaged";
   bool svg = true, png = true, pdf = false, tex = false;
   std::string gnuplot = "gnuplot";  // executable
 };
@@ -42,8 +53,9 @@ struct Series {
   std::string label, colour;
   int point_type = 7;
   std::vector<std::pair<double, double>> points;
-  // Multi-seed reports: one standard deviation over the seeds per point
-  // (drawn as error bars); empty otherwise.
+  // One standard deviation per point (drawn as error bars): over the seeds
+  // (multi-seed reports), else over the dataset items or cases the point
+  // aggregates; empty when every point is one value.
   std::vector<double> errors;
 };
 

@@ -1,12 +1,14 @@
 // Multi-seed merging and its statistics (see seeds.hpp).
 #include "reports/seeds.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
 
+#include "harness/core/util.hpp"
 #include "reports/report_check.hpp"
 #include "reports/table.hpp"
 
@@ -40,6 +42,48 @@ json seed_statistics(const std::vector<json>& values) {
   const double h = student_t_975(static_cast<int>(v.size()) - 1) * sd / std::sqrt(static_cast<double>(v.size()));
   out["std"] = sd;
   out["ci95"] = {mean - h, mean + h};
+  return out;
+}
+
+json pool_seed_timings(const std::vector<const json*>& timings) {
+  if (timings.empty()) return json::object();
+  json out = *timings[0];
+  for (auto it = out.begin(); it != out.end(); ++it) {
+    const std::string key = it.key();
+    json& entry = *it;
+    if (!entry.is_object()) continue;
+    long reps = 0;
+    bool all_reps = true;
+    for (const auto* t : timings) {
+      const json& e = member(*t, key);
+      if (member(e, "repetitions").is_number_integer()) reps += e["repetitions"].get<long>();
+      else all_reps = false;
+    }
+    if (all_reps && entry.contains("repetitions")) entry["repetitions"] = reps;
+    for (auto f = entry.begin(); f != entry.end(); ++f) {
+      if (!f->is_object() || !f->contains("samples") || !(*f)["samples"].is_array()) continue;
+      std::vector<double> v;
+      bool ok = true;
+      for (const auto* t : timings) {
+        const json& samples = member(member(member(*t, key), f.key()), "samples");
+        if (!samples.is_array()) {
+          ok = false;
+          break;
+        }
+        for (const auto& x : samples)
+          if (x.is_number()) v.push_back(x.get<double>());
+      }
+      if (!ok || v.empty()) continue;
+      json pooled = json::array();
+      for (double x : v) pooled.push_back(x);
+      (*f)["samples"] = pooled;
+      (*f)["median"] = median(v);
+      double lo = v[0], hi = v[0];
+      for (double x : v) lo = std::min(lo, x), hi = std::max(hi, x);
+      (*f)["min"] = lo;
+      (*f)["max"] = hi;
+    }
+  }
   return out;
 }
 
@@ -93,6 +137,9 @@ json merge_seed_reports(const std::vector<json>& reports, const std::vector<std:
     for (auto it = rec["null_reasons"].begin(); it != rec["null_reasons"].end();)
       it = metrics.contains(it.key()) && !metrics[it.key()].is_null() ? rec["null_reasons"].erase(it) : std::next(it);
     rec["metrics"] = metrics;
+    std::vector<const json*> timings;
+    for (const auto* r : rs) timings.push_back(&member(*r, "timing"));
+    rec["timing"] = pool_seed_timings(timings);
     rec["per_seed"] = per_seed;
     rec["aggregates"] = aggregates;
   }
@@ -136,6 +183,18 @@ json merge_seed_reports(const std::vector<json>& reports, const std::vector<std:
       ag[m]["per_seed"] = means;
     }
     c["aggregates"] = ag;
+    // Timing: the median over the component's cases of their pooled medians.
+    std::map<std::string, std::vector<double>> times;
+    for (const auto& rec : out["records"])
+      if (rec["label"] == c["label"] && rec["components"] == key && rec["status"] == "ok")
+        for (auto it = rec["timing"].begin(); it != rec["timing"].end(); ++it)
+          if (member(member(*it, "wall_ms"), "median").is_number())
+            times[it.key()].push_back((*it)["wall_ms"]["median"].get<double>());
+    if (!times.empty()) {
+      json t = json::object();
+      for (const auto& [m, v] : times) t[m] = {{"median_of_medians_ms", median(v)}};
+      c["timing"] = t;
+    }
   }
   out["provenance"]["seeds"] = seed_list;
   return out;

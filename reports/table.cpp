@@ -696,4 +696,27 @@ std::vector<std::string> headline_metrics(const json& report, const std::string&
   return out;
 }
 
+std::vector<std::string> display_metrics(const json& report, const std::string& label) {
+  // A repeatability is a ratio of counts: its count sits beside it (Mikolajczyk
+  // et al. 2005 plot the number of correspondences next to repeatability).
+  static const std::vector<std::pair<std::string, std::string>> companion = {
+      {"repeatability", "correspondences"},
+      {"point_repeatability", "point_correspondences"},
+      {"relative_repeatability", "absolute_repeatability"}};
+  const std::vector<std::string> head = headline_metrics(report, label);
+  std::set<std::string> present;
+  for (const auto& r : member(report, "records"))
+    if (string_member(r, "label") == label && member(r, "metrics").is_object())
+      for (auto it = r["metrics"].begin(); it != r["metrics"].end(); ++it) present.insert(it.key());
+  std::vector<std::string> out;
+  for (const auto& m : head) {
+    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+    for (const auto& [ratio, count] : companion)
+      if (m == ratio && present.count(count) && std::find(head.begin(), head.end(), count) == head.end() &&
+          std::find(out.begin(), out.end(), count) == out.end())
+        out.push_back(count);
+  }
+  return out;
+}
+
 }  // namespace fb

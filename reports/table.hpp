@@ -92,6 +92,11 @@ std::string render_confusions(const std::vector<Confusion>& cms, const std::stri
 // The headline metrics of a task label (suite.tasks[].headline_metrics), else
 // every metric whose direction is "higher".
 std::vector<std::string> headline_metrics(const json& report, const std::string& label);
+// What `plot` and `html` show by default: the headline metrics, each
+// repeatability followed by its count when the label's records have it
+// (repeatability -> correspondences, point_repeatability ->
+// point_correspondences, relative_repeatability -> absolute_repeatability).
+std::vector<std::string> display_metrics(const json& report, const std::string& label);
 
 // Escaping of text taken from a report (labels, case ids, component and
 // metric names) for each output format. Reports are untrusted: none of these

@@ -10,6 +10,7 @@
 
 #include "harness/app/builtin.hpp"
 #include "harness/core/errors.hpp"
+#include "harness/core/util.hpp"
 #include "harness/app/runner.hpp"
 #include "reports/compare.hpp"
 #include "reports/mann_whitney.hpp"
@@ -649,7 +650,39 @@ TEST(Seeds, MergedReportKeepsPerSeedValuesAndAggregates) {
   const Series& s0 = figs[0].series[0];
   ASSERT_EQ(s0.errors.size(), s0.points.size());
   EXPECT_NE(gnuplot_script(figs[0], true, false).find("using 1:2:3 with yerrorlines"), std::string::npos);
-  EXPECT_TRUE(make_figures(reps[0], po)[0].series[0].errors.empty());  // one seed: no bars
+  EXPECT_NE(figs[0].title.find("bars: 1 std over seeds"), std::string::npos) << figs[0].title;
+  // One seed: bars (if any) are over the items, never the seeds.
+  EXPECT_EQ(make_figures(reps[0], po)[0].title.find("over seeds"), std::string::npos);
+  // Timings pool the seeds: every seed's samples in one entry (seed order),
+  // the median over all of them, repetitions summed.
+  for (size_t i = 0; i < m["records"].size(); ++i)
+    for (auto it = m["records"][i]["timing"].begin(); it != m["records"][i]["timing"].end(); ++it) {
+      const json& a = reps[0]["records"][i]["timing"][it.key()];
+      const json& b = reps[1]["records"][i]["timing"][it.key()];
+      std::vector<double> all;
+      for (const json* e : {&a, &b})
+        for (const auto& x : (*e)["wall_ms"]["samples"]) all.push_back(x.get<double>());
+      ASSERT_EQ((*it)["wall_ms"]["samples"].size(), all.size()) << it.key();
+      EXPECT_DOUBLE_EQ((*it)["wall_ms"]["samples"].back().get<double>(), all.back());
+      EXPECT_DOUBLE_EQ((*it)["wall_ms"]["median"].get<double>(), median(all));
+      EXPECT_EQ((*it)["repetitions"].get<long>(), a["repetitions"].get<long>() + b["repetitions"].get<long>());
+      EXPECT_EQ((*it)["cpu_ms"]["samples"].size(), a["cpu_ms"]["samples"].size() + b["cpu_ms"]["samples"].size());
+    }
+}
+
+TEST(Seeds, PooledTimingHandComputed) {
+  // Two seeds' entries: samples {1, 5} and {3}: pooled {1, 5, 3}, median 3, min 1, max 5.
+  const json a = json::parse(R"({"detect": {"repetitions": 2, "input_size": 10,
+      "wall_ms": {"median": 3, "min": 1, "max": 5, "samples": [1, 5]}}})");
+  const json b = json::parse(R"({"detect": {"repetitions": 1, "input_size": 10,
+      "wall_ms": {"median": 3, "min": 3, "max": 3, "samples": [3]}}})");
+  const json p = pool_seed_timings({&a, &b});
+  EXPECT_EQ(p["detect"]["wall_ms"]["samples"], json({1, 5, 3}));
+  EXPECT_DOUBLE_EQ(p["detect"]["wall_ms"]["median"].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(p["detect"]["wall_ms"]["min"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(p["detect"]["wall_ms"]["max"].get<double>(), 5.0);
+  EXPECT_EQ(p["detect"]["repetitions"], 3);
+  EXPECT_EQ(p["detect"]["input_size"], 10);
 }
 
 TEST(Aliases, AComponentReferenceTakesADisplayName) {

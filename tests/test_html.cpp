@@ -72,6 +72,45 @@ TEST(Html, SelfContainedPageWithEverySection) {
   }
 }
 
+std::string unbase64(const std::string& in) {
+  const std::string t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  unsigned v = 0;
+  int bits = 0;
+  for (char c : in) {
+    if (c == '=') break;
+    v = (v << 6) | static_cast<unsigned>(t.find(c));
+    bits += 6;
+    if (bits >= 8) out += static_cast<char>((v >> (bits -= 8)) & 0xff);
+  }
+  return out;
+}
+
+// Past the budget, figures are lazily loaded images with the SVG as a data:
+// URI (the page stays self-contained): a budget of 1 byte makes all 4 lazy.
+TEST(Html, FiguresPastTheBudgetAreLazyImages) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed";
+  HtmlOptions o;
+  o.figure_budget_bytes = 1;
+  const std::string page = html_report(small(), "small-report.json", o);
+  EXPECT_EQ(count_of(page, "<svg"), 0u);
+  EXPECT_EQ(count_of(page, "<img class=\"fb-lazy\" loading=\"lazy\""), 4u);
+  EXPECT_EQ(count_of(page, "src="), 4u);
+  EXPECT_EQ(count_of(page, "src=\"data:image/svg+xml;base64,"), 4u);  // nothing fetched
+  EXPECT_NE(page.find("id=\"figures-lazy\">4 figure(s)"), std::string::npos);
+  // The first image decodes to gnuplot's SVG with its series groups.
+  const size_t p = page.find("base64,") + 7;
+  const std::string svg = unbase64(page.substr(p, page.find('"', p) - p));
+  EXPECT_NE(svg.find("<svg"), std::string::npos) << svg.substr(0, 200);
+  EXPECT_NE(svg.find("gnuplot_plot_1"), std::string::npos);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  // Every figure keeps its caption; the default budget embeds all 4 inline.
+  EXPECT_EQ(count_of(page, "<figcaption>"), 4u);
+  const std::string inl = html_report(small(), "small-report.json", {});
+  EXPECT_EQ(count_of(inl, "<svg"), 4u);
+  EXPECT_EQ(count_of(inl, "loading=\"lazy\""), 0u);
+}
+
 TEST(Html, HeadlessChromiumRendersTablesAndFigures) {
 #ifdef FB_NO_BROWSER_TESTS
   GTEST_SKIP() << "needs featbench configured with FEATBENCH_WITH_BROWSER_TESTS=ON (and chromium installed)";

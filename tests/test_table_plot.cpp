@@ -112,7 +112,7 @@ TEST(Plot, FiguresOfTheSmallReport) {
   std::vector<std::string> names;
   for (const auto& f : figs) names.push_back(f.name);
   EXPECT_EQ(names, (std::vector<std::string>{"syn--repeatability-vs-viewpoint", "syn--time-detect_b-vs-input-size",
-                                             "match--recall_vs_1-precision--graf1--real-pair",
+                                             "match--recall_vs_1-precision",
                                              "confusion--cls_codebook_scan-0"}));
   EXPECT_EQ(figs[0].series.size(), 3u);
   EXPECT_EQ(figs[1].series.size(), 3u);
@@ -125,6 +125,128 @@ TEST(Plot, FiguresOfTheSmallReport) {
   EXPECT_EQ(figs[0].series[2].colour, figs[2].series[1].colour);
   EXPECT_EQ(figs[0].series[0].colour, figs[1].series[0].colour);
   EXPECT_NE(figs[0].series[0].colour, figs[0].series[1].colour);
+}
+
+// Error bars from items (no seeds): harris[sigma_i=1.5] at 20 deg averages
+// 0.80 and 0.70 (the two items), sample std |0.80 - 0.70| / sqrt(2) = 0.0707107.
+TEST(Plot, ErrorBarsOverItemsWithoutSeeds) {
+  const auto figs = make_figures(small(), {});
+  const Series& s = figs[0].series[0];
+  ASSERT_EQ(s.label, "harris[sigma_i=1.5]");
+  ASSERT_EQ(s.errors.size(), s.points.size());
+  EXPECT_NEAR(s.errors[0], 0.0707107, 1e-6);
+  EXPECT_NE(figs[0].title.find("bars: 1 std over items"), std::string::npos) << figs[0].title;
+  EXPECT_NE(gnuplot_script(figs[0], true, false).find("using 1:2:3 with yerrorlines"), std::string::npos);
+  // One item per point: no bars, and the title says none.
+  json one = small();
+  json recs = json::array();
+  for (const auto& r : one["records"])
+    if (r.value("label", "") != "syn" || r["dataset"].value("item", "") != "shapes-1") recs.push_back(r);
+  one["records"] = recs;
+  const auto f1 = make_figures(one, {});
+  EXPECT_TRUE(f1[0].series[0].errors.empty());
+  EXPECT_EQ(f1[0].title.find("bars"), std::string::npos) << f1[0].title;
+}
+
+// Averaged curves: sift.opencv gets a second case (item graf2) with x = {0,
+// 0.2, 0.4}, y = {0, 0.6, 0.9}. At x = 0.2 the first case interpolates
+// between (0.1, 0.4) and (0.3, 0.7): 0.55; the mean is (0.55 + 0.6) / 2 =
+// 0.575, the std |0.55 - 0.6| / sqrt(2) = 0.0353553. At x = 0.5 only the
+// first case spans it: 0.7 + 0.1 * 0.2 / 0.3 = 0.766667, bar 0.
+TEST(Plot, CurvesAreAveragedPerComponentOverItemsAndLevels) {
+  json rep = small();
+  json extra = rep["records"][13];
+  extra["case_id"] = "match/graf2";
+  extra["dataset"]["item"] = "graf2";
+  extra["curves"]["recall_vs_1-precision"]["x"] = {0.0, 0.2, 0.4};
+  extra["curves"]["recall_vs_1-precision"]["y"] = {0.0, 0.6, 0.9};
+  rep["records"].push_back(extra);
+  const auto figs = make_figures(rep, {});
+  const Figure* pr = nullptr;
+  for (const auto& f : figs)
+    if (f.name == "match--recall_vs_1-precision") pr = &f;
+  ASSERT_NE(pr, nullptr);
+  EXPECT_NE(pr->title.find("mean over items and levels"), std::string::npos) << pr->title;
+  EXPECT_NE(pr->title.find("bars: 1 std over cases"), std::string::npos) << pr->title;
+  ASSERT_EQ(pr->series.size(), 2u);
+  const Series& sift = pr->series[1];
+  ASSERT_EQ(sift.label, "sift.opencv");
+  ASSERT_EQ(sift.errors.size(), sift.points.size());
+  auto at = [&](double x) {
+    for (size_t i = 0; i < sift.points.size(); ++i)
+      if (std::abs(sift.points[i].first - x) < 1e-12) return i;
+    ADD_FAILURE() << "no grid point at " << x;
+    return size_t(0);
+  };
+  EXPECT_NEAR(sift.points[at(0.2)].second, 0.575, 1e-9);
+  EXPECT_NEAR(sift.errors[at(0.2)], 0.0353553, 1e-6);
+  EXPECT_NEAR(sift.points[at(0.5)].second, 0.766667, 1e-6);
+  EXPECT_NEAR(sift.errors[at(0.5)], 0.0, 1e-12);
+  // The grid: 51 x values over [0, 1]; sift's cases span [0, 0.6]: 31 points.
+  EXPECT_EQ(sift.points.size(), 31u);
+  EXPECT_TRUE(pr->x_unit_interval && pr->y_unit_interval);
+  // Per item and per case on request.
+  auto names = [&](const std::string& mode) {
+    PlotOptions o;
+    o.curves = mode;
+    std::set<std::string> n;
+    for (const auto& f : make_figures(rep, o))
+      if (f.name.find("recall_vs_1-precision") != std::string::npos) n.insert(f.name);
+    return n;
+  };
+  EXPECT_EQ(names("averaged"), (std::set<std::string>{"match--recall_vs_1-precision"}));
+  EXPECT_EQ(names("per-item"), (std::set<std::string>{"match--recall_vs_1-precision",
+                                                      "match--recall_vs_1-precision--graf1",
+                                                      "match--recall_vs_1-precision--graf2"}));
+  EXPECT_EQ(names("per-case"), (std::set<std::string>{"match--recall_vs_1-precision",
+                                                      "match--recall_vs_1-precision--graf1--real-pair",
+                                                      "match--recall_vs_1-precision--graf2--real-pair"}));
+  // A per-case figure draws the curve as measured (4 points of the first case).
+  PlotOptions pc;
+  pc.curves = "per-case";
+  for (const auto& f : make_figures(rep, pc))
+    if (f.name == "match--recall_vs_1-precision--graf1--real-pair") {
+      ASSERT_EQ(f.series.size(), 2u);
+      EXPECT_EQ(f.series[1].points.size(), 4u);
+      EXPECT_TRUE(f.series[1].errors.empty());
+    }
+}
+
+// Repeatability with its count: a syn report whose records carry
+// `correspondences` draws it right after repeatability, on an unclamped axis.
+TEST(Plot, CorrespondencesBesideRepeatabilityByDefault) {
+  json rep = small();
+  for (auto& r : rep["records"])
+    if (r.value("label", "") == "syn" && r["metrics"].contains("repeatability"))
+      r["metrics"]["correspondences"] = 40 * r["metrics"]["repeatability"].get<double>();
+  EXPECT_EQ(display_metrics(rep, "syn"), (std::vector<std::string>{"repeatability", "correspondences"}));
+  EXPECT_EQ(display_metrics(small(), "syn"), (std::vector<std::string>{"repeatability"}));  // none recorded
+  const auto figs = make_figures(rep, {});
+  ASSERT_GE(figs.size(), 2u);
+  EXPECT_EQ(figs[0].name, "syn--repeatability-vs-viewpoint");
+  EXPECT_EQ(figs[1].name, "syn--correspondences-vs-viewpoint");
+  EXPECT_FALSE(figs[1].y_unit_interval);
+  EXPECT_NEAR(figs[1].series[0].points[0].second, 40 * 0.75, 1e-9);
+  // An explicit --metric list is kept as given.
+  PlotOptions o;
+  o.metrics = {"repeatability"};
+  for (const auto& f : make_figures(rep, o)) EXPECT_EQ(f.name.find("correspondences"), std::string::npos) << f.name;
+  // 3D: relative_repeatability is followed by absolute_repeatability (a count, not clamped).
+  json r3 = rep;
+  r3["suite"]["tasks"][0]["headline_metrics"] = {"relative_repeatability"};
+  for (auto& r : r3["records"])
+    if (r.value("label", "") == "syn" && r["metrics"].contains("repeatability")) {
+      r["metrics"]["relative_repeatability"] = r["metrics"]["repeatability"];
+      r["metrics"]["absolute_repeatability"] = r["metrics"]["correspondences"];
+    }
+  EXPECT_EQ(display_metrics(r3, "syn"), (std::vector<std::string>{"relative_repeatability", "absolute_repeatability"}));
+  int absolute = 0;
+  for (const auto& f : make_figures(r3, {}))
+    if (f.name == "syn--absolute_repeatability-vs-viewpoint") {
+      ++absolute;
+      EXPECT_FALSE(f.y_unit_interval);
+    }
+  EXPECT_EQ(absolute, 1);
 }
 
 bool ci() {

@@ -500,6 +500,11 @@ class PlotCommand final : public Command {
     sub_->add_option("--agg", o_.agg, "mean or median over dataset items")
         ->capture_default_str()
         ->check(CLI::IsMember({"mean", "median"}));
+    sub_->add_option("--curves", o_.curves,
+                     "record curves: averaged (per component over items and levels), per-item (also one "
+                     "figure per item) or per-case (also one per item and level, as measured)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"averaged", "per-item", "per-case"}));
     sub_->add_option("--format", format_, "comma-separated: svg, png, pdf (pdfcairo), tex (TikZ)")
         ->capture_default_str();
   }
@@ -539,7 +544,7 @@ class HtmlCommand final : public Command {
     sub_->add_option("--out,-o", out_, "HTML file")->capture_default_str();
     sub_->add_flag("--no-plots", no_plots_, "leave the figures out (no gnuplot needed)");
     sub_->add_option("--figure-budget", budget_,
-                     "bytes of inline SVG past which figures are listed, not embedded (0: none)")
+                     "bytes of inline SVG past which figures are lazily loaded images (0: none)")
         ->capture_default_str();
   }
   int run(Registry&) override {
