@@ -315,7 +315,8 @@ std::vector<Figure> make_figures(const json& report, const PlotOptions& opt) {
         averaged[avg_key][labels[i]].push_back(pts);
         if (opt.curves == "per-item") {
           const std::string key = "item|" + it.key() + "|" + item;
-          add_figure(key, tl + "--" + it.key() + "--" + item, tl + ": " + it.key() + ", " + item + ", mean over levels");
+          add_figure(key, tl + "--" + it.key() + "--" + item,
+                     tl + ": " + it.key() + ", " + item + ", mean over levels");
           averaged[key][labels[i]].push_back(pts);
         }
         if (opt.curves == "per-case") {

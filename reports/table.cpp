@@ -699,10 +699,11 @@ std::vector<std::string> headline_metrics(const json& report, const std::string&
 std::vector<std::string> display_metrics(const json& report, const std::string& label) {
   // A repeatability is a ratio of counts: its count sits beside it (Mikolajczyk
   // et al. 2005 plot the number of correspondences next to repeatability).
-  static const std::vector<std::pair<std::string, std::string>> companion = {
-      {"repeatability", "correspondences"},
-      {"point_repeatability", "point_correspondences"},
-      {"relative_repeatability", "absolute_repeatability"}};
+  static const std::vector<std::pair<std::string, std::string>> companion = {{"repeatability", "correspondences"},
+                                                                             {"point_repeatability",
+                                                                              "point_correspondences"},
+                                                                             {"relative_repeatability",
+                                                                              "absolute_repeatability"}};
   const std::vector<std::string> head = headline_metrics(report, label);
   std::set<std::string> present;
   for (const auto& r : member(report, "records"))

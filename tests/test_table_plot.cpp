@@ -112,8 +112,7 @@ TEST(Plot, FiguresOfTheSmallReport) {
   std::vector<std::string> names;
   for (const auto& f : figs) names.push_back(f.name);
   EXPECT_EQ(names, (std::vector<std::string>{"syn--repeatability-vs-viewpoint", "syn--time-detect_b-vs-input-size",
-                                             "match--recall_vs_1-precision",
-                                             "confusion--cls_codebook_scan-0"}));
+                                             "match--recall_vs_1-precision", "confusion--cls_codebook_scan-0"}));
   EXPECT_EQ(figs[0].series.size(), 3u);
   EXPECT_EQ(figs[1].series.size(), 3u);
   EXPECT_EQ(figs[2].series.size(), 2u);
@@ -195,12 +194,12 @@ TEST(Plot, CurvesAreAveragedPerComponentOverItemsAndLevels) {
     return n;
   };
   EXPECT_EQ(names("averaged"), (std::set<std::string>{"match--recall_vs_1-precision"}));
-  EXPECT_EQ(names("per-item"), (std::set<std::string>{"match--recall_vs_1-precision",
-                                                      "match--recall_vs_1-precision--graf1",
-                                                      "match--recall_vs_1-precision--graf2"}));
-  EXPECT_EQ(names("per-case"), (std::set<std::string>{"match--recall_vs_1-precision",
-                                                      "match--recall_vs_1-precision--graf1--real-pair",
-                                                      "match--recall_vs_1-precision--graf2--real-pair"}));
+  EXPECT_EQ(names("per-item"),
+            (std::set<std::string>{"match--recall_vs_1-precision", "match--recall_vs_1-precision--graf1",
+                                   "match--recall_vs_1-precision--graf2"}));
+  EXPECT_EQ(names("per-case"),
+            (std::set<std::string>{"match--recall_vs_1-precision", "match--recall_vs_1-precision--graf1--real-pair",
+                                   "match--recall_vs_1-precision--graf2--real-pair"}));
   // A per-case figure draws the curve as measured (4 points of the first case).
   PlotOptions pc;
   pc.curves = "per-case";
