@@ -99,10 +99,10 @@ TEST(Registry, EveryComponentBuildsFromItsDefaults) {
                                     "edgeset2d",    "global3d",     "normals3d",      "scanset3d",  "task",
                                     "transform2d",  "transform3d"};
   // Kinds whose every component belongs to a part not built (detector3d and
-  // descriptor3d keep features.file and command, which need no library).
+  // descriptor3d keep features.file and command, which need no library;
+  // scanset3d keeps labelled-cloud, which reads clouds from disk without CGAL).
   if (!FB_BUILT(PCL))
     for (const char* k : {"normals3d", "global3d"}) expected.erase(k);
-  if (!FB_BUILT(CGAL)) expected.erase("scanset3d");
   EXPECT_EQ(kinds, expected);
 }
 
