@@ -81,11 +81,12 @@ TEST(TimedSeries, SetupInsideACallIsTakenOutAndReported) {
   EXPECT_EQ(pool.built(), 1u);
   EXPECT_EQ(t.setup.count, 1);
   EXPECT_GE(t.setup.wall_ms, 39.0);
-  // Every call, the first included, shows the 5 ms of work only (sleep overshoot: < 15 ms).
-  for (double x : w) {
-    EXPECT_GE(x, 4.5);
-    EXPECT_LT(x, 20.0);
-  }
+  // Every call, the first included, shows the 5 ms of work (a sleep never
+  // returns early) and not the constructor: had the setup stayed in, the first
+  // call would last at least setup.wall_ms. (No upper bound in milliseconds: a
+  // sleep's overshoot on a loaded machine is unbounded; speed is for bench/.)
+  for (double x : w) EXPECT_GE(x, 4.5);
+  EXPECT_LT(w[0], t.setup.wall_ms);
   const json j = timing_json(w, c, &t);
   EXPECT_EQ(j["setup"]["objects"], 1);
   ASSERT_TRUE(j.contains("minor_faults"));
