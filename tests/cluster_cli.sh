@@ -6,7 +6,8 @@
 #   2. 4 shards (threads 1 and 2 mixed) merged equal the unsharded run: the
 #      regression gate passes (compare --rules suites/ci-rules.json) and every
 #      record's metrics, null reasons, curves and confusion are identical, in
-#      the same order. merge refuses a missing and a repeated shard (exit 2).
+#      the same order; so do 4 shards dealt by --shard-costs. merge refuses a
+#      missing and a repeated shard, and shards dealt differently (exit 2).
 #   3. A run stopped by SIGTERM exits 143 within 3 s leaving its checkpoint; a
 #      --resume of it killed with kill -9 midway; a second --resume finishes;
 #      the final metrics equal the uninterrupted run's.
@@ -99,8 +100,30 @@ w = sys.argv[1]
 counts = [json.load(open(f"{w}/shard{i}.json"))["shard"]["cases"] for i in range(4)]
 full = json.load(open(f"{w}/full.json"))["summary"]["cases"]
 assert sum(counts) == full and min(counts) > 0, (counts, full)
+# Every task's cases are dealt evenly (harness/app/cluster.hpp shard_of: a run
+# of L neighbours within 3 of L/N): each shard holds its share of every task.
+from collections import Counter
+tasks = Counter(r["label"] for r in json.load(open(f"{w}/full.json"))["records"])
+for i in range(4):
+    got = Counter(r["label"] for r in json.load(open(f"{w}/shard{i}.json"))["records"])
+    for label, n in tasks.items():
+        assert abs(got[label] - n / 4) <= 3, (i, label, got[label], n)
 print("shard sizes", counts)
 EOF
+rc=0
+# --shard-costs: the same 4 shards dealt by the full run's measured CPU merge to the same metrics;
+# a cost-dealt shard does not merge with a Weyl-dealt one; --shard-costs needs --shard.
+for i in 0 1 2 3; do
+  "$fb" run "$suite" --quiet --threads 1 --shard "$i/4" --shard-costs "$work/full.json" --out "$work/cshard$i.json"
+done
+"$fb" merge "$work"/cshard{0,1,2,3}.json --out "$work/cmerged.json"
+same_metrics "$work/full.json" "$work/cmerged.json" || fail "cost-dealt shards differ from the unsharded run"
+rc=0
+"$fb" merge "$work"/cshard{0,1,2}.json "$work/shard3.json" --out "$work/m4.json" 2>"$work/merge-mixed.err" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "shard.assignment" "$work/merge-mixed.err" || fail "merge of differently dealt shards: exit $rc"
+rc=0
+"$fb" run "$suite" --quiet --shard-costs "$work/full.json" --out "$work/x.json" 2>"$work/costs-noshard.err" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "needs --shard" "$work/costs-noshard.err" || fail "--shard-costs without --shard: exit $rc"
 rc=0
 "$fb" merge "$work"/shard{0,1,2}.json --out "$work/m2.json" 2>"$work/merge-missing.err" || rc=$?
 [ "$rc" -eq 2 ] && grep -q "missing" "$work/merge-missing.err" || fail "merge of 3 of 4 shards: exit $rc"

@@ -6,6 +6,8 @@
 
 #include <fstream>
 #include <map>
+#include <memory>
+#include <set>
 
 #include "harness/app/cluster.hpp"
 #include "harness/core/errors.hpp"
@@ -23,16 +25,79 @@ TEST(Cluster, ShardParsing) {
     EXPECT_THROW(fb::parse_shard(bad), fb::InputError) << bad;
 }
 
-// The shard of a case is its id's FNV-1a 64 modulo N: nothing else enters, so
-// the same case lands in the same shard in any process or thread count.
-TEST(Cluster, ShardOfIsTheHashOfTheCaseId) {
-  const std::string id = "ci-synthetic/harris/shapes-0/rotation@30";
-  EXPECT_EQ(fb::shard_of(id, 4), static_cast<int>(fb::fnv1a64(id) % 4));
-  // Balance over many ids: each of 4 shards gets 25% +- 3% of 4000 ids (a
-  // binomial(4000, 1/4) has a standard deviation of 27, i.e. 0.7%; 3% is > 4 sigma).
-  std::map<int, int> n;
-  for (int i = 0; i < 4000; ++i) ++n[fb::shard_of("task/det" + std::to_string(i % 7) + "/item" + std::to_string(i), 4)];
-  for (int k = 0; k < 4; ++k) EXPECT_NEAR(n[k], 1000, 120) << "shard " << k;
+// The shard of case k of a task is the k-th point of a golden-ratio Weyl
+// sequence offset by the label's FNV-1a 64 hash, times N, in 64-bit fixed
+// point. The values below are the same formula evaluated in Python integers
+// ((fnv1a64(label) + k * 0x9E3779B97F4A7C15) mod 2^64 * N) >> 64, so any machine
+// and any thread count deals the same cases to the same shard.
+TEST(Cluster, ShardOfIsTheWeylSequenceOfTheTaskPosition) {
+  const std::vector<int> python = {1, 0, 2, 1, 3, 2, 0, 3, 1, 0, 2, 0};
+  for (size_t k = 0; k < python.size(); ++k) EXPECT_EQ(fb::shard_of("ci-synthetic", k, 4), python[k]) << k;
+  // featbench's fnv1a64 starts from 1469598103934665603, one digit short of
+  // FNV's published offset basis 14695981039346656037 (harness/core/util.cpp;
+  // every seed derives from it, so it stays): the Python check uses the same.
+  EXPECT_EQ(fb::fnv1a64("ci-synthetic"), 8263337857494119645ull);
+  for (size_t k = 0; k < 100; ++k) EXPECT_EQ(fb::shard_of("x", k, 1), 0);
+}
+
+// Cost balance: a task orders its cases component by component, then item
+// and transform, so neighbours cost alike; every run of L neighbours must be
+// dealt evenly. Bound: within 3 cases of L/N for N up to 16 and any window
+// (the three-distance theorem bounds it by O(log L); the worst over these
+// windows in a Python check of the same formula is 2.06). A hash of the case id (the previous assignment) is binomial:
+// for L = 801 and N = 4 its standard deviation is 12 cases.
+TEST(Cluster, ShardsDealEveryRunOfNeighboursEvenly) {
+  for (const char* label : {"ci-synthetic", "matching-graffiti"})
+    for (int n : {2, 3, 4, 5, 7, 8, 16})
+      for (size_t len : {size_t(n), size_t(10), size_t(37), size_t(100), size_t(801)})
+        for (size_t start = 0; start < 1500; start += 37) {
+          std::vector<int> c(static_cast<size_t>(n), 0);
+          for (size_t k = start; k < start + len; ++k) ++c[static_cast<size_t>(fb::shard_of(label, k, n))];
+          for (int i = 0; i < n; ++i)
+            EXPECT_NEAR(c[static_cast<size_t>(i)], static_cast<double>(len) / n, 3.0)
+                << label << " N=" << n << " window " << start << "+" << len << " shard " << i;
+        }
+  // No stride lines up with the shards: with 16 transforms per component
+  // (k = 16 c + p) and 4 shards, k mod 4 would give transform p to the same
+  // shard for every component; here each transform visits at least 3 of the 4
+  // shards over 40 components.
+  for (size_t p = 0; p < 16; ++p) {
+    std::set<int> shards;
+    for (size_t c = 0; c < 40; ++c) shards.insert(fb::shard_of("t", 16 * c + p, 4));
+    EXPECT_GE(shards.size(), 3u) << "transform " << p;
+  }
+}
+
+// --shard-costs: longest processing time first over the previous report's
+// measured CPU (cost = median cpu_ms x repetitions, summed over entries).
+// By hand for costs 5, 4, 3, 3, 2, 1 (task a's k = 0..5) on 2 shards: 5 -> 0,
+// 4 -> 1, 3 (k 2) -> 1 (load 7), 3 (k 3) -> 0 (8), 2 -> 1 (9), 1 -> 0 (9):
+// loads 9 and 9. A classification3d record is left to shard_of (that task
+// runs whole in every shard).
+TEST(Cluster, ShardCostsDealLongestFirstToTheLeastLoadedShard) {
+  json recs = json::array();
+  const std::vector<double> cost = {5, 4, 3, 3, 2, 1};
+  for (size_t k = 0; k < cost.size(); ++k)
+    recs.push_back({{"label", "a"},
+                    {"task", "repeatability2d"},
+                    {"timing", {{"detect", {{"cpu_ms", {{"median", cost[k] / 2}}}, {"repetitions", 2}}}}}});
+  recs.push_back({{"label", "c"}, {"task", "classification3d"}, {"timing", json::object()}});
+  const fb::DealtCases d = fb::deal_by_cost(json{{"records", recs}}, "prev.json", 2);
+  EXPECT_EQ(d.size(), 6u);  // the classification3d case is not dealt here
+  const std::vector<int> want = {0, 1, 1, 0, 1, 0};
+  for (size_t k = 0; k < want.size(); ++k) EXPECT_EQ(d.at({"a", k}), want[k]) << k;
+  fb::ShardSpec sh = fb::parse_shard("1/2");
+  sh.dealt = std::make_shared<const fb::DealtCases>(d);
+  EXPECT_EQ(sh.of("a", 1), 1);
+  EXPECT_EQ(sh.of("c", 0), fb::shard_of("c", 0, 2));    // not in the costs: the Weyl deal
+  EXPECT_EQ(sh.of("a", 40), fb::shard_of("a", 40, 2));  // a case the report did not have
+  EXPECT_EQ(sh.to_json()["assignment"], fb::ShardSpec::kCostAssignment);
+  try {
+    fb::deal_by_cost(json{{"schema_version", 1}}, "prev.json", 2);
+    ADD_FAILURE() << "a report without records was accepted";
+  } catch (const fb::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("prev.json"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Cluster, FilterMatchesIdLabelAndComponentNames) {
@@ -58,8 +123,8 @@ TEST(Cluster, SelectorCombinesFilterShardAndFinished) {
   int selected = 0;
   for (int i = 0; i < 30; ++i) {
     const std::string id = "t/a/" + std::to_string(i);
-    const bool s = f(json{{"case_id", id}, {"label", "t"}});
-    EXPECT_EQ(s, fb::shard_of(id, 3) == 1 && id != "t/a/2") << id;
+    const bool s = f(static_cast<size_t>(i), json{{"case_id", id}, {"label", "t"}});
+    EXPECT_EQ(s, fb::shard_of("t", static_cast<size_t>(i), 3) == 1 && id != "t/a/2") << id;
     selected += s;
   }
   EXPECT_GT(selected, 0);
@@ -85,7 +150,11 @@ json shard_report(int index, int count, const std::vector<std::pair<std::string,
             {"wall_s", 1.0 + index},
             {"start_time", "2026-12-17T10:00:0" + std::to_string(index) + "Z"},
             {"end_time", "2026-12-17T10:01:0" + std::to_string(index) + "Z"}}},
-          {"shard", {{"index", index}, {"count", count}, {"cases", cases.size()}}},
+          {"shard",
+           {{"index", index},
+            {"count", count},
+            {"assignment", fb::ShardSpec::kShardAssignment},
+            {"cases", cases.size()}}},
           {"summary", {{"cases", cases.size()}, {"failed", 0}}},
           {"records", recs},
           {"components", json::array()}};
@@ -147,6 +216,9 @@ TEST(Cluster, MergeRefusesMismatchedMissingOrOverlappingShards) {
   other = b;
   other["shard"]["count"] = 3;
   expect_refused({a, other}, "shard.count");
+  other = b;
+  other["shard"].erase("assignment");  // a shard dealt by the case-id hash of an older featbench
+  expect_refused({a, other}, "shard.assignment");
   other = shard_report(1, 2, {{"a/x/0", 0}});
   expect_refused({a, other}, "overlapping");
   other = b;

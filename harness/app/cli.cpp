@@ -17,6 +17,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <set>
@@ -32,6 +33,7 @@
 #include "harness/core/build_info.hpp"
 #include "harness/core/errors.hpp"
 #include "harness/core/paths.hpp"
+#include "harness/core/util.hpp"
 #include "harness/app/runner.hpp"
 #include "harness/tasks/export_inputs.hpp"
 #include "reports/compare.hpp"
@@ -247,8 +249,12 @@ class RunCommand final : public Command, WithPlugins {
                      "run only the cases whose case id, task label or a component name matches this glob "
                      "(repeatable: any matching; `featbench cases` lists them)");
     sub_->add_option("--shard", shard_,
-                     "run shard I of N (0-based, e.g. 0/4): the cases whose case-id hash is I modulo N; "
+                     "run shard I of N (0-based, e.g. 0/4): every task's cases dealt evenly over N shards; "
                      "`featbench merge` joins the N reports");
+    sub_->add_option("--shard-costs", shard_costs_,
+                     "with --shard: deal the cases by their CPU time in this earlier report of the suite "
+                     "(longest first to the least-loaded shard), so shards finish together; every shard "
+                     "must be given the same report");
     sub_->add_flag("--resume", resume_,
                    "go on from the checkpoint OUT.partial.jsonl of an interrupted run of the same suite, commit, "
                    "seed and selection: its finished cases are kept, the rest run");
@@ -258,6 +264,14 @@ class RunCommand final : public Command, WithPlugins {
                    std::vector<json>& prior) {
     sel_.filters = filters_;
     if (!shard_.empty()) sel_.shard = parse_shard(shard_);
+    if (!shard_costs_.empty()) {
+      if (!sel_.shard.active()) throw InputError("--shard-costs", "needs --shard I/N");
+      std::ifstream in(shard_costs_, std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      sel_.shard.dealt =
+          std::make_shared<const DealtCases>(deal_by_cost(read_report(shard_costs_), shard_costs_, sel_.shard.count));
+      sel_.shard.costs_digest = "fnv1a64:" + hex64(fnv1a64(bytes));
+    }
     if (seeds > 1 && (resume_ || sel_.shard.active()))
       throw InputError(resume_ ? "--resume" : "--shard",
                        "cannot be combined with --seeds K > 1 (run one seed per job)");
@@ -292,15 +306,17 @@ class RunCommand final : public Command, WithPlugins {
     order_records(rep["records"], rep["suite"]["tasks"], !partial);
     recompute_summaries(rep);
     if (!sel_.filters.empty()) rep["filter"] = sel_.filters;
-    if (sel_.shard.active())
-      rep["shard"] = {{"index", sel_.shard.index}, {"count", sel_.shard.count}, {"cases", rep["records"].size()}};
+    if (sel_.shard.active()) {
+      rep["shard"] = sel_.shard.to_json();
+      rep["shard"]["cases"] = rep["records"].size();
+    }
     if (resume_) rep["provenance"]["resumed_cases"] = sel_.finished.size();
     o.cases = rep["summary"]["cases"].get<size_t>();
     o.failed = rep["summary"]["failed"].get<size_t>();
   }
   Selection sel_;
   std::vector<std::string> filters_;
-  std::string shard_;
+  std::string shard_, shard_costs_;
   bool resume_ = false;
   std::string suite_path_, out_path_ = "featbench-report.json";
   int threads_ = 0, repetitions_ = 0, seeds_ = 0;

@@ -34,8 +34,73 @@ ShardSpec parse_shard(const std::string& text) {
   return ShardSpec{static_cast<int>(i), static_cast<int>(n)};
 }
 
-int shard_of(const std::string& case_id, int count) {
-  return static_cast<int>(fnv1a64(case_id) % static_cast<std::uint64_t>(count));
+int shard_of(const std::string& label, size_t k, int count) {
+  constexpr std::uint64_t kGolden = 0x9E3779B97F4A7C15ull;                           // 2^64 / phi, odd
+  const std::uint64_t x = fnv1a64(label) + static_cast<std::uint64_t>(k) * kGolden;  // mod 2^64
+  return static_cast<int>((static_cast<unsigned __int128>(x) * static_cast<unsigned>(count)) >> 64);
+}
+
+int ShardSpec::of(const std::string& label, size_t k) const {
+  if (dealt) {
+    const auto it = dealt->find({label, k});
+    if (it != dealt->end()) return it->second;
+  }
+  return shard_of(label, k, count);
+}
+
+json ShardSpec::to_json() const {
+  json j{{"index", index}, {"count", count}, {"assignment", dealt ? kCostAssignment : kShardAssignment}};
+  if (dealt) j["costs"] = costs_digest;
+  return j;
+}
+
+DealtCases deal_by_cost(const json& report, const std::string& path, int count) {
+  if (!report.contains("records") || !report["records"].is_array())
+    throw InputError(path, "has no \"records\" array: --shard-costs takes a featbench report");
+  struct Case {
+    double cost;
+    size_t task, k;
+    std::string label;
+  };
+  std::vector<Case> cases;
+  std::map<std::string, size_t> next_k, task_order;
+  for (const auto& r : report["records"]) {
+    if (!r.is_object() || !r.contains("label") || !r["label"].is_string())
+      throw InputError(path, "a record has no string \"label\": --shard-costs takes a featbench report");
+    const std::string label = r["label"];
+    task_order.emplace(label, task_order.size());
+    // A full report lists a task's cases in their order k; a shard or partial
+    // report gives it as case_index.
+    const size_t k = r.contains("case_index") && r["case_index"].is_number_unsigned() ? r["case_index"].get<size_t>()
+                                                                                      : next_k[label];
+    next_k[label] = k + 1;
+    const std::string task = r.value("task", std::string());
+    if (task == "classification3d" || task == "places" || task == "recognition3d") continue;
+    double cost = 0;
+    if (r.contains("timing") && r["timing"].is_object())
+      for (const auto& t : r["timing"]) {
+        if (!t.is_object()) continue;
+        for (const char* clock : {"cpu_ms", "wall_ms"})
+          if (t.contains(clock) && t[clock].is_object() && t[clock].contains("median") &&
+              t[clock]["median"].is_number()) {
+            cost += t[clock]["median"].get<double>() * std::max(1, t.value("repetitions", 1));
+            break;
+          }
+      }
+    cases.push_back({cost, task_order[label], k, label});
+  }
+  std::stable_sort(cases.begin(), cases.end(), [](const Case& a, const Case& b) {
+    if (a.cost != b.cost) return a.cost > b.cost;
+    return a.task != b.task ? a.task < b.task : a.k < b.k;
+  });
+  std::vector<double> load(static_cast<size_t>(count), 0.0);
+  DealtCases out;
+  for (const Case& c : cases) {
+    const size_t j = static_cast<size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+    load[j] += c.cost;
+    out[{c.label, c.k}] = static_cast<int>(j);
+  }
+  return out;
 }
 
 bool filter_matches(const std::vector<std::string>& globs, const json& rec) {
@@ -59,12 +124,12 @@ json Selection::to_json() const {
   return j;
 }
 
-std::function<bool(const json&)> make_selector(const Selection& sel) {
+std::function<bool(size_t, const json&)> make_selector(const Selection& sel) {
   if (!sel.active()) return {};
-  return [sel](const json& rec) {
+  return [sel](size_t k, const json& rec) {
     const std::string id = rec.value("case_id", std::string());
     if (!sel.filters.empty() && !filter_matches(sel.filters, rec)) return false;
-    if (sel.shard.active() && shard_of(id, sel.shard.count) != sel.shard.index) return false;
+    if (sel.shard.active() && sel.shard.of(rec.value("label", std::string()), k) != sel.shard.index) return false;
     return sel.finished.count(id) == 0;
   };
 }
@@ -231,6 +296,11 @@ json merge_shard_reports(const std::vector<json>& reps, const std::vector<std::s
     if (sh.value("count", 0) != count)
       throw InputError(paths[i], "shard.count is " + std::to_string(sh.value("count", 0)) + ", " + paths[0] + " has " +
                                      std::to_string(count));
+    for (const char* key : {"assignment", "costs"})
+      if (sh.value(key, json()) != first["shard"].value(key, json()))
+        throw InputError(paths[i], std::string("shard.") + key + " is " + sh.value(key, json()).dump() + ", " +
+                                       paths[0] + " has " + first["shard"].value(key, json()).dump() +
+                                       ": shards dealt differently (every shard needs the same --shard-costs)");
     const int idx = sh.value("index", -1);
     if (idx < 0 || idx >= count) throw InputError(paths[i], "shard.index " + std::to_string(idx) + " out of range");
     if (seen.count(idx))
@@ -287,7 +357,7 @@ std::vector<std::string> list_cases(Suite& suite, const RunSettings& rs, const s
   std::map<std::string, std::vector<std::string>> by_label;
   RunSettings r = rs;
   r.repetitions = 1;
-  r.select = [&](const json& rec) {
+  r.select = [&](size_t, const json& rec) {
     if (!filters.empty() && !filter_matches(filters, rec)) return false;
     std::lock_guard<std::mutex> lock(mu);
     by_label[rec.value("label", std::string())].push_back(rec.value("case_id", std::string()));

@@ -4,6 +4,8 @@
 // run writes beside its --out as cases finish, and the merge of shard reports
 // into the report of the unsharded run.
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <string>
@@ -13,18 +15,59 @@
 
 namespace fb {
 
+// Where `--shard-costs REPORT.json` deals the cases of a previous run: (task
+// label, case position k) -> shard.
+using DealtCases = std::map<std::pair<std::string, size_t>, int>;
+
 // `--shard I/N`: shard I (0-based, 0 <= I < N) of N.
 struct ShardSpec {
   int index = 0, count = 0;  // count 0: not sharded
+  // With --shard-costs: the cases the previous report measured, dealt by
+  // their cost (deal_by_cost); every other case by shard_of.
+  std::shared_ptr<const DealtCases> dealt;
+  std::string costs_digest;  // "fnv1a64:<hex>" of the costs report's bytes
   bool active() const { return count > 0; }
-  json to_json() const { return json{{"index", index}, {"count", count}}; }
+  // The shard of case k of the task labelled `label`.
+  int of(const std::string& label, size_t k) const;
+  json to_json() const;
+  // How cases are dealt to shards; merge and --resume refuse a mix.
+  static constexpr const char* kShardAssignment = "weyl-golden-per-task";
+  static constexpr const char* kCostAssignment = "lpt-measured-cpu";
 };
 // Throws InputError "--shard TEXT: ..." unless TEXT is I/N with 0 <= I < N <= 100000.
 ShardSpec parse_shard(const std::string& text);
-// The shard of a case: FNV-1a 64 of its case id, modulo `count`. It depends
-// on the case id only, so a case lands in the same shard whatever the thread
-// count, the machine or the other cases.
-int shard_of(const std::string& case_id, int count);
+// The shard of case k (its position in the full run's order of its task,
+// the record's case_index) of the task labelled `label`: the k-th point of a
+// golden-ratio Weyl sequence, x_k = o + k / phi (mod 1) with the offset o
+// from the label's FNV-1a 64 hash, in 64-bit fixed point (no floating point,
+// so every machine deals alike), times N.
+//
+// The cost estimate it balances: cases next to each other in a task's order
+// cost alike (a task orders its cases component by component, then item by
+// item and transform by transform, so a run of neighbours shares a component,
+// an image and an image size). Any run of L neighbours is dealt evenly: each
+// shard gets L/N of it within +-2 (the three-distance theorem; the test
+// checks it for N up to 16), so every component's cases, and with them its
+// cost, are spread evenly over the shards, and every task's case count is
+// within 2 of its share. The golden ratio is irrational, so no stride of the
+// order (one transform level every P cases) lines up with the shards: each
+// shard gets each level of a sweep equally often. It depends on the task's
+// label and k only: a case lands in the same shard for a given suite and
+// data, whatever the thread count or the machine.
+int shard_of(const std::string& label, size_t k, int count);
+
+// `--shard-costs REPORT.json`: a previous report of the suite (a full run, or
+// the merge of a sharded one) gives each case a cost: the CPU time of its
+// timed calls (each entry's median cpu_ms, else wall_ms, times its
+// repetitions). Its cases are dealt by longest processing time first (the
+// costliest case to the shard with the least cost so far; ties by task order,
+// position and shard index), so shards finish together within about one
+// case's cost. Cases of classification3d, places and recognition3d are left
+// to shard_of: those tasks do their whole work in every shard (README: Partial
+// runs), so where their records go costs nothing. Cases the report does not
+// have (the suite grew) go by shard_of too. InputError naming the file for an
+// unreadable report or one without records.
+DealtCases deal_by_cost(const json& report, const std::string& path, int count);
 
 // A --filter GLOB (fnmatch, '*' also across '/') matches a record if it
 // matches its case id, its task label, or the name (or display alias "as")
@@ -40,7 +83,7 @@ struct Selection {
   json to_json() const;
 };
 // The RunSettings::select of a selection (empty function when !active()).
-std::function<bool(const json&)> make_selector(const Selection& sel);
+std::function<bool(size_t k, const json& record)> make_selector(const Selection& sel);
 
 // The checkpoint of a run: OUT.partial.jsonl beside --out. Its first line
 // names the run (suite hash, commit, seed, repetitions, featbench version,

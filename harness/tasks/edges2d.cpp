@@ -153,7 +153,7 @@ class Plan final : public TaskPlan {
       const std::string dl = component_label(detectors[d]);
       json rec = new_record("edges2d", CaseId{label, dl, it.id, im.id});
       rec["components"] = {{"detector", detectors[d].to_json()}};
-      if (!s.runs(rec)) return progress.tick();
+      if (!s.runs(k, rec)) return progress.tick();
       rec["dataset"] = {{"name", dataset_ref.name}, {"params", dataset_ref.params.values()}, {"item", it.id}};
       if (im.transform < 0) {
         rec["transform"] = {{"name", "none"}, {"params", json::object()}, {"level", nullptr}};

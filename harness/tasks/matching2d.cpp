@@ -179,7 +179,7 @@ class Plan final : public TaskPlan, public OverlaySource {
       need_det.assign(detectors.size() * n_img, 0);
       need_desc.assign(pairs.size() * n_img, 0);
       for (size_t k = 0; k < want.size(); ++k) {
-        want[k] = s.runs(skeleton(k));
+        want[k] = s.runs(k, skeleton(k));
         if (!want[k]) continue;
         const size_t c = k / set.pairs.size(), pi = k % set.pairs.size();
         for (const size_t im : {static_cast<size_t>(set.pairs[pi].item), n_items + pi}) {

@@ -159,7 +159,7 @@ class Plan final : public TaskPlan {
       rec["components"] = {{"detector", detectors[pairs[c].detector].to_json()},
                            {"descriptor", pairs[c].descriptor.to_json()},
                            {"normals", src.normals_ref.to_json()}};
-      if (!s.runs(rec)) return progress.tick();
+      if (!s.runs(k, rec)) return progress.tick();
       describe_cloud_pair(rec, src, set, p);
       const Described& da = described[c * n_img + p.item];
       const Described& db = described[c * n_img + nm + pi];

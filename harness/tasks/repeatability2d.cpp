@@ -78,7 +78,7 @@ class Plan final : public TaskPlan, public OverlaySource {
     if (s.select) {
       need.assign(detectors.size() * n_img, 0);
       for (size_t k = 0; k < want.size(); ++k) {
-        want[k] = s.runs(skeleton(k));
+        want[k] = s.runs(k, skeleton(k));
         const size_t d = k / set.pairs.size(), pi = k % set.pairs.size();
         if (want[k]) need[d * n_img + set.pairs[pi].item] = need[d * n_img + n_items + pi] = 1;
       }

@@ -74,7 +74,7 @@ class Plan final : public TaskPlan {
       const std::string dl = component_label(detectors[d]);
       json rec = new_record("repeatability3d", CaseId{label, dl, m.item.id, p.id});
       rec["components"] = {{"detector", detectors[d].to_json()}, {"normals", src.normals_ref.to_json()}};
-      if (!s.runs(rec)) return progress.tick();
+      if (!s.runs(k, rec)) return progress.tick();
       describe_cloud_pair(rec, src, set, p);
       const Detection3D& da = det[d * n_img + p.item];
       const Detection3D& db = det[d * n_img + nm + pi];

@@ -99,7 +99,7 @@ void keep_selected(const RunSettings& s, std::vector<json>& records, Progress& p
   kept.reserve(records.size());
   for (size_t k = 0; k < records.size(); ++k) {
     json& r = records[k];
-    if (r.is_null() || !s.runs(r)) continue;
+    if (r.is_null() || !s.runs(k, r)) continue;
     if (s.select) r["case_index"] = k;
     kept.push_back(std::move(r));
   }

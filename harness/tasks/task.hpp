@@ -28,11 +28,12 @@ struct RunSettings {
   // it the case fails with the reason and the run goes on (harness/core/timed.hpp).
   double case_timeout_s = 600;
   // Which cases run (run --filter, --shard, --resume: harness/app/selection.hpp);
-  // empty: every case. It sees a record's skeleton (case_id, label,
-  // components) and is called from parallel loops. Tasks ask runs() before a
-  // case's own work and leave the unselected out (keep_selected).
-  std::function<bool(const json& record)> select;
-  bool runs(const json& record) const { return !select || select(record); }
+  // empty: every case. It sees the case's position k among its task's cases
+  // (the full run's order, the record's case_index) and the record's skeleton
+  // (case_id, label, components), and is called from parallel loops. Tasks ask
+  // runs() before a case's own work and leave the unselected out (keep_selected).
+  std::function<bool(size_t k, const json& record)> select;
+  bool runs(size_t k, const json& record) const { return !select || select(k, record); }
   // Told each finished case as it finishes (run's checkpoint for --resume),
   // with its position k among the task's cases; from parallel loops. Tasks
   // that finish their records only at their end leave it to the runner.
