@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <iomanip>
+#include <mutex>
 #include <map>
 #include <sstream>
 #include <csignal>
@@ -144,35 +146,86 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   long all_cases = 0;
   for (const auto& t : suite.tasks) all_cases += static_cast<long>(t.plan->case_count());
   progress.plan(suite.tasks.size(), all_cases);
-  for (size_t ti = 0; ti < suite.tasks.size(); ++ti) {
-    auto& t = suite.tasks[ti];
-    if (const int sig = interrupt_signal()) throw Interrupted(sig);
-    progress.begin(t.label, static_cast<long>(t.plan->case_count()));
+  // Tasks run side by side, up to `threads` at once (one after another with
+  // one thread), started in the suite's order, so that one task's serial
+  // stages (a places world, a codebook's training, the last cases of its
+  // loops) overlap another task's parallel loops. A task starts beside
+  // running ones only while their memory estimates (footprint bytes) stay
+  // within kSideBySideBytes together. Each task's records keep their slot:
+  // the report's order is the suite's, and every case's numbers are its own
+  // (each is seeded per case), whatever ran beside it. (Not wrapped in
+  // tbb::this_task_arena::isolate: measured, an isolated task's calls took
+  // twice the CPU time at --threads 1, 100 vs 47 CPU-s for the default suite.)
+  constexpr double kSideBySideBytes = 2.0 * 1024 * 1024 * 1024;
+  struct Slot {
     std::vector<json> done;
-    bool task_failed = false;
-    try {
-      // The task's parallel loops run inside the group, so that a signal can
-      // cancel them (no new case starts).
-      tbb::task_group tg;
-      InterruptWatch watch(tg);
-      tg.run_and_wait([&] { done = t.plan->run(settings, progress); });
-    } catch (const std::exception& e) {
-      if (const int sig = interrupt_signal()) throw Interrupted(sig);
-      // A task that fails as a whole (its data cannot be read after all, a
-      // bug) fails its own block: the other tasks' cases are kept.
-      const bool data = dynamic_cast<const InputError*>(&e) != nullptr;
-      task_failed = true;
-      done = {task_failure_record(t, suite.spec["tasks"][t.index],
-                                  (data ? "" : "internal error: ") + std::string(e.what()))};
+    bool failed = false;
+    double bytes = 0;
+  };
+  const size_t n_tasks = suite.tasks.size();
+  std::vector<Slot> slots(n_tasks);
+  for (size_t ti = 0; ti < n_tasks; ++ti) slots[ti].bytes = suite.tasks[ti].plan->footprint().bytes;
+  std::mutex mu;
+  size_t next = 0;
+  int running = 0;
+  double running_bytes = 0;
+  tbb::task_group tg;
+  std::function<void()> start_more;  // under mu
+  auto run_one = [&](size_t ti) {
+    auto& t = suite.tasks[ti];
+    Slot& slot = slots[ti];
+    {
+      std::unique_ptr<Progress> task_progress = progress.task(t.label, static_cast<long>(t.plan->case_count()));
+      try {
+        if (!interrupt_signal()) slot.done = t.plan->run(settings, *task_progress);
+      } catch (const std::exception& e) {
+        // A task that fails as a whole (its data cannot be read after all, a
+        // bug) fails its own block: the other tasks' cases are kept.
+        if (!interrupt_signal()) {
+          const bool data = dynamic_cast<const InputError*>(&e) != nullptr;
+          slot.failed = true;
+          slot.done = {task_failure_record(t, suite.spec["tasks"][t.index],
+                                           (data ? "" : "internal error: ") + std::string(e.what()))};
+        }
+      }
     }
-    if (const int sig = interrupt_signal()) throw Interrupted(sig);
     // The checkpoint (run --resume) gets the cases of tasks that finish them only at their end
     // (it ignores the ones it was told as they finished).
     // A task that failed as a whole is not checkpointed: a resume runs it again.
-    for (size_t i = 0; i < done.size() && !task_failed; ++i)
-      settings.record_done(done[i].contains("case_index") ? done[i]["case_index"].get<size_t>() : i, done[i]);
-    for (auto& r : done) records.push_back(std::move(r));
+    for (size_t i = 0; i < slot.done.size() && !slot.failed && !interrupt_signal(); ++i)
+      settings.record_done(slot.done[i].contains("case_index") ? slot.done[i]["case_index"].get<size_t>() : i,
+                           slot.done[i]);
+  };
+  start_more = [&] {
+    while (next < n_tasks && !interrupt_signal() && running < threads &&
+           (running == 0 || running_bytes + slots[next].bytes <= kSideBySideBytes)) {
+      const size_t ti = next++;
+      ++running;
+      running_bytes += slots[ti].bytes;
+      // A thread waiting inside one task's loops may pick up another whole
+      // task meanwhile: tasks hold no lock across their loops.
+      tg.run([&, ti] {
+        run_one(ti);
+        std::lock_guard<std::mutex> lock(mu);
+        --running;
+        running_bytes -= slots[ti].bytes;
+        start_more();
+      });
+    }
+  };
+  {
+    // The tasks' parallel loops run inside the group, so that a signal can
+    // cancel them (no new case starts).
+    InterruptWatch watch(tg);
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      start_more();
+    }
+    tg.wait();
   }
+  if (const int sig = interrupt_signal()) throw Interrupted(sig);
+  for (auto& slot : slots)
+    for (auto& r : slot.done) records.push_back(std::move(r));
   progress.finish();
   cv::setNumThreads(cv_threads);
   // A component that wrote into a shared input may have changed cases other
@@ -191,7 +244,9 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   prov["plugins"] = suite.plugins;
   // The external commands the run's components ran (template, program, an
   // example command line, start-up cost); [] when none.
-  prov["external_commands"] = external_commands();
+  json commands = external_commands();  // in the order tasks side by side noted them: sorted
+  std::sort(commands.begin(), commands.end(), [](const json& a, const json& b) { return a.dump() < b.dump(); });
+  prov["external_commands"] = commands;
   // Every input file read (path, bytes, SHA-256) and the roots of datasets read from disk.
   prov["inputs"] = input_files_json();
   // Machine speed for `compare --normalize`, measured after the cases so it

@@ -41,9 +41,39 @@ void Progress::plan(size_t tasks, long cases) {
 
 void Progress::tick(long n) {
   done_ += n;
-  if (!enabled_) return;
+  Progress& top = parent_ ? *parent_ : *this;
+  if (!top.enabled_) return;
+  std::lock_guard<std::mutex> lock(top.mu_);
+  top.print_locked(steady_now(), false);
+}
+
+Progress::~Progress() {
+  if (!parent_) return;
+  std::lock_guard<std::mutex> lock(parent_->mu_);
+  auto& r = parent_->running_;
+  r.erase(std::remove(r.begin(), r.end(), this), r.end());
+}
+
+std::unique_ptr<Progress> Progress::task(const std::string& label, long cases) {
+  auto child = std::make_unique<Progress>(false);
+  child->parent_ = this;
+  child->label_ = label;
+  child->task_cases_ = cases;
   std::lock_guard<std::mutex> lock(mu_);
-  print_locked(steady_now(), false);
+  label_ = label;
+  ++task_;
+  running_.push_back(child.get());
+  return child;
+}
+
+double Progress::running_share_locked() const {
+  auto share = [](const Progress& p) {
+    const long done = p.done_.load(), total = std::max(p.total_.load(), done);
+    return total > 0 ? static_cast<double>(p.task_cases_) * done / total : 0.0;
+  };
+  double part = share(*this);
+  for (const Progress* c : running_) part += share(*c);
+  return part;
 }
 
 void Progress::print_locked(double now, bool force) {
@@ -54,10 +84,7 @@ void Progress::print_locked(double now, bool force) {
   if (!force && (now - start_ < 2.0 || now - last_print_ < (tty ? 0.5 : 10.0))) return;
   if (force && now - start_ < 2.0) return;
   last_print_ = now;
-  const long done = done_.load(), total = std::max(total_.load(), done);
-  // The running task's share of its cases, from its steps.
-  const double part = total > 0 ? static_cast<double>(task_cases_) * done / total : 0.0;
-  const double cases_done = static_cast<double>(cases_done_) + part;
+  const double cases_done = static_cast<double>(cases_done_) + running_share_locked();
   const double elapsed = now - start_;
   std::string eta = "ETA -";
   if (cases_done >= 1) eta = "ETA " + seconds_text(elapsed / cases_done * std::max(0.0, cases_total_ - cases_done));
@@ -79,6 +106,17 @@ void Progress::begin(const std::string& label, long cases) {
 }
 
 void Progress::task_done(long cases, long kept) {
+  if (parent_) {
+    total_ = 0;
+    done_ = 0;
+    Progress& top = *parent_;
+    std::lock_guard<std::mutex> lock(top.mu_);
+    top.cases_total_ -= cases - kept;
+    top.cases_done_ += kept;
+    top.running_.erase(std::remove(top.running_.begin(), top.running_.end(), this), top.running_.end());
+    if (top.enabled_) top.print_locked(steady_now(), true);
+    return;
+  }
   std::lock_guard<std::mutex> lock(mu_);
   cases_total_ -= cases - kept;
   cases_done_ += kept;

@@ -44,18 +44,23 @@ struct RunSettings {
 };
 
 // Progress on stderr for anything that takes more than a few seconds.
-// One overall line: task k of N, cases done / total (the total of every
-// task's case_count() before the first case runs, less the cases a selection
-// leaves out as tasks find them), elapsed, and an ETA from the running cost per
-// case (the current task's share counted from its steps). Redrawn in place on
-// a terminal, a plain line every 10 s otherwise (CI logs).
+// One overall line: task k of N (k: the tasks started so far; the label of the
+// latest), cases done / total (the total of every task's case_count() before
+// the first case runs, less the cases a selection leaves out as tasks find
+// them), elapsed, and an ETA from the running cost per case (the running
+// tasks' shares counted from their steps). Redrawn in place on a terminal, a
+// plain line every 10 s otherwise (CI logs). Tasks that run side by side
+// (harness/app/runner.cpp) each report to a child of the run's Progress.
 class Progress {
  public:
   explicit Progress(bool enabled) : enabled_(enabled) {}
+  ~Progress();
   // The whole run, before its first task: its tasks and their cases.
   void plan(size_t tasks, long cases);
-  // A new task with `cases` cases: its step counts restart.
+  // A new task with `cases` cases: its step counts restart (one task at a time).
   void begin(const std::string& label, long cases = 0);
+  // A task that runs beside others: its own steps, its end counted here.
+  std::unique_ptr<Progress> task(const std::string& label, long cases);
   void add_total(long n) { total_ += n; }
   void tick(long n = 1);
   // The current task ended with `kept` of its `cases` cases (the rest not selected).
@@ -64,7 +69,9 @@ class Progress {
 
  private:
   void print_locked(double now, bool force);
+  double running_share_locked() const;  // running tasks' cases done, from their steps
   bool enabled_;
+  Progress* parent_ = nullptr;
   std::atomic<long> total_{0}, done_{0};
   std::mutex mu_;
   double last_print_ = -1e9;
@@ -73,6 +80,7 @@ class Progress {
   std::string label_;
   size_t tasks_ = 0, task_ = 0;
   long cases_total_ = 0, cases_done_ = 0, task_cases_ = 0;
+  std::vector<Progress*> running_;  // children not yet done
 };
 
 class TaskPlan {
