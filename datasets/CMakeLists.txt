@@ -13,6 +13,7 @@ add_library(featbench_datasets STATIC
   transforms3d.cpp
   range_scan.cpp
   labelled_cloud.cpp
+  fragments3dmatch.cpp
   numpy_io.cpp
   stereo2d.cpp
   patches2d.cpp

@@ -87,8 +87,30 @@ struct CloudItem {
   std::string path;    // the file it was read from; empty when generated
 };
 
+// A pair of items whose ground-truth motion the dataset defines (the gt.log of
+// a 3DMatch scene): T maps item `source` (fragment j) into item `target`'s
+// (fragment i's) frame; `info` is the pair's 6x6 information matrix (gt.info)
+// when the dataset has one (harness/geometry/rigid.hpp: information_rmse).
+struct CloudItemPair {
+  int target = 0, source = 0;                             // indices into load()'s items
+  int target_index = 0, source_index = 0, fragments = 0;  // i, j and n of gt.log
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  bool has_info = false;
+  Eigen::Matrix<double, 6, 6> info = Eigen::Matrix<double, 6, 6>::Zero();
+  std::string scene;  // the scene folder's name
+};
+
 class CloudDataset {
  public:
+  // True when the dataset defines its own pairs (item_pairs); the tasks then
+  // take no transforms.
+  virtual bool has_item_pairs() const { return false; }
+  // The pairs, in the order the dataset lists them (reads its pair files;
+  // throws InputError naming the file and line). Items as load() returns them.
+  // `seed` is the one load() gets (a generated scene depends on it).
+  virtual std::vector<CloudItemPair> item_pairs(std::uint64_t /*seed*/) const { return {}; }
+  // How many pairs item_pairs lists (0 when its files cannot be read: check() says why).
+  virtual size_t item_pair_count() const { return 0; }
   virtual ~CloudDataset() = default;
   // Checks every file load() will read (throws InputError naming the file);
   // called by `validate` and before a run starts.

@@ -17,6 +17,7 @@ void register_datasets3d(Registry& r);         // cloud3d.cpp: dataset3d
 void register_transforms3d(Registry& r);       // transforms3d.cpp: transform3d
 void register_scan_datasets(Registry& r);      // range_scan.cpp: scanset3d (CGAL ray casting: range_scan_cgal.cpp)
 void register_labelled_cloud(Registry& r);     // labelled_cloud.cpp: scanset3d labelled-cloud (real LiDAR from disk)
+void register_fragment_datasets(Registry& r);  // fragments3dmatch.cpp: dataset3d fragments-3dmatch (3DMatch scenes)
 
 // The components of this folder's optional parts (README: Build options):
 // registered when the part is built, named as not built otherwise. (Without
@@ -36,6 +37,7 @@ void register_datasets(Registry& r) {
   register_datasets3d(r);
   register_transforms3d(r);
   register_labelled_cloud(r);
+  register_fragment_datasets(r);
 #if FB_BUILT(CGAL)
   register_scan_datasets(r);
 #endif

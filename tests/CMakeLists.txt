@@ -22,6 +22,7 @@ add_executable(featbench_tests
   test_classification3d.cpp
   test_labelled_cloud.cpp
   test_registration3d.cpp
+  test_fragments3dmatch.cpp
   test_place_retrieval.cpp
   test_cgal_classification.cpp
   test_determinism.cpp

@@ -46,7 +46,7 @@ TEST(Registry, RegisteredNames) {
   EXPECT_EQ(r.names("task"), fbtest::built_only("task", {"classification3d", "edges2d", "matching2d", "matching3d",
                                                          "patches2d", "places", "recognition3d", "repeatability2d",
                                                          "repeatability3d", "retrieval2d"}));
-  EXPECT_EQ(r.names("dataset3d"), fbtest::built_only("dataset3d", {"opencv-doc-3d", "shapes3d"}));
+  EXPECT_EQ(r.names("dataset3d"), fbtest::built_only("dataset3d", {"fragments-3dmatch", "opencv-doc-3d", "shapes3d"}));
   EXPECT_EQ(r.names("transform3d"),
             fbtest::built_only("transform3d", {"decimate", "noise3d", "outliers", "partial-view", "rigid", "voxel"}));
   EXPECT_EQ(r.names("normals3d"), fbtest::built_only("normals3d", {"normals.pcl"}));

@@ -1,6 +1,7 @@
 #include "harness/geometry/rigid.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -71,6 +72,29 @@ double transform_rmse(const std::vector<Eigen::Vector3f>& pts, const Eigen::Matr
   double s = 0;
   for (const auto& p : pts) s += (d.topLeftCorner<3, 3>() * p.cast<double>() + d.topRightCorner<3, 1>()).squaredNorm();
   return std::sqrt(s / static_cast<double>(pts.size()));
+}
+
+double information_rmse(const Eigen::Matrix4d& est, const Eigen::Matrix4d& gt, const Matrix6d& info) {
+  const Eigen::Matrix4d d = gt.inverse() * est;
+  Eigen::Quaterniond q(Eigen::Matrix3d(d.topLeftCorner<3, 3>()));
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  Eigen::Matrix<double, 6, 1> e;
+  e << d.topRightCorner<3, 1>(), q.x(), q.y(), q.z();
+  if (!(info(0, 0) > 0)) return std::nan("");
+  return std::sqrt(std::max(0.0, e.dot(info * e) / info(0, 0)));
+}
+
+Matrix6d registration_information(const std::vector<Eigen::Vector3d>& pts) {
+  Matrix6d info = Matrix6d::Zero();
+  for (const Eigen::Vector3d& p : pts) {
+    Eigen::Matrix<double, 3, 6> a;
+    Eigen::Matrix3d px;
+    px << 0, -p.z(), p.y(), p.z(), 0, -p.x(), -p.y(), p.x(), 0;
+    a << Eigen::Matrix3d::Identity(), -2.0 * px;
+    info += a.transpose() * a;
+  }
+  return info;
 }
 
 }  // namespace fb

@@ -29,9 +29,36 @@ struct RigidEstimate {
 RigidEstimate ransac_rigid(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
                            const RigidRansacOptions& o);
 
+// The PCL peer of ransac_rigid (harness/geometry/rigid_pcl.cpp, a build with
+// PCL only): pcl::registration::CorrespondenceRejectorSampleConsensus on the
+// same matches (its RANSAC over SampleConsensusModelRegistration, inlier
+// threshold and iteration cap from `o`; PCL seeds its own sampler, so o.seed
+// is unused, and it stops early at 99% confidence), then PCL's
+// TransformationEstimationSVD refitted on the inliers it keeps. inliers:
+// matches within o.inlier_threshold of that estimate, as ransac_rigid counts.
+RigidEstimate ransac_rigid_pcl(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
+                               const RigidRansacOptions& o);
+
 // Root mean square distance between T_a x and T_b x over pts (NaN when empty):
 // the registration error of 3DMatch (its gt_info form approximates this sum
 // over the ground-truth correspondences to second order).
 double transform_rmse(const std::vector<Eigen::Vector3f>& pts, const Eigen::Matrix4d& a, const Eigen::Matrix4d& b);
+
+// The 3DMatch / Redwood registration error (Choi et al., CVPR 2015; Zeng et
+// al., CVPR 2017), as the public 3DMatch benchmark scripts compute it
+// (computeTransformationErr of the PREDATOR / 3DSmoothNet benchmark_utils.py):
+// the error motion D = inv(T_gt) * T_est, e = [t_D; q_D.xyz] (the unit
+// quaternion of D's rotation with w >= 0, as nibabel's mat2quat returns it)
+// and RMSE^2 = e^T info e / info(0,0). T_gt and T_est map fragment j into
+// fragment i's frame, so D acts on points in fragment j's frame.
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+double information_rmse(const Eigen::Matrix4d& est, const Eigen::Matrix4d& gt, const Matrix6d& info);
+// The information matrix of that form over ground-truth correspondences p
+// (points of fragment j, in its frame): sum of A^T A with A = [I, -2 [p]x],
+// the first-order displacement of p under D being A e (D p - p ~ t + w x p,
+// w ~ 2 q.xyz). info(0,0) is the number of points, so the form is the mean
+// squared displacement to second order: exact for a pure translation, and for
+// a pure rotation about an axis through the origin.
+Matrix6d registration_information(const std::vector<Eigen::Vector3d>& pts);
 
 }  // namespace fb

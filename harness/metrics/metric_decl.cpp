@@ -143,10 +143,12 @@ const MetricTable& matching3d_metrics() {
        kSrc3DMatch},
       {"registration_rmse", L, Unit::Length,
        "RMSE (mesh resolutions) between the model moved by the estimate and by the true motion, over every model "
-       "point; null when RANSAC found no motion",
+       "point; on a dataset's own pairs (fragments-3dmatch) in metres, 3DMatch's gt_info form when gt.info exists "
+       "(record.registration.rmse_form); null when RANSAC found no motion",
        kSrc3DMatch},
       {"registration_recall", H, Unit::Indicator,
-       "1 when registration_rmse < registration_rmse threshold (8 mesh resolutions), else 0; mean over cases: "
+       "1 when registration_rmse < registration_rmse threshold (8 mesh resolutions), else 0; on fragments-3dmatch "
+       "pairs 1 when registration_rmse <= 0.2 m, null on consecutive pairs (j = i + 1); mean over cases: "
        "registration recall",
        kSrc3DMatch},
   };

@@ -28,6 +28,7 @@
 #include "harness/metrics/matching.hpp"
 #include "harness/metrics/metric_decl.hpp"
 #include "descriptors/matching.hpp"
+#include "harness/core/build_options.hpp"
 #include "harness/core/options.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/tasks/pairs3d.hpp"
@@ -38,6 +39,9 @@
 namespace fb {
 namespace {
 
+enum class Estimator { Native, Pcl };
+const char* estimator_name(Estimator e) { return e == Estimator::Pcl ? "ransac.pcl" : "ransac.native"; }
+
 struct Matching3DOptions {
   double epsilon = 2.0;
   double tau2 = 0.05;
@@ -45,6 +49,10 @@ struct Matching3DOptions {
   int ransac_iterations = 10000;
   double ransac_threshold = 2.0;
   double registration_rmse = 8.0;
+  double tau1_m = 0.10;
+  double ransac_threshold_m = 0.05;
+  double registration_rmse_m = 0.2;
+  Estimator estimator = Estimator::Native;
 };
 
 // The defaults above; ranges (inclusive) and docs here, once.
@@ -61,7 +69,19 @@ const ParamBinding<Matching3DOptions>& matching3d_params() {
           .number("ransac_threshold", &O::ransac_threshold, 0.01, 100.0, "RANSAC inlier distance (mesh resolutions)")
           .number("registration_rmse", &O::registration_rmse, 0.01, 1000.0,
                   "a registration succeeds below this RMSE (mesh resolutions; 3DMatch: 0.2 m, 8 "
-                  "voxels of 2.5 cm)");
+                  "voxels of 2.5 cm)")
+          .choice("estimator", &O::estimator,
+                  EnumTable<Estimator>{{"ransac.native", Estimator::Native}, {"ransac.pcl", Estimator::Pcl}},
+                  "the registration estimator on the NN matches: featbench's RANSAC (harness/geometry/rigid.hpp) or "
+                  "PCL's CorrespondenceRejectorSampleConsensus + TransformationEstimationSVD (a build with PCL)")
+          .number("tau1_m", &O::tau1_m, 0.001, 100.0,
+                  "on a dataset's own pairs (fragments-3dmatch, metres): a match is correct within this distance "
+                  "(3DMatch's tau1 = 10 cm)")
+          .number("ransac_threshold_m", &O::ransac_threshold_m, 0.001, 100.0,
+                  "on a dataset's own pairs: RANSAC inlier distance (metres; the 3DMatch benchmark scripts: 5 cm)")
+          .number("registration_rmse_m", &O::registration_rmse_m, 0.001, 100.0,
+                  "on a dataset's own pairs: a registration succeeds when its RMSE is at most this (metres; "
+                  "3DMatch: 0.2 m)");
   return b;
 }
 
@@ -89,14 +109,18 @@ class Plan final : public TaskPlan {
   int curve_points = 25;
   int ransac_iterations = 10000;
   double ransac_threshold = 2.0, registration_rmse = 8.0;
+  double tau1_m = 0.10, ransac_threshold_m = 0.05, registration_rmse_m = 0.2;
+  Estimator estimator = Estimator::Native;
   const Registry* reg = nullptr;
 
-  size_t case_count() const override { return pairs.size() * src.dataset->count() * src.pairs_per_item(); }
+  size_t case_count() const override { return pairs.size() * src.pair_count(); }
   void check_data() const override { src.dataset->check(); }
   // The models and every scene (each a transformed copy of its model).
   Footprint footprint() const override {
     Footprint f = src.dataset->footprint();
-    f.bytes *= 1.0 + static_cast<double>(src.pairs_per_item());
+    f.bytes *= 1.0 + (src.item_pairs ? static_cast<double>(src.pair_count()) /
+                                           std::max<double>(1.0, static_cast<double>(src.dataset->count()))
+                                     : static_cast<double>(src.pairs_per_item()));
     f.cases = static_cast<double>(case_count());
     return f;
   }
@@ -171,7 +195,8 @@ class Plan final : public TaskPlan {
       if (!err.empty()) {
         fail_record(rec, err);
       } else {
-        evaluate(rec, m, p, da, db, s.repetitions, mix_seed(s.seed, "ransac:" + cl + ":" + m.item.id + ":" + p.id));
+        evaluate(rec, set, m, p, da, db, s.repetitions,
+                 mix_seed(s.seed, "ransac:" + cl + ":" + m.item.id + ":" + p.id));
       }
       s.record_done(k, rec);
       records[k] = std::move(rec);
@@ -181,9 +206,12 @@ class Plan final : public TaskPlan {
     return records;
   }
 
-  void evaluate(json& rec, const ModelCloud& m, const CloudPair& p, const Described& da, const Described& db, int reps,
-                std::uint64_t ransac_seed) const {
+  void evaluate(json& rec, const CloudSet& set, const ModelCloud& m, const CloudPair& p, const Described& da,
+                const Described& db, int reps, std::uint64_t ransac_seed) const {
     const double mr = m.item.mesh_resolution;
+    // A dataset's own pairs are in metres (3DMatch): tau1 absolute.
+    const CloudItemPair* fragment = p.item_pair >= 0 ? &set.item_pairs[static_cast<size_t>(p.item_pair)] : nullptr;
+    const double tol = fragment ? tau1_m : epsilon * mr;
     const Eigen::Matrix3f R = p.scene.T.topLeftCorner<3, 3>();
     const Eigen::Vector3f t = p.scene.T.topRightCorner<3, 1>();
     std::vector<Eigen::Vector3f> model_in_scene;
@@ -194,7 +222,7 @@ class Plan final : public TaskPlan {
       KdTree3 tree(model_in_scene);
       for (int j : db.kps) {
         const auto nn = tree.knn(p.scene.cloud.points[j], 1);
-        if (!nn.empty() && std::sqrt(nn[0].second) < epsilon * mr) ++possible;
+        if (!nn.empty() && std::sqrt(nn[0].second) < tol) ++possible;
       }
     }
     Knn2 knn;
@@ -211,7 +239,7 @@ class Plan final : public TaskPlan {
     for (int j = 0; j < db.desc.rows; ++j) {
       const int i = knn.nn1[j];
       if (i < 0) continue;
-      const bool ok = (model_in_scene[i] - p.scene.cloud.points[db.kps[j]]).norm() < epsilon * mr;
+      const bool ok = (model_in_scene[i] - p.scene.cloud.points[db.kps[j]]).norm() < tol;
       nn_correct += ok;
       const float ratio = std::isinf(knn.d2[j]) ? 0.f : (knn.d2[j] > 0 ? knn.d1[j] / knn.d2[j] : 1.f);
       ms.push_back({ratio, j, ok});
@@ -221,7 +249,7 @@ class Plan final : public TaskPlan {
     std::vector<std::pair<float, bool>> scored;
     for (const M& x : ms) scored.emplace_back(x.ratio, x.correct);
     set_metric(rec, "fpr_at_95_recall", fpr_at_recall(scored, 0.95), "no correct or no wrong NN match");
-    if (ransac_iterations > 0) register_pair(rec, m, p, match_src, match_dst, reps, ransac_seed);
+    if (ransac_iterations > 0) register_pair(rec, fragment, m, p, match_src, match_dst, reps, ransac_seed);
     std::sort(ms.begin(), ms.end(),
               [](const M& a, const M& b) { return std::tie(a.ratio, a.j) < std::tie(b.ratio, b.j); });
     double ap = 0;
@@ -254,6 +282,10 @@ class Plan final : public TaskPlan {
     set_metric(rec, "precision_recall_auc", possible > 0 ? std::min(1.0, ap / possible) : std::nan(""),
                "no scene keypoint has a model keypoint within epsilon");
     set_metric(rec, "feature_match_recall", std::isfinite(inlier_ratio) && inlier_ratio > tau2 ? 1.0 : 0.0, "");
+    rec["feature_match"] = {{"tau1", fragment ? tau1_m : epsilon},
+                            {"tau2", tau2},
+                            {"unit", fragment ? "m" : "mesh resolutions"},
+                            {"matches", "nearest neighbour (L2) of every valid scene descriptor"}};
     set_normal_metrics(rec, "scene_", p.normal_error, p.normal_error.compared > 0);
     rec["curves"] = {{"recall_vs_1-precision",
                       {{"x", xs}, {"y", ys}, {"threshold", th}, {"x_label", "1 - precision"}, {"y_label", "recall"}}}};
@@ -269,28 +301,53 @@ class Plan final : public TaskPlan {
   }
 
   // RANSAC on the NN matches; RMSE of the estimate against the true motion
-  // over every model point, in mesh resolutions.
-  void register_pair(json& rec, const ModelCloud& m, const CloudPair& p, const std::vector<Eigen::Vector3d>& src,
-                     const std::vector<Eigen::Vector3d>& dst, int reps, std::uint64_t seed) const {
-    const double mr = m.item.mesh_resolution;
+  // over every model point, in mesh resolutions. On a dataset's own pairs
+  // (3DMatch fragments, metres): RMSE in metres, the gt_info form when the
+  // pair has an information matrix, else the exact RMSE over every point of
+  // the source fragment; recall only over non-consecutive pairs (j > i + 1,
+  // as 3DMatch's evaluation), null on consecutive ones.
+  void register_pair(json& rec, const CloudItemPair* fragment, const ModelCloud& m, const CloudPair& p,
+                     const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst, int reps,
+                     std::uint64_t seed) const {
+    const double mr = fragment ? 1.0 : m.item.mesh_resolution;  // the unit of the thresholds
     RigidRansacOptions o;
-    o.inlier_threshold = ransac_threshold * mr;
+    o.inlier_threshold = (fragment ? ransac_threshold_m : ransac_threshold) * mr;
     o.iterations = ransac_iterations;
     o.seed = seed;
     RigidEstimate est;
     std::vector<double> w, c;
-    timed_repetitions(reps, w, c, [&] { est = ransac_rigid(src, dst, o); });
-    const double rmse = est.ok ? transform_rmse(m.item.cloud.points, est.T, p.scene.T.cast<double>()) / mr
-                               : std::numeric_limits<double>::infinity();
+    timed_repetitions(reps, w, c, [&] {
+#if FB_BUILT(PCL)
+      if (estimator == Estimator::Pcl) {
+        est = ransac_rigid_pcl(src, dst, o);
+        return;
+      }
+#endif
+      est = ransac_rigid(src, dst, o);
+    });
+    const Eigen::Matrix4d gt = fragment ? fragment->T : Eigen::Matrix4d(p.scene.T.cast<double>());
+    const bool info_form = fragment && fragment->has_info;
+    const double rmse = !est.ok     ? std::numeric_limits<double>::infinity()
+                        : info_form ? information_rmse(est.T, gt, fragment->info)
+                                    : transform_rmse(m.item.cloud.points, est.T, gt) / mr;
+    const double threshold = fragment ? registration_rmse_m : registration_rmse;
     set_metric(rec, "registration_inliers", est.inliers, "");
     set_metric(rec, "registration_rmse", std::isfinite(rmse) ? rmse : std::nan(""),
                "fewer than 3 matches or no RANSAC hypothesis with 3 inliers");
-    set_metric(rec, "registration_recall", rmse < registration_rmse ? 1.0 : 0.0, "");
-    rec["registration"] = {{"estimator", "ransac.native"},
-                           {"inlier_threshold", ransac_threshold},
+    const bool consecutive = fragment && fragment->source_index == fragment->target_index + 1;
+    // 3DMatch: success when the RMSE is at most 0.2 m (p <= err2 in its scripts); featbench's own pairs: below.
+    const bool success = fragment ? rmse <= threshold : rmse < threshold;
+    set_metric(rec, "registration_recall", consecutive ? std::nan("") : (success ? 1.0 : 0.0),
+               "consecutive fragments (j = i + 1): 3DMatch's registration recall counts non-consecutive pairs only");
+    rec["registration"] = {{"estimator", estimator_name(estimator)},
+                           {"inlier_threshold", fragment ? ransac_threshold_m : ransac_threshold},
                            {"iterations", ransac_iterations},
-                           {"rmse_threshold", registration_rmse},
-                           {"unit", "mesh resolutions"},
+                           {"rmse_threshold", threshold},
+                           {"rmse_form", info_form  ? "gt_info"
+                                         : fragment ? "exact over the source fragment's points"
+                                                    : "exact over the model's points"},
+                           {"pairs", fragment ? "non-consecutive (j > i + 1) count for recall" : "every pair"},
+                           {"unit", fragment ? "m" : "mesh resolutions"},
                            {"matches", "nearest neighbour (L2) of every valid scene descriptor"}};
     rec["timing"]["register"] = timing_json(w, c);
   }
@@ -313,11 +370,17 @@ class Matching3D final : public Task {
     plan->ransac_iterations = opt.ransac_iterations;
     plan->ransac_threshold = opt.ransac_threshold;
     plan->registration_rmse = opt.registration_rmse;
+    plan->tau1_m = opt.tau1_m;
+    plan->estimator = opt.estimator;
+    if (opt.estimator == Estimator::Pcl && !FB_BUILT(PCL))
+      throw InputError(path + ".options.estimator", "ransac.pcl needs featbench built with FEATBENCH_WITH_PCL=ON");
+    plan->ransac_threshold_m = opt.ransac_threshold_m;
+    plan->registration_rmse_m = opt.registration_rmse_m;
     DetectorDescriptorPairs dp =
         parse_detector_descriptor_pairs(spec, path, Kind<Keypoint3D>::name, Kind<Descriptor3D>::name, reg);
     plan->detectors = std::move(dp.detectors);
     for (auto& q : dp.pairs) plan->pairs.push_back({q.detector, std::move(q.descriptor)});
-    plan->src = parse_cloud_source(spec, path, reg, true);
+    plan->src = parse_cloud_source(spec, path, reg, true, /*allow_item_pairs=*/true);
     return plan;
   }
 };

@@ -17,7 +17,12 @@ size_t CloudSource::pairs_per_item() const {
   return n;
 }
 
-CloudSource parse_cloud_source(const json& spec, const std::string& path, const Registry& reg, bool need_transforms) {
+size_t CloudSource::pair_count() const {
+  return item_pairs ? dataset->item_pair_count() : dataset->count() * pairs_per_item();
+}
+
+CloudSource parse_cloud_source(const json& spec, const std::string& path, const Registry& reg, bool need_transforms,
+                               bool allow_item_pairs) {
   CloudSource src;
   if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
   src.dataset_ref = reg.resolve(spec["dataset"], Kind<CloudDataset>::name, path + ".dataset");
@@ -31,6 +36,16 @@ CloudSource parse_cloud_source(const json& spec, const std::string& path, const 
     ts.levels = std::move(t.levels);
     ts.impl = reg.create<Transform3D>(ts.ref);
     src.transforms.push_back(std::move(ts));
+  }
+  src.item_pairs = src.dataset->has_item_pairs();
+  if (src.item_pairs) {
+    if (!allow_item_pairs)
+      throw InputError(path + ".dataset", "dataset " + src.dataset_ref.name +
+                                              " defines its own pairs (gt.log); only matching3d reads them");
+    if (!src.transforms.empty())
+      throw InputError(path + ".transforms", "dataset " + src.dataset_ref.name +
+                                                 " defines its pairs and their motions (gt.log): give no transforms");
+    return src;
   }
   if (need_transforms && src.transforms.empty())
     throw InputError(path + ".transforms", "expected at least one transform (the identity is \"rigid\" at level 0)");
@@ -47,8 +62,21 @@ void estimate_normals(const Normals3D& n, Cloud& c, double mr, int reps, std::ve
 
 CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progress& progress) {
   CloudSet set;
-  std::vector<CloudItem> items = src.dataset->load(mix_seed(s.seed, "dataset3d:" + src.dataset_ref.key()));
+  const std::uint64_t data_seed = mix_seed(s.seed, "dataset3d:" + src.dataset_ref.key());
+  std::vector<CloudItem> items = src.dataset->load(data_seed);
   set.models.resize(items.size());
+  if (src.item_pairs) {
+    set.item_pairs = src.dataset->item_pairs(data_seed);
+    for (size_t k = 0; k < set.item_pairs.size(); ++k) {
+      const CloudItemPair& q = set.item_pairs[k];
+      CloudPair p;
+      p.item = q.source;
+      p.transform = -1;
+      p.item_pair = static_cast<int>(k);
+      p.id = items[static_cast<size_t>(q.target)].id;
+      set.pairs.push_back(std::move(p));
+    }
+  }
   for (size_t i = 0; i < items.size(); ++i) {
     set.models[i].item = std::move(items[i]);
     for (size_t t = 0; t < src.transforms.size(); ++t)
@@ -68,6 +96,15 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
     CloudPair& p = set.pairs[k];
     const CloudItem& it = set.models[p.item].item;
     try {
+      if (p.item_pair >= 0) {  // the target fragment as it is, the dataset's motion
+        const CloudItemPair& q = set.item_pairs[static_cast<size_t>(p.item_pair)];
+        p.scene.cloud = set.models[static_cast<size_t>(q.target)].item.cloud;
+        p.scene.T = q.T.cast<float>();
+        p.scene_mr = set.models[static_cast<size_t>(q.target)].item.mesh_resolution;
+        estimate_normals(*src.normals, p.scene.cloud, p.scene_mr, s.repetitions, p.normals_wall, p.normals_cpu);
+        progress.tick();
+        return;
+      }
       const Transform3DSpec& t = src.transforms[p.transform];
       p.scene = guarded("transform " + t.ref.name, it.cloud, [&] {
         return t.impl->apply(it.cloud, p.level, it.mesh_resolution,
@@ -146,6 +183,17 @@ std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoin
 void describe_cloud_pair(json& rec, const CloudSource& src, const CloudSet& set, const CloudPair& p) {
   const CloudItem& it = set.models[p.item].item;
   rec["dataset"] = {{"name", src.dataset_ref.name}, {"params", src.dataset_ref.params.values()}, {"item", it.id}};
+  if (p.item_pair >= 0) {
+    const CloudItemPair& q = set.item_pairs[static_cast<size_t>(p.item_pair)];
+    rec["transform"] = {{"name", "gt.log"}, {"params", json::object()}, {"level", 0}, {"unit", ""}, {"target", p.id}};
+    rec["fragment_pair"] = {{"scene", q.scene},
+                            {"i", q.target_index},
+                            {"j", q.source_index},
+                            {"n", q.fragments},
+                            {"consecutive", q.source_index == q.target_index + 1},
+                            {"gt_info", q.has_info}};
+    return;
+  }
   const Transform3DSpec& t = src.transforms[p.transform];
   rec["transform"] = {{"name", t.ref.name},
                       {"params", t.ref.params.values()},

@@ -31,10 +31,16 @@ struct CloudSource {
   std::vector<Transform3DSpec> transforms;
   ComponentRef normals_ref;
   std::shared_ptr<Normals3D> normals;
+  bool item_pairs = false;  // the dataset defines the pairs (fragments-3dmatch): no transforms
   size_t pairs_per_item() const;
+  size_t pair_count() const;  // scenes the set will hold
 };
-// Keys "dataset", "transforms" and "normals" (default normals.pcl) of a task block.
-CloudSource parse_cloud_source(const json& spec, const std::string& path, const Registry& reg, bool need_transforms);
+// Keys "dataset", "transforms" and "normals" (default normals.pcl) of a task
+// block. A dataset that defines its own pairs (CloudDataset::has_item_pairs)
+// is accepted only where `allow_item_pairs` (matching3d), and then takes no
+// transforms.
+CloudSource parse_cloud_source(const json& spec, const std::string& path, const Registry& reg, bool need_transforms,
+                               bool allow_item_pairs = false);
 
 struct ModelCloud {
   CloudItem item;                          // normals replaced by the estimated ones
@@ -45,7 +51,8 @@ struct ModelCloud {
 };
 
 struct CloudPair {
-  int item = 0, transform = 0;
+  int item = 0, transform = 0;  // transform -1: a pair the dataset defines (item_pair)
+  int item_pair = -1;           // into CloudSet::item_pairs
   double level = 0;
   TransformedCloud scene;  // normals replaced by the estimated ones
   double scene_mr = 0;
@@ -57,6 +64,9 @@ struct CloudPair {
 struct CloudSet {
   std::vector<ModelCloud> models;
   std::vector<CloudPair> pairs;
+  // The dataset's own pairs: pair k's model is the source fragment, its
+  // scene a copy of the target fragment with T as the motion.
+  std::vector<CloudItemPair> item_pairs;
   // Clouds indexed 0..n_clouds(): the models, then the scenes; null where
   // loading, transforming or normal estimation failed.
   size_t n_clouds() const { return models.size() + pairs.size(); }
