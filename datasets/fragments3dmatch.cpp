@@ -101,9 +101,9 @@ std::vector<Block> read_blocks(const std::string& path, const char* what, int ro
                                                   std::to_string(rows) + " matrix rows (file ends)");
       const std::vector<double> v = numbers(lines[at].second);
       if (static_cast<int>(v.size()) != cols || !all_finite(v))
-        throw InputError(where(path, lines[at].first),
-                         "expected " + std::to_string(cols) + " numbers of the matrix row, got '" + lines[at].second +
-                             "'");
+        throw InputError(where(path, lines[at].first), "expected " + std::to_string(cols) +
+                                                           " numbers of the matrix row, got '" + lines[at].second +
+                                                           "'");
       for (int c = 0; c < cols; ++c) m(r, c) = v[static_cast<size_t>(c)];
     }
     fill(b, m);
@@ -145,8 +145,7 @@ std::vector<FragmentInfo> read_gt_info(const std::string& path) {
     const double asym = (b.info - b.info.transpose()).cwiseAbs().maxCoeff();
     if (!(b.info(0, 0) > 0) || asym > 1e-6 * b.info.cwiseAbs().maxCoeff())
       throw InputError(where(path, b.line), "information matrix of pair " + std::to_string(b.i) + " " +
-                                                std::to_string(b.j) +
-                                                " is not symmetric with a positive info(0,0)");
+                                                std::to_string(b.j) + " is not symmetric with a positive info(0,0)");
   });
 }
 
@@ -243,8 +242,8 @@ const ParamBinding<FragmentsOptions>& fragments_params() {
                 "a 3DMatch scene folder: cloud_bin_<k>.ply, gt.log, optional gt.info (relative: to the suite "
                 "file's folder); with generate and no root, a folder under the system's temporary directory")
           .flag("generate", &O::generate,
-                   "write featbench's own scene (synthetic 'scene' shape cut into fragments, exact poses) to root "
-                   "first, then read it like any scene")
+                "write featbench's own scene (synthetic 'scene' shape cut into fragments, exact poses) to root "
+                "first, then read it like any scene")
           .integer("fragments", &O::fragments, 2, 64, "generate: fragments cut")
           .integer("points", &O::points, 1000, 2000000, "generate: points of the whole scene")
           .flag("info", &O::info, "generate: write gt.info too");
@@ -281,8 +280,7 @@ class Fragments3DMatch final : public CloudDataset {
     if (o_.generate) return;  // written by load()
     for (int k : fragments(o_.root)) {
       const std::string f = fragment_file(o_.root, k);
-      if (!fs::is_regular_file(f))
-        throw InputError(f, "fragment named by " + o_.root + "/gt.log not found");
+      if (!fs::is_regular_file(f)) throw InputError(f, "fragment named by " + o_.root + "/gt.log not found");
       check_cloud_file(f);
     }
     item_pairs(0);
@@ -294,8 +292,7 @@ class Fragments3DMatch final : public CloudDataset {
       CloudItem it;
       it.id = "cloud_bin_" + std::to_string(k);
       it.path = fragment_file(root, k);
-      if (!fs::is_regular_file(it.path))
-        throw InputError(it.path, "fragment named by " + root + "/gt.log not found");
+      if (!fs::is_regular_file(it.path)) throw InputError(it.path, "fragment named by " + root + "/gt.log not found");
       it.cloud = load_cloud_file(it.path, &it.dropped);
       it.mesh_resolution = mesh_resolution(it.cloud);
       out.push_back(std::move(it));
@@ -365,11 +362,11 @@ class Fragments3DMatch final : public CloudDataset {
     std::ifstream in(marker);
     const std::string have((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (have != scene_marker(w))
-      throw InputError(root, have.empty() ? "exists and is not a scene featbench wrote (no " + std::string(kSceneMarker) +
-                                                "): generate does not overwrite it; name another root"
-                                          : "holds a scene featbench wrote with other options or seed (" +
-                                                have.substr(0, have.find('\n')) +
-                                                "): remove it or name another root");
+      throw InputError(root, have.empty()
+                                 ? "exists and is not a scene featbench wrote (no " + std::string(kSceneMarker) +
+                                       "): generate does not overwrite it; name another root"
+                                 : "holds a scene featbench wrote with other options or seed (" +
+                                       have.substr(0, have.find('\n')) + "): remove it or name another root");
     return root;
   }
   // The fragment indices gt.log names, sorted.
@@ -400,7 +397,9 @@ void register_fragment_datasets(Registry& r) {
     if (p.get_string("root").empty() && !p.get_bool("generate"))
       throw InputError(path + ".root", "no scene folder given (or set generate)");
   };
-  r.add<CloudDataset>(i, [](const ParamSet& p) { return std::make_unique<Fragments3DMatch>(fragments_params().decode(p)); });
+  r.add<CloudDataset>(i, [](const ParamSet& p) {
+    return std::make_unique<Fragments3DMatch>(fragments_params().decode(p));
+  });
 }
 
 }  // namespace fb

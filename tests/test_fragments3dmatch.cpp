@@ -146,15 +146,14 @@ TEST(Fragments3DMatch, MalformedFilesGiveOneLine) {
   write(log, "0 1 3\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n0 2 3\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
   write(info, "0 1 3\n1 0 0 0 0 0\n0 1 0 0 0 0\n0 0 1 0 0 0\n0 0 0 1 0 0\n0 0 0 0 1 0\n0 0 0 0 0 1\n");
   const Registry& reg = builtin_registry();
-  const ComponentRef ref = reg.resolve(json{{"name", "fragments-3dmatch"}, {"params", {{"root", dir}}}},
-                                       "dataset3d", "t.dataset");
+  const ComponentRef ref =
+      reg.resolve(json{{"name", "fragments-3dmatch"}, {"params", {{"root", dir}}}}, "dataset3d", "t.dataset");
   const auto ds = reg.create<CloudDataset>(ref);
   EXPECT_NE(error_of([&] { ds->check(); }).find(info + ": has no block for pair 0 2 of " + log + ":6"),
             std::string::npos)
       << error_of([&] { ds->check(); });
   fs::remove(dir + "/cloud_bin_2.ply");
-  EXPECT_EQ(error_of([&] { ds->check(); }),
-            dir + "/cloud_bin_2.ply: fragment named by " + dir + "/gt.log not found");
+  EXPECT_EQ(error_of([&] { ds->check(); }), dir + "/cloud_bin_2.ply: fragment named by " + dir + "/gt.log not found");
   fs::remove_all(dir);
 }
 
@@ -215,7 +214,8 @@ TEST(Fragments3DMatch, PclAndNativeRansacAgree) {
     pts.push_back(p.cast<float>());
     src.push_back(p);
     const Eigen::Vector3d q = (T * p.homogeneous()).head<3>();
-    dst.push_back(k % 2 ? Eigen::Vector3d(u(rng), u(rng), u(rng)) : Eigen::Vector3d(q.x() + noise(rng), q.y() + noise(rng), q.z() + noise(rng)));
+    dst.push_back(k % 2 ? Eigen::Vector3d(u(rng), u(rng), u(rng))
+                        : Eigen::Vector3d(q.x() + noise(rng), q.y() + noise(rng), q.z() + noise(rng)));
   }
   RigidRansacOptions o;
   o.inlier_threshold = 0.01;

@@ -18,10 +18,10 @@ RigidEstimate ransac_rigid_pcl(const std::vector<Eigen::Vector3d>& src, const st
   auto b = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   auto all = pcl::make_shared<pcl::Correspondences>();
   for (size_t i = 0; i < src.size(); ++i) {
-    a->push_back(pcl::PointXYZ(static_cast<float>(src[i].x()), static_cast<float>(src[i].y()),
-                               static_cast<float>(src[i].z())));
-    b->push_back(pcl::PointXYZ(static_cast<float>(dst[i].x()), static_cast<float>(dst[i].y()),
-                               static_cast<float>(dst[i].z())));
+    a->push_back(
+        pcl::PointXYZ(static_cast<float>(src[i].x()), static_cast<float>(src[i].y()), static_cast<float>(src[i].z())));
+    b->push_back(
+        pcl::PointXYZ(static_cast<float>(dst[i].x()), static_cast<float>(dst[i].y()), static_cast<float>(dst[i].z())));
     all->emplace_back(static_cast<int>(i), static_cast<int>(i), 0.f);
   }
   pcl::registration::CorrespondenceRejectorSampleConsensus<pcl::PointXYZ> rejector;
