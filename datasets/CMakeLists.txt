@@ -16,6 +16,7 @@ add_library(featbench_datasets STATIC
   numpy_io.cpp
   stereo2d.cpp
   patches2d.cpp
+  hpatches_tasks.cpp
 )
 target_link_libraries(featbench_datasets PUBLIC featbench_geometry)
 target_compile_options(featbench_datasets PRIVATE -Wall -Wextra)

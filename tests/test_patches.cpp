@@ -7,7 +7,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
+#include <set>
 
+#include "datasets/hpatches_tasks.hpp"
 #include "datasets/images2d.hpp"
 #include "datasets/patches2d.hpp"
 #include "harness/app/builtin.hpp"
@@ -245,4 +249,181 @@ TEST(Patches2D, ShippedSuiteRunsOnATreeBesideIt) {
     EXPECT_EQ(rec["patches"]["root"], fs::canonical(dir).string() + "/suites/../data/hpatches-release");
   }
   fs::remove_all(dir);
+}
+
+// --- hpatches-benchmark's task files and splits (datasets/hpatches_tasks.hpp) ---
+namespace {
+
+// A sequence of constant patches: ref patch i has gray value ref[i], target
+// image k (every jitter) ref[i] + step[i] * k. The ssd descriptor (11 x 11
+// samples) of a constant patch is that value everywhere, so the distance of
+// two patches is 11 |u - v|: every expectation below is a hand computation
+// from the gray values. (Up to float rounding of the smoothing: equal
+// distances of different values are not exact ties, so no positive is at
+// the distance of a negative below.)
+PatchSequence constant_sequence(const std::string& name, const std::vector<int>& ref, const std::vector<int>& step) {
+  PatchSequence s;
+  s.name = name;
+  auto stack = [&](int add) {
+    cv::Mat m(static_cast<int>(ref.size()) * kPatchSide, kPatchSide, CV_8UC1);
+    for (size_t i = 0; i < ref.size(); ++i) PatchSequence::patch(m, static_cast<int>(i)).setTo(ref[i] + add * step[i]);
+    return m;
+  };
+  s.ref = stack(0);
+  for (auto& per_jitter : s.targets)
+    for (int k = 1; k <= kPatchTargets; ++k) per_jitter.push_back(stack(k));
+  return s;
+}
+
+void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+// i_a: refs 10, 40, 70, 77, + 1, 2, 3, 1 per target image; v_b: refs 100,
+// 140, 180, 35, + 2 per target image. Distances below in gray levels (x 11).
+struct TaskFixture {
+  std::string dir, root, tasks;
+  explicit TaskFixture(const std::string& name) : dir(tmp_dir(name)), root(dir + "/release"), tasks(dir + "/tasks") {
+    fs::create_directories(root);
+    fs::create_directories(tasks + "/splits");
+    write_hpatches_sequence(root, constant_sequence("i_a", {10, 40, 70, 77}, {1, 2, 3, 1}));
+    write_hpatches_sequence(root, constant_sequence("v_b", {100, 140, 180, 35}, {2, 2, 2, 2}));
+    write_text(tasks + "/splits/splits.json", R"({"t": {"name": "t", "test": ["i_a", "v_b"], "train": []}})");
+    // Positives 2, 3, 4, 8, 5.
+    write_text(tasks + "/verif_pos_split-t.csv",
+               "s1,t1,idx1,s2,t2,idx2\nv_b,1,3,v_b,2,3\ni_a,0,0,i_a,3,0\ni_a,1,1,i_a,3,1\nv_b,0,2,v_b,4,2\n"
+               "i_a,0,3,i_a,5,3\n");
+    // Intra negatives 30, 31, 42, 1, 145.
+    write_text(tasks + "/verif_neg_intra_split-t.csv",
+               "s1,t1,idx1,s2,t2,idx2\ni_a,0,0,i_a,0,1\ni_a,1,1,i_a,1,2\nv_b,0,0,v_b,1,1\ni_a,0,3,i_a,2,2\n"
+               "v_b,0,2,v_b,0,3\n");
+    // Inter negatives 90, 18, 23, 24 and 7 (the last within one sequence:
+    // tasks.py's gen_verif may draw the same sequence).
+    write_text(tasks + "/verif_neg_inter_split-t.csv",
+               "s1,t1,idx1,s2,t2,idx2\ni_a,0,0,v_b,0,0\nv_b,0,0,i_a,5,3\ni_a,0,3,v_b,0,0\nv_b,1,0,i_a,1,3\n"
+               "i_a,0,2,i_a,0,3\n");
+    write_text(tasks + "/retr_queries_split-t.csv", "s,idx\ni_a,1\nv_b,0\n");
+    // 95 distractors (a pool of 100 with the 5 positives).
+    std::string d = "s,idx\nv_b,3\ni_a,0\nv_b,0\n";
+    for (int k = 0; k < 92; ++k) d += "v_b,1\n";
+    write_text(tasks + "/retr_distractors_split-t.csv", d);
+  }
+  ~TaskFixture() { fs::remove_all(dir); }
+  std::string suite(const std::string& extra = "") const {
+    return R"({"tasks": [{"task": "patches2d", "descriptors": ["ssd"], "options": {"root": ")" + root +
+           R"(", "split": "t", "tasks_dir": ")" + tasks + "\"" + extra + "}}]}";
+  }
+};
+
+}  // namespace
+
+// The embedded split lists: hpatches-benchmark e0c993c tasks/splits/splits.json
+// has 40 test sequences in a, b and c, 57 in illum (every i_), 59 in view
+// (every v_), 116 in full.
+TEST(HPatchesTasks, BuiltinSplitsAreTheBenchmarks) {
+  std::map<std::string, size_t> want = {{"a", 40}, {"b", 40}, {"c", 40}, {"illum", 57}, {"view", 59}, {"full", 116}};
+  for (const std::string& n : hpatches_split_names()) {
+    const HPatchesSplit s = builtin_hpatches_split(n);
+    EXPECT_EQ(s.test.size(), want[n]) << n;
+    EXPECT_EQ(std::set<std::string>(s.test.begin(), s.test.end()).size(), s.test.size()) << n;
+  }
+  for (const std::string& q : builtin_hpatches_split("illum").test) EXPECT_EQ(q.substr(0, 2), "i_");
+  for (const std::string& q : builtin_hpatches_split("view").test) EXPECT_EQ(q.substr(0, 2), "v_");
+  EXPECT_EQ(builtin_hpatches_split("a").test.front(), "i_ajuntament");  // the file's first test name
+  EXPECT_THROW(builtin_hpatches_split("d"), InputError);
+}
+
+// The listed pairs and queries scored against the hand computation above.
+TEST(HPatchesTasks, TaskFilesGiveTheHandComputedScores) {
+  const TaskFixture f("csv");
+  const json r = run_text(f.suite());
+  ASSERT_EQ(r["records"].size(), 3u);  // split t x easy/hard/tough (the same values for each jitter)
+  for (const auto& rec : r["records"]) {
+    ASSERT_EQ(rec["status"], "ok") << rec.dump();
+    EXPECT_EQ(rec["patches"]["split"], "t");
+    EXPECT_EQ(rec["patches"]["split_source"], f.tasks + "/splits/splits.json");
+    EXPECT_EQ(rec["patches"]["pairs"], "hpatches-benchmark task files");
+    EXPECT_NE(rec["case_id"].get<std::string>().find("t@"), std::string::npos);
+    const json& m = rec["metrics"];
+    EXPECT_EQ(m["verification_pairs"], 5);
+    // Balanced intra: 4 negatives above all 5 positives (20 of 25 pairs),
+    // the negative at 1 below all: AUC 20 / 25.
+    EXPECT_NEAR(m["verification_auc_intra"].get<double>(), 0.8, 1e-6);
+    // Imbalanced: the negatives and the first int(0.2 * 5) = 1 positive (2);
+    // intra the negative at 1 ranks above it: AP 1/2.
+    EXPECT_NEAR(m["verification_ap_intra"].get<double>(), 0.5, 1e-6);
+    // Inter: the negative at 7 is above 4 positives and below one: 24 / 25;
+    // the positive at 2 ranks first: AP 1.
+    EXPECT_NEAR(m["verification_auc_inter"].get<double>(), 0.96, 1e-6);
+    EXPECT_NEAR(m["verification_ap_inter"].get<double>(), 1.0, 1e-6);
+    // Matching, nearest target of each i_a ref per image k: k = 1 all correct
+    // (AP 1); k = 2, 3: ref 77's nearest is patch 2 (70 + 3k) at 1, 2, ranked
+    // before the 3 correct: AP (1/2 + 2/3 + 3/4) / 3 * 3/4 = 23/48; k = 4, 5:
+    // ref 70's nearest is patch 3 (77 + k) at 11, 12, ranked after the 3
+    // correct: AP 3/4. v_b: all correct, AP 1.
+    const double i_a = (1 + 2 * 23.0 / 48 + 2 * 0.75) / 5;
+    EXPECT_NEAR(m["matching_map"].get<double>(), (i_a + 1.0) / 2, 1e-6);
+    EXPECT_NEAR(m["matching_success"].get<double>(), ((1 + 4 * 0.75) / 5 + 1.0) / 2, 1e-9);
+    // Retrieval: query i_a#1 (40): positives at 2, 4, 6, 8, 10, distractor
+    // v_b#3 (35) at 5 between the 2nd and 3rd (i_a#0 masked: the query's
+    // sequence): AP (1 + 1 + 3/4 + 4/5 + 5/6) / 5; query v_b#0: its only
+    // distractor of another sequence (i_a#0) at 90: AP 1.
+    EXPECT_EQ(m["retrieval_queries"], 2);
+    EXPECT_EQ(m["retrieval_distractors"], 95);
+    EXPECT_NEAR(m["retrieval_map_100"].get<double>(), ((2 + 0.75 + 0.8 + 5.0 / 6) / 5 + 1) / 2, 1e-6);
+    EXPECT_TRUE(m["retrieval_map_500"].is_null());  // a pool of 95 distractors
+  }
+}
+
+// A split from a splits.json the user gives, and the embedded ones by name.
+TEST(HPatchesTasks, SplitsSelectTheTestSequences) {
+  const TaskFixture f("splits");
+  write_text(f.dir + "/mine.json", R"({"x": {"name": "x", "test": ["v_b"], "train": ["i_a"]}})");
+  const json r = run_text(R"({"tasks": [{"task": "patches2d", "descriptors": ["ssd"], "options": {"root": ")" + f.root +
+                          R"(", "split": "x", "splits_file": ")" + f.dir + R"(/mine.json"}}]})");
+  ASSERT_EQ(r["records"].size(), 3u);
+  for (const auto& rec : r["records"]) {
+    ASSERT_EQ(rec["status"], "ok") << rec.dump();
+    EXPECT_EQ(rec["patches"]["sequences"], json::array({"v_b"}));
+    EXPECT_EQ(rec["patches"]["split_source"], f.dir + "/mine.json");
+    EXPECT_EQ(rec["patches"]["pairs"], "drawn");
+    EXPECT_EQ(rec["transform"]["params"]["split"], "x");
+  }
+  // The embedded split "view" needs every v_ sequence of the release.
+  const std::string e = error_of(R"({"tasks": [{"task": "patches2d", "descriptors": ["ssd"], "options": {"root": ")" +
+                                 f.root + R"(", "split": "view"}}]})");
+  EXPECT_NE(e.find("builtin:hpatches-benchmark@e0c993c: split \"view\" names sequence v_"), std::string::npos) << e;
+}
+
+// One line naming file:line (or the option) for each malformed input.
+TEST(HPatchesTasks, BadTaskFilesNameFileAndLine) {
+  const TaskFixture f("badcsv");
+  const std::string pos = f.tasks + "/verif_pos_split-t.csv", q = f.tasks + "/retr_queries_split-t.csv";
+  auto expect_line = [&](const std::string& file, const std::string& text, const std::string& words) {
+    std::string old;
+    {
+      std::ifstream in(file);
+      old.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    write_text(file, text);
+    const std::string e = error_of(f.suite());
+    EXPECT_NE(e.find(words), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+    write_text(file, old);
+  };
+  expect_line(pos, "s1,idx1,t1,s2,t2,idx2\n", pos + ":1: header \"s1,idx1,t1,s2,t2,idx2\"");
+  expect_line(pos, "s1,t1,idx1,s2,t2,idx2\ni_a,0,0,i_a,1,0\ni_a,0,0,i_a,1\n", pos + ":3: 5 fields, expected 6");
+  expect_line(pos, "s1,t1,idx1,s2,t2,idx2\ni_zz,0,0,i_a,1,0\n", pos + ":2: sequence \"i_zz\" is not in the release");
+  expect_line(pos, "s1,t1,idx1,s2,t2,idx2\ni_a,0,0,i_a,7,0\n", pos + ":2: image id 7 is not in 0..5");
+  expect_line(pos, "s1,t1,idx1,s2,t2,idx2\ni_a,0,x,i_a,1,0\n", pos + ":2: patch index \"x\" is not a non-negative");
+  expect_line(q, "s,idx\ni_a,1\n\nv_b,4\n", q + ":4: patch index 4 is not in v_b (4 patches)");
+  fs::remove(q);
+  EXPECT_NE(error_of(f.suite()).find(q + ": missing hpatches-benchmark task file"), std::string::npos);
+  // Options: tasks_dir without a split, an unknown embedded split.
+  const std::string head = R"({"tasks": [{"task": "patches2d", "descriptors": ["ssd"], "options": {"root": ")" + f.root;
+  EXPECT_NE(error_of(head + R"(", "tasks_dir": ")" + f.tasks + "\"}}]}").find("options.tasks_dir"), std::string::npos);
+  EXPECT_NE(error_of(head + R"(", "split": "d"}}]})").find("options.split: split \"d\" is not one of"),
+            std::string::npos);
+  write_text(f.dir + "/bad.json", "{\"t\": ");
+  EXPECT_NE(error_of(head + R"(", "split": "t", "splits_file": ")" + f.dir + "/bad.json\"}}]}")
+                .find(f.dir + "/bad.json: not JSON"),
+            std::string::npos);
 }

@@ -123,7 +123,8 @@ const MetricTable& patches2d_metrics() {
       {"retrieval_distractors", N, Unit::Count, "distractor pool (reference patches, std > 10, not queries)", kSrc},
       {"retrieval_map_{}", H, Unit::Ratio,
        "mean over queries of the tie-aware AP of the 5 positives among a pool of {} (positives first, then "
-       "distractors of other sequences); null when a query has fewer than {} - 5 distractors of other sequences",
+       "distractors of other sequences, as many as are left of the pool: tasks.py's D_[0:k]); null when the "
+       "distractor pool holds fewer than {} - 5",
        kSrc, pools},
   };
   return t;

@@ -14,10 +14,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
 
+#include "datasets/hpatches_tasks.hpp"
 #include "datasets/patches2d.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "harness/core/input_files.hpp"
@@ -42,6 +44,9 @@ enum class Splits { ByType, Full, I, V };
 struct PatchOptions {
   std::string root;  // hpatches-release; empty: synthetic patches from "dataset" + "transforms"
   Splits splits = Splits::ByType;
+  std::string split;        // a hpatches-benchmark split (a, b, c, illum, view, full); replaces "splits"
+  std::string splits_file;  // its splits.json; empty: <tasks_dir>/splits/splits.json, else the embedded lists
+  std::string tasks_dir;    // hpatches-benchmark's tasks/ folder: pairs and queries from its CSVs
   double magnification = 5.0;
   int max_patches = 200;
   int verification_pairs = 20000;
@@ -63,7 +68,19 @@ const ParamBinding<PatchOptions>& patches2d_params() {
                                     {"i", Splits::I},
                                     {"v", Splits::V}},
                   "by-type: one case per i_ (illumination) and v_ (viewpoint) sequences; full: all sequences in one "
-                  "case; i / v: that type only")
+                  "case; i / v: that type only (ignored when \"split\" is given)")
+          .text("split", &O::split,
+                "one hpatches-benchmark split (a, b, c, illum, view, full, or a name of \"splits_file\"): the case's "
+                "sequences are its test list; empty: \"splits\" decides")
+          .text("splits_file", &O::splits_file,
+                "hpatches-benchmark splits.json (absolute or relative to the suite file); empty: "
+                "<tasks_dir>/splits/splits.json where it exists, else the lists featbench embeds (hpatches-benchmark "
+                "e0c993c)")
+          .text("tasks_dir", &O::tasks_dir,
+                "hpatches-benchmark's tasks folder (verif_pos/neg_intra/neg_inter_split-X.csv, "
+                "retr_queries/distractors_split-X.csv; absolute or relative to the suite file): verification pairs "
+                "and retrieval queries exactly as listed for \"split\"; empty: drawn by featbench as tasks.py's "
+                "gen_verif / gen_retrieval")
           .number("magnification", &O::magnification, 1.0, 20.0,
                   "synthetic: patch half side = magnification * keypoint size / 2 (HPatches: scale x 5)")
           .integer("max_patches", &O::max_patches, 2, 100000, "synthetic: patches per sequence (strongest keypoints)")
@@ -243,7 +260,7 @@ class Plan final : public TaskPlan {
 
   // At most: by-type drops a type without sequences.
   size_t case_count() const override {
-    const size_t splits = opt.splits == Splits::ByType ? 2 : 1;
+    const size_t splits = opt.splits == Splits::ByType && opt.split.empty() ? 2 : 1;
     return descriptors.size() * splits * kPatchJitters.size();
   }
   void check_data() const override {
@@ -252,6 +269,23 @@ class Plan final : public TaskPlan {
     } else if (!opt.root.empty()) {
       list_hpatches_sequences(opt.root);  // the files are checked as they are read
     }
+    if (!opt.split.empty()) named_split();
+    if (!opt.tasks_dir.empty())
+      for (const char* k : kTaskFiles) {
+        const std::string f = hpatches_task_file(opt.tasks_dir, k, opt.split);
+        if (!std::ifstream(f).good()) throw InputError(f, "missing hpatches-benchmark task file");
+      }
+  }
+
+  static constexpr const char* kTaskFiles[] = {"verif_pos", "verif_neg_intra", "verif_neg_inter", "retr_queries",
+                                               "retr_distractors"};
+  // The split of option "split": splits_file, else the tasks folder's
+  // splits/splits.json, else the lists featbench embeds.
+  HPatchesSplit named_split() const {
+    if (!opt.splits_file.empty()) return read_hpatches_split(opt.splits_file, opt.split);
+    const std::string in_tasks = opt.tasks_dir + "/splits/splits.json";
+    if (!opt.tasks_dir.empty() && std::ifstream(in_tasks).good()) return read_hpatches_split(in_tasks, opt.split);
+    return builtin_hpatches_split(opt.split);
   }
 
   // The synthetic sequences, cut from the dataset's images.
@@ -306,11 +340,28 @@ class Plan final : public TaskPlan {
         if (type == 0 || names[q][0] == type) c.seqs.push_back(static_cast<int>(q));
       splits.push_back(std::move(c));
     };
-    if (opt.splits == Splits::ByType || opt.splits == Splits::I) add_split("i", 'i');
-    if (opt.splits == Splits::ByType || opt.splits == Splits::V) add_split("v", 'v');
-    if (opt.splits == Splits::Full) add_split("full", 0);
+    HPatchesSplit named;
+    if (!opt.split.empty()) {
+      // A hpatches-benchmark split: its test sequences, every one in the tree.
+      named = named_split();
+      std::map<std::string, int> at;
+      for (size_t q = 0; q < names.size(); ++q) at[names[q]] = static_cast<int>(q);
+      SplitCase c{opt.split, {}};
+      for (const std::string& n : named.test) {
+        const auto it = at.find(n);
+        if (it == at.end())
+          throw InputError(named.source, "split \"" + opt.split + "\" names sequence " + n + ", which is not in " +
+                                             (synthetic ? std::string("the synthetic sequences") : opt.root));
+        if (std::find(c.seqs.begin(), c.seqs.end(), it->second) == c.seqs.end()) c.seqs.push_back(it->second);
+      }
+      splits.push_back(std::move(c));
+    } else {
+      if (opt.splits == Splits::ByType || opt.splits == Splits::I) add_split("i", 'i');
+      if (opt.splits == Splits::ByType || opt.splits == Splits::V) add_split("v", 'v');
+      if (opt.splits == Splits::Full) add_split("full", 0);
+    }
     // by-type: a type the tree does not hold has no case (a tree of v_ sequences only).
-    if (opt.splits == Splits::ByType) {
+    if (opt.splits == Splits::ByType && opt.split.empty()) {
       splits.erase(std::remove_if(splits.begin(), splits.end(), [](const SplitCase& c) { return c.seqs.empty(); }),
                    splits.end());
       if (splits.empty()) throw InputError("no i_ or v_ sequence");
@@ -318,6 +369,22 @@ class Plan final : public TaskPlan {
     std::vector<char> wanted(names.size(), 0);
     for (const SplitCase& c : splits)
       for (int q : c.seqs) wanted[q] = 1;
+    // hpatches-benchmark's task files: read before any patch (a malformed
+    // line fails fast); the sequences they name are described too.
+    std::vector<std::vector<HPatchesPairRef>> verif_files;
+    std::vector<std::vector<HPatchesPatchRef>> retr_files;
+    if (!opt.tasks_dir.empty()) {
+      for (int k = 0; k < 3; ++k)
+        verif_files.push_back(
+            read_hpatches_verification_csv(hpatches_task_file(opt.tasks_dir, kTaskFiles[k], opt.split), names));
+      for (int k = 3; k < 5; ++k)
+        retr_files.push_back(
+            read_hpatches_retrieval_csv(hpatches_task_file(opt.tasks_dir, kTaskFiles[k], opt.split), names));
+      for (const auto& f : verif_files)
+        for (const HPatchesPairRef& p : f) wanted[p.a.seq] = wanted[p.b.seq] = 1;
+      for (const auto& f : retr_files)
+        for (const HPatchesPatchRef& r : f) wanted[r.seq] = 1;
+    }
 
     // Descriptions: (descriptor, sequence, stack).
     std::vector<std::unique_ptr<Descriptor2D>> descs(descriptors.size());
@@ -368,7 +435,32 @@ class Plan final : public TaskPlan {
 
     std::vector<VerifSet> verif;
     std::vector<RetrievalSet> retr;
-    for (size_t k = 0; k < splits.size(); ++k) {
+    if (!opt.tasks_dir.empty()) {
+      // Exactly the listed pairs and queries, once every index is known to be in its sequence.
+      std::vector<int> counts(seqs.size());
+      for (size_t q = 0; q < seqs.size(); ++q) counts[q] = seqs[q].count;
+      VerifSet v;
+      std::vector<VerifPair>* sets[3] = {&v.pos, &v.intra, &v.inter};
+      for (int k = 0; k < 3; ++k) {
+        std::vector<HPatchesPatchRef> flat;
+        for (const HPatchesPairRef& p : verif_files[k]) {
+          flat.push_back(p.a);
+          flat.push_back(p.b);
+          sets[k]->push_back({p.a.seq, p.a.image, p.a.index, p.b.seq, p.b.image, p.b.index});
+        }
+        check_hpatches_refs(hpatches_task_file(opt.tasks_dir, kTaskFiles[k], opt.split), flat, counts, names);
+      }
+      RetrievalSet r;
+      std::vector<std::pair<int, int>>* lists[2] = {&r.queries, &r.distractors};
+      for (int k = 0; k < 2; ++k) {
+        check_hpatches_refs(hpatches_task_file(opt.tasks_dir, kTaskFiles[3 + k], opt.split), retr_files[k], counts,
+                            names);
+        for (const HPatchesPatchRef& e : retr_files[k]) lists[k]->push_back({e.seq, e.index});
+      }
+      verif.push_back(std::move(v));
+      retr.push_back(std::move(r));
+    }
+    for (size_t k = 0; k < splits.size() && opt.tasks_dir.empty(); ++k) {
       const std::uint64_t h = name_hash(splits[k].name);
       verif.push_back(draw_verification(seqs, splits[k].seqs, opt.verification_pairs, s.seed * 7919u + h));
       retr.push_back(
@@ -401,6 +493,9 @@ class Plan final : public TaskPlan {
                    {"keypoint_size", kPatchSide / 5.303},
                    {"pad", opt.pad}};
       if (!synthetic) info["root"] = opt.root;
+      if (!opt.split.empty()) info["split_source"] = named.source;
+      info["pairs"] = opt.tasks_dir.empty() ? "drawn" : "hpatches-benchmark task files";
+      if (!opt.tasks_dir.empty()) info["tasks_dir"] = opt.tasks_dir;
       if (synthetic) {
         info["jitter_target_overlap"] = jitter_target_overlap(j);
         info["jitter_magnitude"] = jitter_magnitude_for_overlap(jitter_target_overlap(j));
@@ -505,16 +600,18 @@ class Plan final : public TaskPlan {
       for (int image = 1; image <= kPatchTargets; ++image) pos.push_back(pair_distance(ref, i, stack(q, image), i, dt));
       for (const auto& [q2, i2] : retr.distractors)
         if (q2 != q) dis.push_back(pair_distance(ref, i, stack(q2, 0), i2, dt));
+      // As tasks.py: the first k of [5 positives; the pool without the
+      // query's own sequence], however many of those are left.
       for (size_t p = 0; p < pools.size(); ++p)
-        if (static_cast<size_t>(pools[p]) <= kPatchTargets + dis.size())
+        if (static_cast<size_t>(pools[p]) <= kPatchTargets + retr.distractors.size())
           ap_at[p].push_back(retrieval_ap(pos, dis, pools[p]));
     }
-    // A pool size is scored only when every query has that many entries.
+    // A pool size is scored when the distractor pool holds that many - 5.
     for (size_t p = 0; p < pools.size(); ++p)
       set_metric(rec, "retrieval_map_" + std::to_string(pools[p]),
                  !retr.queries.empty() && ap_at[p].size() == retr.queries.size() ? mean_of_defined(ap_at[p]) : kNaN,
                  retr.queries.empty() ? "no retrieval query (no reference patch with std > 10)"
-                                      : "a query has fewer distractors of other sequences than this pool size - 5");
+                                      : "the distractor pool is smaller than this pool size - 5");
 
     // Timing: the reference stacks' descriptions.
     std::vector<double> wall, cpu;
@@ -547,6 +644,16 @@ class Patches2D final : public Task {
     plan->opt = patches2d_params().decode(o);
     plan->descriptors = parse_component_list(spec, "descriptors", Kind<Descriptor2D>::name, path, reg, true);
     plan->synthetic = plan->opt.root.empty();
+    if (!plan->opt.tasks_dir.empty() && plan->opt.split.empty())
+      throw InputError(path + ".options.tasks_dir", "the task files are per split: give \"split\" (a, b, c, illum, "
+                                                    "view, full) with \"tasks_dir\"");
+    if (!plan->opt.splits_file.empty() && plan->opt.split.empty())
+      throw InputError(path + ".options.splits_file", "give \"split\": the name of one split of the file");
+    if (!plan->opt.split.empty() && plan->opt.splits_file.empty() && plan->opt.tasks_dir.empty()) try {
+        builtin_hpatches_split(plan->opt.split);
+      } catch (const InputError& e) {
+        throw InputError(path + ".options.split", e.what());
+      }
     if (plan->synthetic) {
       if (!spec.contains("dataset"))
         throw InputError(path, "patches2d needs \"options\": {\"root\": <hpatches-release folder>} or a \"dataset\" "
@@ -582,7 +689,7 @@ void register_patches2d(Registry& r) {
   i.origin = "native";
   i.params = patches2d_params().schema();
   i.extra["metrics"] = decls.directions();
-  i.extra["paths_relative_to_suite"] = {"root"};
+  i.extra["paths_relative_to_suite"] = {"root", "splits_file", "tasks_dir"};
   i.extra["summary"] = {{"metrics", json::array({json::array({"verification_auc_inter", "verif.AUC"}),
                                                  json::array({"verification_ap_inter", "verif.AP"}),
                                                  json::array({"matching_map", "match.mAP"}),
