@@ -281,30 +281,34 @@ void write_text(const std::string& path, const std::string& text) { std::ofstrea
 // 140, 180, 35, + 2 per target image. Distances below in gray levels (x 11).
 struct TaskFixture {
   std::string dir, root, tasks;
-  explicit TaskFixture(const std::string& name) : dir(tmp_dir(name)), root(dir + "/release"), tasks(dir + "/tasks") {
+  // Under tmp_dir(name): release/ and tasks/, or the layout `sub_root`, `sub_tasks` given.
+  explicit TaskFixture(const std::string& name, const std::string& split = "t", const std::string& sub_root = "release",
+                       const std::string& sub_tasks = "tasks")
+      : dir(tmp_dir(name)), root(dir + "/" + sub_root), tasks(dir + "/" + sub_tasks) {
     fs::create_directories(root);
     fs::create_directories(tasks + "/splits");
     write_hpatches_sequence(root, constant_sequence("i_a", {10, 40, 70, 77}, {1, 2, 3, 1}));
     write_hpatches_sequence(root, constant_sequence("v_b", {100, 140, 180, 35}, {2, 2, 2, 2}));
-    write_text(tasks + "/splits/splits.json", R"({"t": {"name": "t", "test": ["i_a", "v_b"], "train": []}})");
+    write_text(tasks + "/splits/splits.json",
+               "{\"" + split + "\": {\"name\": \"" + split + "\", \"test\": [\"i_a\", \"v_b\"], \"train\": []}}");
     // Positives 2, 3, 4, 8, 5.
-    write_text(tasks + "/verif_pos_split-t.csv",
+    write_text(tasks + "/verif_pos_split-" + split + ".csv",
                "s1,t1,idx1,s2,t2,idx2\nv_b,1,3,v_b,2,3\ni_a,0,0,i_a,3,0\ni_a,1,1,i_a,3,1\nv_b,0,2,v_b,4,2\n"
                "i_a,0,3,i_a,5,3\n");
     // Intra negatives 30, 31, 42, 1, 145.
-    write_text(tasks + "/verif_neg_intra_split-t.csv",
+    write_text(tasks + "/verif_neg_intra_split-" + split + ".csv",
                "s1,t1,idx1,s2,t2,idx2\ni_a,0,0,i_a,0,1\ni_a,1,1,i_a,1,2\nv_b,0,0,v_b,1,1\ni_a,0,3,i_a,2,2\n"
                "v_b,0,2,v_b,0,3\n");
     // Inter negatives 90, 18, 23, 24 and 7 (the last within one sequence:
     // tasks.py's gen_verif may draw the same sequence).
-    write_text(tasks + "/verif_neg_inter_split-t.csv",
+    write_text(tasks + "/verif_neg_inter_split-" + split + ".csv",
                "s1,t1,idx1,s2,t2,idx2\ni_a,0,0,v_b,0,0\nv_b,0,0,i_a,5,3\ni_a,0,3,v_b,0,0\nv_b,1,0,i_a,1,3\n"
                "i_a,0,2,i_a,0,3\n");
-    write_text(tasks + "/retr_queries_split-t.csv", "s,idx\ni_a,1\nv_b,0\n");
+    write_text(tasks + "/retr_queries_split-" + split + ".csv", "s,idx\ni_a,1\nv_b,0\n");
     // 95 distractors (a pool of 100 with the 5 positives).
     std::string d = "s,idx\nv_b,3\ni_a,0\nv_b,0\n";
     for (int k = 0; k < 92; ++k) d += "v_b,1\n";
-    write_text(tasks + "/retr_distractors_split-t.csv", d);
+    write_text(tasks + "/retr_distractors_split-" + split + ".csv", d);
   }
   ~TaskFixture() { fs::remove_all(dir); }
   std::string suite(const std::string& extra = "") const {
@@ -426,4 +430,27 @@ TEST(HPatchesTasks, BadTaskFilesNameFileAndLine) {
   EXPECT_NE(error_of(head + R"(", "split": "t", "splits_file": ")" + f.dir + "/bad.json\"}}]}")
                 .find(f.dir + "/bad.json: not JSON"),
             std::string::npos);
+}
+
+// The shipped suites/hpatches-benchmark.json runs on a release and the
+// benchmark's tasks folder at data/ beside suites/ (both paths relative to
+// the suite), with split a: the pairs of the fixture above.
+TEST(HPatchesTasks, ShippedSuiteReadsTheBenchmarkBesideIt) {
+  const TaskFixture f("bsuite", "a", "data/hpatches-release", "data/hpatches-benchmark/tasks");
+  fs::create_directories(f.dir + "/suites");
+  fs::copy_file(std::string(FB_SOURCE_DIR) + "/suites/hpatches-benchmark.json",
+                f.dir + "/suites/hpatches-benchmark.json");
+  Suite s = load_suite_file(f.dir + "/suites/hpatches-benchmark.json", builtin_registry());
+  RunSettings rs;
+  rs.repetitions = 1;
+  const json r = run_suite(s, rs, false).report;
+  ASSERT_EQ(r["records"].size(), 4u * 3u);  // 4 descriptors x split a x 3 jitters
+  for (const auto& rec : r["records"]) {
+    ASSERT_EQ(rec["status"], "ok") << rec.dump();
+    EXPECT_EQ(rec["patches"]["split"], "a");
+    EXPECT_EQ(rec["patches"]["pairs"], "hpatches-benchmark task files");
+    EXPECT_EQ(rec["patches"]["split_source"],
+              fs::canonical(f.dir).string() + "/suites/../data/hpatches-benchmark/tasks/splits/splits.json");
+    EXPECT_EQ(rec["metrics"]["verification_pairs"], 5);
+  }
 }
