@@ -345,6 +345,7 @@ TEST(HPatchesTasks, TaskFilesGiveTheHandComputedScores) {
     EXPECT_EQ(rec["patches"]["split"], "t");
     EXPECT_EQ(rec["patches"]["split_source"], f.tasks + "/splits/splits.json");
     EXPECT_EQ(rec["patches"]["pairs"], "hpatches-benchmark task files");
+    EXPECT_EQ(rec["transform"]["params"]["pairs"], "hpatches-benchmark task files");
     EXPECT_NE(rec["case_id"].get<std::string>().find("t@"), std::string::npos);
     const json& m = rec["metrics"];
     EXPECT_EQ(m["verification_pairs"], 5);

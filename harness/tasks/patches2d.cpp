@@ -487,6 +487,8 @@ class Plan final : public TaskPlan {
       rec["transform"] = {{"name", "hpatches-jitter"},
                           {"params", {{"split", splits[sp].name}, {"jitter", jitter_name(j)}}},
                           {"level", nullptr}};
+      // Pairs from the benchmark's files are another case than drawn ones.
+      if (!opt.tasks_dir.empty()) rec["transform"]["params"]["pairs"] = "hpatches-benchmark task files";
       json info = {{"source", synthetic ? "synthetic" : "hpatches-release"},
                    {"split", splits[sp].name},
                    {"jitter", jitter_name(j)},
