@@ -360,6 +360,7 @@ BaumWelchResult PlaceHmm::baum_welch(const std::vector<Likelihoods>& training, d
 
 // ---------------------------------------------------------------- the "hmm" classifier
 
+#include "classifiers/new_place.hpp"
 #include "classifiers/place_recognition.hpp"
 #include "harness/core/options.hpp"
 
@@ -375,7 +376,13 @@ struct HmmOptions {
   double epsilon = 1e-4;
   int max_iterations = 20;
   double prior_weight = 20.0;
+  // FAB-MAP's new-place state (classifiers/new_place.hpp).
+  bool new_place = false;
+  double enter = 0.05, stay_new = 0.7, margin = 2.0, threshold = 0.5;
 };
+
+// The options that only apply with new_place true.
+const char* const kNewPlaceKeys[] = {"new_place_enter", "new_place_stay", "new_place_margin", "new_place_threshold"};
 
 const ParamBinding<HmmOptions>& hmm_params() {
   using O = HmmOptions;
@@ -392,7 +399,18 @@ const ParamBinding<HmmOptions>& hmm_params() {
                   "Baum-Welch stops when the cross-entropy improves less (bits/frame)")
           .integer("max_iterations", &O::max_iterations, 1, 10000, "Baum-Welch iteration cap")
           .number("prior_weight", &O::prior_weight, 0.0, 1e9,
-                  "Baum-Welch: pseudo-frames of the graph's transitions added to each place's counts (0: plain ML)");
+                  "Baum-Welch: pseudo-frames of the graph's transitions added to each place's counts (0: plain ML)")
+          .flag("new_place", &O::new_place,
+                "add FAB-MAP's new-place state: frames of places not in the map are labelled new (mean-field "
+                "likelihood)")
+          .number("new_place_enter", &O::enter, 0.0, 1.0,
+                  "new_place: prior P(mapped -> new) per frame, in (0, 1) (FAB-MAP's new-place prior)")
+          .number("new_place_stay", &O::stay_new, 0.0, 1.0,
+                  "new_place: P(new -> new) per frame, in (0, 1); the rest returns uniformly to the mapped places")
+          .number("new_place_margin", &O::margin, 0.0, 1e6,
+                  "new_place: the new place's vote count is the mean of the frame's counts plus this")
+          .number("new_place_threshold", &O::threshold, 0.0, 1.0,
+                  "new_place: decide new when P(new | o_1..t) >= this, in (0, 1)");
   return b;
 }
 
@@ -414,23 +432,55 @@ Likelihoods likelihoods(const PlaceScores& s, double prior, double exponent) {
   return l;
 }
 
+// With the new-place state: the mean-field place's count appended to every frame's.
+PlaceScores observed(const PlaceScores& s, const HmmOptions& o) {
+  if (!o.new_place) return s;
+  PlaceScores e;
+  e.reserve(s.size());
+  for (const auto& c : s) e.push_back(with_mean_field_place(c, o.margin));
+  return e;
+}
+
 class HmmModel final : public SequenceModel {
  public:
-  HmmModel(PlaceHmm h, double prior, double exponent, int iterations)
-      : h_(std::move(h)), prior_(prior), exponent_(exponent), iterations_(iterations) {}
+  // h: over the map's n places, or n + 1 states when o.new_place (state n: new).
+  HmmModel(PlaceHmm h, const HmmOptions& o, int iterations) : h_(std::move(h)), o_(o), iterations_(iterations) {}
   std::vector<int> filter(const PlaceScores& s) const override {
-    const Likelihoods post = h_.filter(likelihoods(s, prior_, exponent_));
+    const Likelihoods post = posterior(s);
+    const int n = mapped();
     std::vector<int> out;
     out.reserve(post.size());
-    for (const auto& p : post) out.push_back(argmax(p));
+    for (const auto& p : post) {
+      if (o_.new_place && p[n] >= o_.threshold) {
+        out.push_back(-1);
+      } else {
+        out.push_back(argmax(std::vector<double>(p.begin(), p.begin() + n)));
+      }
+    }
     return out;
   }
-  std::vector<int> smooth(const PlaceScores& s) const override { return h_.viterbi(likelihoods(s, prior_, exponent_)); }
+  std::vector<int> smooth(const PlaceScores& s) const override {
+    std::vector<int> path = h_.viterbi(likelihoods(observed(s, o_), o_.count_prior, o_.exponent));
+    for (int& l : path)
+      if (l == mapped()) l = -1;  // the new place
+    return path;
+  }
   int training_iterations() const override { return iterations_; }
+  bool has_new_place() const override { return o_.new_place; }
+  std::vector<double> new_place_probability(const PlaceScores& s) const override {
+    if (!o_.new_place) return {};
+    std::vector<double> p;
+    for (const auto& row : posterior(s)) p.push_back(row[mapped()]);
+    return p;
+  }
 
  private:
+  int mapped() const { return o_.new_place ? h_.places() - 1 : h_.places(); }
+  Likelihoods posterior(const PlaceScores& s) const {
+    return h_.filter(likelihoods(observed(s, o_), o_.count_prior, o_.exponent));
+  }
   PlaceHmm h_;
-  double prior_, exponent_;
+  HmmOptions o_;
   int iterations_;
 };
 
@@ -439,13 +489,15 @@ class HmmFilter final : public SequenceFilter {
   explicit HmmFilter(HmmOptions o) : o_(o) {}
   std::unique_ptr<SequenceModel> fit(const PlaceGraph& g, const std::vector<PlaceScores>& training) const override {
     PlaceHmm h = PlaceHmm::from_graph(g.neighbours, o_.stay, o_.teleport);
+    if (o_.new_place) h = with_new_place(h, o_.enter, o_.stay_new);
     int it = 0;
     if (o_.learn && !training.empty()) {
+      // With the new-place state, Baum-Welch learns its transitions too.
       std::vector<Likelihoods> tl;
-      for (const auto& s : training) tl.push_back(likelihoods(s, o_.count_prior, o_.exponent));
+      for (const auto& s : training) tl.push_back(likelihoods(observed(s, o_), o_.count_prior, o_.exponent));
       it = h.baum_welch(tl, o_.epsilon, o_.max_iterations, o_.prior_weight).iterations;
     }
-    return std::make_unique<HmmModel>(std::move(h), o_.count_prior, o_.exponent, it);
+    return std::make_unique<HmmModel>(std::move(h), o_, it);
   }
 
  private:
@@ -465,6 +517,15 @@ void register_hmm(Registry& r) {
     if (!p.get_bool("baum_welch"))
       for (const char* k : {"epsilon", "max_iterations", "prior_weight"})
         if (p.given(k)) throw InputError(path + "." + k, std::string("'") + k + "' only applies with baum_welch true");
+    if (!p.get_bool("new_place")) {
+      for (const char* k : kNewPlaceKeys)
+        if (p.given(k)) throw InputError(path + "." + k, std::string("'") + k + "' only applies with new_place true");
+    } else {
+      for (const char* k : {"new_place_enter", "new_place_stay", "new_place_threshold"})
+        if (!(p.get_double(k) > 0 && p.get_double(k) < 1))
+          throw InputError(path + "." + k, std::string("'") + k + "' must lie strictly between 0 and 1, not " +
+                                               json(p.get_double(k)).dump());
+    }
     if (p.get_double("teleport") == 0 && p.get_double("count_prior") == 0)
       throw InputError(path + ".count_prior",
                        "count_prior 0 with teleport 0: a frame that matches no reachable place has probability 0");

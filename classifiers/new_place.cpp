@@ -7,6 +7,28 @@
 
 namespace fb {
 
+PlaceHmm with_new_place(const PlaceHmm& known, double enter, double stay_new) {
+  const int n = known.places(), m = n + 1;  // state n: the new place
+  std::vector<double> trans(static_cast<size_t>(m) * m, 0.0), initial(m, 0.0);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) trans[static_cast<size_t>(j) * m + i] = (1 - enter) * known.trans(j, i);
+    trans[static_cast<size_t>(j) * m + n] = enter;
+  }
+  for (int i = 0; i < n; ++i) trans[static_cast<size_t>(n) * m + i] = (1 - stay_new) / n;
+  trans[static_cast<size_t>(n) * m + n] = stay_new;
+  for (int i = 0; i < n; ++i) initial[i] = (1 - enter) * known.initial()[i];
+  initial[n] = enter;
+  return PlaceHmm(m, trans, initial);
+}
+
+std::vector<double> with_mean_field_place(std::vector<double> counts, double margin) {
+  double mean = 0;
+  for (double v : counts) mean += v;
+  if (!counts.empty()) mean /= static_cast<double>(counts.size());
+  counts.push_back(mean + margin);  // the mean-field place, plus the margin
+  return counts;
+}
+
 NewPlaceResult filter_new_place(const std::vector<std::vector<int>>& neighbours,
                                 const std::vector<std::vector<double>>& scores, const NewPlaceOptions& o) {
   auto in01 = [](double v, const char* name) {
@@ -18,31 +40,14 @@ NewPlaceResult filter_new_place(const std::vector<std::vector<int>>& neighbours,
   if (!(o.prior > 0)) throw std::invalid_argument("new place: prior must be > 0");
   const int n = static_cast<int>(neighbours.size());
   if (n == 0) throw std::invalid_argument("new place: the map has no place");
-  const PlaceHmm known = PlaceHmm::from_graph(neighbours, o.stay, o.teleport);
-  const int m = n + 1;  // state n: the new place
-  std::vector<double> trans(static_cast<size_t>(m) * m, 0.0), initial(m, 0.0);
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) trans[static_cast<size_t>(j) * m + i] = (1 - o.enter) * known.trans(j, i);
-    trans[static_cast<size_t>(j) * m + n] = o.enter;
-  }
-  for (int i = 0; i < n; ++i) trans[static_cast<size_t>(n) * m + i] = (1 - o.stay_new) / n;
-  trans[static_cast<size_t>(n) * m + n] = o.stay_new;
-  for (int i = 0; i < n; ++i) initial[i] = (1 - o.enter) * known.initial()[i];
-  initial[n] = o.enter;
-  const PlaceHmm hmm(m, trans, initial);
-
+  const PlaceHmm hmm = with_new_place(PlaceHmm::from_graph(neighbours, o.stay, o.teleport), o.enter, o.stay_new);
   Likelihoods lik;
   lik.reserve(scores.size());
   for (size_t t = 0; t < scores.size(); ++t) {
     if (static_cast<int>(scores[t].size()) != n)
       throw std::invalid_argument("new place: frame " + std::to_string(t) + " has " + std::to_string(scores[t].size()) +
                                   " scores, the map " + std::to_string(n) + " places");
-    std::vector<double> c = scores[t];
-    double mean = 0;
-    for (double v : c) mean += v;
-    mean /= n;
-    c.push_back(mean + o.margin);  // the mean-field place, plus the margin
-    lik.push_back(vote_likelihood(c, o.prior));
+    lik.push_back(vote_likelihood(with_mean_field_place(scores[t], o.margin), o.prior));
   }
   const Likelihoods post = hmm.filter(lik);
   NewPlaceResult r;

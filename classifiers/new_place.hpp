@@ -16,6 +16,12 @@
 //    (the map does not say where an unexplored place leads).
 //  - Decision: frame t is a new place when P(new | o_1..t) >= `threshold`
 //    (forward filtering); otherwise the most probable mapped place.
+// Of FAB-MAP's two approximations of P(Z | new) (the mean-field average
+// place and the average over places sampled from training data), this is the
+// mean-field one, on the vote counts C(i) of the seed's recognizer (not on
+// FAB-MAP's Chow-Liu appearance model): featbench has no training places
+// outside the map to sample from. The "hmm" classifier's `new_place` option
+// (classifiers/hmm.cpp) builds the same model from the two functions below.
 #include <vector>
 
 #include "classifiers/hmm.hpp"
@@ -35,6 +41,13 @@ struct NewPlaceResult {
   std::vector<double> p_new;  // P(new | o_1..t), per frame
   std::vector<int> place;     // decided place per frame; -1: new place
 };
+
+// The (n+1)-state HMM: `known`'s n places, then the new place (state n):
+// mapped -> new with `enter`, new -> new with `stay_new`, new -> each mapped
+// place (1 - stay_new) / n; initial: (1 - enter) x known's, enter for new.
+PlaceHmm with_new_place(const PlaceHmm& known, double enter, double stay_new);
+// The counts of one frame with the mean-field place's appended: mean_i C(i) + margin.
+std::vector<double> with_mean_field_place(std::vector<double> counts, double margin);
 
 // scores[t][i] = C(i) of frame t over the n mapped places of `neighbours`.
 // Throws std::invalid_argument for a row of the wrong size or an option out of (0, 1).

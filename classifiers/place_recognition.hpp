@@ -50,6 +50,12 @@ class SequenceModel {
   virtual std::vector<int> smooth(const PlaceScores& s) const = 0;
   // Baum-Welch iterations run while fitting (0 when not learned).
   virtual int training_iterations() const { return 0; }
+  // FAB-MAP's "new place" hypothesis (classifiers/new_place.hpp): a model
+  // with that state labels a frame -1 in filter() and smooth() when it
+  // decides "a place not in the map", and gives P(new | o_1..t) per frame
+  // (forward filtering). Without it: false and an empty vector.
+  virtual bool has_new_place() const { return false; }
+  virtual std::vector<double> new_place_probability(const PlaceScores&) const { return {}; }
 };
 
 class SequenceFilter {

@@ -6,7 +6,12 @@
 #include <cmath>
 
 #include "classifiers/new_place.hpp"
+#include "classifiers/place_recognition.hpp"
+#include "harness/app/builtin.hpp"
+#include "harness/app/suite.hpp"
+#include "harness/core/errors.hpp"
 #include "harness/metrics/new_place.hpp"
+#include "test_run.hpp"
 
 using namespace fb;
 
@@ -76,6 +81,182 @@ TEST(NewPlace, RouteEnteringAnUnexploredPlace) {
   // after the return: recall at 100% precision is at least 4/5 of the ranking's.
   EXPECT_GE(sc.pr.recall_at_full_precision, 0.6);
   EXPECT_GT(sc.pr.average_precision, 0.8);
+  // Entering and leaving (new_place_visits): one visit, first decided on its
+  // third frame (delay 2, as PosteriorOfTheNewPlaceByHand's third frame), the
+  // one false "new" among the 9 mapped frames (frame 10, right after the return).
+  std::vector<char> decided;
+  for (int l : r.place) decided.push_back(l < 0);
+  const NewPlaceVisits v = new_place_visits(truth, decided);
+  EXPECT_EQ(v.visits, 1);
+  EXPECT_EQ(v.detected, 1);
+  EXPECT_DOUBLE_EQ(v.mean_delay, 2.0);
+  EXPECT_EQ(v.mapped_frames, 9);
+  EXPECT_EQ(v.false_new, 1);
+  EXPECT_DOUBLE_EQ(v.false_new_rate, 1.0 / 9);
+  EXPECT_TRUE(r.place[10] == -1 && r.place[9] == -1 && r.place[7] == -1 && r.place[6] != -1) << "as stated above";
+
+  // The "hmm" classifier with new_place true (the places task's filter) is
+  // the same model: the same P(new) and labels with the same options.
+  const Registry& reg = builtin_registry();
+  const ComponentRef ref =
+      reg.resolve_as<SequenceFilter>(json::parse(
+                                         R"({"name": "hmm", "params": {"stay": 0.7, "teleport": 0.02, "new_place": true,
+        "new_place_enter": 0.05, "new_place_stay": 0.7, "new_place_margin": 2, "new_place_threshold": 0.5}})"),
+                                     "$");
+  PlaceGraph g;
+  g.names = {"a", "b", "c", "d"};
+  g.neighbours = kChain;
+  const auto model = reg.create<SequenceFilter>(ref)->fit(g, {});
+  ASSERT_TRUE(model->has_new_place());
+  const std::vector<double> p = model->new_place_probability(s);
+  ASSERT_EQ(p.size(), r.p_new.size());
+  for (size_t t = 0; t < p.size(); ++t) EXPECT_NEAR(p[t], r.p_new[t], 1e-12) << "frame " << t;
+  EXPECT_EQ(model->filter(s), r.place);
+  // Viterbi: the most likely route enters the new place with the unexplored
+  // stretch and, by hand, never leaves it: over the last 4 (clear, mapped)
+  // frames a mapped view's likelihood is only 21 / 8.75 = 2.4 times the
+  // mean-field place's ((20 + 3) / 4 + 2 votes, + prior 1), 2.4^4 = 33.2,
+  // while leaving costs new->2 0.075, 2->2 0.656, 2->3 0.1445, 3->3 0.656
+  // (0.95 x from_graph's 0.98 x 0.7 + 0.005 and 0.98 x 0.15 + 0.005) =
+  // 0.00466 against staying 0.7^4 = 0.2401: 0.155 < 0.2401. The mean-field
+  // likelihood bounds that ratio by the number of places (README: Unexplored places).
+  const std::vector<int> vit = model->smooth(s);
+  EXPECT_EQ(vit, std::vector<int>({0, 0, 1, 1, 1, -1, -1, -1, -1, -1, -1, -1, -1, -1}));
+  // Without the state: no P(new), never "new".
+  const auto plain = reg.create<SequenceFilter>(reg.resolve_as<SequenceFilter>(json("hmm"), "$"))->fit(g, {});
+  EXPECT_FALSE(plain->has_new_place());
+  EXPECT_TRUE(plain->new_place_probability(s).empty());
+  for (int l : plain->filter(s)) EXPECT_GE(l, 0);
+}
+
+// Visits by hand: truth 0 1 1 0 1 1 1 0, decided 0 0 1 1 0 0 0 0: two
+// visits, the first detected on its second frame (delay 1), the second
+// missed; one of the three mapped frames decided new (frame 3).
+TEST(NewPlace, VisitsDelayAndFalseRateByHand) {
+  const NewPlaceVisits v = new_place_visits({0, 1, 1, 0, 1, 1, 1, 0}, {0, 0, 1, 1, 0, 0, 0, 0});
+  EXPECT_EQ(v.visits, 2);
+  EXPECT_EQ(v.detected, 1);
+  EXPECT_DOUBLE_EQ(v.mean_delay, 1.0);
+  EXPECT_EQ(v.mapped_frames, 3);
+  EXPECT_DOUBLE_EQ(v.false_new_rate, 1.0 / 3);
+  EXPECT_TRUE(std::isnan(new_place_visits({1, 1}, {0, 0}).mean_delay));
+  EXPECT_TRUE(std::isnan(new_place_visits({1, 1}, {1, 0}).false_new_rate));
+  const NewPlaceScore d = new_place_decisions({0, 1, 1, 0, 1, 1, 1, 0}, {0, 0, 1, 1, 0, 0, 0, 0});
+  EXPECT_DOUBLE_EQ(d.precision, 0.5);  // frames 2 (new) and 3 (mapped) decided
+  EXPECT_DOUBLE_EQ(d.recall, 0.2);     // 1 of 5
+  EXPECT_NEAR(d.f1, 2 * 0.5 * 0.2 / 0.7, 1e-12);
+}
+
+namespace {
+// Six places, p2 and p4 withheld (withhold_places) or one third drawn
+// (withhold); small frames; HMM without and with the new-place state.
+std::string unexplored_suite(const std::string& options, const std::string& filters) {
+  return R"({"name": "np", "seed": 1, "tasks": [{"task": "places", "recognizers": ["place-votes"],
+    "filters": )" +
+         filters + R"(, "options": )" + options + R"(,
+    "dataset": {"name": "synthetic-places", "params": {"places": 6, "test_routes": 1, "route_length": 60,
+                "training_routes": 0, "exploration_frames": 2, "width": 160, "height": 120}}}]})";
+}
+const char* kBoth = R"(["hmm", {"name": "hmm", "params": {"new_place": true}}])";
+
+std::string parse_error(const std::string& text) {
+  try {
+    parse_suite(text, "s.json", builtin_registry());
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(NewPlace, PlacesTaskWithWithheldPlaces) {
+  const json rep = fbtest::run_suite_text(unexplored_suite(R"({"withhold_places": "p2, p4"})", kBoth), 1);
+  ASSERT_EQ(rep["records"].size(), 2u);
+  const json& plain = rep["records"][0];
+  const json& with = rep["records"][1];
+  ASSERT_EQ(plain["status"], "ok") << plain.dump();
+  ASSERT_EQ(with["status"], "ok") << with.dump();
+  const auto& a = plain["metrics"];
+  const auto& b = with["metrics"];
+  EXPECT_EQ(with["new_place"]["withheld_places"], json::array({"p2", "p4"}));
+  EXPECT_EQ(b["mapped_places"], 4);
+  // Same route, same truth for both filters; the route enters a withheld place.
+  EXPECT_EQ(a["new_place_frames"], b["new_place_frames"]);
+  ASSERT_GT(b["new_place_frames"].get<int>(), 0);
+  ASSERT_GT(b["new_place_visits"].get<int>(), 0);
+  EXPECT_EQ(b["database_views"].get<int>(), 4 * 2);  // the exploration frames of the mapped places only
+  // Without the state the HMM never says new: recall 0, precision undefined, no P(new) ranking.
+  EXPECT_DOUBLE_EQ(a["new_place_recall"].get<double>(), 0.0);
+  EXPECT_TRUE(a["new_place_precision"].is_null());
+  EXPECT_TRUE(a["new_place_ap"].is_null());
+  EXPECT_DOUBLE_EQ(a["new_place_false_rate"].get<double>(), 0.0);
+  EXPECT_EQ(a["new_place_missed_visits"], a["new_place_visits"]);
+  // With it (defaults: enter 0.05, margin 2, threshold 0.5), measured at seed 1:
+  // 14 new frames in 2 visits, both detected (mean delay 4.5 frames), 5
+  // frames decided new of which 4 are new (precision 0.8, recall 0.286), 1 of
+  // the 46 mapped frames decided new (0.022), AP of P(new) 0.772, all-frame
+  // accuracy 0.817 against the plain HMM's <= 46/60. The conservative
+  // defaults trade recall for precision (README: Unexplored places).
+  EXPECT_EQ(b["new_place_missed_visits"], 0);
+  EXPECT_GE(b["new_place_recall"].get<double>(), 0.2);
+  EXPECT_GE(b["new_place_precision"].get<double>(), 0.75);
+  EXPECT_LT(b["new_place_false_rate"].get<double>(), 0.05);
+  EXPECT_GT(b["forward_accuracy_with_new"].get<double>(), a["forward_accuracy_with_new"].get<double>() + 0.03);
+  EXPECT_GT(b["new_place_ap"].get<double>(), 0.7);
+  EXPECT_LE(b["new_place_detection_delay"].get<double>(), 6.0);
+  ASSERT_TRUE(with["curves"].contains("new_place_precision_vs_recall"));
+  // The confusion has a "new" row and column (5 x 5: four mapped places and new).
+  EXPECT_EQ(with["confusion"]["classes"].back(), "new");
+  EXPECT_EQ(with["confusion"]["matrix"].size(), 5u);
+  // Mapped-frame accuracy: the plain HMM is right on at least as many mapped frames
+  // minus those the new-place state wrongly calls new.
+  EXPECT_GE(b["forward_accuracy"].get<double>(),
+            a["forward_accuracy"].get<double>() - b["new_place_false_rate"].get<double>() - 1e-12);
+
+  // Deterministic for any thread count.
+  const json rep2 = fbtest::run_suite_text(unexplored_suite(R"({"withhold_places": "p2, p4"})", kBoth), 2);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(rep["records"][i]["metrics"], rep2["records"][i]["metrics"]) << i;
+    EXPECT_EQ(rep["records"][i]["confusion"], rep2["records"][i]["confusion"]) << i;
+  }
+  // A seeded fraction: one third of six places = 2, the same draw on every run.
+  const json f1 = fbtest::run_suite_text(unexplored_suite(R"({"withhold": 0.34})", kBoth), 1);
+  const json f2 = fbtest::run_suite_text(unexplored_suite(R"({"withhold": 0.34})", kBoth), 2);
+  ASSERT_EQ(f1["records"][1]["status"], "ok") << f1["records"][1].dump();
+  EXPECT_EQ(f1["records"][1]["new_place"]["withheld_places"].size(), 2u);
+  EXPECT_EQ(f1["records"][1]["new_place"], f2["records"][1]["new_place"]);
+  EXPECT_EQ(f1["records"][1]["metrics"], f2["records"][1]["metrics"]);
+  // Nothing withheld, plain HMM: no new_place_* metrics (the records of before).
+  const json none = fbtest::run_suite_text(unexplored_suite("{}", R"(["hmm"])"), 1);
+  EXPECT_FALSE(none["records"][0]["metrics"].contains("new_place_recall"));
+}
+
+TEST(NewPlace, BadOptionsNameTheOption) {
+  EXPECT_NE(parse_error(unexplored_suite(R"({"withhold": 1.5})", kBoth)).find("$.tasks[0].options.withhold"),
+            std::string::npos);
+  EXPECT_NE(parse_error(unexplored_suite(R"({"withhold": 0.2, "withhold_places": "p1"})", kBoth))
+                .find("$.tasks[0].options.withhold_places: give 'withhold' or 'withhold_places', not both"),
+            std::string::npos);
+  EXPECT_NE(parse_error(unexplored_suite(R"({"withhold_places": "p1,p1"})", kBoth)).find("named twice"),
+            std::string::npos);
+  EXPECT_NE(parse_error(unexplored_suite("{}", R"([{"name": "hmm", "params": {"new_place_enter": 0.1}}])"))
+                .find(
+                    "$.tasks[0].filters[0].params.new_place_enter: 'new_place_enter' only applies with new_place true"),
+            std::string::npos);
+  EXPECT_NE(parse_error(
+                unexplored_suite("{}", R"([{"name": "hmm", "params": {"new_place": true, "new_place_threshold": 1}}])"))
+                .find("$.tasks[0].filters[0].params.new_place_threshold: 'new_place_threshold' must lie strictly"),
+            std::string::npos);
+  // A name the world does not have: known once the world is built; the task fails with one line naming the option.
+  const json rep = fbtest::run_suite_text(unexplored_suite(R"({"withhold_places": "p9"})", kBoth), 1);
+  ASSERT_EQ(rep["records"].size(), 1u);
+  EXPECT_EQ(rep["records"][0]["status"], "failed");
+  EXPECT_NE(rep["records"][0]["error"].get<std::string>().find(
+                "$.tasks[0].options.withhold_places: no place \"p9\" in the dataset (its places: p0 .. p5)"),
+            std::string::npos)
+      << rep["records"][0]["error"];
+  const json all = fbtest::run_suite_text(unexplored_suite(R"({"withhold_places": "p0,p1,p2,p3,p4,p5"})", kBoth), 1);
+  EXPECT_NE(all["records"][0]["error"].get<std::string>().find("every place withheld"), std::string::npos);
 }
 
 // Hand-counted decisions: truth 1 1 0 0, P(new) .9 .2 .7 .1 at 0.5: one true

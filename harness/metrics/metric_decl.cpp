@@ -26,6 +26,8 @@ const char* kSrcSemantic3D = "Semantic3D metric (DESIGN.md); MMM seed: Agrawal, 
 const char* kSrcMrf = "MMM seed (Agrawal et al., ICRA 2009): alpha-expansion MRF smoothing";
 const char* kSrcFpr95 = "Brown, Hua, Winder, PAMI 33(1) (2011): FPR at 95% recall (HPatches verification)";
 const char* kSrcRecallAtN = "Torii et al., CVPR 2013; Arandjelovic et al., NetVLAD, CVPR 2016: Recall@N";
+const char* kSrcNewPlace =
+    "Cummins & Newman, FAB-MAP, IJRR 27(6) (2008): new-place hypothesis (mean-field place model)";
 const char* kSrcLoopClosure = "Cummins & Newman, FAB-MAP, IJRR 27(6) (2008); Lowry et al., T-RO 32(1) (2016)";
 const char* kSrcWilson = "Wilson score interval, JASA 22 (1927); Agresti & Coull, Am. Stat. 52 (1998)";
 const char* kSrcF1 =
@@ -238,12 +240,12 @@ const MetricTable& places_metrics() {
        H,
        Unit::Ratio,
        "share of route frames whose {} best-scored places (single view) hold a place within positive_hops of the "
-       "true one; ties ranked against the frame",
+       "true one; ties ranked against the frame; mapped frames only when places are withheld",
        kSrcRecallAtN,
        {"1", "5", "10"}},
       {"recall_at_100_precision", H, Unit::Ratio,
        "largest share of frames correctly closed by single-view decisions (confidence C(best)/sum C) at a threshold "
-       "with no wrong decision",
+       "with no wrong decision; frames of withheld places are queries without a true match",
        kSrcLoopClosure},
       {"loop_closure_ap", H, Unit::Ratio, "area under that precision-recall curve (sum of precision x recall step)",
        kSrcLoopClosure},
@@ -255,10 +257,12 @@ const MetricTable& places_metrics() {
       {"database_features", N, Unit::Count, "descriptors in the recognizer's database", kSrcDiag},
       {"baum_welch_iterations", N, Unit::Count,
        "Baum-Welch iterations when the filter learned its transitions (else 0)", kSrcDiag},
-      {"single_view_accuracy", H, Unit::Ratio, "frames whose argmax_i C(i) is the true place; null on an empty route",
+      {"single_view_accuracy", H, Unit::Ratio,
+       "frames whose argmax_i C(i) is the true place; mapped frames only when places are withheld (as every rate, "
+       "gain, hard-frame rate and boundary share below); null without such a frame",
        kSrcKosecka},
-      {"forward_accuracy", H, Unit::Ratio, "frames whose filtered argmax P(L_t | o_1..t) is the true place",
-       kSrcKosecka},
+      {"forward_accuracy", H, Unit::Ratio,
+       "frames whose filtered argmax P(L_t | o_1..t) is the true place (a frame decided new is wrong)", kSrcKosecka},
       {"viterbi_accuracy", H, Unit::Ratio, "frames on which the most likely route (Viterbi) is right", kSrcKosecka},
       {"forward_gain", H, Unit::RatioDifference, "forward_accuracy - single_view_accuracy", kSrcKosecka},
       {"viterbi_gain", H, Unit::RatioDifference, "viterbi_accuracy - single_view_accuracy", kSrcKosecka},
@@ -270,6 +274,36 @@ const MetricTable& places_metrics() {
        "share of single-view wrong frames that are boundary frames; null without error", kSrcDiag},
       {"forward_boundary_error_share", N, Unit::Ratio,
        "share of forward wrong frames that are boundary frames; null without error", kSrcDiag},
+      // Unexplored places (options withhold / withhold_places; a filter with the new-place state).
+      {"mapped_places", N, Unit::Count, "places in the map (database and filter graph): places minus withheld ones",
+       kSrcDiag},
+      {"new_place_frames", N, Unit::Count, "route frames of withheld places (truth: new place)", kSrcDiag},
+      {"new_place_visits", N, Unit::Count, "runs of consecutive frames of withheld places (entries into them)",
+       kSrcDiag},
+      {"new_place_precision", H, Unit::Ratio,
+       "frames decided new (forward filter) that are of withheld places / frames decided new; null when none decided",
+       kSrcNewPlace},
+      {"new_place_recall", H, Unit::Ratio,
+       "frames of withheld places decided new / frames of withheld places; null without such a frame", kSrcNewPlace},
+      {"new_place_f1", H, Unit::Ratio,
+       "2PR/(P+R) of the new-place decision (0 when nothing right was decided); null without a new frame",
+       kSrcNewPlace},
+      {"new_place_detection_delay", L, Unit::Count,
+       "frames from entering a withheld place to the first frame decided new, mean over the detected visits; null "
+       "when none detected",
+       kSrcNewPlace},
+      {"new_place_missed_visits", L, Unit::Count, "visits of withheld places with no frame decided new", kSrcNewPlace},
+      {"new_place_false_rate", L, Unit::Ratio,
+       "frames of mapped places decided new / frames of mapped places; null without such a frame", kSrcNewPlace},
+      {"new_place_ap", H, Unit::Ratio,
+       "AP of the ranking of frames by P(new | o_1..t) (sum of precision x recall step); null without the new-place "
+       "state or without a new frame",
+       kSrcNewPlace},
+      {"new_place_recall_at_100_precision", H, Unit::Ratio,
+       "largest new-place recall at a P(new) threshold with no mapped frame above it; null as new_place_ap",
+       kSrcNewPlace},
+      {"forward_accuracy_with_new", H, Unit::Ratio,
+       "all route frames whose forward label is right, \"new\" being right on withheld places", kSrcNewPlace},
   };
   return t;
 }

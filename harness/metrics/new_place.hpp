@@ -19,5 +19,20 @@ struct NewPlaceScore {
   PrCurve pr;
 };
 NewPlaceScore new_place_score(const std::vector<char>& truth_new, const std::vector<double>& p_new, double threshold);
+// The same counts, precision, recall and F1 from the decisions themselves
+// (decided_new[t]: the filter labelled frame t new); pr stays empty.
+NewPlaceScore new_place_decisions(const std::vector<char>& truth_new, const std::vector<char>& decided_new);
+
+// Entering unexplored places: a visit is a maximal run of consecutive new
+// frames; it is detected when a frame of the run is decided new, and its
+// delay is the number of frames from the run's first frame to the first
+// decided one (0: detected on entering). mean_delay over detected visits
+// (NaN when none); false_new_rate = mapped frames decided new / mapped frames
+// (NaN without a mapped frame).
+struct NewPlaceVisits {
+  int visits = 0, detected = 0, mapped_frames = 0, false_new = 0;
+  double mean_delay = 0, false_new_rate = 0;
+};
+NewPlaceVisits new_place_visits(const std::vector<char>& truth_new, const std::vector<char>& decided_new);
 
 }  // namespace fb

@@ -22,14 +22,29 @@
 //    its recall at 100% precision (harness/metrics/places.hpp).
 // The filter is fitted once per (recognizer, filter) from the training
 // routes' scores (Baum-Welch when the filter asks for it).
+// Unexplored places (issue 13, FAB-MAP's "new place"): the options
+// `withhold` (a fraction of the places, drawn from the run's seed) or
+// `withhold_places` (a list of names) leave places out of the map: the
+// exploration route's frames of them are dropped, the database and the
+// filter's graph (the subgraph of the mapped places) hold the rest, and the
+// test routes, unchanged random walks over the whole world, leave the mapped
+// part and come back. A frame of a withheld place has truth "new". The
+// accuracy, hard-frame, boundary-share and Recall@N metrics and the confusion
+// rows of places are then over the mapped frames only; loop closure counts
+// new frames as queries without a true match; the new_place_* metrics score
+// the filter's "new" decisions (a filter without the new-place state never
+// decides new). The same metrics come with a filter that has the state
+// (hmm new_place true) even when nothing is withheld (false-new rate).
 #include <tbb/parallel_for.h>
 
 #include <limits>
 #include <mutex>
 #include <queue>
+#include <random>
 #include <set>
 
 #include "harness/metrics/metric_decl.hpp"
+#include "harness/metrics/new_place.hpp"
 #include "harness/metrics/places.hpp"
 #include "classifiers/place_recognition.hpp"
 #include "harness/core/parallel.hpp"
@@ -61,13 +76,20 @@ json confusion_json(const PlaceGraph& g, const std::vector<int>& truth, const st
 
 struct PlacesOptions {
   int positive_hops = 0;
+  double withhold = 0;
+  std::string withhold_places;
 };
 const ParamBinding<PlacesOptions>& places_params() {
   using O = PlacesOptions;
   static const auto b =
       ParamBinding<O>()
           .integer("positive_hops", &O::positive_hops, 0, 100,
-                   "Recall@N and loop closure: a place within this many graph hops of the true place is a positive");
+                   "Recall@N and loop closure: a place within this many graph hops of the true place is a positive")
+          .number("withhold", &O::withhold, 0.0, 0.9,
+                  "share of the places left out of the map (drawn from the seed; at least one when > 0): their "
+                  "frames are new places")
+          .text("withhold_places", &O::withhold_places,
+                "comma-separated place names left out of the map (instead of withhold), e.g. \"p2,p5\"");
   return b;
 }
 
@@ -89,6 +111,51 @@ std::vector<int> hops_from(const PlaceGraph& g, int from) {
   return d;
 }
 
+// The map the recognizer and the filter see: the world without its withheld places.
+struct MappedWorld {
+  PlaceGraph map;                     // the mapped places (induced subgraph), renumbered 0..m-1
+  PlaceRoute exploration;             // the exploration route's frames of mapped places, renumbered
+  std::vector<int> world;             // mapped index -> world place
+  std::vector<int> index;             // world place -> mapped index; -1: withheld
+  std::vector<std::string> withheld;  // names, in world order
+  bool any_withheld() const { return !withheld.empty(); }
+};
+
+MappedWorld map_world(const PlaceWorld& w, const std::vector<char>& out) {
+  MappedWorld mw;
+  const int n = w.graph.size();
+  mw.index.assign(n, -1);
+  for (int p = 0; p < n; ++p) {
+    if (out[p]) {
+      mw.withheld.push_back(w.graph.names[p]);
+    } else {
+      mw.index[p] = static_cast<int>(mw.world.size());
+      mw.world.push_back(p);
+      mw.map.names.push_back(w.graph.names[p]);
+    }
+  }
+  mw.map.neighbours.resize(mw.world.size());
+  for (size_t i = 0; i < mw.world.size(); ++i)
+    for (int q : w.graph.neighbours[mw.world[i]])
+      if (mw.index[q] >= 0) mw.map.neighbours[i].push_back(mw.index[q]);
+  mw.exploration.id = w.exploration.id;
+  for (const auto& f : w.exploration.frames)
+    if (mw.index[f.place] >= 0) {
+      mw.exploration.frames.push_back(f);
+      mw.exploration.frames.back().place = mw.index[f.place];
+    }
+  return mw;
+}
+
+// The elements of v where mask is set.
+template <class T>
+std::vector<T> masked(const std::vector<T>& v, const std::vector<char>& mask) {
+  std::vector<T> out;
+  for (size_t k = 0; k < v.size(); ++k)
+    if (mask[k]) out.push_back(v[k]);
+  return out;
+}
+
 struct Scored {
   std::vector<double> c;
   std::vector<double> wall, cpu;
@@ -101,7 +168,36 @@ class Plan final : public TaskPlan {
   std::shared_ptr<PlaceDataset> dataset;
   std::vector<ComponentRef> recognizers, filters;
   int positive_hops = 0;
+  double withhold = 0;
+  std::vector<std::string> withhold_names;
+  std::string options_path;  // "$.tasks[i].options", for errors found once the world is loaded
   const Registry* reg = nullptr;
+
+  // Which world places are left out of the map (withhold: a seeded draw of
+  // round(withhold x n) places, at least 1 and at most n - 1).
+  std::vector<char> withheld_places(const PlaceGraph& g, std::uint64_t seed) const {
+    const int n = g.size();
+    std::vector<char> out(n, 0);
+    if (!withhold_names.empty()) {
+      for (const auto& name : withhold_names) {
+        const auto it = std::find(g.names.begin(), g.names.end(), name);
+        if (it == g.names.end())
+          throw InputError(options_path + ".withhold_places", "no place \"" + name + "\" in the dataset (its places: " +
+                                                                  g.names.front() + " .. " + g.names.back() + ")");
+        out[it - g.names.begin()] = 1;
+      }
+    } else if (withhold > 0) {
+      const int k = std::clamp(static_cast<int>(std::lround(withhold * n)), 1, n - 1);
+      std::vector<int> order(n);
+      for (int p = 0; p < n; ++p) order[p] = p;
+      std::mt19937_64 g64(seed);
+      for (int i = n - 1; i > 0; --i) std::swap(order[i], order[g64() % (i + 1)]);  // Fisher-Yates
+      for (int i = 0; i < k; ++i) out[order[i]] = 1;
+    }
+    if (std::count(out.begin(), out.end(), 1) >= n)
+      throw InputError(options_path + ".withhold_places", "every place withheld: the map would be empty");
+    return out;
+  }
 
   size_t case_count() const override { return recognizers.size() * filters.size() * dataset->test_routes(); }
   void check_data() const override { dataset->check(); }
@@ -113,7 +209,8 @@ class Plan final : public TaskPlan {
 
   std::vector<json> run(const RunSettings& s, Progress& progress) override {
     const PlaceWorld w = dataset->load(mix_seed(s.seed, "dataset:" + dataset_ref.key()));
-    const int n = w.graph.size();
+    const MappedWorld mw = map_world(w, withheld_places(w.graph, mix_seed(s.seed, "withhold:" + dataset_ref.key())));
+    const int n = mw.map.size();
     // Every frame to score: training routes, then test routes.
     std::vector<const PlaceRoute*> routes;
     for (const auto& r : w.training) routes.push_back(&r);
@@ -130,7 +227,7 @@ class Plan final : public TaskPlan {
       try {
         const auto rec = reg->create<PlaceRecognizer>(recognizers[r]);
         Stopwatch sw;
-        index[r] = rec->build(w.exploration, n);
+        index[r] = rec->build(mw.exploration, n);
         build_cpu[r] = sw.cpu_ms();
         build_wall[r] = sw.wall_ms();
       } catch (const std::exception& e) {
@@ -175,7 +272,7 @@ class Plan final : public TaskPlan {
         try {
           const auto filt = reg->create<SequenceFilter>(filters[f]);
           const std::vector<PlaceScores> training(route_scores.begin(), route_scores.begin() + w.training.size());
-          model = filt->fit(w.graph, training);
+          model = filt->fit(mw.map, training);
         } catch (const std::exception& e) {
           err = std::string("cannot fit the filter: ") + e.what();
         }
@@ -190,8 +287,9 @@ class Plan final : public TaskPlan {
           fail_record(rec, err);
         } else {
           try {
-            evaluate(rec, w, route, route_scores[w.training.size() + t], *model, *index[r], &scored[r * frames.size()],
-                     frames, w.training.size() + t, build_wall[r], build_cpu[r], s.repetitions);
+            evaluate(rec, w, mw, route, route_scores[w.training.size() + t], *model, *index[r],
+                     &scored[r * frames.size()], frames, w.training.size() + t, build_wall[r], build_cpu[r],
+                     s.repetitions);
           } catch (const std::exception& e) {
             fail_record(rec, std::string("evaluation failed: ") + e.what());
           }
@@ -204,15 +302,18 @@ class Plan final : public TaskPlan {
     return records;
   }
 
-  void evaluate(json& rec, const PlaceWorld& w, const PlaceRoute& route, const PlaceScores& sc,
+  void evaluate(json& rec, const PlaceWorld& w, const MappedWorld& mw, const PlaceRoute& route, const PlaceScores& sc,
                 const SequenceModel& model, const PlaceIndex& index, const Scored* scored,
                 const std::vector<std::pair<size_t, size_t>>& frames, size_t route_index, double bw, double bc,
                 int reps) const {
     const size_t n_frames = route.frames.size();
+    // truth: the mapped place; -1: a withheld place (new).
     std::vector<int> truth, single;
+    std::vector<char> mapped(n_frames);
     for (size_t k = 0; k < n_frames; ++k) {
-      truth.push_back(route.frames[k].place);
+      truth.push_back(mw.index[route.frames[k].place]);
       single.push_back(argmax(sc[k]));
+      mapped[k] = truth.back() >= 0;
     }
     std::vector<int> fwd, vit;
     std::vector<double> fw, fc, vw, vc;
@@ -245,11 +346,17 @@ class Plan final : public TaskPlan {
       hard[k] = f.boundary || f.degraded || f.occluded;
       boundary[k] = f.boundary;
     }
+    // The rates are over the mapped frames (all frames when nothing is withheld).
+    const std::vector<int> truth_m = masked(truth, mapped);
+    const std::vector<char> hard_m = masked(hard, mapped), boundary_m = masked(boundary, mapped);
     auto rate = [&](const std::vector<int>& l, bool hard_only) {
-      return hard_only ? recognition_rate(truth, l, hard) : recognition_rate(truth, l);
+      return hard_only ? recognition_rate(truth_m, masked(l, mapped), hard_m)
+                       : recognition_rate(truth_m, masked(l, mapped));
     };
     // Share of a method's errors on boundary frames (NaN without errors).
-    auto boundary_share = [&](const std::vector<int>& l) { return error_share(truth, l, boundary); };
+    auto boundary_share = [&](const std::vector<int>& l) {
+      return error_share(truth_m, masked(l, mapped), boundary_m);
+    };
     int n_boundary = 0, n_degraded = 0, n_occluded = 0;
     for (const auto& f : route.frames) {
       n_boundary += f.boundary;
@@ -265,11 +372,12 @@ class Plan final : public TaskPlan {
     set_metric(rec, "database_views", static_cast<double>(index.views()), "");
     set_metric(rec, "database_features", static_cast<double>(index.features()), "");
     set_metric(rec, "baum_welch_iterations", model.training_iterations(), "");
-    set_metric(rec, "single_view_accuracy", s1, "empty route");
-    set_metric(rec, "forward_accuracy", s2, "empty route");
-    set_metric(rec, "viterbi_accuracy", s3, "empty route");
-    set_metric(rec, "forward_gain", s2 - s1, "empty route");
-    set_metric(rec, "viterbi_gain", s3 - s1, "empty route");
+    const char* no_frame = mw.any_withheld() ? "no frame of a mapped place on the route" : "empty route";
+    set_metric(rec, "single_view_accuracy", s1, no_frame);
+    set_metric(rec, "forward_accuracy", s2, no_frame);
+    set_metric(rec, "viterbi_accuracy", s3, no_frame);
+    set_metric(rec, "forward_gain", s2 - s1, no_frame);
+    set_metric(rec, "viterbi_gain", s3 - s1, no_frame);
     const char* no_hard = "no boundary, degraded or occluded frame on the route";
     set_metric(rec, "single_view_accuracy_hard", rate(single, true), no_hard);
     set_metric(rec, "forward_accuracy_hard", rate(fwd, true), no_hard);
@@ -277,10 +385,25 @@ class Plan final : public TaskPlan {
     const char* no_error = "no error on the route";
     set_metric(rec, "single_view_boundary_error_share", boundary_share(single), no_error);
     set_metric(rec, "forward_boundary_error_share", boundary_share(fwd), no_error);
-    retrieval_metrics(rec, w.graph, truth, sc);
-    rec["confusion"] = confusion_json(w.graph, truth, fwd);
-    rec["confusion_single_view"] = confusion_json(w.graph, truth, single);
-    rec["confusion_viterbi"] = confusion_json(w.graph, truth, vit);
+    retrieval_metrics(rec, w.graph, mw, truth, sc);
+    if (mw.any_withheld() || model.has_new_place()) {
+      new_place_metrics(rec, mw, truth, fwd, model.new_place_probability(sc), model.has_new_place());
+      // Confusion over the mapped places and "new" (last row: withheld places' frames; last column: decided new).
+      PlaceGraph g = mw.map;
+      g.names.push_back("new");
+      auto with_new = [&](std::vector<int> l) {
+        for (int& v : l)
+          if (v < 0) v = mw.map.size();
+        return l;
+      };
+      rec["confusion"] = confusion_json(g, with_new(truth), with_new(fwd));
+      rec["confusion_single_view"] = confusion_json(g, with_new(truth), single);
+      rec["confusion_viterbi"] = confusion_json(g, with_new(truth), with_new(vit));
+    } else {
+      rec["confusion"] = confusion_json(mw.map, truth, fwd);
+      rec["confusion_single_view"] = confusion_json(mw.map, truth, single);
+      rec["confusion_viterbi"] = confusion_json(mw.map, truth, vit);
+    }
     json timing = json::object();
     timing["build"] = timing_json({bw}, {bc});
     timing["build"]["input_size"] = index.views();
@@ -290,29 +413,79 @@ class Plan final : public TaskPlan {
     timing["vote"]["input_unit"] = "database features";
     timing["filter_step"] = timing_json(fw, fc);
     timing["viterbi_step"] = timing_json(vw, vc);
-    timing["filter_step"]["input_size"] = timing["viterbi_step"]["input_size"] = w.graph.size();
+    timing["filter_step"]["input_size"] = timing["viterbi_step"]["input_size"] = mw.map.size();
     timing["filter_step"]["input_unit"] = timing["viterbi_step"]["input_unit"] = "places";
     rec["timing"] = timing;
   }
 
-  // Recall@N of the single-view ranking and the loop-closure PR curve.
-  void retrieval_metrics(json& rec, const PlaceGraph& g, const std::vector<int>& truth, const PlaceScores& sc) const {
+  // FAB-MAP's new-place decision: forward labels -1, and P(new) when the model has the state.
+  void new_place_metrics(json& rec, const MappedWorld& mw, const std::vector<int>& truth, const std::vector<int>& fwd,
+                         const std::vector<double>& p_new, bool has_state) const {
+    std::vector<char> truth_new(truth.size()), decided(truth.size());
+    for (size_t k = 0; k < truth.size(); ++k) {
+      truth_new[k] = truth[k] < 0;
+      decided[k] = fwd[k] < 0;
+    }
+    const NewPlaceScore d = new_place_decisions(truth_new, decided);
+    const NewPlaceVisits v = new_place_visits(truth_new, decided);
+    const char* no_new = "no frame of a withheld place on the route";
+    set_metric(rec, "mapped_places", mw.map.size(), "");
+    set_metric(rec, "new_place_frames", d.new_frames, "");
+    set_metric(rec, "new_place_visits", v.visits, "");
+    set_metric(rec, "new_place_precision", d.precision, "no frame decided new");
+    set_metric(rec, "new_place_recall", d.recall, no_new);
+    set_metric(rec, "new_place_f1", d.f1, no_new);
+    set_metric(rec, "new_place_detection_delay", v.mean_delay, "no visit of a withheld place detected");
+    set_metric(rec, "new_place_missed_visits", v.visits - v.detected, "");
+    set_metric(rec, "new_place_false_rate", v.false_new_rate, "no frame of a mapped place on the route");
+    set_metric(rec, "forward_accuracy_with_new", recognition_rate(truth, fwd), "empty route");
+    json info = {{"withheld_places", mw.withheld},
+                 {"mapped_places", mw.map.names},
+                 {"decision", has_state ? "forward filter: P(new | o_1..t) >= new_place_threshold" : "none"},
+                 {"likelihood", has_state ? "mean-field place: mean_i C(i) + new_place_margin" : "none"}};
+    if (has_state && !p_new.empty()) {
+      const PrCurve pr = loop_closure_pr(p_new, truth_new, truth_new);
+      set_metric(rec, "new_place_ap", d.new_frames > 0 ? pr.average_precision : kNaN, no_new);
+      set_metric(rec, "new_place_recall_at_100_precision", d.new_frames > 0 ? pr.recall_at_full_precision : kNaN,
+                 no_new);
+      rec["curves"]["new_place_precision_vs_recall"] = {{"x", pr.recall},
+                                                        {"y", pr.precision},
+                                                        {"threshold", pr.threshold},
+                                                        {"x_label", "recall"},
+                                                        {"y_label", "precision"}};
+    } else {
+      set_metric(rec, "new_place_ap", kNaN, "the filter has no new-place state");
+      set_metric(rec, "new_place_recall_at_100_precision", kNaN, "the filter has no new-place state");
+    }
+    rec["new_place"] = info;
+  }
+
+  // Recall@N of the single-view ranking and the loop-closure PR curve (mapped
+  // frames; a frame of a withheld place has no positive, and is a loop-closure
+  // query without a true match).
+  void retrieval_metrics(json& rec, const PlaceGraph& g, const MappedWorld& mw, const std::vector<int>& truth,
+                         const PlaceScores& sc) const {
     std::vector<std::vector<int>> hops(g.size());
     for (int p = 0; p < g.size(); ++p) hops[p] = hops_from(g, p);
+    const int m = mw.map.size();
     std::vector<std::vector<double>> scores;
     std::vector<std::vector<char>> positive;
     std::vector<double> confidence;
     std::vector<char> correct, has_match;
     for (size_t k = 0; k < truth.size(); ++k) {
       scores.emplace_back(sc[k].begin(), sc[k].end());
-      std::vector<char> pos(g.size());
-      for (int p = 0; p < g.size(); ++p) pos[p] = hops[truth[k]][p] >= 0 && hops[truth[k]][p] <= positive_hops;
+      // Positives: mapped places within positive_hops of the true place on the world's graph.
+      std::vector<char> pos(m, 0);
+      if (truth[k] >= 0) {
+        const std::vector<int>& h = hops[mw.world[truth[k]]];
+        for (int p = 0; p < m; ++p) pos[p] = h[mw.world[p]] >= 0 && h[mw.world[p]] <= positive_hops;
+      }
       double sum = 0;
       for (double v : sc[k]) sum += v;
       const int best = argmax(sc[k]);
       confidence.push_back(sum > 0 ? sc[k][best] / sum : 0.0);
       correct.push_back(pos[best]);
-      has_match.push_back(1);  // every place is in the database (the exploration route visits all)
+      has_match.push_back(truth[k] >= 0);  // the exploration route visits every mapped place
       positive.push_back(std::move(pos));
     }
     const std::vector<int> ns = {1, 5, 10};
@@ -339,7 +512,19 @@ class Places final : public Task {
     check_task_keys(spec, path, "places", {"task", "label", "recognizers", "filters", "dataset", "options"});
     auto plan = std::make_unique<Plan>();
     plan->reg = &reg;
-    plan->positive_hops = places_params().decode(o).positive_hops;
+    const PlacesOptions po = places_params().decode(o);
+    plan->positive_hops = po.positive_hops;
+    plan->withhold = po.withhold;
+    plan->withhold_names = split_list(po.withhold_places);
+    plan->options_path = path + ".options";
+    if (o.given("withhold_places") && o.given("withhold"))
+      throw InputError(path + ".options.withhold_places", "give 'withhold' or 'withhold_places', not both");
+    if (o.given("withhold_places") && plan->withhold_names.empty())
+      throw InputError(path + ".options.withhold_places", "no place named");
+    for (size_t i = 0; i < plan->withhold_names.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (plan->withhold_names[i] == plan->withhold_names[j])
+          throw InputError(path + ".options.withhold_places", "place \"" + plan->withhold_names[i] + "\" named twice");
     plan->label = spec.value("label", std::string("places"));
     plan->recognizers = parse_classifier_list<PlaceRecognizer>(spec, "recognizers", path, reg);
     plan->filters = parse_classifier_list<SequenceFilter>(spec, "filters", path, reg);
