@@ -159,14 +159,6 @@ std::string unexplored_suite(const std::string& options, const std::string& filt
 }
 const char* kBoth = R"(["hmm", {"name": "hmm", "params": {"new_place": true}}])";
 
-std::string parse_error(const std::string& text) {
-  try {
-    parse_suite(text, "s.json", builtin_registry());
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 }  // namespace
 
 TEST(NewPlace, PlacesTaskWithWithheldPlaces) {
@@ -232,18 +224,18 @@ TEST(NewPlace, PlacesTaskWithWithheldPlaces) {
 }
 
 TEST(NewPlace, BadOptionsNameTheOption) {
-  EXPECT_NE(parse_error(unexplored_suite(R"({"withhold": 1.5})", kBoth)).find("$.tasks[0].options.withhold"),
+  EXPECT_NE(fbtest::suite_error(unexplored_suite(R"({"withhold": 1.5})", kBoth)).find("$.tasks[0].options.withhold"),
             std::string::npos);
-  EXPECT_NE(parse_error(unexplored_suite(R"({"withhold": 0.2, "withhold_places": "p1"})", kBoth))
+  EXPECT_NE(fbtest::suite_error(unexplored_suite(R"({"withhold": 0.2, "withhold_places": "p1"})", kBoth))
                 .find("$.tasks[0].options.withhold_places: give 'withhold' or 'withhold_places', not both"),
             std::string::npos);
-  EXPECT_NE(parse_error(unexplored_suite(R"({"withhold_places": "p1,p1"})", kBoth)).find("named twice"),
+  EXPECT_NE(fbtest::suite_error(unexplored_suite(R"({"withhold_places": "p1,p1"})", kBoth)).find("named twice"),
             std::string::npos);
-  EXPECT_NE(parse_error(unexplored_suite("{}", R"([{"name": "hmm", "params": {"new_place_enter": 0.1}}])"))
+  EXPECT_NE(fbtest::suite_error(unexplored_suite("{}", R"([{"name": "hmm", "params": {"new_place_enter": 0.1}}])"))
                 .find(
                     "$.tasks[0].filters[0].params.new_place_enter: 'new_place_enter' only applies with new_place true"),
             std::string::npos);
-  EXPECT_NE(parse_error(
+  EXPECT_NE(fbtest::suite_error(
                 unexplored_suite("{}", R"([{"name": "hmm", "params": {"new_place": true, "new_place_threshold": 1}}])"))
                 .find("$.tasks[0].filters[0].params.new_place_threshold: 'new_place_threshold' must lie strictly"),
             std::string::npos);

@@ -10,6 +10,7 @@
 #include "datasets/places.hpp"
 #include "harness/app/runner.hpp"
 #include "harness/app/suite.hpp"
+#include "test_run.hpp"
 
 using namespace fb;
 
@@ -30,14 +31,7 @@ json run_text(const std::string& text, int threads) {
   return run_suite(s, rs, false).report;
 }
 
-std::string suite_error(const std::string& text) {
-  try {
-    parse_suite(text, "s.json", builtin_registry());
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using fbtest::suite_error;
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include "harness/app/builtin.hpp"
 #include "harness/app/runner.hpp"
 #include "harness/app/suite.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fbtest {
 
@@ -16,6 +17,16 @@ inline fb::json run_suite_text(const std::string& text, int threads = 0) {
   rs.repetitions = 1;
   rs.threads = threads;
   return fb::run_suite(s, rs, false).report;
+}
+
+// The one-line message parsing a suite given as text raises ("" when it parses).
+inline std::string suite_error(const std::string& text) {
+  try {
+    fb::parse_suite(text, "s.json", fb::builtin_registry());
+  } catch (const fb::InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace fbtest
