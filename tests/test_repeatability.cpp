@@ -178,9 +178,9 @@ TEST(Repeatability, SpatialIndexMatchesBruteForce) {
 // The overlap bound (RepeatabilityOptions::overlap_bound) must not change any
 // result: the same region pairs with bit-identical overlap errors, the same
 // correspondences, as the path that computes every candidate exactly. Dense
-// circles (many overlapping neighbours) and sheared ellipses (where the
-// circumscribed circle is loose) under a homography with perspective; with and
-// without the scale normalisation. (This test found a near-tangent pair that
+// circles (many overlapping neighbours) and sheared ellipses (whose extent
+// differs along the centres' direction) under a homography with perspective;
+// with and without the scale normalisation. (This test found a near-tangent pair that
 // intersection_area read as contained, error 0.29 for two ellipses that
 // barely touch, which the bound rightly rejected: fixed in geometry2d.cpp.)
 TEST(Repeatability, OverlapBoundGivesBitIdenticalPairs) {

@@ -100,12 +100,13 @@ Param make_param(cv::Point2d c, const cv::Matx22d& N) {
 constexpr double kOnCurve = 1e-9;
 inline bool in(double g) { return g <= kOnCurve; }
 
-// Root of g - kOnCurve in [lo, hi], where the sign differs at the ends: the
+// Root of g - kOnCurve in [lo, hi], where the sign differs at the ends (glo,
+// ghi: g at lo and hi, as g computes them): the
 // Illinois variant of regula falsi (superlinear, ~6 evaluations to 1e-13),
 // falling back to bisection steps when it stalls.
 template <class F>
-double bracketed_root(F g, double lo, double hi, double glo) {
-  double ghi = g(hi) - kOnCurve;
+double bracketed_root(F g, double lo, double hi, double glo, double ghi) {
+  ghi -= kOnCurve;
   glo -= kOnCurve;
   int side = 0;
   for (int i = 0; i < 60 && hi - lo > 1e-13; ++i) {
@@ -140,25 +141,38 @@ const std::array<cv::Point2d, kSamples + 1>& unit_samples() {
   return table;
 }
 
-// Crossings of the unit circle and the ellipse, sampled on one of the curves.
-std::vector<cv::Point2d> crossings_on_circle(const Param& e) {
-  std::vector<cv::Point2d> out;
+// Crossings of the unit circle and the ellipse, sampled on one of the curves:
+// at most one per sample interval, kept on the stack (no allocation per pair).
+struct Crossings {
+  double x[kSamples], y[kSamples];  // uninitialised beyond n
+  int n = 0;
+  void add(cv::Point2d q) {
+    x[n] = q.x;
+    y[n++] = q.y;
+  }
+};
+
+Crossings crossings_on_circle(const Param& e) {
+  Crossings out;
   const auto& u = unit_samples();
   auto g = [&](double t) { return e.f({std::cos(t), std::sin(t)}); };
   double g0 = e.f(u[0]);
   for (int k = 1; k <= kSamples; ++k) {
     const double g1 = e.f(u[k]);
     if (in(g0) != in(g1)) {
-      const double t = bracketed_root(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0);
-      out.emplace_back(std::cos(t), std::sin(t));
+      // g at the interval's end as g(hi) computes it: the table's sample is
+      // that same cos, sin but for the last one (u[kSamples] is u[0] exactly).
+      const double hi = kTwoPi * k / kSamples;
+      const double t = bracketed_root(g, kTwoPi * (k - 1) / kSamples, hi, g0, k < kSamples ? g1 : g(hi));
+      out.add({std::cos(t), std::sin(t)});
     }
     g0 = g1;
   }
   return out;
 }
 
-std::vector<cv::Point2d> crossings_on_ellipse(const Param& e) {
-  std::vector<cv::Point2d> out;
+Crossings crossings_on_ellipse(const Param& e) {
+  Crossings out;
   const auto& u = unit_samples();
   auto at = [&](const cv::Point2d& cs) { return e.c + e.a * cs.x * e.e1 + e.b * cs.y * e.e2; };
   auto g = [&](double t) {
@@ -170,8 +184,10 @@ std::vector<cv::Point2d> crossings_on_ellipse(const Param& e) {
   for (int k = 1; k <= kSamples; ++k) {
     const cv::Point2d p1 = at(u[k]);
     const double g1 = p1.dot(p1) - 1.0;
-    if (in(g0) != in(g1))
-      out.push_back(e.at(bracketed_root(g, kTwoPi * (k - 1) / kSamples, kTwoPi * k / kSamples, g0)));
+    if (in(g0) != in(g1)) {
+      const double hi = kTwoPi * k / kSamples;
+      out.add(e.at(bracketed_root(g, kTwoPi * (k - 1) / kSamples, hi, g0, k < kSamples ? g1 : g(hi))));
+    }
     g0 = g1;
   }
   return out;
@@ -232,7 +248,7 @@ double intersection_area(const Ellipse& A, const Ellipse& B) {
   } else {
     // Sample the curve that shows the crossings best and keep the larger set:
     // a missed crossing pair only ever lowers the count.
-    auto pts = crossings_on_circle(e);
+    Crossings pts = crossings_on_circle(e);
     // A thin ellipse can cross the circle twice between two circle samples;
     // sampled along the ellipse, those crossings are far apart. (A pair of
     // crossings missed otherwise bounds a sliver of relative area < 1e-4.)
@@ -242,11 +258,11 @@ double intersection_area(const Ellipse& A, const Ellipse& B) {
     // (Near tangency, two crossings between two circle samples once put the
     // ellipse's first sample in the sliver, which read as the ellipse inside
     // the circle: error 0.29 for a pair that barely touches.)
-    if (e.b < 0.25 || e.a < 0.25 || (pts.empty() && !in(e.f({1.0, 0.0})))) {
-      auto pts_e = crossings_on_ellipse(e);
-      if (pts_e.size() > pts.size()) pts.swap(pts_e);
+    if (e.b < 0.25 || e.a < 0.25 || (pts.n == 0 && !in(e.f({1.0, 0.0})))) {
+      const Crossings pts_e = crossings_on_ellipse(e);
+      if (pts_e.n > pts.n) pts = pts_e;
     }
-    if (pts.empty()) {
+    if (pts.n == 0) {
       if (in(e.f({1.0, 0.0}))) {
         area_q = kPi;  // circle inside the ellipse
       } else if (in(e.at(0).dot(e.at(0)) - 1.0)) {
@@ -254,18 +270,18 @@ double intersection_area(const Ellipse& A, const Ellipse& B) {
       } else {
         area_q = 0;
       }
-    } else if (pts.size() % 2 == 1) {
+    } else if (pts.n % 2 == 1) {
       area_q = polygon_intersection_fallback(e);
     } else {
       double twice = 0;
-      std::vector<double> th, tt;
-      for (const auto& p : pts) {
-        th.push_back(wrap(std::atan2(p.y, p.x)));
-        tt.push_back(e.param_of(p));
+      const size_t n = static_cast<size_t>(pts.n);
+      double th[kSamples], tt[kSamples];
+      for (size_t i = 0; i < n; ++i) {
+        th[i] = wrap(std::atan2(pts.y[i], pts.x[i]));
+        tt[i] = e.param_of({pts.x[i], pts.y[i]});
       }
-      std::sort(th.begin(), th.end());
-      std::sort(tt.begin(), tt.end());
-      const size_t n = th.size();
+      std::sort(th, th + n);
+      std::sort(tt, tt + n);
       for (size_t i = 0; i < n; ++i) {
         double t0 = th[i], t1 = th[(i + 1) % n];
         if (t1 <= t0) t1 += kTwoPi;

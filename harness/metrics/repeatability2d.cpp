@@ -46,10 +46,14 @@ class Grid {
     items_.resize(pts.size());
     std::vector<int> fill(start_.begin(), start_.end() - 1);
     for (size_t i = 0; i < pts.size(); ++i) items_[fill[cell_of[i]]++] = static_cast<int>(i);
+    sorted_.reserve(pts.size());
+    for (int j : items_) sorted_.push_back(pts[j]);
   }
-  // Calls f(j) for every point j with |p_j - q| < r, in increasing j within a cell.
+  // Calls f(k) for every point with |p - q| < r, k its position in the
+  // grid's cell order (item(k) its index; increasing within a cell), so that
+  // data kept in that order (point(k)) is read sequentially, cell by cell.
   template <class F>
-  void query(cv::Point2d q, double r, F f) const {
+  void query_sorted(cv::Point2d q, double r, F f) const {
     if (pts_.empty()) return;
     const int cx0 = std::max(0, static_cast<int>(std::floor((q.x - r - ox_) / cell_)));
     const int cy0 = std::max(0, static_cast<int>(std::floor((q.y - r - oy_) / cell_)));
@@ -60,12 +64,19 @@ class Grid {
       for (int cx = cx0; cx <= cx1; ++cx) {
         const int c = cy * nx_ + cx;
         for (int k = start_[c]; k < start_[c + 1]; ++k) {
-          const int j = items_[k];
-          const cv::Point2d d = pts_[j] - q;
-          if (d.dot(d) < r2) f(j);
+          const cv::Point2d d = sorted_[k] - q;
+          if (d.dot(d) < r2) f(k);
         }
       }
   }
+  // Calls f(j) for every point j with |p_j - q| < r, in increasing j within a cell.
+  template <class F>
+  void query(cv::Point2d q, double r, F f) const {
+    query_sorted(q, r, [&](int k) { f(items_[k]); });
+  }
+  int item(int k) const { return items_[k]; }
+  const cv::Point2d& point(int k) const { return sorted_[k]; }
+  const std::vector<int>& items() const { return items_; }
 
  private:
   int index(cv::Point2d p) const {
@@ -77,6 +88,7 @@ class Grid {
   double cell_, ox_ = 0, oy_ = 0;
   int nx_ = 0, ny_ = 0;
   std::vector<int> start_, items_;
+  std::vector<cv::Point2d> sorted_;  // the points in cell order
 };
 
 struct Pair {
@@ -114,23 +126,25 @@ void check_shapes(const std::vector<cv::KeyPoint>& kps, const std::vector<Affine
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Largest semi-axis of the ellipse: 1 / sqrt(smallest eigenvalue of M).
-double max_semi_axis(const Ellipse& e) {
-  const double a = e.M(0, 0), b = e.M(0, 1), c = e.M(1, 1);
-  const double lmin = 0.5 * (a + c - std::hypot(a - c, 2 * b));
-  return lmin > 0 ? 1.0 / std::sqrt(lmin) : std::numeric_limits<double>::infinity();
+// The inverse of an ellipse's matrix (the quadratic form of its support
+// function: the ellipse's extent along a unit vector n from its centre is
+// sqrt(n^T M^-1 n)), kept per region for the overlap bound.
+struct Support {
+  double s00, s01, s11;
+};
+Support support_of(const Ellipse& e) {
+  const cv::Matx22d S = e.M.inv();
+  return {S(0, 0), 0.5 * (S(0, 1) + S(1, 0)), S(1, 1)};
 }
 
-// Area of the intersection of two discs (radii r1, r2, centres d apart).
-double lens_area(double r1, double r2, double d) {
-  if (d >= r1 + r2) return 0;
-  const double rmin = std::min(r1, r2);
-  if (d <= std::fabs(r1 - r2)) return kPi * rmin * rmin;
-  auto clamp1 = [](double x) { return std::max(-1.0, std::min(1.0, x)); };
-  const double a1 = std::acos(clamp1((d * d + r1 * r1 - r2 * r2) / (2 * d * r1)));
-  const double a2 = std::acos(clamp1((d * d + r2 * r2 - r1 * r1) / (2 * d * r2)));
-  const double k = (-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2);
-  return r1 * r1 * a1 + r2 * r2 * a2 - 0.5 * std::sqrt(std::max(0.0, k));
+// Share of an ellipse's area on the side n.(x - c) <= u s of a line, with s
+// its extent along the unit normal n: an affine map takes the ellipse to the
+// unit disc and the line to x = u, so it is the unit disc's share left of
+// x = u, (pi - acos(u) + u sqrt(1 - u^2)) / pi.
+double share_below(double u) {
+  if (u >= 1) return 1;
+  if (u <= -1) return 0;
+  return (kPi - std::acos(u) + u * std::sqrt(1 - u * u)) / kPi;
 }
 
 // Margin of the bound: the exact intersection is accurate to ~1e-9 relative
@@ -166,38 +180,57 @@ RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<c
     out.ib.push_back(static_cast<int>(j));
   }
   std::vector<cv::Point2d> centres_b;
-  std::vector<double> area_b;
   centres_b.reserve(rb_in_a.size());
-  for (const auto& e : rb_in_a) {
-    centres_b.push_back(e.c);
-    area_b.push_back(ellipse_area(e));
-  }
-  std::vector<double> rho_b;  // largest semi-axes, for the overlap bound
-  if (opt.overlap_bound) {
-    rho_b.reserve(rb_in_a.size());
-    for (const auto& e : rb_in_a) rho_b.push_back(max_semi_axis(e));
-  }
+  for (const auto& e : rb_in_a) centres_b.push_back(e.c);
   Grid grid(centres_b, 32.0);
+  // What the candidate tests read of region B, in the grid's cell order (read
+  // sequentially by the queries): its area and, for the overlap bound, its
+  // support function.
+  struct BData {
+    double area;
+    Support sup;
+  };
+  std::vector<BData> bdata;
+  bdata.reserve(rb_in_a.size());
+  for (const int j : grid.items()) {
+    const Ellipse& e = rb_in_a[j];
+    bdata.push_back({ellipse_area(e), opt.overlap_bound ? support_of(e) : Support{0, 0, 0}});
+  }
   const double min_ratio = 1.0 - opt.overlap_threshold;  // IoU <= min(area)/max(area)
   for (size_t i = 0; i < ra.size(); ++i) {
     const double r_eq = ellipse_equivalent_radius(ra[i]);
     const double fac = opt.normalised_radius > 0 ? opt.normalised_radius / r_eq : 1.0;
     const Ellipse na = scale_shape(ra[i], fac);
     const double area_a = ellipse_area(ra[i]);
-    const double rho_a = opt.overlap_bound ? max_semi_axis(ra[i]) : 0.0;
-    grid.query(ra[i].c, opt.candidate_radius * r_eq, [&](int j) {
-      const double ratio = std::min(area_a, area_b[j]) / std::max(area_a, area_b[j]);
+    const Support sup_a = opt.overlap_bound ? support_of(ra[i]) : Support{0, 0, 0};
+    grid.query_sorted(ra[i].c, opt.candidate_radius * r_eq, [&](int k) {
+      const BData& bk = bdata[k];
+      const double ratio = std::min(area_a, bk.area) / std::max(area_a, bk.area);
       if (ratio <= min_ratio) return;
+      const int j = grid.item(k);
       if (opt.overlap_bound) {
-        // Each region lies in its circumscribed circle, so the intersection is
-        // at most the lens of the two circles (and the smaller area), and the
-        // overlap error 1 - I / (A + B - I), falling in I, at least that at
-        // the bound; all in the frame of the exact test, where both shapes
-        // are scaled by fac about their own centres (radii times fac, areas
+        // With n the unit vector from A's centre to B's (d apart), A lies in
+        // the half-plane n.(x - c_A) <= s_A (s its extent along n), so the
+        // intersection is at most the part of B on that side,
+        // n.(x - c_B) <= s_A - d; likewise at most the part of A where
+        // n.(x - c_A) >= d - s_B; and at most the smaller area. The overlap
+        // error 1 - I / (A + B - I), falling in I, is at least that at the
+        // bound. All in the frame of the exact test, where both shapes are
+        // scaled by fac about their own centres (extents times fac, areas
         // times fac^2, the centres' distance unchanged).
-        const double d = std::hypot(rb_in_a[j].c.x - ra[i].c.x, rb_in_a[j].c.y - ra[i].c.y);
-        const double f2 = fac * fac, sa = area_a * f2, sb = area_b[j] * f2;
-        const double inter = std::min(lens_area(rho_a * fac, rho_b[j] * fac, d), std::min(sa, sb));
+        const cv::Point2d& cb = grid.point(k);
+        const double dx = cb.x - ra[i].c.x, dy = cb.y - ra[i].c.y;
+        const double d2 = dx * dx + dy * dy;
+        const double f2 = fac * fac, sa = area_a * f2, sb = bk.area * f2;
+        double inter = std::min(sa, sb);
+        if (d2 > 0) {
+          const double d = std::sqrt(d2);
+          const Support& q = bk.sup;
+          const double ext_a =
+              fac * std::sqrt((sup_a.s00 * dx * dx + 2 * sup_a.s01 * dx * dy + sup_a.s11 * dy * dy) / d2);
+          const double ext_b = fac * std::sqrt((q.s00 * dx * dx + 2 * q.s01 * dx * dy + q.s11 * dy * dy) / d2);
+          inter = std::min({inter, sb * share_below((ext_a - d) / ext_b), sa * share_below((ext_b - d) / ext_a)});
+        }
         const double lower = 1.0 - inter / (sa + sb - inter);
         if (lower >= opt.overlap_threshold + kBoundMargin) {
           ++out.bounded_pairs;

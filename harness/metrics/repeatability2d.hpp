@@ -43,9 +43,9 @@ struct RepeatabilityOptions {
   double candidate_radius = 4.0;    // candidates: centre distance < candidate_radius * sqrt(a b) px
   enum class CommonPart { Vgg, OpenCv } common_part = CommonPart::Vgg;
   // Reject a candidate pair without the exact intersection when a cheap exact
-  // bound already puts its overlap error at or above the threshold (the lens
-  // of the two regions' circumscribed circles bounds their intersection; see
-  // region_pairs). Results are bit-identical either way (tests); false: every
+  // bound already puts its overlap error at or above the threshold (the
+  // intersection is at most the part of each region on the near side of the
+  // other's supporting line across the centres' direction; see region_pairs). Results are bit-identical either way (tests); false: every
   // candidate's overlap computed exactly (the reference path of the tests).
   bool overlap_bound = true;
 };
