@@ -151,6 +151,26 @@ TEST(Overlap, RandomPairsAgreeWithPolarIntegration) {
   EXPECT_GT(checked, 40);
 }
 
+// An ellipse (semi-axes ~31.6 and ~17.1 px) almost inside a circle of radius
+// 30, its centre 1.54 px away: it pokes out at both ends of its major axis,
+// the second tip (0.3% of the radius) between two of the circle's samples.
+// intersection_area once missed that tip's crossings and returned the
+// circle's area (overlap error -0.66); a pair from the default suite
+// (orb.opencv, leuvenA viewpoint@50, in the normalised frame). Reference:
+// polar integration about B's centre (inside both); the error lies above the
+// 0.4 threshold (a grid count at 0.05 px gives 1661.5 px^2, error 0.420).
+TEST(Overlap, EllipseTipBetweenCircleSamples) {
+  const Ellipse a{{474.85446166992188, 209.43362426757812},
+                  cv::Matx22d(0.0011111111111111111, 0, 0, 0.0011111111111111111)};
+  const Ellipse b{{473.31986807878889, 209.30509717630025},
+                  cv::Matx22d(0.0010072552983923979, 0.00010400035847550036, 0.00010400035847550036,
+                              0.0034073807321622069)};
+  const double ref = polar_intersection(a, b, b.c);
+  EXPECT_NEAR(intersection_area(a, b), ref, 1e-5 * ref);
+  EXPECT_NEAR(intersection_area(b, a), ref, 1e-5 * ref);
+  EXPECT_NEAR(overlap_error(a, b), 0.4199, 1e-3);
+}
+
 TEST(Overlap, InvariantToCommonSimilarity) {
   const Ellipse a = ellipse({3, 4}, 2, 1, 0.3), b = ellipse({3.5, 4.2}, 1.5, 1.2, 1.1);
   const double e0 = overlap_error(a, b);

@@ -171,6 +171,22 @@ Crossings crossings_on_circle(const Param& e) {
   return out;
 }
 
+// The number of crossings crossings_on_ellipse finds (its sign changes).
+int crossing_count_on_ellipse(const Param& e) {
+  const auto& u = unit_samples();
+  auto at = [&](const cv::Point2d& cs) { return e.c + e.a * cs.x * e.e1 + e.b * cs.y * e.e2; };
+  cv::Point2d p0 = at(u[0]);
+  bool in0 = in(p0.dot(p0) - 1.0);
+  int n = 0;
+  for (int k = 1; k <= kSamples; ++k) {
+    const cv::Point2d p1 = at(u[k]);
+    const bool in1 = in(p1.dot(p1) - 1.0);
+    n += in0 != in1;
+    in0 = in1;
+  }
+  return n;
+}
+
 Crossings crossings_on_ellipse(const Param& e) {
   Crossings out;
   const auto& u = unit_samples();
@@ -249,19 +265,18 @@ double intersection_area(const Ellipse& A, const Ellipse& B) {
     // Sample the curve that shows the crossings best and keep the larger set:
     // a missed crossing pair only ever lowers the count.
     Crossings pts = crossings_on_circle(e);
-    // A thin ellipse can cross the circle twice between two circle samples;
-    // sampled along the ellipse, those crossings are far apart. (A pair of
-    // crossings missed otherwise bounds a sliver of relative area < 1e-4.)
-    // With no crossing on the circle and the circle outside the ellipse, the
-    // ellipse's samples are searched too, so that the containment test below
-    // (one sample of the ellipse inside the circle) sees all of them alike.
-    // (Near tangency, two crossings between two circle samples once put the
-    // ellipse's first sample in the sliver, which read as the ellipse inside
-    // the circle: error 0.29 for a pair that barely touches.)
-    if (e.b < 0.25 || e.a < 0.25 || (pts.n == 0 && !in(e.f({1.0, 0.0})))) {
-      const Crossings pts_e = crossings_on_ellipse(e);
-      if (pts_e.n > pts.n) pts = pts_e;
-    }
+    // An ellipse can cross the circle twice between two circle samples (a
+    // thin one, or a tip poking out); sampled along the ellipse, those
+    // crossings are far apart. The ellipse's samples are therefore counted
+    // too (no trigonometry: the table's cos, sin), and its crossings found
+    // when it shows more. (A pair of crossings missed by both bounds a sliver
+    // of relative area < 1e-4.) Missed pairs once read as containment: near
+    // tangency, the ellipse's first sample in the sliver as the ellipse inside
+    // the circle (error 0.29 for a pair that barely touches); and a second,
+    // small tip of an ellipse crossing the circle left out of the arcs (error
+    // -0.66 for an ellipse almost inside the circle,
+    // Overlap.EllipseTipBetweenCircleSamples).
+    if (crossing_count_on_ellipse(e) > pts.n) pts = crossings_on_ellipse(e);
     if (pts.n == 0) {
       if (in(e.f({1.0, 0.0}))) {
         area_q = kPi;  // circle inside the ellipse

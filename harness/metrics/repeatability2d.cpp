@@ -126,6 +126,25 @@ void check_shapes(const std::vector<cv::KeyPoint>& kps, const std::vector<Affine
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Largest semi-axis of the ellipse: 1 / sqrt(smallest eigenvalue of M).
+double max_semi_axis(const Ellipse& e) {
+  const double a = e.M(0, 0), b = e.M(0, 1), c = e.M(1, 1);
+  const double lmin = 0.5 * (a + c - std::hypot(a - c, 2 * b));
+  return lmin > 0 ? 1.0 / std::sqrt(lmin) : std::numeric_limits<double>::infinity();
+}
+
+// Area of the intersection of two discs (radii r1, r2, centres d apart).
+double lens_area(double r1, double r2, double d) {
+  if (d >= r1 + r2) return 0;
+  const double rmin = std::min(r1, r2);
+  if (d <= std::fabs(r1 - r2)) return kPi * rmin * rmin;
+  auto clamp1 = [](double x) { return std::max(-1.0, std::min(1.0, x)); };
+  const double a1 = std::acos(clamp1((d * d + r1 * r1 - r2 * r2) / (2 * d * r1)));
+  const double a2 = std::acos(clamp1((d * d + r2 * r2 - r1 * r1) / (2 * d * r2)));
+  const double k = (-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2);
+  return r1 * r1 * a1 + r2 * r2 * a2 - 0.5 * std::sqrt(std::max(0.0, k));
+}
+
 // The inverse of an ellipse's matrix (the quadratic form of its support
 // function: the ellipse's extent along a unit vector n from its centre is
 // sqrt(n^T M^-1 n)), kept per region for the overlap bound.
@@ -189,12 +208,14 @@ RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<c
   struct BData {
     double area;
     Support sup;
+    double rho;  // largest semi-axis
   };
   std::vector<BData> bdata;
   bdata.reserve(rb_in_a.size());
   for (const int j : grid.items()) {
     const Ellipse& e = rb_in_a[j];
-    bdata.push_back({ellipse_area(e), opt.overlap_bound ? support_of(e) : Support{0, 0, 0}});
+    if (opt.overlap_bound) bdata.push_back({ellipse_area(e), support_of(e), max_semi_axis(e)});
+    else bdata.push_back({ellipse_area(e), Support{0, 0, 0}, 0.0});
   }
   const double min_ratio = 1.0 - opt.overlap_threshold;  // IoU <= min(area)/max(area)
   for (size_t i = 0; i < ra.size(); ++i) {
@@ -203,6 +224,7 @@ RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<c
     const Ellipse na = scale_shape(ra[i], fac);
     const double area_a = ellipse_area(ra[i]);
     const Support sup_a = opt.overlap_bound ? support_of(ra[i]) : Support{0, 0, 0};
+    const double rho_a = opt.overlap_bound ? max_semi_axis(ra[i]) : 0.0;
     grid.query_sorted(ra[i].c, opt.candidate_radius * r_eq, [&](int k) {
       const BData& bk = bdata[k];
       const double ratio = std::min(area_a, bk.area) / std::max(area_a, bk.area);
@@ -231,8 +253,13 @@ RegionPairs region_pairs(const std::vector<cv::KeyPoint>& a, const std::vector<c
           const double ext_b = fac * std::sqrt((q.s00 * dx * dx + 2 * q.s01 * dx * dy + q.s11 * dy * dy) / d2);
           inter = std::min({inter, sb * share_below((ext_a - d) / ext_b), sa * share_below((ext_b - d) / ext_a)});
         }
-        const double lower = 1.0 - inter / (sa + sb - inter);
-        if (lower >= opt.overlap_threshold + kBoundMargin) {
+        auto rejects = [&](double bound) {
+          return 1.0 - bound / (sa + sb - bound) >= opt.overlap_threshold + kBoundMargin;
+        };
+        // Else the lens of the two circumscribed circles (the earlier bound,
+        // tighter for some pairs of near-equal circles): every pair it
+        // rejected is still rejected.
+        if (rejects(inter) || rejects(std::min(inter, lens_area(rho_a * fac, bk.rho * fac, std::hypot(dx, dy))))) {
           ++out.bounded_pairs;
           return;
         }
