@@ -11,10 +11,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 include(GNUInstallDirs)
 # The plugin ABI (harness/core/version.hpp.in): bump when a public interface
-# changes in a way that breaks compiled plugins (3: Descriptor2D::describe_regions, the
+# changes in a way that breaks compiled plugins (4: SequenceModel gained the
+# new-place state's virtual methods; 3: Descriptor2D::describe_regions, the
 # affine shapes; 2: ImageItem::pairs, ComponentRef::alias,
 # per-instance library objects; 1: the first installed package).
-set(FB_ABI_VERSION 3)
+set(FB_ABI_VERSION 4)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()

@@ -8,12 +8,14 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <mutex>
 #include <random>
 #include <set>
 #include <sstream>
@@ -179,7 +181,11 @@ void write_3dmatch_scene(const std::string& dir, const FragmentSceneOptions& o) 
     P.topRightCorner<3, 1>() = shift;
     pose[static_cast<size_t>(k)] = P;
   }
-  const std::string tmp = dir + ".partial." + std::to_string(::getpid());
+  // Unique per process and call: two tasks of one run (they run side by
+  // side) or two processes may write the same scene at once; the first
+  // rename wins and the others find it there.
+  static std::atomic<unsigned> calls{0};
+  const std::string tmp = dir + ".partial." + std::to_string(::getpid()) + "." + std::to_string(calls++);
   fs::remove_all(tmp);
   fs::create_directories(tmp);
   std::vector<std::vector<Eigen::Vector3d>> local(static_cast<size_t>(n));  // fragment points in their frames
@@ -358,7 +364,11 @@ class Fragments3DMatch final : public CloudDataset {
     w.write_info = o_.info;
     w.seed = seed;
     const std::string marker = root + "/" + kSceneMarker;
-    if (!fs::exists(root)) write_3dmatch_scene(root, w);
+    {
+      static std::mutex mu;  // tasks side by side in one run: one writes, the others wait and read it
+      std::lock_guard<std::mutex> lock(mu);
+      if (!fs::exists(root)) write_3dmatch_scene(root, w);
+    }
     std::ifstream in(marker);
     const std::string have((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (have != scene_marker(w))
