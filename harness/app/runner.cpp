@@ -223,6 +223,13 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
     }
     tg.wait();
   }
+  // Every task ended in a critical section of `mu` after writing its slot;
+  // taking it once more orders those writes before the reads below for
+  // ThreadSanitizer too (it does not see oneTBB's own synchronisation: the
+  // uninstrumented libtbb.so), and start_more goes while it is held.
+  std::unique_lock<std::mutex> finished(mu);
+  start_more = nullptr;
+  finished.unlock();
   if (const int sig = interrupt_signal()) throw Interrupted(sig);
   for (auto& slot : slots)
     for (auto& r : slot.done) records.push_back(std::move(r));
