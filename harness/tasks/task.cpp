@@ -106,24 +106,16 @@ void Progress::begin(const std::string& label, long cases) {
 }
 
 void Progress::task_done(long cases, long kept) {
-  if (parent_) {
-    total_ = 0;
-    done_ = 0;
-    Progress& top = *parent_;
-    std::lock_guard<std::mutex> lock(top.mu_);
-    top.cases_total_ -= cases - kept;
-    top.cases_done_ += kept;
-    top.running_.erase(std::remove(top.running_.begin(), top.running_.end(), this), top.running_.end());
-    if (top.enabled_) top.print_locked(steady_now(), true);
-    return;
-  }
-  std::lock_guard<std::mutex> lock(mu_);
-  cases_total_ -= cases - kept;
-  cases_done_ += kept;
+  // A child's end is counted in the run's line, which stops counting its steps.
+  Progress& top = parent_ ? *parent_ : *this;
+  std::lock_guard<std::mutex> lock(top.mu_);
+  top.cases_total_ -= cases - kept;
+  top.cases_done_ += kept;
   total_ = 0;
   done_ = 0;
   task_cases_ = 0;
-  if (enabled_) print_locked(steady_now(), true);
+  if (parent_) top.running_.erase(std::remove(top.running_.begin(), top.running_.end(), this), top.running_.end());
+  if (top.enabled_) top.print_locked(steady_now(), true);
 }
 
 void Progress::finish() {
