@@ -6,6 +6,8 @@
 
 #include <opencv2/features2d.hpp>
 
+#include <tbb/task_arena.h>
+
 #include <chrono>
 #include <thread>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "descriptors/descriptor2d.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/app/builtin.hpp"
+#include "harness/core/parallel.hpp"
 #include "harness/core/pool.hpp"
 #include "harness/core/timed.hpp"
 #include "harness/tasks/task.hpp"
@@ -30,6 +33,13 @@ struct MinTime {
 };
 
 void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+
+// Spins until this thread has used `ms` of CPU time (whatever the load).
+void spin_cpu_ms(double ms) {
+  const long long end = detail::thread_cpu_ns() + static_cast<long long>(ms * 1e6);
+  volatile unsigned x = 1;
+  while (detail::thread_cpu_ns() < end) x = x * 1664525u + 1013904223u;
+}
 
 TEST(TimedSeries, StopsAtTheMinimumTimeOrTheMaximumCount) {
   std::vector<double> w, c;
@@ -111,6 +121,66 @@ TEST(TimedSeries, MinorFaultsCountFreshMemory) {
   ChildTiming t2;
   timed_repetitions(2, w2, c2, &t2, [] { return 1; });
   for (double f : t2.minor_faults) EXPECT_LT(f, 16);
+}
+
+// A timed call is charged the CPU of every thread that ran its parallel loop:
+// 8 bodies of 5 ms CPU each are 40 ms, however the two threads share them (on
+// a loaded machine the caller may run them all). This thread's clock alone
+// would show only its own share.
+TEST(CpuAttribution, ATimedCallIsChargedItsLoopOnEveryThread) {
+  const MinTime m(0);
+  tbb::task_arena arena(2);
+  std::vector<double> w, c;
+  arena.execute([&] { timed_repetitions(1, w, c, [] { fb::parallel_for(0, 8, [](int) { spin_cpu_ms(5); }); }); });
+  ASSERT_EQ(c.size(), 1u);
+  // The clocks' own cost and the loop's bookkeeping: well within 25%.
+  EXPECT_NEAR(c[0], 40.0, 10.0);
+}
+
+// What a thread does for another stage while inside a measured one (a nested
+// segment: a chunk of another task's loop, a task started by a waiting
+// thread) is charged there, not to the enclosing stage. Hand-made nesting on
+// one thread: 5 ms own + 10 ms for B + 7 ms for nobody + 3 ms own.
+TEST(CpuAttribution, NestedSegmentsAreTakenOutOfTheEnclosingOne) {
+  CpuAccount a, b;
+  {
+    AttributedSegment outer(&a);
+    spin_cpu_ms(5);
+    {
+      AttributedSegment inner(&b);
+      spin_cpu_ms(10);
+    }
+    {
+      AttributedSegment nobody(nullptr);
+      spin_cpu_ms(7);
+    }
+    spin_cpu_ms(3);
+  }
+  EXPECT_NEAR(a.cpu_ms(), 8.0, 1.0);
+  EXPECT_NEAR(b.cpu_ms(), 10.0, 1.0);
+  EXPECT_EQ(detail::attribution.depth, 0);
+  EXPECT_EQ(detail::attribution.account, nullptr);
+}
+
+// A stage measured once (Meter) gets the same figures as a timed call: its
+// loop's CPU on every thread, and the page faults of fresh memory (as
+// MinorFaultsCountFreshMemory), and timing_json writes them.
+TEST(CpuAttribution, AMeterGivesCpuAndFaultsOfTheStage) {
+  tbb::task_arena arena(2);
+  Meter::Reading r;
+  arena.execute([&] {
+    Meter meter;
+    fb::parallel_for(0, 4, [](int) { spin_cpu_ms(5); });
+    std::vector<char> v(64 << 20, 1);
+    EXPECT_EQ(v[4321], 1);
+    r = meter.stop();
+  });
+  EXPECT_GE(r.cpu_ms, 18.0);
+  EXPECT_GE(r.minor_faults, 16384 / 512);
+  const json t = timing_json(r);
+  EXPECT_EQ(t["repetitions"], 1);
+  EXPECT_EQ(t["minor_faults"]["samples"].size(), 1u);
+  EXPECT_TRUE(t.contains("rss_growth_kb"));
 }
 
 // The wrappers keep their cv::Feature2D; its results must be those of a fresh

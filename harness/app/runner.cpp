@@ -20,6 +20,7 @@
 #include "harness/tasks/input_guard.hpp"
 #include "harness/core/input_files.hpp"
 #include "harness/core/command.hpp"
+#include "harness/core/parallel.hpp"
 #include "harness/core/process.hpp"
 #include "harness/core/timed.hpp"
 #include "harness/core/util.hpp"
@@ -172,6 +173,11 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   tbb::task_group tg;
   std::function<void()> start_more;  // under mu
   auto run_one = [&](size_t ti) {
+    // A task may start on a thread that waits inside another task's timed
+    // call (a worker picks up whatever is queued): a segment of its own keeps
+    // its CPU out of that call's figures (harness/core/parallel.hpp). Its
+    // wall time cannot be kept out; the call's wall_ms then includes it.
+    AttributedSegment own_segment(nullptr);
     auto& t = suite.tasks[ti];
     Slot& slot = slots[ti];
     {

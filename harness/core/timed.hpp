@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "harness/core/parallel.hpp"
 #include "harness/core/process.hpp"
 #include "harness/core/util.hpp"
 
@@ -53,7 +54,8 @@ struct ResourceSample {
 ResourceSample this_thread_resources();
 
 // What the calls of a timed series cost beyond this thread's clocks: per call
-// the minor page faults of this thread and the growth of the process's peak
+// the minor page faults of the threads that worked for it (attributed as the
+// CPU time is: harness/core/parallel.hpp) and the growth of the process's peak
 // resident set (the memory the call added above any earlier peak, in KiB;
 // under concurrency other threads' calls add to it too), the component objects
 // built during the calls (SetupCosts, excluded from the call times), and what
@@ -72,7 +74,8 @@ struct ChildTiming {
 };
 
 // Calls f() up to `reps` times (the series length policy above), timing each
-// call (wall, and this thread's CPU) into `wall` / `cpu`, and returns the
+// call (wall time, and the CPU time of every thread that worked for the call:
+// the attribution of harness/core/parallel.hpp) into `wall` / `cpu`, and returns the
 // first call's result. Once the calls together have taken longer than the
 // case budget it stops and throws CaseTimeout: the case fails with that
 // reason and the run goes on. A single call is not interrupted; its cost is
@@ -94,14 +97,14 @@ auto timed_repetitions(int reps, std::vector<double>& wall, std::vector<double>&
     setup0 = this_thread_setup_costs();
   };
   // Whether another call is due after `done` calls.
-  auto account = [&](const Stopwatch& sw, int done) {
-    const double c = sw.cpu_ms(), w = sw.wall_ms();
+  auto account = [&](const Stopwatch& sw, const CpuAccount& used, int done) {
+    const double c = used.cpu_ms(), w = sw.wall_ms();
     const SetupCosts& s1 = this_thread_setup_costs();
     cpu.push_back(c - (s1.cpu_ms - setup0.cpu_ms));
     wall.push_back(w - (s1.wall_ms - setup0.wall_ms));
     if (child) {
       const ResourceSample res1 = this_thread_resources();
-      child->minor_faults.push_back(static_cast<double>(res1.minor_faults - res0.minor_faults));
+      child->minor_faults.push_back(static_cast<double>(used.minor_faults.load()));
       child->rss_growth_kb.push_back(static_cast<double>(res1.max_rss_kb - res0.max_rss_kb));
       child->setup.wall_ms += s1.wall_ms - setup0.wall_ms;
       child->setup.cpu_ms += s1.cpu_ms - setup0.cpu_ms;
@@ -119,22 +122,70 @@ auto timed_repetitions(int reps, std::vector<double>& wall, std::vector<double>&
   if constexpr (std::is_void_v<R>) {
     for (int r = 0;; ++r) {
       start();
+      CpuAccount used;
       Stopwatch sw;
-      f();
-      if (!account(sw, r + 1)) break;
+      {
+        AttributedSegment segment(&used);
+        f();
+      }
+      if (!account(sw, used, r + 1)) break;
     }
   } else {
     R first{};
     for (int r = 0;; ++r) {
       start();
+      CpuAccount used;
       Stopwatch sw;
-      R v = f();
-      if (r == 0) first = std::move(v);
-      if (!account(sw, r + 1)) break;
+      {
+        AttributedSegment segment(&used);
+        R v = f();
+        if (r == 0) first = std::move(v);
+      }
+      if (!account(sw, used, r + 1)) break;
     }
     return first;
   }
 }
+
+// One stage measured once, as a timed call is (an evaluation, a training, one
+// step of a filter; work that is not a component call repeated by the
+// series policy): from construction to stop(), its wall time, the CPU time
+// and minor page faults of every thread that worked for it, and the growth of
+// the process's peak resident set. Started and stopped on one thread; a
+// Meter opened inside another is taken out of the outer one's CPU figures
+// only when it is a loop chunk (AttributedSegment), so stop it before
+// starting the next stage.
+class Meter {
+ public:
+  struct Reading {
+    double wall_ms = 0, cpu_ms = 0, minor_faults = 0, rss_growth_kb = 0;
+    Reading& operator+=(const Reading& o);  // stages one after the other
+  };
+  Meter();
+  Meter(const Meter&) = delete;
+  Meter& operator=(const Meter&) = delete;
+  // Ends the measurement; a second call returns the same figures.
+  const Reading& stop();
+
+ private:
+  CpuAccount used_;
+  Stopwatch sw_;
+  long rss0_kb_;
+  AttributedSegment segment_;
+  bool stopped_ = false;
+  Reading r_;
+};
+
+// A stage's samples (one Reading per measured call or step) in the form
+// timing_json (harness/tasks/task.hpp) writes: wall, cpu, and the resource
+// figures in `resources`.
+struct Samples {
+  std::vector<double> wall, cpu;
+  ChildTiming resources;
+  void add(const Meter::Reading& r);
+  Samples() = default;
+  explicit Samples(const Meter::Reading& r) { add(r); }
+};
 
 template <class F>
 auto timed_repetitions(int reps, std::vector<double>& wall, std::vector<double>& cpu, F&& f) {

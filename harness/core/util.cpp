@@ -100,6 +100,34 @@ ResourceSample this_thread_resources() {
   return r;
 }
 
+Meter::Reading& Meter::Reading::operator+=(const Reading& o) {
+  wall_ms += o.wall_ms;
+  cpu_ms += o.cpu_ms;
+  minor_faults += o.minor_faults;
+  rss_growth_kb += o.rss_growth_kb;
+  return *this;
+}
+
+Meter::Meter() : rss0_kb_(this_thread_resources().max_rss_kb), segment_(&used_) {}
+
+const Meter::Reading& Meter::stop() {
+  if (stopped_) return r_;
+  segment_.end();
+  stopped_ = true;
+  r_.wall_ms = sw_.wall_ms();
+  r_.cpu_ms = used_.cpu_ms();
+  r_.minor_faults = static_cast<double>(used_.minor_faults.load());
+  r_.rss_growth_kb = static_cast<double>(this_thread_resources().max_rss_kb - rss0_kb_);
+  return r_;
+}
+
+void Samples::add(const Meter::Reading& r) {
+  wall.push_back(r.wall_ms);
+  cpu.push_back(r.cpu_ms);
+  resources.minor_faults.push_back(r.minor_faults);
+  resources.rss_growth_kb.push_back(r.rss_growth_kb);
+}
+
 void set_case_budget(double seconds) { g_case_budget_s = seconds; }
 double case_budget() { return g_case_budget_s.load(); }
 

@@ -36,19 +36,11 @@ namespace fb {
 
 namespace {
 
-// Process CPU time (every thread: the stages run in parallel), ms.
-double process_cpu_ms() {
-  std::timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
-}
-struct Clock {
-  Stopwatch sw;
-  double cpu0 = process_cpu_ms();
-  std::pair<double, double> read() const { return {sw.wall_ms(), process_cpu_ms() - cpu0}; }
-};
-using Ms = std::pair<double, double>;  // (wall, cpu)
-json timing_of(const Ms& m) { return timing_json({m.first}, {m.second}); }
+// A stage's figures: wall, and the CPU time and page faults of every thread
+// that worked for it (Meter: harness/core/timed.hpp; the stages run parallel
+// loops, and other tasks may run beside this one).
+using Ms = Meter::Reading;
+json timing_of(const Ms& m) { return timing_json(m); }
 
 class Plan final : public TaskPlan {
  public:
@@ -84,11 +76,9 @@ class Plan final : public TaskPlan {
   }
 
   static ScanFeatures describe(const Descriptor3D& d, const ScanPolygons& p, Ms* ms) {
-    Clock clk;
+    Meter clk;
     ScanFeatures f = describe_polygons(d, p);
-    const Ms t = clk.read();
-    ms->first += t.first;
-    ms->second += t.second;
+    *ms += clk.stop();
     return f;
   }
 
@@ -150,12 +140,12 @@ class Plan final : public TaskPlan {
       const auto peer = reg->create<SceneClassifier>(peers[k]);
       std::vector<const ScanPolygons*> train;
       for (const auto& sc : split.train) train.push_back(&sc.polygons);
-      Clock clk_train;
+      Meter clk_train;
       const int nc = static_cast<int>(split.classes.size());
       const auto model = peer->train(train, nc, mix_seed(seed, "classifier3d:" + peers[k].key()));
-      const Ms train_ms = clk_train.read();
+      const Ms train_ms = clk_train.stop();
       std::vector<std::vector<int>> labels;
-      Clock clk_pred;
+      Meter clk_pred;
       for (const auto& sc : split.test) {
         labels.push_back(model->predict(sc.polygons));
         if (labels.back().size() != sc.polygons.size())
@@ -165,7 +155,7 @@ class Plan final : public TaskPlan {
           if (l < 0 || l >= nc)
             throw std::logic_error(peers[k].name + ": label " + std::to_string(l) + " out of range");
       }
-      const Ms predict_ms = clk_pred.read();
+      const Ms predict_ms = clk_pred.stop();
       score(rec, split, labels);
       set_metric(rec, "features", static_cast<double>(model->features()), "");
       rec["timing"] = {{"scenes", timing_of(data_ms)},
@@ -183,9 +173,9 @@ class Plan final : public TaskPlan {
     progress.add_total(static_cast<long>(3 + vars.size() + peers.size()));
     std::vector<json> out, peer_out;
     try {
-      Clock clk_data;
+      Meter clk_data;
       const ScanSplit split = dataset->load(mix_seed(s.seed, "scanset3d:" + dataset_ref.key()));
-      const Ms data_ms = clk_data.read();
+      const Ms data_ms = clk_data.stop();
       progress.tick();
       // Peers first, on their own: a failure of the MMM pipeline below does not fail them.
       for (size_t k = 0; k < peers.size(); ++k) {
@@ -193,35 +183,36 @@ class Plan final : public TaskPlan {
         progress.tick();
       }
       const auto desc = reg->create<Descriptor3D>(descriptor_ref);
-      Ms describe_train_ms{0, 0}, describe_test_ms{0, 0};
+      Ms describe_train_ms, describe_test_ms;
       std::vector<ScanFeatures> train, test;
       for (const auto& sc : split.train) train.push_back(describe(*desc, sc.polygons, &describe_train_ms));
       for (const auto& sc : split.test) test.push_back(describe(*desc, sc.polygons, &describe_test_ms));
       progress.tick();
       const auto clf = reg->create<PolygonClassifier>(classifier_ref);
-      Clock clk_train;
+      Meter clk_train;
       const int nc = static_cast<int>(split.classes.size());
       const auto model = clf->train(train, nc, mix_seed(s.seed, "classifier3d:" + classifier_ref.key()));
-      const Ms train_ms = clk_train.read();
+      const Ms train_ms = clk_train.stop();
       std::vector<cv::Mat> P;
-      Clock clk_pred;
+      Meter clk_pred;
       for (const auto& f : test) P.push_back(model->predict(f));
-      const Ms predict_ms = clk_pred.read();
+      const Ms predict_ms = clk_pred.stop();
       // Object features (MMM's macro stage), when the task names them.
       std::unique_ptr<ObjectModel> objects;
       std::vector<cv::Mat> PO;
-      Ms objects_train{0, 0}, objects_predict{0, 0};
+      Ms objects_train, objects_predict;
       size_t segments = 0;
       if (objects_ref) {
-        Clock ct;
+        Meter ct;
         objects = reg->create<ObjectClassifier>(*objects_ref)->train(train, nc);
-        objects_train = ct.read();
-        Clock cp;
+        objects_train = ct.stop();
+        Meter cp;
         for (size_t t = 0; t < test.size(); ++t) PO.push_back(objects->predict(test[t], P[t]));
-        objects_predict = cp.read();
+        objects_predict = cp.stop();
         for (size_t t = 0; t < test.size(); ++t) segments += objects->segments(test[t], P[t]);
       }
       progress.tick();
+      // Returns the inference figures it wrote.
       auto finish = [&](json& rec, const std::vector<std::vector<int>>& labels, Ms extra_ms, const char* extra_key) {
         score(rec, split, labels);
         set_metric(rec, "codebook_entries", static_cast<double>(model->entries()), "");
@@ -231,21 +222,22 @@ class Plan final : public TaskPlan {
         t["describe_test"] = timing_of(describe_test_ms);
         t["train"] = timing_of(train_ms);
         t["predict"] = timing_of(predict_ms);
-        Ms inference{describe_test_ms.first + predict_ms.first, describe_test_ms.second + predict_ms.second};
+        Ms inference = describe_test_ms;
+        inference += predict_ms;
         if (extra_key) {
           t[extra_key] = timing_of(extra_ms);
-          inference.first += extra_ms.first;
-          inference.second += extra_ms.second;
+          inference += extra_ms;
         }
         t["inference"] = timing_of(inference);
         rec["timing"] = t;
+        return inference;
       };
       for (const Variant& v : vars) {
         json rec = base_record(v);
         if (v.smoother < 0) {
           std::vector<std::vector<int>> labels;
           for (const auto& p : P) labels.push_back(argmax_rows(p));
-          finish(rec, labels, Ms{0, 0}, nullptr);
+          finish(rec, labels, Ms{}, nullptr);
           out.push_back(rec);
           progress.tick();
           continue;
@@ -256,7 +248,7 @@ class Plan final : public TaskPlan {
           double e0 = 0, e1 = 0;
           size_t unconverged = 0, max_cycles = 0;
           json energies = json::array();
-          Clock clk;
+          Meter clk;
           for (size_t t = 0; t < test.size(); ++t) {
             SmoothResult r = sm->smooth(*test[t].polygons, P[t], v.objects ? &PO[t] : nullptr);
             e0 += r.energy_initial;
@@ -266,7 +258,7 @@ class Plan final : public TaskPlan {
             energies.push_back({{"scene", split.test[t].id}, {"cycles", r.cycle_energies}, {"converged", r.converged}});
             labels.push_back(std::move(r.labels));
           }
-          finish(rec, labels, clk.read(), "smooth");
+          Ms inference = finish(rec, labels, clk.stop(), "smooth");
           set_metric(rec, "energy_initial", e0, "");
           set_metric(rec, "energy_final", e1, "");
           set_metric(rec, "expansion_cycles", static_cast<double>(max_cycles), "");
@@ -275,9 +267,8 @@ class Plan final : public TaskPlan {
           if (v.objects) {
             rec["timing"]["objects_train"] = timing_of(objects_train);
             rec["timing"]["objects_predict"] = timing_of(objects_predict);
-            rec["timing"]["inference"] =
-                timing_of({rec["timing"]["inference"]["wall_ms"]["median"].get<double>() + objects_predict.first,
-                           rec["timing"]["inference"]["cpu_ms"]["median"].get<double>() + objects_predict.second});
+            inference += objects_predict;
+            rec["timing"]["inference"] = timing_of(inference);
             set_metric(rec, "object_entries", static_cast<double>(objects->entries()), "");
             set_metric(rec, "test_segments", static_cast<double>(segments), "");
           }

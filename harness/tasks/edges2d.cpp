@@ -191,10 +191,10 @@ class Plan final : public TaskPlan {
     guard.check();
     if (e.map.size() != it.truth.size() || e.map.type() != CV_8U)
       throw std::runtime_error("edge map of the wrong size or type");
-    Stopwatch sw;
+    Meter sw;
     if (thin) e = thinned(e);
     const EdgeScore sc = evaluate_edges(e, it.truth, it.foot, tolerance, alpha, false);
-    const double eval_wall = sw.wall_ms(), eval_cpu = sw.cpu_ms();
+    const Meter::Reading eval = sw.stop();
     const char* nodet = "no detected edge pixel of this class";
     const char* notrue = "no true edge pixel of this class";
     const char* nomatch = "no matched edge pixel";
@@ -215,11 +215,11 @@ class Plan final : public TaskPlan {
     timing["detect"] = timing_json(wall, cpu, &res);
     timing["detect"]["input_size"] = im.bgr.total();
     timing["detect"]["input_unit"] = "px";
-    timing["evaluate"] = timing_json({eval_wall}, {eval_cpu});
+    timing["evaluate"] = timing_json(eval);
     if (with_reconstruction) {
-      Stopwatch rw;
+      Meter rw;
       const Reconstruction r = reconstruct(e, ropt);
-      timing["reconstruct"] = timing_json({rw.wall_ms()}, {rw.cpu_ms()});
+      timing["reconstruct"] = timing_json(rw.stop());
       reconstruction_metrics(rec, r, it);
     }
     rec["timing"] = timing;

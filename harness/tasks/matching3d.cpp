@@ -227,7 +227,8 @@ class Plan final : public TaskPlan {
     }
     Knn2 knn;
     std::vector<double> mw, mc;
-    timed_repetitions(reps, mw, mc, [&] { knn = knn2(db.desc, da.desc, DistanceType::L2); });
+    ChildTiming match_res;
+    timed_repetitions(reps, mw, mc, &match_res, [&] { knn = knn2(db.desc, da.desc, DistanceType::L2); });
     struct M {
       float ratio;
       int j;
@@ -296,7 +297,7 @@ class Plan final : public TaskPlan {
     if (db.detected > 0) timing["describe_scene"]["us_per_keypoint"] = 1e3 * median(db.wall) / db.detected;
     timing["describe_scene"]["input_size"] = db.detected;
     timing["describe_scene"]["input_unit"] = "keypoints";
-    timing["match"] = timing_json(mw, mc);
+    timing["match"] = timing_json(mw, mc, &match_res);
     rec["timing"] = timing;
   }
 
@@ -316,7 +317,8 @@ class Plan final : public TaskPlan {
     o.seed = seed;
     RigidEstimate est;
     std::vector<double> w, c;
-    timed_repetitions(reps, w, c, [&] {
+    ChildTiming res;
+    timed_repetitions(reps, w, c, &res, [&] {
 #if FB_BUILT(PCL)
       if (estimator == Estimator::Pcl) {
         est = ransac_rigid_pcl(src, dst, o);
@@ -349,7 +351,7 @@ class Plan final : public TaskPlan {
                            {"pairs", fragment ? "non-consecutive (j > i + 1) count for recall" : "every pair"},
                            {"unit", fragment ? "m" : "mesh resolutions"},
                            {"matches", "nearest neighbour (L2) of every valid scene descriptor"}};
-    rec["timing"]["register"] = timing_json(w, c);
+    rec["timing"]["register"] = timing_json(w, c, &res);
   }
 };
 

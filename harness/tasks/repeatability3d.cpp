@@ -86,10 +86,10 @@ class Plan final : public TaskPlan {
       if (!err.empty()) {
         fail_record(rec, err);
       } else {
-        Stopwatch sw;
+        Meter sw;
         const auto r = repeatability3d(at(m.item.cloud, da.kps), p.scene.cloud.points, at(p.scene.cloud, db.kps),
                                        p.scene.T, m.item.mesh_resolution, epsilon, sweep);
-        const double ew = sw.wall_ms(), ec = sw.cpu_ms();
+        const Meter::Reading eval = sw.stop();
         set_metric(rec, "model_points", static_cast<double>(m.item.cloud.size()), "");
         set_metric(rec, "scene_points", static_cast<double>(p.scene.cloud.size()), "");
         set_metric(rec, "mesh_resolution", m.item.mesh_resolution, "");
@@ -114,7 +114,7 @@ class Plan final : public TaskPlan {
         timing["normals_scene"] = timing_json(p.normals_wall, p.normals_cpu);
         timing["normals_scene"]["us_per_point"] =
             1e3 * median(p.normals_wall) / std::max<size_t>(1, p.scene.cloud.size());
-        timing["evaluate"] = timing_json({ew}, {ec});
+        timing["evaluate"] = timing_json(eval);
         rec["timing"] = timing;
       }
       s.record_done(k, rec);

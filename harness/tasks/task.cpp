@@ -190,6 +190,9 @@ json timing_json(const std::vector<double>& wall, const std::vector<double>& cpu
   return t;
 }
 
+json timing_json(const Samples& s) { return timing_json(s.wall, s.cpu, &s.resources); }
+json timing_json(const Meter::Reading& r) { return timing_json(Samples(r)); }
+
 void fail_record(json& record, const std::string& message) {
   record["status"] = "failed";
   record["error"] = message;

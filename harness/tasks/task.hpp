@@ -12,10 +12,9 @@
 
 #include "harness/core/footprint.hpp"
 #include "harness/core/registry.hpp"
+#include "harness/core/timed.hpp"
 
 namespace fb {
-
-struct ChildTiming;  // harness/core/timed.hpp
 
 struct RunSettings {
   std::uint64_t seed = 1;
@@ -129,6 +128,10 @@ void set_metric(json& record, const std::string& name, double v, const std::stri
 // processes_per_call and process_start (REPORT_FORMAT.md: timing).
 json timing_json(const std::vector<double>& wall_ms, const std::vector<double>& cpu_ms,
                  const ChildTiming* child = nullptr);
+// The same from a stage's measured samples (Meter, harness/core/timed.hpp):
+// with their minor faults and peak-memory growth.
+json timing_json(const Samples& s);
+json timing_json(const Meter::Reading& r);
 void fail_record(json& record, const std::string& message);
 // A task's records in its full-run order, null where runs() said no: drops the
 // null and the unselected ones; with a selection each kept record gets
