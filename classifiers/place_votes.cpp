@@ -108,6 +108,22 @@ class VoteIndex final : public PlaceIndex {
     if (place_desc_[place].empty()) place_desc_[place] = view_desc_.back().clone();
     else cv::vconcat(place_desc_[place], view_desc_.back(), place_desc_[place]);
   }
+  // After the last add_view: every place's and every view's descriptors
+  // stacked once, so scoring a view is one matrix product (knn2_segments).
+  void finish() {
+    auto stack = [](const std::vector<cv::Mat>& parts, cv::Mat& all, std::vector<int>& starts) {
+      starts.assign(1, 0);
+      std::vector<cv::Mat> rows;
+      for (const auto& d : parts) {
+        if (d.rows > 0) rows.push_back(d);
+        starts.push_back(starts.back() + d.rows);
+      }
+      if (!rows.empty()) cv::vconcat(rows, all);
+    };
+    if (place_desc_.empty()) place_desc_.resize(n_);
+    stack(place_desc_, place_all_, place_starts_);
+    stack(view_desc_, view_all_, view_starts_);
+  }
   std::vector<double> scores(const cv::Mat& gray) const override {
     std::vector<double> c(n_, 0.0);
     const cv::Mat q = describe(gray);
@@ -115,15 +131,18 @@ class VoteIndex final : public PlaceIndex {
     if (o_.matching == VoteOptions::Matching::Place) {
       // Nearest feature of each place; a feature votes for the nearest place
       // when it is closer than ratio x the nearest feature of any other place.
+      // (knn2_segments: the nearest feature of every place in one product; the
+      // same distances and order as one knn2 per place.)
       const float inf = std::numeric_limits<float>::infinity();
       std::vector<float> best(q.rows, inf), second(q.rows, inf);
       std::vector<int> arg(q.rows, -1);
+      if (place_all_.rows == 0) return c;
+      const SegmentKnn2 k = knn2_segments(q, place_all_, place_starts_, desc_->distance());
       for (int p = 0; p < n_; ++p) {
-        if (place_desc_.empty() || place_desc_[p].rows == 0) continue;
-        const Knn2 k = knn2(q, place_desc_[p], desc_->distance());
         for (int i = 0; i < q.rows; ++i) {
-          if (k.nn1[i] < 0) continue;
-          const float d = k.d1[i];
+          const size_t at = static_cast<size_t>(i) * n_ + p;
+          if (k.nn1[at] < 0) continue;
+          const float d = k.d1[at];
           if (d < best[i]) {
             second[i] = best[i];
             best[i] = d;
@@ -137,12 +156,16 @@ class VoteIndex final : public PlaceIndex {
         if (arg[i] >= 0 && (std::isinf(second[i]) || best[i] < o_.ratio * second[i])) c[arg[i]] += 1;
       return c;
     }
-    for (size_t v = 0; v < view_desc_.size(); ++v) {
+    if (view_all_.rows == 0) return c;
+    const SegmentKnn2 k = knn2_segments(q, view_all_, view_starts_, desc_->distance());
+    const size_t V = view_desc_.size();
+    for (size_t v = 0; v < V; ++v) {
       if (view_desc_[v].rows == 0) continue;
-      const Knn2 k = knn2(q, view_desc_[v], desc_->distance());
       int m = 0;
-      for (int i = 0; i < q.rows; ++i)
-        if (k.nn1[i] >= 0 && (std::isinf(k.d2[i]) || k.d1[i] < o_.ratio * k.d2[i])) ++m;
+      for (int i = 0; i < q.rows; ++i) {
+        const size_t at = i * V + v;
+        if (k.nn1[at] >= 0 && (std::isinf(k.d2[at]) || k.d1[at] < o_.ratio * k.d2[at])) ++m;
+      }
       double& ci = c[view_place_[v]];
       ci = o_.aggregate == VoteOptions::Aggregate::Sum ? ci + m : std::max(ci, static_cast<double>(m));
     }
@@ -157,6 +180,8 @@ class VoteIndex final : public PlaceIndex {
   std::vector<int> view_place_;
   std::vector<cv::Mat> view_desc_;
   std::vector<cv::Mat> place_desc_;  // the views of each place, stacked
+  cv::Mat place_all_, view_all_;     // every place's / view's rows stacked (finish)
+  std::vector<int> place_starts_, view_starts_;
 };
 
 class PlaceVotes final : public PlaceRecognizer {
@@ -188,6 +213,7 @@ class PlaceVotes final : public PlaceRecognizer {
         index->add_view(p, route.frames[f[at]].gray);
       }
     }
+    index->finish();
     return index;
   }
 

@@ -150,6 +150,77 @@ Knn2 knn2(const cv::Mat& query, const cv::Mat& train, DistanceType type) {
   return r;
 }
 
+SegmentKnn2 knn2_segments(const cv::Mat& query, const cv::Mat& train, const std::vector<int>& starts,
+                          DistanceType type) {
+  if (starts.empty() || starts.front() != 0 || starts.back() != train.rows)
+    precondition_failed("knn2_segments: segment starts must run from 0 to the train rows");
+  for (size_t s = 1; s < starts.size(); ++s)
+    if (starts[s] < starts[s - 1]) precondition_failed("knn2_segments: segment starts must not decrease");
+  SegmentKnn2 r;
+  const int n = query.rows, m = train.rows, S = static_cast<int>(starts.size()) - 1;
+  r.segments = S;
+  const size_t cells = static_cast<size_t>(n) * S;
+  r.nn1.assign(cells, -1);
+  r.nn2.assign(cells, -1);
+  r.d1.assign(cells, kInf);
+  r.d2.assign(cells, kInf);
+  if (n == 0 || m == 0) return r;
+  check(query, train, type);
+  if (type != DistanceType::L2) {
+    // Hamming: knn2 per segment (no shared product to save).
+    for (int s = 0; s < S; ++s) {
+      if (starts[s + 1] == starts[s]) continue;
+      const Knn2 k = knn2(query, train.rowRange(starts[s], starts[s + 1]), type);
+      for (int i = 0; i < n; ++i) {
+        const size_t c = static_cast<size_t>(i) * S + s;
+        r.nn1[c] = k.nn1[i];
+        r.nn2[c] = k.nn2[i];
+        r.d1[c] = k.d1[i];
+        r.d2[c] = k.d2[i];
+      }
+    }
+    return r;
+  }
+  single_threaded_blas();
+  const cv::Mat q = query.isContinuous() ? query : query.clone();
+  const cv::Mat t = train.isContinuous() ? train : train.clone();
+  const auto qn = row_norms2(q), tn = row_norms2(t);
+  std::vector<float> d;
+  for (int i0 = 0; i0 < n; i0 += kBlock) {
+    const int b = std::min(kBlock, n - i0);
+    l2_block(q, t, qn, tn, i0, b, d);
+    for (int i = 0; i < b; ++i) {
+      const float* row = d.data() + static_cast<size_t>(i) * m;
+      for (int s = 0; s < S; ++s) {
+        // The scan of knn2 over the segment's columns (same order, same ties).
+        float b1 = kInf, b2 = kInf;
+        int j1 = -1, j2 = -1;
+        for (int j = starts[s]; j < starts[s + 1]; ++j) {
+          const float v = row[j];
+          if (v < b2) {
+            if (v < b1) {
+              b2 = b1;
+              j2 = j1;
+              b1 = v;
+              j1 = j;
+            } else {
+              b2 = v;
+              j2 = j;
+            }
+          }
+        }
+        const size_t c = static_cast<size_t>(i0 + i) * S + s;
+        if (j1 < 0) continue;
+        r.nn1[c] = j1 - starts[s];
+        r.nn2[c] = j2 >= 0 ? j2 - starts[s] : -1;
+        r.d1[c] = std::sqrt(b1);
+        r.d2[c] = j2 >= 0 ? std::sqrt(b2) : kInf;
+      }
+    }
+  }
+  return r;
+}
+
 float descriptor_distance(const cv::Mat& a, int i, const cv::Mat& b, int j, DistanceType type) {
   if (type == DistanceType::L2) {
     const float* x = a.ptr<float>(i);

@@ -21,6 +21,20 @@ struct Knn2 {
 
 Knn2 knn2(const cv::Mat& query, const cv::Mat& train, DistanceType type);
 
+// knn2 of the query against each of several train sets stacked in `train`:
+// segment s is rows [starts[s], starts[s + 1]) (starts[0] = 0, the last entry
+// train.rows; empty segments allowed). Entry [i * segments + s] is what
+// knn2(query, train.rowRange(segment s)) gives for query row i (nn1/nn2 index
+// the segment's rows). Float rows: one matrix product for all the segments
+// instead of one per segment (the places task's votes over every place).
+struct SegmentKnn2 {
+  int segments = 0;
+  std::vector<int> nn1, nn2;
+  std::vector<float> d1, d2;
+};
+SegmentKnn2 knn2_segments(const cv::Mat& query, const cv::Mat& train, const std::vector<int>& starts,
+                          DistanceType type);
+
 // Distance between row i of a and row j of b (for ground-truth pairs).
 float descriptor_distance(const cv::Mat& a, int i, const cv::Mat& b, int j, DistanceType type);
 

@@ -18,6 +18,7 @@
 #include "datasets/images2d.hpp"
 #include "descriptors/descriptor2d.hpp"
 #include "descriptors/matching.hpp"
+#include "harness/core/errors.hpp"
 #include "detectors/detector2d.hpp"
 #include "harness/app/runner.hpp"
 #include "test_util.hpp"
@@ -142,6 +143,43 @@ TEST(Matching, Knn2MatchesNaiveReferenceForL2AndHamming) {
       if (std::fabs(b1 - b2) > 1e-3f) EXPECT_EQ(k.nn1[i], j1) << "row " << i;
     }
   }
+}
+
+// knn2_segments (the place votes' one product over every place) against knn2 per segment:
+// segments of 600, 0, 1, 350 and 250 rows of 128-float (SIFT-sized) or 32-byte rows. Expected:
+// the same neighbours and, for L2, the same float distances bit for bit (each cell's dot product
+// is the same sgemm sum over the 128 columns; checked here on this machine's OpenBLAS).
+TEST(Matching, Knn2SegmentsEqualsKnn2PerSegment) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> U(0, 1);
+  std::uniform_int_distribution<int> B(0, 255);
+  const std::vector<int> starts = {0, 600, 600, 601, 951, 1201};
+  for (DistanceType t : {DistanceType::L2, DistanceType::Hamming}) {
+    const int type = t == DistanceType::L2 ? CV_32F : CV_8U;
+    const int cols = t == DistanceType::L2 ? 128 : 32;
+    auto fill = [&](cv::Mat& m, std::mt19937& r) {
+      for (int i = 0; i < m.rows; ++i)
+        for (int j = 0; j < m.cols; ++j) {
+          if (type == CV_32F) m.at<float>(i, j) = U(r);
+          else m.at<uchar>(i, j) = static_cast<uchar>(B(r));
+        }
+    };
+    const cv::Mat q = random_mat(300, cols, type, rng, fill), tr = random_mat(starts.back(), cols, type, rng, fill);
+    const SegmentKnn2 k = knn2_segments(q, tr, starts, t);
+    const int S = static_cast<int>(starts.size()) - 1;
+    ASSERT_EQ(k.segments, S);
+    for (int s = 0; s < S; ++s) {
+      const Knn2 ref = knn2(q, tr.rowRange(starts[s], starts[s + 1]), t);
+      for (int i = 0; i < q.rows; ++i) {
+        const size_t c = static_cast<size_t>(i) * S + s;
+        ASSERT_EQ(k.nn1[c], ref.nn1[i]) << "segment " << s << " row " << i;
+        ASSERT_EQ(k.nn2[c], ref.nn2[i]) << "segment " << s << " row " << i;
+        ASSERT_EQ(k.d1[c], ref.d1[i]) << "segment " << s << " row " << i;
+        ASSERT_EQ(k.d2[c], ref.d2[i]) << "segment " << s << " row " << i;
+      }
+    }
+  }
+  EXPECT_THROW(knn2_segments(cv::Mat(), cv::Mat(3, 4, CV_32F), {0, 2}, DistanceType::L2), PreconditionError);
 }
 
 // ---- the seed's invariance claims, through the matching2d task ----
