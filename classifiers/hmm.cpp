@@ -379,10 +379,14 @@ struct HmmOptions {
   // FAB-MAP's new-place state (classifiers/new_place.hpp).
   bool new_place = false;
   double enter = 0.05, stay_new = 0.7, margin = 2.0, threshold = 0.5;
+  enum class NewLikelihood { MeanField, Sampled };
+  NewLikelihood likelihood = NewLikelihood::MeanField;
+  int samples = 8;  // sampled: outside places averaged
 };
 
 // The options that only apply with new_place true.
-const char* const kNewPlaceKeys[] = {"new_place_enter", "new_place_stay", "new_place_margin", "new_place_threshold"};
+const char* const kNewPlaceKeys[] = {"new_place_enter",     "new_place_stay",       "new_place_margin",
+                                     "new_place_threshold", "new_place_likelihood", "new_place_samples"};
 
 const ParamBinding<HmmOptions>& hmm_params() {
   using O = HmmOptions;
@@ -410,7 +414,15 @@ const ParamBinding<HmmOptions>& hmm_params() {
           .number("new_place_margin", &O::margin, 0.0, 1e6,
                   "new_place: the new place's vote count is the mean of the frame's counts plus this")
           .number("new_place_threshold", &O::threshold, 0.0, 1.0,
-                  "new_place: decide new when P(new | o_1..t) >= this, in (0, 1)");
+                  "new_place: decide new when P(new | o_1..t) >= this, in (0, 1)")
+          .choice("new_place_likelihood", &O::likelihood,
+                  EnumTable<O::NewLikelihood>{{"mean-field", O::NewLikelihood::MeanField},
+                                              {"sampled", O::NewLikelihood::Sampled}},
+                  "new_place: P(o | new) from the mean-field place (mean of the mapped counts) or sampled (FAB-MAP "
+                  "IJRR 2008 IV-C: mean count of training places outside the map, the dataset's outside_places)")
+          .integer("new_place_samples", &O::samples, 1, 1000,
+                   "new_place_likelihood sampled: how many of the dataset's outside places are averaged (the "
+                   "first ones)");
   return b;
 }
 
@@ -432,12 +444,23 @@ Likelihoods likelihoods(const PlaceScores& s, double prior, double exponent) {
   return l;
 }
 
-// With the new-place state: the mean-field place's count appended to every frame's.
-PlaceScores observed(const PlaceScores& s, const HmmOptions& o) {
+bool sampled(const HmmOptions& o) { return o.new_place && o.likelihood == HmmOptions::NewLikelihood::Sampled; }
+
+// With the new-place state: the new place's count appended to the n mapped
+// places' (mean-field: from the n counts; sampled: each row holds n + samples
+// counts, the last ones of outside places, averaged).
+PlaceScores observed(const PlaceScores& s, const HmmOptions& o, int n) {
   if (!o.new_place) return s;
   PlaceScores e;
   e.reserve(s.size());
-  for (const auto& c : s) e.push_back(with_mean_field_place(c, o.margin));
+  for (size_t t = 0; t < s.size(); ++t) {
+    const auto& c = s[t];
+    const size_t want = static_cast<size_t>(n) + (sampled(o) ? o.samples : 0);
+    if (c.size() != want)
+      precondition_failed("hmm: frame " + std::to_string(t) + " has " + std::to_string(c.size()) + " scores, not " +
+                          std::to_string(want) + (sampled(o) ? " (mapped places, then sampled outside places)" : ""));
+    e.push_back(sampled(o) ? with_sampled_place(c, n, o.margin) : with_mean_field_place(c, o.margin));
+  }
   return e;
 }
 
@@ -460,7 +483,7 @@ class HmmModel final : public SequenceModel {
     return out;
   }
   std::vector<int> smooth(const PlaceScores& s) const override {
-    std::vector<int> path = h_.viterbi(likelihoods(observed(s, o_), o_.count_prior, o_.exponent));
+    std::vector<int> path = h_.viterbi(likelihoods(observed(s, o_, mapped()), o_.count_prior, o_.exponent));
     for (int& l : path)
       if (l == mapped()) l = -1;  // the new place
     return path;
@@ -477,7 +500,7 @@ class HmmModel final : public SequenceModel {
  private:
   int mapped() const { return o_.new_place ? h_.places() - 1 : h_.places(); }
   Likelihoods posterior(const PlaceScores& s) const {
-    return h_.filter(likelihoods(observed(s, o_), o_.count_prior, o_.exponent));
+    return h_.filter(likelihoods(observed(s, o_, mapped()), o_.count_prior, o_.exponent));
   }
   PlaceHmm h_;
   HmmOptions o_;
@@ -494,11 +517,12 @@ class HmmFilter final : public SequenceFilter {
     if (o_.learn && !training.empty()) {
       // With the new-place state, Baum-Welch learns its transitions too.
       std::vector<Likelihoods> tl;
-      for (const auto& s : training) tl.push_back(likelihoods(observed(s, o_), o_.count_prior, o_.exponent));
+      for (const auto& s : training) tl.push_back(likelihoods(observed(s, o_, g.size()), o_.count_prior, o_.exponent));
       it = h.baum_welch(tl, o_.epsilon, o_.max_iterations, o_.prior_weight).iterations;
     }
     return std::make_unique<HmmModel>(std::move(h), o_, it);
   }
+  int sampled_places() const override { return sampled(o_) ? o_.samples : 0; }
 
  private:
   HmmOptions o_;
@@ -521,6 +545,9 @@ void register_hmm(Registry& r) {
       for (const char* k : kNewPlaceKeys)
         if (p.given(k)) throw InputError(path + "." + k, std::string("'") + k + "' only applies with new_place true");
     } else {
+      if (p.given("new_place_samples") && p.get_string("new_place_likelihood") != "sampled")
+        throw InputError(path + ".new_place_samples",
+                         "'new_place_samples' only applies with new_place_likelihood \"sampled\"");
       for (const char* k : {"new_place_enter", "new_place_stay", "new_place_threshold"})
         if (!(p.get_double(k) > 0 && p.get_double(k) < 1))
           throw InputError(path + "." + k, std::string("'") + k + "' must lie strictly between 0 and 1, not " +

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "classifiers/place_recognition.hpp"
+#include "harness/core/errors.hpp"
 
 namespace fb {
 
@@ -27,6 +28,18 @@ std::vector<double> with_mean_field_place(std::vector<double> counts, double mar
   if (!counts.empty()) mean /= static_cast<double>(counts.size());
   counts.push_back(mean + margin);  // the mean-field place, plus the margin
   return counts;
+}
+
+std::vector<double> with_sampled_place(const std::vector<double>& counts, int n, double margin) {
+  if (n < 0 || static_cast<int>(counts.size()) <= n)
+    precondition_failed("sampled new place: " + std::to_string(counts.size()) + " scores for " + std::to_string(n) +
+                        " mapped places and at least one outside place");
+  std::vector<double> out(counts.begin(), counts.begin() + n);
+  double mean = 0;
+  for (size_t k = n; k < counts.size(); ++k) mean += counts[k];
+  mean /= static_cast<double>(counts.size() - n);
+  out.push_back(mean + margin);  // the average of the sampled places, plus the margin
+  return out;
 }
 
 NewPlaceResult filter_new_place(const std::vector<std::vector<int>>& neighbours,

@@ -16,12 +16,19 @@
 //    (the map does not say where an unexplored place leads).
 //  - Decision: frame t is a new place when P(new | o_1..t) >= `threshold`
 //    (forward filtering); otherwise the most probable mapped place.
-// Of FAB-MAP's two approximations of P(Z | new) (the mean-field average
-// place and the average over places sampled from training data), this is the
-// mean-field one, on the vote counts C(i) of the seed's recognizer (not on
-// FAB-MAP's Chow-Liu appearance model): featbench has no training places
-// outside the map to sample from. The "hmm" classifier's `new_place` option
-// (classifiers/hmm.cpp) builds the same model from the two functions below.
+// FAB-MAP's two approximations of P(Z | new), both on the vote counts C(i)
+// of the seed's recognizer (not on FAB-MAP's Chow-Liu appearance model):
+//  - mean-field (the average place): the new place's count is the mean of
+//    the frame's mapped counts C(i), plus `margin`;
+//  - sampled (§IV-C: the mean of P(Z | L_k) over place models L_k drawn from
+//    training data outside the map): the places task scores each frame
+//    against a database of the mapped places and K training places that are
+//    not on the map (PlaceWorld::outside, same recognizer, same vote model);
+//    the new place's count is the mean of those K counts, plus `margin`. A
+//    view of a mapped place puts its votes on that place, not on the outside
+//    ones, so unlike the mean-field count it does not lift P(new).
+// The "hmm" classifier's `new_place` option (classifiers/hmm.cpp) builds the
+// model from the functions below (new_place_likelihood: mean-field or sampled).
 #include <vector>
 
 #include "classifiers/hmm.hpp"
@@ -48,6 +55,9 @@ struct NewPlaceResult {
 PlaceHmm with_new_place(const PlaceHmm& known, double enter, double stay_new);
 // The counts of one frame with the mean-field place's appended: mean_i C(i) + margin.
 std::vector<double> with_mean_field_place(std::vector<double> counts, double margin);
+// The sampled place's: `counts` holds n mapped counts then K >= 1 counts of
+// outside places; returns the n mapped counts and mean_k C(outside k) + margin.
+std::vector<double> with_sampled_place(const std::vector<double>& counts, int n, double margin);
 
 // scores[t][i] = C(i) of frame t over the n mapped places of `neighbours`.
 // Throws std::invalid_argument for a row of the wrong size or an option out of (0, 1).

@@ -63,6 +63,13 @@ class SequenceFilter {
   virtual ~SequenceFilter() = default;
   // `training`: scores of unlabelled routes (for learning transitions).
   virtual std::unique_ptr<SequenceModel> fit(const PlaceGraph& g, const std::vector<PlaceScores>& training) const = 0;
+  // FAB-MAP's sampled new-place likelihood: how many of the world's training
+  // places outside the map (PlaceWorld::outside) the filter reads. When K > 0,
+  // every score row given to fit() and to the model holds the n mapped
+  // places' C(i) followed by the C of the first K outside places, all from
+  // one database of the mapped and the outside places (the places task builds
+  // it with the same recognizer); 0: rows of the n mapped places only.
+  virtual int sampled_places() const { return 0; }
 };
 
 template <>

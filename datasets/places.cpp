@@ -66,6 +66,8 @@ std::vector<std::string> split_names(const std::string& s) {
   return out;
 }
 
+std::string place_name(int i) { return "p" + std::to_string(i); }
+
 struct WorldOptions {
   enum class Texture { Synthetic, Natural };
   int places = 8;
@@ -88,6 +90,7 @@ struct WorldOptions {
   double occluded_fraction = 0.2;
   double occluder_share = 0.8;
   double viewpoint = 25.0;
+  int outside_places = 0;
 };
 
 const ParamBinding<WorldOptions>& world_params() {
@@ -119,7 +122,11 @@ const ParamBinding<WorldOptions>& world_params() {
                   "probability that an interior route frame is mostly occluded by another place's texture")
           .number("occluder_share", &O::occluder_share, 0.1, 1.0,
                   "largest share of an occluded view covered (smallest: 0.55 or this)")
-          .number("viewpoint", &O::viewpoint, 0.0, 70.0, "largest mild tilt of a route frame (degrees)");
+          .number("viewpoint", &O::viewpoint, 0.0, 70.0, "largest mild tilt of a route frame (degrees)")
+          .integer("outside_places", &O::outside_places, 0, 1000,
+                   "training places outside the map (FAB-MAP's sampled new-place likelihood: hmm "
+                   "new_place_likelihood \"sampled\"): made like the places from their own seed stream, each seen "
+                   "by exploration_frames clean views, never on a route");
   return b;
 }
 
@@ -150,12 +157,19 @@ class SyntheticPlaces final : public PlaceDataset {
     for (const auto& f : split_names(o_.images)) check_image_file(data_path("data/", f));
   }
   size_t test_routes() const override { return static_cast<size_t>(o_.test_routes); }
+  int outside_places() const override { return o_.outside_places; }
+  std::vector<std::string> place_names() const override {
+    std::vector<std::string> names;
+    for (int i = 0; i < o_.places; ++i) names.push_back(place_name(i));
+    return names;
+  }
   Footprint footprint() const override {
     Footprint f;
     f.frames = static_cast<double>(o_.training_routes + o_.test_routes) * o_.route_length +
-               static_cast<double>(o_.places) * o_.exploration_frames;
+               static_cast<double>(o_.places + o_.outside_places) * o_.exploration_frames;
     f.image_pixels = 2.0 * o_.frame.area();  // a place's scene is twice a frame's width
-    f.bytes = f.frames * o_.frame.area() * 4 + o_.places * f.image_pixels * 3;  // frames (colour, gray), scenes
+    f.bytes = f.frames * o_.frame.area() * 4 +
+              (o_.places + o_.outside_places) * f.image_pixels * 3;  // frames (colour, gray), scenes
     return f;
   }
 
@@ -163,7 +177,7 @@ class SyntheticPlaces final : public PlaceDataset {
     PlaceWorld w;
     const int n = o_.places;
     w.graph.neighbours.resize(n);
-    for (int i = 0; i < n; ++i) w.graph.names.push_back("p" + std::to_string(i));
+    for (int i = 0; i < n; ++i) w.graph.names.push_back(place_name(i));
     auto link = [&](int a, int b) {
       if (a == b) return;
       auto& na = w.graph.neighbours[a];
@@ -183,23 +197,20 @@ class SyntheticPlaces final : public PlaceDataset {
     }
     for (auto& nb : w.graph.neighbours) std::sort(nb.begin(), nb.end());
 
-    const std::vector<cv::Mat> scenes = make_scenes(seed);
+    const std::vector<cv::Mat> scenes = make_scenes(seed, 0, n, "");
     auto transform = [&](const char* name) { return reg_.create<Transform2D>(reg_.resolve(name, "transform2d", "$")); };
     Tools t{transform("viewpoint"), transform("scale"), transform("illumination"), transform("noise"),
             transform("blur")};
 
     // Exploration: the corridor 0..n-1, clean views spread over each scene.
-    {
-      std::vector<FramePlan> plan;
-      for (int p = 0; p < n; ++p)
-        for (int k = 0; k < o_.exploration_frames; ++k) {
-          FramePlan f;
-          f.place = p;
-          f.pos = o_.exploration_frames == 1 ? 0.5 : 0.1 + 0.8 * k / (o_.exploration_frames - 1);
-          f.seed = mix_seed(seed, "exploration/" + std::to_string(plan.size()));
-          plan.push_back(f);
-        }
-      w.exploration = render("exploration", plan, scenes, t, false);
+    { w.exploration = render("exploration", clean_views(n, seed, "exploration/"), scenes, t, false); }
+    if (o_.outside_places > 0) {
+      // Outside places: scenes n, n+1, ... of the same recipe (natural: the next images of the list, then
+      // zoomed crops), from their own seed stream ("outside/..."), so the world's places and routes are the
+      // same with and without them.
+      const std::vector<cv::Mat> outside = make_scenes(seed, n, o_.outside_places, "outside/");
+      w.outside = render("outside", clean_views(o_.outside_places, seed, "outside/view/"), outside, t, false);
+      w.outside_places = o_.outside_places;
     }
     for (int r = 0; r < o_.training_routes; ++r)
       w.training.push_back(random_route("train-" + std::to_string(r), w.graph, seed, scenes, t));
@@ -213,33 +224,51 @@ class SyntheticPlaces final : public PlaceDataset {
     std::unique_ptr<Transform2D> viewpoint, scale, illumination, noise, blur;
   };
 
-  std::vector<cv::Mat> make_scenes(std::uint64_t seed) const {
+  // exploration_frames clean views of each of `count` places, spread over the scene.
+  std::vector<FramePlan> clean_views(int count, std::uint64_t seed, const std::string& stream) const {
+    std::vector<FramePlan> plan;
+    for (int p = 0; p < count; ++p)
+      for (int k = 0; k < o_.exploration_frames; ++k) {
+        FramePlan f;
+        f.place = p;
+        f.pos = o_.exploration_frames == 1 ? 0.5 : 0.1 + 0.8 * k / (o_.exploration_frames - 1);
+        f.seed = mix_seed(seed, stream + std::to_string(plan.size()));
+        plan.push_back(f);
+      }
+    return plan;
+  }
+
+  // Scenes of places first .. first + count - 1 (the world's: first 0; outside places: first n,
+  // their random draws prefixed by `stream`).
+  std::vector<cv::Mat> make_scenes(std::uint64_t seed, int first, int count, const std::string& stream) const {
     const cv::Size ss(2 * o_.frame.width, o_.frame.height);
-    std::vector<cv::Mat> scenes(o_.places);
+    std::vector<cv::Mat> scenes(count);
     if (o_.texture == WorldOptions::Texture::Natural) {
       std::vector<cv::Mat> imgs;
       for (const auto& f : split_names(o_.images)) imgs.push_back(read_image(data_path("data/", f)));
-      for (int p = 0; p < o_.places; ++p) {
+      for (int q = 0; q < count; ++q) {
         // Place p: image p mod k; further uses of an image take other crops.
+        const int p = first + q;
         const cv::Mat& img = imgs[p % imgs.size()];
         const int use = p / static_cast<int>(imgs.size());
         const double s = std::max(static_cast<double>(ss.height) / img.rows, static_cast<double>(ss.width) / img.cols);
         cv::Mat big;
         cv::resize(img, big, cv::Size(), s * (1 + 0.35 * use), s * (1 + 0.35 * use), cv::INTER_AREA);
-        std::mt19937_64 g(mix_seed(seed, "crop/" + std::to_string(p)));
+        std::mt19937_64 g(mix_seed(seed, stream + "crop/" + std::to_string(p)));
         const int x0 = big.cols > ss.width ? static_cast<int>(g() % (big.cols - ss.width + 1)) : 0;
         const int y0 = big.rows > ss.height ? static_cast<int>(g() % (big.rows - ss.height + 1)) : 0;
         cv::Mat gray;
         cv::cvtColor(big(cv::Rect(x0, y0, ss.width, ss.height)), gray, cv::COLOR_BGR2GRAY);
-        scenes[p] = gray;
+        scenes[q] = gray;
       }
     } else {
-      fb::parallel_for(0, o_.places, [&](int p) {
-        cv::Mat img = synthetic_image(SyntheticKind::Shapes, ss, mix_seed(seed, "scene/" + std::to_string(p)));
+      fb::parallel_for(0, count, [&](int q) {
+        const int p = first + q;
+        cv::Mat img = synthetic_image(SyntheticKind::Shapes, ss, mix_seed(seed, stream + "scene/" + std::to_string(p)));
         cv::Mat gray;
         if (img.channels() == 3) cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
         else gray = img;
-        scenes[p] = gray;
+        scenes[q] = gray;
       });
     }
     return scenes;

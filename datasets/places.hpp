@@ -37,6 +37,12 @@ struct PlaceWorld {
   PlaceRoute exploration;            // visits every place; the database is built from it
   std::vector<PlaceRoute> training;  // unlabelled routes for Baum-Welch
   std::vector<PlaceRoute> test;
+  // Training places outside the map, for FAB-MAP's sampled new-place
+  // likelihood (classifiers/new_place.hpp): places made like the world's but
+  // not on its graph and never on a route, each seen by a few clean views;
+  // outside.frames[k].place indexes them (0 .. outside_places - 1).
+  PlaceRoute outside;
+  int outside_places = 0;
 };
 
 class PlaceDataset {
@@ -45,6 +51,11 @@ class PlaceDataset {
   virtual void check() const {}  // data files exist (throws InputError naming the file)
   virtual PlaceWorld load(std::uint64_t seed) const = 0;
   virtual size_t test_routes() const = 0;
+  // The names of the world's places (PlaceGraph::names) when they are known
+  // before load (the suite's checks use them); empty: known only once loaded.
+  virtual std::vector<std::string> place_names() const { return {}; }
+  // How many training places outside the map load() gives (PlaceWorld::outside_places).
+  virtual int outside_places() const { return 0; }
   virtual Footprint footprint() const { return {}; }  // harness/core/footprint.hpp
 };
 

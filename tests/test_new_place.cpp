@@ -147,15 +147,79 @@ TEST(NewPlace, VisitsDelayAndFalseRateByHand) {
   EXPECT_NEAR(d.f1, 2 * 0.5 * 0.2 / 0.7, 1e-12);
 }
 
+// FAB-MAP's sampled likelihood (new_place_likelihood "sampled"): each row holds
+// the 4 mapped counts, then 2 outside places' counts; the new place's count is
+// their mean + margin 2. By hand, one clear view of place 0 (20, 1, 1, 1) with
+// chance votes (1, 1) on the outside places, prior 1: sampled new count
+// 1 + 2 = 3, likelihoods (21, 2, 2, 2, 4) / 31; from the initial (0.95 uniform
+// over the map, 0.05 new): P(new) = 0.05*4 / (0.95*27/4 + 0.05*4) = 0.2 / 6.6125
+// = 0.030246. The mean-field count is (20+1+1+1)/4 + 2 = 7.75, likelihood
+// 8.75 / 35.75: P(new) = 0.4375 / (6.4125 + 0.4375) = 0.063869, twice as high:
+// a clear mapped view lifts the mean-field place, not the sampled ones.
+TEST(NewPlace, SampledLikelihoodByHand) {
+  const Registry& reg = builtin_registry();
+  auto fit = [&](const char* params) {
+    PlaceGraph g;
+    g.names = {"a", "b", "c", "d"};
+    g.neighbours = kChain;
+    const ComponentRef ref = reg.resolve_as<
+        SequenceFilter>(json::parse(
+                            std::string(
+                                R"({"name": "hmm", "params": {"stay": 0.7, "teleport": 0.02, "new_place": true, )") +
+                            params + "}}"),
+                        "$");
+    const auto filter = reg.create<SequenceFilter>(ref);
+    return std::make_pair(filter->sampled_places(), filter->fit(g, {}));
+  };
+  const auto [k_sampled, sampled] = fit(R"("new_place_likelihood": "sampled", "new_place_samples": 2)");
+  const auto [k_mean, mean_field] = fit(R"("new_place_likelihood": "mean-field")");
+  EXPECT_EQ(k_sampled, 2);
+  EXPECT_EQ(k_mean, 0);
+  EXPECT_NEAR(sampled->new_place_probability({{20, 1, 1, 1, 1, 1}})[0], 0.2 / 6.6125, 1e-9);
+  EXPECT_NEAR(mean_field->new_place_probability({{20, 1, 1, 1}})[0], 0.4375 / 6.85, 1e-9);
+  EXPECT_EQ(with_sampled_place({20, 1, 1, 1, 1, 3}, 4, 2), std::vector<double>({20, 1, 1, 1, 4}));
+  // Rows of the wrong size are refused (the task gives n + K values).
+  EXPECT_THROW(sampled->filter({{20, 1, 1, 1}}), PreconditionError);
+
+  // The route of RouteEnteringAnUnexploredPlace with chance votes (1, 1) on the outside places
+  // everywhere: at the return, the clear mapped views now outweigh "new" (ratio 21 / 4 = 5.25 per
+  // frame, 5.25^4 = 760 against the mean-field place's 33.2; leaving: 0.00466 x 760 = 3.5 > 0.2401),
+  // so Viterbi comes back to places 2 and 3 where the mean-field model stayed new.
+  std::vector<std::vector<double>> s;
+  for (int p : {0, 0, 1, 1, 1}) {
+    std::vector<double> c(4, 1.0);
+    c[p] = 20;
+    s.push_back(c);
+  }
+  for (auto ab : std::vector<std::pair<double, double>>{{0, 1}, {1, 0}, {0, 0}, {2, 0}, {0, 1}})
+    s.push_back({ab.first, ab.second, ab.first, ab.second});
+  for (int p : {2, 2, 3, 3}) {
+    std::vector<double> c(4, 1.0);
+    c[p] = 20;
+    s.push_back(c);
+  }
+  std::vector<std::vector<double>> s_out = s;
+  for (auto& row : s_out) row.insert(row.end(), {1.0, 1.0});
+  const std::vector<int> vit = sampled->smooth(s_out);
+  ASSERT_EQ(vit.size(), 14u);
+  EXPECT_EQ(std::vector<int>(vit.end() - 4, vit.end()), std::vector<int>({2, 2, 3, 3}));
+  EXPECT_EQ(mean_field->smooth(s).back(), -1);
+  // The forward decisions: mapped frames stay mapped with the sampled count.
+  const std::vector<int> fwd = sampled->filter(s_out);
+  for (size_t t : {0u, 1u, 2u, 3u, 4u, 12u, 13u}) EXPECT_NE(fwd[t], -1) << "frame " << t;
+}
+
 namespace {
 // Six places, p2 and p4 withheld (withhold_places) or one third drawn
 // (withhold); small frames; HMM without and with the new-place state.
-std::string unexplored_suite(const std::string& options, const std::string& filters) {
+std::string unexplored_suite(const std::string& options, const std::string& filters,
+                             const std::string& dataset_extra = "") {
   return R"({"name": "np", "seed": 1, "tasks": [{"task": "places", "recognizers": ["place-votes"],
     "filters": )" +
          filters + R"(, "options": )" + options + R"(,
     "dataset": {"name": "synthetic-places", "params": {"places": 6, "test_routes": 1, "route_length": 60,
-                "training_routes": 0, "exploration_frames": 2, "width": 160, "height": 120}}}]})";
+                "training_routes": 0, "exploration_frames": 2, "width": 160, "height": 120)" +
+         dataset_extra + "}}}]}";
 }
 const char* kBoth = R"(["hmm", {"name": "hmm", "params": {"new_place": true}}])";
 
@@ -223,6 +287,53 @@ TEST(NewPlace, PlacesTaskWithWithheldPlaces) {
   EXPECT_FALSE(none["records"][0]["metrics"].contains("new_place_recall"));
 }
 
+// End to end: the same world with 6 outside places (outside_places), mean-field vs sampled on a
+// route that enters the withheld p2 and p4.
+TEST(NewPlace, SampledAgainstMeanFieldOnTheTask) {
+  const char* filters = R"(["hmm", {"name": "hmm", "params": {"new_place": true}},
+    {"name": "hmm", "params": {"new_place": true, "new_place_likelihood": "sampled", "new_place_samples": 6}}])";
+  const std::string suite = unexplored_suite(R"({"withhold_places": "p2, p4"})", filters, R"(, "outside_places": 6)");
+  const json rep = fbtest::run_suite_text(suite, 1);
+  ASSERT_EQ(rep["records"].size(), 3u);
+  for (const auto& r : rep["records"]) ASSERT_EQ(r["status"], "ok") << r.dump();
+  const json& mean_field = rep["records"][1];
+  const json& sampled = rep["records"][2];
+  EXPECT_EQ(sampled["new_place"]["sampled_places"], 6);
+  EXPECT_NE(sampled["new_place"]["likelihood"].get<std::string>().find("sampled"), std::string::npos);
+  EXPECT_EQ(mean_field["new_place"]["sampled_places"], 0);
+  // The outside places change neither the world nor the map's database: the plain and mean-field
+  // records are those of the world without outside places (PlacesTaskWithWithheldPlaces' numbers).
+  const json base = fbtest::run_suite_text(unexplored_suite(R"({"withhold_places": "p2, p4"})", kBoth), 1);
+  EXPECT_EQ(base["records"][0]["metrics"], rep["records"][0]["metrics"]);
+  EXPECT_EQ(base["records"][1]["metrics"], mean_field["metrics"]);
+  const auto& a = mean_field["metrics"];
+  const auto& b = sampled["metrics"];
+  EXPECT_EQ(a["new_place_frames"], b["new_place_frames"]);
+  EXPECT_EQ(a["single_view_accuracy"], b["single_view_accuracy"]);  // the same mapped scores
+  // Measured at seed 1 (see the closing note / README): the sampled likelihood separates new
+  // frames from mapped ones at least as well as the mean-field one.
+  EXPECT_GE(b["new_place_ap"].get<double>(), a["new_place_ap"].get<double>() - 0.05);
+  EXPECT_LT(b["new_place_false_rate"].get<double>(), 0.1);
+  EXPECT_GT(b["new_place_recall"].get<double>(), 0.0);
+  // Deterministic for any thread count.
+  const json rep2 = fbtest::run_suite_text(suite, 2);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(rep["records"][i]["metrics"], rep2["records"][i]["metrics"]) << i;
+    EXPECT_EQ(rep["records"][i]["confusion"], rep2["records"][i]["confusion"]) << i;
+  }
+  // More samples than the dataset gives, or samples without "sampled": one line at parse.
+  EXPECT_EQ(fbtest::suite_error(unexplored_suite(
+                "{}", R"([{"name": "hmm", "params": {"new_place": true, "new_place_likelihood": "sampled"}}])",
+                R"(, "outside_places": 3)")),
+            "$.tasks[0].filters[0]: reads 8 sampled places outside the map (new_place_samples); the dataset gives 3 "
+            "(its option outside_places)");
+  EXPECT_NE(fbtest::suite_error(
+                unexplored_suite("{}", R"([{"name": "hmm", "params": {"new_place": true, "new_place_samples": 3}}])"))
+                .find("$.tasks[0].filters[0].params.new_place_samples: 'new_place_samples' only applies with "
+                      "new_place_likelihood \"sampled\""),
+            std::string::npos);
+}
+
 TEST(NewPlace, BadOptionsNameTheOption) {
   EXPECT_NE(fbtest::suite_error(unexplored_suite(R"({"withhold": 1.5})", kBoth)).find("$.tasks[0].options.withhold"),
             std::string::npos);
@@ -239,16 +350,14 @@ TEST(NewPlace, BadOptionsNameTheOption) {
                 unexplored_suite("{}", R"([{"name": "hmm", "params": {"new_place": true, "new_place_threshold": 1}}])"))
                 .find("$.tasks[0].filters[0].params.new_place_threshold: 'new_place_threshold' must lie strictly"),
             std::string::npos);
-  // A name the world does not have: known once the world is built; the task fails with one line naming the option.
-  const json rep = fbtest::run_suite_text(unexplored_suite(R"({"withhold_places": "p9"})", kBoth), 1);
-  ASSERT_EQ(rep["records"].size(), 1u);
-  EXPECT_EQ(rep["records"][0]["status"], "failed");
-  EXPECT_NE(rep["records"][0]["error"].get<std::string>().find(
-                "$.tasks[0].options.withhold_places: no place \"p9\" in the dataset (its places: p0 .. p5)"),
-            std::string::npos)
-      << rep["records"][0]["error"];
-  const json all = fbtest::run_suite_text(unexplored_suite(R"({"withhold_places": "p0,p1,p2,p3,p4,p5"})", kBoth), 1);
-  EXPECT_NE(all["records"][0]["error"].get<std::string>().find("every place withheld"), std::string::npos);
+  // A name the world does not have: caught when the suite is parsed (synthetic-places knows its
+  // names p0..p5 before load), one line naming the option and the value, before any case runs.
+  EXPECT_EQ(fbtest::suite_error(unexplored_suite(R"({"withhold_places": "p1, p9"})", kBoth)),
+            "$.tasks[0].options.withhold_places: no place \"p9\" in the dataset (its places: p0 .. p5)");
+  EXPECT_NE(fbtest::suite_error(unexplored_suite(R"({"withhold_places": "p0,p1,p2,p3,p4,p5"})", kBoth))
+                .find("$.tasks[0].options.withhold_places: every place withheld"),
+            std::string::npos);
+  EXPECT_EQ(fbtest::suite_error(unexplored_suite(R"({"withhold_places": "p5"})", kBoth)), "");
 }
 
 // Hand-counted decisions: truth 1 1 0 0, P(new) .9 .2 .7 .1 at 0.5: one true

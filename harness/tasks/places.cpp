@@ -159,6 +159,7 @@ std::vector<T> masked(const std::vector<T>& v, const std::vector<char>& mask) {
 struct Scored {
   std::vector<double> c;
   std::vector<double> wall, cpu;
+  std::vector<double> outside;  // C of the world's outside places (database: map + outside places)
 };
 
 class Plan final : public TaskPlan {
@@ -167,26 +168,19 @@ class Plan final : public TaskPlan {
   ComponentRef dataset_ref;
   std::shared_ptr<PlaceDataset> dataset;
   std::vector<ComponentRef> recognizers, filters;
+  std::vector<int> sampled;  // per filter: outside places its model reads (SequenceFilter::sampled_places)
   int positive_hops = 0;
   double withhold = 0;
   std::vector<std::string> withhold_names;
-  std::string options_path;  // "$.tasks[i].options", for errors found once the world is loaded
+  std::string task_path, options_path;  // "$.tasks[i]", "$.tasks[i].options": for errors found once loaded
   const Registry* reg = nullptr;
 
   // Which world places are left out of the map (withhold: a seeded draw of
   // round(withhold x n) places, at least 1 and at most n - 1).
   std::vector<char> withheld_places(const PlaceGraph& g, std::uint64_t seed) const {
     const int n = g.size();
-    std::vector<char> out(n, 0);
-    if (!withhold_names.empty()) {
-      for (const auto& name : withhold_names) {
-        const auto it = std::find(g.names.begin(), g.names.end(), name);
-        if (it == g.names.end())
-          throw InputError(options_path + ".withhold_places", "no place \"" + name + "\" in the dataset (its places: " +
-                                                                  g.names.front() + " .. " + g.names.back() + ")");
-        out[it - g.names.begin()] = 1;
-      }
-    } else if (withhold > 0) {
+    std::vector<char> out = named_places(g.names);
+    if (withhold_names.empty() && withhold > 0) {
       const int k = std::clamp(static_cast<int>(std::lround(withhold * n)), 1, n - 1);
       std::vector<int> order(n);
       for (int p = 0; p < n; ++p) order[p] = p;
@@ -198,6 +192,33 @@ class Plan final : public TaskPlan {
       throw InputError(options_path + ".withhold_places", "every place withheld: the map would be empty");
     return out;
   }
+  // withhold_places as a mask over `names` (the world's places); throws
+  // InputError naming the option for a name that is not a place, or when
+  // every place is named. Checked at parse when the dataset knows its names
+  // before load (PlaceDataset::place_names), else once the world is built.
+  std::vector<char> named_places(const std::vector<std::string>& names) const {
+    std::vector<char> out(names.size(), 0);
+    for (const auto& name : withhold_names) {
+      const auto it = std::find(names.begin(), names.end(), name);
+      if (it == names.end())
+        throw InputError(options_path + ".withhold_places",
+                         "no place \"" + name + "\" in the dataset (its places: " +
+                             (names.empty() ? std::string("none") : names.front() + " .. " + names.back()) + ")");
+      out[it - names.begin()] = 1;
+    }
+    if (!names.empty() && std::count(out.begin(), out.end(), 1) >= static_cast<long>(names.size()))
+      throw InputError(options_path + ".withhold_places", "every place withheld: the map would be empty");
+    return out;
+  }
+
+  // The dataset's key (ComponentRef::key) without `outside_places`: the training places outside the map
+  // come from their own seed stream, so asking for them leaves the world, its routes and the withheld draw
+  // as they are (the same seeds as before the option existed).
+  std::string world_key() const {
+    json v = dataset_ref.params.values();
+    if (v.is_object()) v.erase("outside_places");
+    return dataset_ref.name + v.dump();
+  }
 
   size_t case_count() const override { return recognizers.size() * filters.size() * dataset->test_routes(); }
   void check_data() const override { dataset->check(); }
@@ -208,8 +229,8 @@ class Plan final : public TaskPlan {
   }
 
   std::vector<json> run(const RunSettings& s, Progress& progress) override {
-    const PlaceWorld w = dataset->load(mix_seed(s.seed, "dataset:" + dataset_ref.key()));
-    const MappedWorld mw = map_world(w, withheld_places(w.graph, mix_seed(s.seed, "withhold:" + dataset_ref.key())));
+    const PlaceWorld w = dataset->load(mix_seed(s.seed, "dataset:" + world_key()));
+    const MappedWorld mw = map_world(w, withheld_places(w.graph, mix_seed(s.seed, "withhold:" + world_key())));
     const int n = mw.map.size();
     // Every frame to score: training routes, then test routes.
     std::vector<const PlaceRoute*> routes;
@@ -220,7 +241,18 @@ class Plan final : public TaskPlan {
       for (size_t k = 0; k < routes[r]->frames.size(); ++k) frames.emplace_back(r, k);
 
     const size_t R = recognizers.size();
-    std::vector<std::unique_ptr<PlaceIndex>> index(R);
+    // FAB-MAP's sampled new place: when a filter reads outside places, a second
+    // database of the mapped places (0..n-1) and the world's outside places
+    // (n..n+S-1), built by the same recognizer, scores every frame too.
+    const int S = w.outside_places;
+    const bool need_outside = S > 0 && std::any_of(sampled.begin(), sampled.end(), [](int k) { return k > 0; });
+    PlaceRoute with_outside = mw.exploration;
+    if (need_outside)
+      for (const auto& f : w.outside.frames) {
+        with_outside.frames.push_back(f);
+        with_outside.frames.back().place = n + f.place;
+      }
+    std::vector<std::unique_ptr<PlaceIndex>> index(R), outside_index(R);
     std::vector<std::string> error(R);
     std::vector<double> build_wall(R), build_cpu(R);
     fb::parallel_for(size_t(0), R, [&](size_t r) {
@@ -230,6 +262,7 @@ class Plan final : public TaskPlan {
         index[r] = rec->build(mw.exploration, n);
         build_cpu[r] = sw.cpu_ms();
         build_wall[r] = sw.wall_ms();
+        if (need_outside) outside_index[r] = rec->build(with_outside, n + S);  // untimed
       } catch (const std::exception& e) {
         error[r] = std::string("cannot build the place database: ") + e.what();
       }
@@ -245,6 +278,10 @@ class Plan final : public TaskPlan {
           const InputGuard guard("place recognizer " + recognizers[r].name, gray);
           scored[q].c =
               timed_repetitions(s.repetitions, scored[q].wall, scored[q].cpu, [&] { return index[r]->scores(gray); });
+          if (outside_index[r]) {
+            const std::vector<double> all = outside_index[r]->scores(gray);  // untimed (the vote timing is the map's)
+            scored[q].outside.assign(all.begin() + std::min<size_t>(n, all.size()), all.end());
+          }
           guard.check();
         } catch (const std::exception& e) {
           static std::mutex mu;
@@ -259,19 +296,27 @@ class Plan final : public TaskPlan {
     std::vector<json> records(R * F * T);
     fb::parallel_for(size_t(0), R * F, [&](size_t rf) {
       const size_t r = rf / F, f = rf % F;
-      // Scores per route.
-      std::vector<PlaceScores> route_scores(routes.size());
-      std::vector<std::vector<double>> vote_wall(routes.size()), vote_cpu(routes.size());
+      // Scores per route; the model's rows: the mapped places', then the first K outside places' when it reads them.
+      const int K = sampled[f];
+      std::vector<PlaceScores> route_scores(routes.size()), model_scores(routes.size());
       for (size_t q = 0; q < frames.size(); ++q) {
         const Scored& sc = scored[r * frames.size() + q];
         route_scores[frames[q].first].push_back(sc.c);
+        std::vector<double> row = sc.c;
+        if (K > 0 && static_cast<int>(sc.outside.size()) >= K)
+          row.insert(row.end(), sc.outside.begin(), sc.outside.begin() + K);
+        model_scores[frames[q].first].push_back(std::move(row));
       }
       std::string err = error[r];
+      if (err.empty() && K > S)
+        err = task_path + ".filters[" + std::to_string(f) + "]: reads " + std::to_string(K) +
+              " sampled places outside the map; the dataset gives " + std::to_string(S) +
+              " (its option outside_places)";
       std::unique_ptr<SequenceModel> model;
       if (err.empty()) {
         try {
           const auto filt = reg->create<SequenceFilter>(filters[f]);
-          const std::vector<PlaceScores> training(route_scores.begin(), route_scores.begin() + w.training.size());
+          const std::vector<PlaceScores> training(model_scores.begin(), model_scores.begin() + w.training.size());
           model = filt->fit(mw.map, training);
         } catch (const std::exception& e) {
           err = std::string("cannot fit the filter: ") + e.what();
@@ -287,9 +332,9 @@ class Plan final : public TaskPlan {
           fail_record(rec, err);
         } else {
           try {
-            evaluate(rec, w, mw, route, route_scores[w.training.size() + t], *model, *index[r],
-                     &scored[r * frames.size()], frames, w.training.size() + t, build_wall[r], build_cpu[r],
-                     s.repetitions);
+            evaluate(rec, w, mw, route, route_scores[w.training.size() + t], model_scores[w.training.size() + t], K,
+                     *model, *index[r], &scored[r * frames.size()], frames, w.training.size() + t, build_wall[r],
+                     build_cpu[r], s.repetitions);
           } catch (const std::exception& e) {
             fail_record(rec, std::string("evaluation failed: ") + e.what());
           }
@@ -302,10 +347,11 @@ class Plan final : public TaskPlan {
     return records;
   }
 
+  // sc: the mapped places' scores (single view, retrieval); msc: the model's rows (sc, then K outside places' C).
   void evaluate(json& rec, const PlaceWorld& w, const MappedWorld& mw, const PlaceRoute& route, const PlaceScores& sc,
-                const SequenceModel& model, const PlaceIndex& index, const Scored* scored,
-                const std::vector<std::pair<size_t, size_t>>& frames, size_t route_index, double bw, double bc,
-                int reps) const {
+                const PlaceScores& msc, int K, const SequenceModel& model, const PlaceIndex& index,
+                const Scored* scored, const std::vector<std::pair<size_t, size_t>>& frames, size_t route_index,
+                double bw, double bc, int reps) const {
     const size_t n_frames = route.frames.size();
     // truth: the mapped place; -1: a withheld place (new).
     std::vector<int> truth, single;
@@ -319,11 +365,11 @@ class Plan final : public TaskPlan {
     std::vector<double> fw, fc, vw, vc;
     for (int rep = 0; rep < reps; ++rep) {
       Stopwatch a;
-      auto x = model.filter(sc);
+      auto x = model.filter(msc);
       fc.push_back(a.cpu_ms() / std::max<size_t>(1, n_frames));
       fw.push_back(a.wall_ms() / std::max<size_t>(1, n_frames));
       Stopwatch b;
-      auto y = model.smooth(sc);
+      auto y = model.smooth(msc);
       vc.push_back(b.cpu_ms() / std::max<size_t>(1, n_frames));
       vw.push_back(b.wall_ms() / std::max<size_t>(1, n_frames));
       if (rep == 0) {
@@ -387,7 +433,8 @@ class Plan final : public TaskPlan {
     set_metric(rec, "forward_boundary_error_share", boundary_share(fwd), no_error);
     retrieval_metrics(rec, w.graph, mw, truth, sc);
     if (mw.any_withheld() || model.has_new_place()) {
-      new_place_metrics(rec, mw, truth, fwd, model.new_place_probability(sc), model.has_new_place());
+      new_place_metrics(rec, mw, truth, fwd, model.new_place_probability(msc), model.has_new_place(), K,
+                        w.outside_places);
       // Confusion over the mapped places and "new" (last row: withheld places' frames; last column: decided new).
       PlaceGraph g = mw.map;
       g.names.push_back("new");
@@ -420,7 +467,7 @@ class Plan final : public TaskPlan {
 
   // FAB-MAP's new-place decision: forward labels -1, and P(new) when the model has the state.
   void new_place_metrics(json& rec, const MappedWorld& mw, const std::vector<int>& truth, const std::vector<int>& fwd,
-                         const std::vector<double>& p_new, bool has_state) const {
+                         const std::vector<double>& p_new, bool has_state, int K, int S) const {
     std::vector<char> truth_new(truth.size()), decided(truth.size());
     for (size_t k = 0; k < truth.size(); ++k) {
       truth_new[k] = truth[k] < 0;
@@ -442,7 +489,12 @@ class Plan final : public TaskPlan {
     json info = {{"withheld_places", mw.withheld},
                  {"mapped_places", mw.map.names},
                  {"decision", has_state ? "forward filter: P(new | o_1..t) >= new_place_threshold" : "none"},
-                 {"likelihood", has_state ? "mean-field place: mean_i C(i) + new_place_margin" : "none"}};
+                 {"likelihood", !has_state ? "none"
+                                : K > 0    ? "sampled places: mean of the first " + std::to_string(K) +
+                                              " outside places' C (database: the map and " + std::to_string(S) +
+                                              " outside places) + new_place_margin"
+                                        : std::string("mean-field place: mean_i C(i) + new_place_margin")},
+                 {"sampled_places", K}};
     if (has_state && !p_new.empty()) {
       const PrCurve pr = loop_closure_pr(p_new, truth_new, truth_new);
       set_metric(rec, "new_place_ap", d.new_frames > 0 ? pr.average_precision : kNaN, no_new);
@@ -516,6 +568,7 @@ class Places final : public Task {
     plan->positive_hops = po.positive_hops;
     plan->withhold = po.withhold;
     plan->withhold_names = split_list(po.withhold_places);
+    plan->task_path = path;
     plan->options_path = path + ".options";
     if (o.given("withhold_places") && o.given("withhold"))
       throw InputError(path + ".options.withhold_places", "give 'withhold' or 'withhold_places', not both");
@@ -528,9 +581,19 @@ class Places final : public Task {
     plan->label = spec.value("label", std::string("places"));
     plan->recognizers = parse_classifier_list<PlaceRecognizer>(spec, "recognizers", path, reg);
     plan->filters = parse_classifier_list<SequenceFilter>(spec, "filters", path, reg);
+    for (const auto& f : plan->filters) plan->sampled.push_back(reg.create<SequenceFilter>(f)->sampled_places());
     if (!spec.contains("dataset")) throw InputError(path, "missing \"dataset\"");
     plan->dataset_ref = reg.resolve(spec["dataset"], Kind<PlaceDataset>::name, path + ".dataset");
     plan->dataset = reg.create<PlaceDataset>(plan->dataset_ref);
+    // Names the world does not have: caught here, before any case runs, when the dataset knows its places.
+    if (!plan->withhold_names.empty()) plan->named_places(plan->dataset->place_names());
+    // A filter that averages more outside places than the dataset gives (FAB-MAP's sampled new place).
+    for (size_t f = 0; f < plan->filters.size(); ++f)
+      if (plan->sampled[f] > plan->dataset->outside_places())
+        throw InputError(path + ".filters[" + std::to_string(f) + "]",
+                         "reads " + std::to_string(plan->sampled[f]) +
+                             " sampled places outside the map (new_place_samples); the dataset gives " +
+                             std::to_string(plan->dataset->outside_places()) + " (its option outside_places)");
     return plan;
   }
 };
