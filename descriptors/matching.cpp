@@ -49,6 +49,46 @@ void l2_block(const cv::Mat& q, const cv::Mat& t, const std::vector<float>& qn, 
   }
 }
 
+// Squared L2 distances of every query row to every train row, block by block:
+// f(i0, n, d) with d the n x train.rows distances of query rows [i0, i0 + n).
+template <class F>
+void for_l2_blocks(const cv::Mat& query, const cv::Mat& train, F&& f) {
+  single_threaded_blas();
+  const cv::Mat q = query.isContinuous() ? query : query.clone();
+  const cv::Mat t = train.isContinuous() ? train : train.clone();
+  const auto qn = row_norms2(q), tn = row_norms2(t);
+  std::vector<float> d;
+  for (int i0 = 0; i0 < q.rows; i0 += kBlock) {
+    const int b = std::min(kBlock, q.rows - i0);
+    l2_block(q, t, qn, tn, i0, b, d);
+    f(i0, b, static_cast<const std::vector<float>&>(d));
+  }
+}
+
+// The two smallest values of row[from, to) and their columns (-1: none); of equal values the first is kept.
+struct TwoSmallest {
+  float v1 = kInf, v2 = kInf;
+  int j1 = -1, j2 = -1;
+};
+TwoSmallest two_smallest(const float* row, int from, int to) {
+  TwoSmallest r;
+  for (int j = from; j < to; ++j) {
+    const float v = row[j];
+    if (v < r.v2) {
+      if (v < r.v1) {
+        r.v2 = r.v1;
+        r.j2 = r.j1;
+        r.v1 = v;
+        r.j1 = j;
+      } else {
+        r.v2 = v;
+        r.j2 = j;
+      }
+    }
+  }
+  return r;
+}
+
 __attribute__((target("popcnt"))) int hamming_popcnt(const uint64_t* a, const uint64_t* b, int words) {
   int s = 0;
   for (int w = 0; w < words; ++w) s += __builtin_popcountll(a[w] ^ b[w]);
@@ -104,38 +144,15 @@ Knn2 knn2(const cv::Mat& query, const cv::Mat& train, DistanceType type) {
     }
   };
   if (type == DistanceType::L2) {
-    single_threaded_blas();
-    const cv::Mat q = query.isContinuous() ? query : query.clone();
-    const cv::Mat t = train.isContinuous() ? train : train.clone();
-    const auto qn = row_norms2(q), tn = row_norms2(t);
-    std::vector<float> d;
-    for (int i0 = 0; i0 < n; i0 += kBlock) {
-      const int b = std::min(kBlock, n - i0);
-      l2_block(q, t, qn, tn, i0, b, d);
+    for_l2_blocks(query, train, [&](int i0, int b, const std::vector<float>& d) {
       for (int i = 0; i < b; ++i) {
-        const float* row = d.data() + static_cast<size_t>(i) * m;
-        float b1 = kInf, b2 = kInf;
-        int j1 = -1, j2 = -1;
-        for (int j = 0; j < m; ++j) {
-          const float v = row[j];
-          if (v < b2) {
-            if (v < b1) {
-              b2 = b1;
-              j2 = j1;
-              b1 = v;
-              j1 = j;
-            } else {
-              b2 = v;
-              j2 = j;
-            }
-          }
-        }
-        r.nn1[i0 + i] = j1;
-        r.nn2[i0 + i] = j2;
-        r.d1[i0 + i] = std::sqrt(b1);
-        r.d2[i0 + i] = j2 >= 0 ? std::sqrt(b2) : kInf;
+        const TwoSmallest t = two_smallest(d.data() + static_cast<size_t>(i) * m, 0, m);
+        r.nn1[i0 + i] = t.j1;
+        r.nn2[i0 + i] = t.j2;
+        r.d1[i0 + i] = std::sqrt(t.v1);
+        r.d2[i0 + i] = t.j2 >= 0 ? std::sqrt(t.v2) : kInf;
       }
-    }
+    });
   } else {
     int words = 0;
     const auto qa = pack(query, words);
@@ -181,43 +198,19 @@ SegmentKnn2 knn2_segments(const cv::Mat& query, const cv::Mat& train, const std:
     }
     return r;
   }
-  single_threaded_blas();
-  const cv::Mat q = query.isContinuous() ? query : query.clone();
-  const cv::Mat t = train.isContinuous() ? train : train.clone();
-  const auto qn = row_norms2(q), tn = row_norms2(t);
-  std::vector<float> d;
-  for (int i0 = 0; i0 < n; i0 += kBlock) {
-    const int b = std::min(kBlock, n - i0);
-    l2_block(q, t, qn, tn, i0, b, d);
-    for (int i = 0; i < b; ++i) {
-      const float* row = d.data() + static_cast<size_t>(i) * m;
+  for_l2_blocks(query, train, [&](int i0, int b, const std::vector<float>& d) {
+    for (int i = 0; i < b; ++i)
       for (int s = 0; s < S; ++s) {
-        // The scan of knn2 over the segment's columns (same order, same ties).
-        float b1 = kInf, b2 = kInf;
-        int j1 = -1, j2 = -1;
-        for (int j = starts[s]; j < starts[s + 1]; ++j) {
-          const float v = row[j];
-          if (v < b2) {
-            if (v < b1) {
-              b2 = b1;
-              j2 = j1;
-              b1 = v;
-              j1 = j;
-            } else {
-              b2 = v;
-              j2 = j;
-            }
-          }
-        }
+        // knn2's scan over the segment's columns (same order, same ties).
+        const TwoSmallest t = two_smallest(d.data() + static_cast<size_t>(i) * m, starts[s], starts[s + 1]);
+        if (t.j1 < 0) continue;
         const size_t c = static_cast<size_t>(i0 + i) * S + s;
-        if (j1 < 0) continue;
-        r.nn1[c] = j1 - starts[s];
-        r.nn2[c] = j2 >= 0 ? j2 - starts[s] : -1;
-        r.d1[c] = std::sqrt(b1);
-        r.d2[c] = j2 >= 0 ? std::sqrt(b2) : kInf;
+        r.nn1[c] = t.j1 - starts[s];
+        r.nn2[c] = t.j2 >= 0 ? t.j2 - starts[s] : -1;
+        r.d1[c] = std::sqrt(t.v1);
+        r.d2[c] = t.j2 >= 0 ? std::sqrt(t.v2) : kInf;
       }
-    }
-  }
+  });
   return r;
 }
 
@@ -242,21 +235,14 @@ void for_pairs_below(const cv::Mat& query, const cv::Mat& train, DistanceType ty
   if (n == 0 || m == 0) return;
   check(query, train, type);
   if (type == DistanceType::L2) {
-    single_threaded_blas();
-    const cv::Mat q = query.isContinuous() ? query : query.clone();
-    const cv::Mat t = train.isContinuous() ? train : train.clone();
-    const auto qn = row_norms2(q), tn = row_norms2(t);
     const float max2 = max_dist * max_dist;
-    std::vector<float> d;
-    for (int i0 = 0; i0 < n; i0 += kBlock) {
-      const int b = std::min(kBlock, n - i0);
-      l2_block(q, t, qn, tn, i0, b, d);
+    for_l2_blocks(query, train, [&](int i0, int b, const std::vector<float>& d) {
       for (int i = 0; i < b; ++i)
         for (int j = 0; j < m; ++j) {
           const float v = d[static_cast<size_t>(i) * m + j];
           if (v < max2) f(i0 + i, j, std::sqrt(v));
         }
-    }
+    });
   } else {
     int words = 0;
     const auto qa = pack(query, words);

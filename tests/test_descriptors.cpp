@@ -109,6 +109,17 @@ cv::Mat random_mat(int rows, int cols, int type, std::mt19937& rng, Fill fill) {
   return m;
 }
 
+// Floats uniform in [0, 1) or bytes uniform in 0..255.
+void uniform_fill(cv::Mat& m, std::mt19937& r) {
+  std::uniform_real_distribution<float> U(0, 1);
+  std::uniform_int_distribution<int> B(0, 255);
+  for (int i = 0; i < m.rows; ++i)
+    for (int j = 0; j < m.cols; ++j) {
+      if (m.type() == CV_32F) m.at<float>(i, j) = U(r);
+      else m.at<uchar>(i, j) = static_cast<uchar>(B(r));
+    }
+}
+
 TEST(Matching, Knn2MatchesNaiveReferenceForL2AndHamming) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> U(0, 1);
@@ -151,20 +162,12 @@ TEST(Matching, Knn2MatchesNaiveReferenceForL2AndHamming) {
 // is the same sgemm sum over the 128 columns; checked here on this machine's OpenBLAS).
 TEST(Matching, Knn2SegmentsEqualsKnn2PerSegment) {
   std::mt19937 rng(11);
-  std::uniform_real_distribution<float> U(0, 1);
-  std::uniform_int_distribution<int> B(0, 255);
   const std::vector<int> starts = {0, 600, 600, 601, 951, 1201};
   for (DistanceType t : {DistanceType::L2, DistanceType::Hamming}) {
     const int type = t == DistanceType::L2 ? CV_32F : CV_8U;
     const int cols = t == DistanceType::L2 ? 128 : 32;
-    auto fill = [&](cv::Mat& m, std::mt19937& r) {
-      for (int i = 0; i < m.rows; ++i)
-        for (int j = 0; j < m.cols; ++j) {
-          if (type == CV_32F) m.at<float>(i, j) = U(r);
-          else m.at<uchar>(i, j) = static_cast<uchar>(B(r));
-        }
-    };
-    const cv::Mat q = random_mat(300, cols, type, rng, fill), tr = random_mat(starts.back(), cols, type, rng, fill);
+    const cv::Mat q = random_mat(300, cols, type, rng, uniform_fill),
+                  tr = random_mat(starts.back(), cols, type, rng, uniform_fill);
     const SegmentKnn2 k = knn2_segments(q, tr, starts, t);
     const int S = static_cast<int>(starts.size()) - 1;
     ASSERT_EQ(k.segments, S);
