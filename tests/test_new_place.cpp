@@ -200,13 +200,13 @@ TEST(NewPlace, SampledLikelihoodByHand) {
   }
   std::vector<std::vector<double>> s_out = s;
   for (auto& row : s_out) row.insert(row.end(), {1.0, 1.0});
-  const std::vector<int> vit = sampled->smooth(s_out);
-  ASSERT_EQ(vit.size(), 14u);
-  EXPECT_EQ(std::vector<int>(vit.end() - 4, vit.end()), std::vector<int>({2, 2, 3, 3}));
+  // The paths as a plain re-implementation of the same recursions gave them (Python, by hand):
+  // Viterbi new over the stretch, back at the return; the forward filter decides new from the
+  // third unexplored frame and, unlike mean-field (frame 10 still new), releases at the return.
+  EXPECT_EQ(sampled->smooth(s_out), std::vector<int>({0, 0, 1, 1, 1, -1, -1, -1, -1, -1, 2, 2, 3, 3}));
   EXPECT_EQ(mean_field->smooth(s).back(), -1);
-  // The forward decisions: mapped frames stay mapped with the sampled count.
-  const std::vector<int> fwd = sampled->filter(s_out);
-  for (size_t t : {0u, 1u, 2u, 3u, 4u, 12u, 13u}) EXPECT_NE(fwd[t], -1) << "frame " << t;
+  EXPECT_EQ(sampled->filter(s_out), std::vector<int>({0, 0, 1, 1, 1, 1, 1, -1, -1, -1, 2, 2, 3, 3}));
+  EXPECT_EQ(mean_field->filter(s)[10], -1);
 }
 
 namespace {
