@@ -158,8 +158,9 @@ TEST(Matching, Knn2MatchesNaiveReferenceForL2AndHamming) {
 
 // knn2_segments (the place votes' one product over every place) against knn2 per segment:
 // segments of 600, 0, 1, 350 and 250 rows of 128-float (SIFT-sized) or 32-byte rows. Expected:
-// the same neighbours and, for L2, the same float distances bit for bit (each cell's dot product
-// is the same sgemm sum over the 128 columns; checked here on this machine's OpenBLAS).
+// the same neighbours and distances equal up to float rounding (relative 1e-5): each cell is the
+// same dot product, but OpenBLAS picks its kernel by the matrix shape (a 1-row train took another
+// path here and differed in the last bit), so a neighbour may differ only on a near-tie.
 TEST(Matching, Knn2SegmentsEqualsKnn2PerSegment) {
   std::mt19937 rng(11);
   const std::vector<int> starts = {0, 600, 600, 601, 951, 1201};
@@ -175,10 +176,17 @@ TEST(Matching, Knn2SegmentsEqualsKnn2PerSegment) {
       const Knn2 ref = knn2(q, tr.rowRange(starts[s], starts[s + 1]), t);
       for (int i = 0; i < q.rows; ++i) {
         const size_t c = static_cast<size_t>(i) * S + s;
-        ASSERT_EQ(k.nn1[c], ref.nn1[i]) << "segment " << s << " row " << i;
-        ASSERT_EQ(k.nn2[c], ref.nn2[i]) << "segment " << s << " row " << i;
-        ASSERT_EQ(k.d1[c], ref.d1[i]) << "segment " << s << " row " << i;
-        ASSERT_EQ(k.d2[c], ref.d2[i]) << "segment " << s << " row " << i;
+        auto close = [](float a, float b) {
+          return std::isinf(b) ? std::isinf(a) : std::fabs(a - b) <= 1e-5f * std::max(1.f, b);
+        };
+        EXPECT_TRUE(close(k.d1[c], ref.d1[i]))
+            << "segment " << s << " row " << i << ": " << k.d1[c] << " " << ref.d1[i];
+        EXPECT_TRUE(close(k.d2[c], ref.d2[i]))
+            << "segment " << s << " row " << i << ": " << k.d2[c] << " " << ref.d2[i];
+        if (ref.nn1[i] < 0 || !(ref.d2[i] - ref.d1[i] < 1e-4f * std::max(1.f, ref.d1[i]))) {
+          EXPECT_EQ(k.nn1[c], ref.nn1[i]) << "segment " << s << " row " << i;
+          EXPECT_EQ(k.nn2[c] < 0, ref.nn2[i] < 0) << "segment " << s << " row " << i;
+        }
       }
     }
   }

@@ -327,11 +327,13 @@ TEST(NewPlace, SampledAgainstMeanFieldOnTheTask) {
     EXPECT_EQ(rep["records"][i]["confusion"], rep2["records"][i]["confusion"]) << i;
   }
   // More samples than the dataset gives, or samples without "sampled": one line at parse.
-  EXPECT_EQ(fbtest::suite_error(unexplored_suite(
-                "{}", R"([{"name": "hmm", "params": {"new_place": true, "new_place_likelihood": "sampled"}}])",
-                R"(, "outside_places": 3)")),
-            "$.tasks[0].filters[0]: reads 8 sampled places outside the map (new_place_samples); the dataset gives 3 "
-            "(its option outside_places)");
+  EXPECT_EQ(
+      fbtest::suite_error(
+          unexplored_suite("{}",
+                           R"([{"name": "hmm", "params": {"new_place": true, "new_place_likelihood": "sampled"}}])",
+                           R"(, "outside_places": 3)")),
+      "s.json: $.tasks[0].filters[0]: reads 8 sampled places outside the map (new_place_samples); the dataset gives 3 "
+      "(its option outside_places)");
   EXPECT_NE(fbtest::suite_error(
                 unexplored_suite("{}", R"([{"name": "hmm", "params": {"new_place": true, "new_place_samples": 3}}])"))
                 .find("$.tasks[0].filters[0].params.new_place_samples: 'new_place_samples' only applies with "
@@ -358,7 +360,7 @@ TEST(NewPlace, BadOptionsNameTheOption) {
   // A name the world does not have: caught when the suite is parsed (synthetic-places knows its
   // names p0..p5 before load), one line naming the option and the value, before any case runs.
   EXPECT_EQ(fbtest::suite_error(unexplored_suite(R"({"withhold_places": "p1, p9"})", kBoth)),
-            "$.tasks[0].options.withhold_places: no place \"p9\" in the dataset (its places: p0 .. p5)");
+            "s.json: $.tasks[0].options.withhold_places: no place \"p9\" in the dataset (its places: p0 .. p5)");
   EXPECT_NE(fbtest::suite_error(unexplored_suite(R"({"withhold_places": "p0,p1,p2,p3,p4,p5"})", kBoth))
                 .find("$.tasks[0].options.withhold_places: every place withheld"),
             std::string::npos);
