@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <atomic>
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <random>
@@ -25,6 +27,7 @@
 #include "harness/core/options.hpp"
 #include "harness/core/registry.hpp"
 #include "harness/core/util.hpp"
+#include "datasets/images2d.hpp"
 #include "harness/geometry/rigid.hpp"
 
 namespace fb {
@@ -153,24 +156,128 @@ std::vector<FragmentInfo> read_gt_info(const std::string& path) {
 
 std::string scene_marker(const FragmentSceneOptions& o) {
   return "fragments=" + std::to_string(o.fragments) + " points=" + std::to_string(o.points) +
-         " info=" + std::to_string(o.write_info ? 1 : 0) + " seed=" + std::to_string(o.seed) + "\n";
+         " info=" + std::to_string(o.write_info ? 1 : 0) + " seed=" + std::to_string(o.seed) +
+         (o.source == "shapes" ? std::string() : " source=" + o.source) + "\n";
 }
+
+const std::vector<ShippedScan>& shipped_scans() {
+  // Units: the bunny spans 0.155 x 0.151 x 0.120 (metres: the Stanford bunny
+  // is about 15 cm tall); the surface_matching files span 230-300 units per
+  // axis with z near -600 (millimetres: the range scans of the PPF paper's
+  // objects, a 26 cm parasaurolophus model).
+  static const std::vector<ShippedScan> t{{"bunny", "viz/data/bunny.ply", "opencv-doc", "m", 1.0},
+                                          {"parasaurolophus", "surface_matching/data/parasaurolophus_6700.ply",
+                                           "opencv-doc", "mm", 1e-3},
+                                          {"parasaurolophus-28k",
+                                           "surface_matching/data/parasaurolophus_low_normals2.ply", "opencv-doc", "mm",
+                                           1e-3},
+                                          {"rs1", "surface_matching/data/rs1_normals.ply", "opencv-doc", "mm", 1e-3},
+                                          {"rs22", "surface_matching/data/rs22_proc2.ply", "opencv-doc", "mm", 1e-3}};
+  return t;
+}
+
+const ShippedScan* find_shipped_scan(const std::string& name) {
+  for (const auto& s : shipped_scans())
+    if (name == s.name) return &s;
+  return nullptr;
+}
+
+std::string shipped_scan_path(const ShippedScan& s) { return opencv_doc_dir() + "/" + s.file; }
+
+void check_scene_source(const std::string& source, const std::string& where_) {
+  if (source == "shapes") return;
+  const ShippedScan* s = find_shipped_scan(source);
+  if (!s) {
+    std::string names = "shapes";
+    for (const auto& x : shipped_scans()) names += std::string(", ") + x.name;
+    throw InputError(where_, "unknown scene source '" + source + "' (" + names + ")");
+  }
+  const std::string p = shipped_scan_path(*s);
+  if (!fs::is_regular_file(p))
+    throw InputError(p, std::string("scan '") + s->name + "' not found (install Debian's " + s->package + ")");
+}
+
+std::string scene_origin(const FragmentSceneOptions& o) {
+  if (o.source == "shapes") return "featbench's shapes3d scene (metres), cut into discs";
+  const ShippedScan* s = find_shipped_scan(o.source);
+  if (!s) precondition_failed("scene_origin: unknown source '" + o.source + "'");
+  std::ostringstream os;
+  os << s->package << " " << s->file << " (" << s->unit;
+  if (s->to_metres != 1.0) os << ", scaled by " << s->to_metres << " to metres";
+  os << "), recentred, at most " << o.points << " points, cut into slabs along its first principal axis";
+  return os.str();
+}
+
+namespace {
+
+// The scene's points (metres) and, per fragment, the indices of the points it keeps.
+void cut_scene(const FragmentSceneOptions& o, std::vector<Eigen::Vector3f>& world,
+               std::vector<std::vector<int>>& members) {
+  const int n = o.fragments;
+  members.assign(static_cast<size_t>(n), {});
+  if (o.source == "shapes") {
+    world = synthetic_shape(Shape3D::Scene, o.points, o.seed).points;
+    constexpr double kRadius = 0.75;
+    for (int k = 0; k < n; ++k) {
+      const double cx = -0.25 + 0.5 * static_cast<double>(k) / (n - 1);
+      for (size_t p = 0; p < world.size(); ++p) {
+        const double dx = world[p].x() - cx, dy = world[p].y();
+        if (dx * dx + dy * dy < kRadius * kRadius) members[static_cast<size_t>(k)].push_back(static_cast<int>(p));
+      }
+    }
+    return;
+  }
+  check_scene_source(o.source, "source");
+  const ShippedScan& scan = *find_shipped_scan(o.source);
+  size_t dropped = 0;
+  const Cloud c = load_cloud_file(shipped_scan_path(scan), &dropped);
+  std::vector<int> idx(c.size());
+  for (size_t k = 0; k < idx.size(); ++k) idx[k] = static_cast<int>(k);
+  if (static_cast<int>(idx.size()) > o.points) {
+    std::mt19937_64 rng(mix_seed(o.seed, "fragments-3dmatch:decimate"));
+    std::shuffle(idx.begin(), idx.end(), rng);
+    idx.resize(static_cast<size_t>(o.points));
+    std::sort(idx.begin(), idx.end());
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int k : idx) mean += c.points[static_cast<size_t>(k)].cast<double>() * scan.to_metres;
+  mean /= static_cast<double>(std::max<size_t>(1, idx.size()));
+  std::vector<Eigen::Vector3d> pts;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int k : idx) {
+    pts.push_back(c.points[static_cast<size_t>(k)].cast<double>() * scan.to_metres - mean);
+    cov += pts.back() * pts.back().transpose();
+  }
+  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& p : pts) {
+    lo = std::min(lo, p.dot(axis));
+    hi = std::max(hi, p.dot(axis));
+  }
+  world.clear();
+  for (const auto& p : pts) world.push_back(p.cast<float>());
+  const double len = hi - lo, width = 0.7 * len;
+  for (int k = 0; k < n; ++k) {
+    const double a = lo + 0.3 * len * static_cast<double>(k) / (n - 1);
+    for (size_t p = 0; p < pts.size(); ++p) {
+      const double s = pts[p].dot(axis);
+      if (s >= a && s <= a + width) members[static_cast<size_t>(k)].push_back(static_cast<int>(p));
+    }
+  }
+}
+
+}  // namespace
 
 void write_3dmatch_scene(const std::string& dir, const FragmentSceneOptions& o) {
   if (o.fragments < 2) precondition_failed("write_3dmatch_scene: fewer than 2 fragments");
-  Cloud world = synthetic_shape(Shape3D::Scene, o.points, o.seed);
+  std::vector<Eigen::Vector3f> world;
+  std::vector<std::vector<int>> members;  // world point indices per fragment
+  cut_scene(o, world, members);
   std::mt19937_64 rng(mix_seed(o.seed, "fragments-3dmatch:poses"));
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   const int n = o.fragments;
-  constexpr double kRadius = 0.75;
-  std::vector<std::vector<int>> members(static_cast<size_t>(n));  // world point indices per fragment
-  std::vector<Eigen::Matrix4d> pose(static_cast<size_t>(n));      // fragment frame -> world
+  std::vector<Eigen::Matrix4d> pose(static_cast<size_t>(n));  // fragment frame -> world
   for (int k = 0; k < n; ++k) {
-    const double cx = -0.25 + 0.5 * static_cast<double>(k) / (n - 1);
-    for (size_t p = 0; p < world.size(); ++p) {
-      const double dx = world.points[p].x() - cx, dy = world.points[p].y();
-      if (dx * dx + dy * dy < kRadius * kRadius) members[static_cast<size_t>(k)].push_back(static_cast<int>(p));
-    }
     // One draw per statement (argument evaluation order is unspecified).
     Eigen::Vector3d axis, shift;
     for (int c = 0; c < 3; ++c) axis[c] = U(rng);
@@ -193,7 +300,7 @@ void write_3dmatch_scene(const std::string& dir, const FragmentSceneOptions& o) 
     const Eigen::Matrix4d inv = pose[static_cast<size_t>(k)].inverse();
     Cloud c;
     for (int p : members[static_cast<size_t>(k)]) {
-      const Eigen::Vector3d x = (inv * world.points[p].cast<double>().homogeneous()).head<3>();
+      const Eigen::Vector3d x = (inv * world[static_cast<size_t>(p)].cast<double>().homogeneous()).head<3>();
       local[static_cast<size_t>(k)].push_back(x);
       c.points.push_back(x.cast<float>());
     }
@@ -238,6 +345,7 @@ struct FragmentsOptions {
   int fragments = 4;
   int points = 20000;
   bool info = true;
+  std::string source = "shapes";
 };
 
 const ParamBinding<FragmentsOptions>& fragments_params() {
@@ -252,7 +360,10 @@ const ParamBinding<FragmentsOptions>& fragments_params() {
                 "first, then read it like any scene")
           .integer("fragments", &O::fragments, 2, 64, "generate: fragments cut")
           .integer("points", &O::points, 1000, 2000000, "generate: points of the whole scene")
-          .flag("info", &O::info, "generate: write gt.info too");
+          .flag("info", &O::info, "generate: write gt.info too")
+          .text("source", &O::source,
+                "generate: cut from 'shapes' (the synthetic scene) or a real scan Debian ships: bunny, "
+                "parasaurolophus, parasaurolophus-28k, rs1, rs22 (opencv-doc; scaled to metres)");
   return b;
 }
 
@@ -283,7 +394,7 @@ class Fragments3DMatch final : public CloudDataset {
     return f;
   }
   void check() const override {
-    if (o_.generate) return;  // written by load()
+    if (o_.generate) return check_scene_source(o_.source, "source");  // written by load()
     for (int k : fragments(o_.root)) {
       const std::string f = fragment_file(o_.root, k);
       if (!fs::is_regular_file(f)) throw InputError(f, "fragment named by " + o_.root + "/gt.log not found");
@@ -353,16 +464,12 @@ class Fragments3DMatch final : public CloudDataset {
     if (root.empty()) {
       char name[96];
       std::snprintf(name, sizeof name, "featbench-fragments-%016llx",
-                    static_cast<unsigned long long>(mix_seed(seed, "fragments:" + std::to_string(o_.fragments) + ":" +
-                                                                       std::to_string(o_.points) +
-                                                                       (o_.info ? ":info" : ""))));
+                    static_cast<unsigned long long>(
+                        mix_seed(seed, "fragments:" + std::to_string(o_.fragments) + ":" + std::to_string(o_.points) +
+                                           (o_.info ? ":info" : "") + (o_.source == "shapes" ? "" : ":" + o_.source))));
       root = (fs::temp_directory_path() / name).string();
     }
-    FragmentSceneOptions w;
-    w.fragments = o_.fragments;
-    w.points = o_.points;
-    w.write_info = o_.info;
-    w.seed = seed;
+    const FragmentSceneOptions w = scene_options(seed);
     const std::string marker = root + "/" + kSceneMarker;
     {
       static std::mutex mu;  // tasks side by side in one run: one writes, the others wait and read it
@@ -379,6 +486,15 @@ class Fragments3DMatch final : public CloudDataset {
                                        have.substr(0, have.find('\n')) + "): remove it or name another root");
     return root;
   }
+  FragmentSceneOptions scene_options(std::uint64_t seed) const {
+    FragmentSceneOptions w;
+    w.fragments = o_.fragments;
+    w.points = o_.points;
+    w.write_info = o_.info;
+    w.seed = seed;
+    w.source = o_.source;
+    return w;
+  }
   // The fragment indices gt.log names, sorted.
   std::vector<int> fragments(const std::string& root) const {
     std::set<int> s;
@@ -394,6 +510,15 @@ class Fragments3DMatch final : public CloudDataset {
 
 }  // namespace
 
+std::string fragments_scene_origin(const ParamSet& p) {
+  const FragmentsOptions o = fragments_params().decode(p);
+  if (!o.generate) return "";
+  FragmentSceneOptions w;
+  w.points = o.points;
+  w.source = o.source;
+  return scene_origin(w);
+}
+
 void register_fragment_datasets(Registry& r) {
   ComponentInfo i;
   i.name = "fragments-3dmatch";
@@ -406,6 +531,7 @@ void register_fragment_datasets(Registry& r) {
   i.check = [](const ParamSet& p, const std::string& path) {
     if (p.get_string("root").empty() && !p.get_bool("generate"))
       throw InputError(path + ".root", "no scene folder given (or set generate)");
+    if (p.get_bool("generate")) check_scene_source(p.get_string("source"), path + ".source");
   };
   r.add<CloudDataset>(i, [](const ParamSet& p) {
     return std::make_unique<Fragments3DMatch>(fragments_params().decode(p));

@@ -54,12 +54,44 @@ std::vector<FragmentInfo> read_gt_info(const std::string& path);
 // information matrix over those shared points in fragment j's frame
 // (registration_information). Files are written to a temporary name then
 // moved, so a half-written folder is never left under `dir`.
+//
+// Or cut from a real scan Debian ships (`source` names one of shipped_scans()):
+// the scan read, scaled to metres (its file unit stated in the table),
+// recentred on its centroid and, when it has more than `points` points,
+// decimated to `points` by a seeded random draw; then cut into `fragments`
+// overlapping slabs along its first principal axis (each 70% of the scan's
+// extent along that axis, starts spread over the remaining 30%), each in its
+// own frame under a seeded random pose as above. The same pairs, poses and
+// gt.info as the synthetic cut.
 struct FragmentSceneOptions {
   int fragments = 4;
   int points = 20000;
   bool write_info = true;
   std::uint64_t seed = 1;
+  std::string source = "shapes";  // "shapes" or the name of a shipped scan
 };
+
+// A real scan a Debian package ships, by name.
+struct ShippedScan {
+  const char* name;
+  const char* file;     // under opencv_doc_dir() (datasets/images2d.hpp)
+  const char* package;  // the Debian package shipping it
+  const char* unit;     // the file's length unit
+  double to_metres;     // the scale applied (1 when the file is in metres)
+};
+const std::vector<ShippedScan>& shipped_scans();
+// nullptr for an unknown name.
+const ShippedScan* find_shipped_scan(const std::string& name);
+std::string shipped_scan_path(const ShippedScan& s);
+// Throws InputError naming `where` for an unknown name (listing the names) or
+// the missing file and the package that ships it.
+void check_scene_source(const std::string& source, const std::string& where);
+// One line for the records: what the scene was cut from and its units.
+std::string scene_origin(const FragmentSceneOptions& o);
+class ParamSet;
+// The same line for a fragments-3dmatch dataset's parameters; "" for a scene
+// read from disk (not generate).
+std::string fragments_scene_origin(const ParamSet& dataset_params);
 // Also writes kSceneMarker (scene_marker(o)): the dataset reuses a folder
 // only when it holds the scene of the same options and seed.
 void write_3dmatch_scene(const std::string& dir, const FragmentSceneOptions& o);

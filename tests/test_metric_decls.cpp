@@ -59,8 +59,9 @@ TEST(MetricDecls, TablesAreWellFormed) {
   // issue 13: matching3d + 4 (FPR95, registration), classification 7 per-class
   // patterns over the 19-name class vocabulary + 18 exact = 151, places + 5;
   // patches2d 19 (12 exact + 2 x 2 verification + 7 retrieval pools); retrieval2d 14 (issue 16);
-  // places + 12 for unexplored places (mapped_places, new_place_* and forward_accuracy_with_new).
-  EXPECT_EQ(n, 13u + 18 + 13 + 2 + 31 + 9 + 151 + 35 + 6 + 19 + 14);
+  // places + 12 for unexplored places (mapped_places, new_place_* and forward_accuracy_with_new);
+  // matching3d + 7 scene_* of the per-scene aggregate record (fragments-3dmatch).
+  EXPECT_EQ(n, 13u + 18 + 13 + 2 + 31 + 9 + 151 + 35 + 6 + 19 + 14 + 7);
 }
 
 TEST(MetricDecls, EveryTaskDeclaresItsSummaryColumns) {

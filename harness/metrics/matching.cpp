@@ -90,4 +90,29 @@ double fpr_at_recall(std::vector<std::pair<float, bool>> scored, double recall) 
   return fp / neg;
 }
 
+SceneAggregate aggregate_scene(const std::vector<ScenePairResult>& pairs) {
+  SceneAggregate a;
+  double fmr = 0, ratio = 0;
+  int with_ratio = 0;
+  for (const ScenePairResult& p : pairs) {
+    ++a.pairs;
+    a.non_consecutive += !p.consecutive;
+    if (!p.ok) {
+      ++a.failed;
+      continue;
+    }
+    if (!p.consecutive && p.registration_recall == 1.0) ++a.registered;
+    if (std::isfinite(p.feature_match_recall)) fmr += p.feature_match_recall;
+    if (std::isfinite(p.inlier_ratio)) {
+      ratio += p.inlier_ratio;
+      ++with_ratio;
+    }
+  }
+  const double nan = std::nan("");
+  a.registration_recall = a.non_consecutive > 0 ? static_cast<double>(a.registered) / a.non_consecutive : nan;
+  a.feature_match_recall = a.pairs > 0 ? fmr / a.pairs : nan;
+  a.mean_inlier_ratio = with_ratio > 0 ? ratio / with_ratio : nan;
+  return a;
+}
+
 }  // namespace fb

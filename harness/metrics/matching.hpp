@@ -61,4 +61,22 @@ double homography_corner_error(const cv::Matx33d& E, const cv::Matx33d& H, cv::S
 // NaN when there is no correct or no wrong candidate.
 double fpr_at_recall(std::vector<std::pair<float, bool>> scored, double recall);
 
+// One gt.log pair of a 3DMatch scene as its matching3d record scored it.
+struct ScenePairResult {
+  bool consecutive = false;        // j = i + 1
+  bool ok = true;                  // false: the case failed
+  double registration_recall = 0;  // 1 or 0 (NaN on consecutive pairs or without registration)
+  double feature_match_recall = 0;
+  double inlier_ratio = 0;  // NaN when the pair has none
+};
+// The scene's aggregate, 3DMatch's way: registration recall = registered /
+// non-consecutive pairs, FMR = mean over every pair; a failed pair counts as
+// not registered and FMR 0; the mean inlier ratio is over the pairs that have
+// one. NaN for a rate with no pair to count.
+struct SceneAggregate {
+  int pairs = 0, non_consecutive = 0, registered = 0, failed = 0;
+  double registration_recall = 0, feature_match_recall = 0, mean_inlier_ratio = 0;
+};
+SceneAggregate aggregate_scene(const std::vector<ScenePairResult>& pairs);
+
 }  // namespace fb

@@ -153,6 +153,25 @@ const MetricTable& matching3d_metrics() {
        "pairs 1 when registration_rmse <= 0.2 m, null on consecutive pairs (j = i + 1); mean over cases: "
        "registration recall",
        kSrc3DMatch},
+      // The per-scene aggregate record of a fragments-3dmatch scene (one per
+      // component set; case id <label>/<components>/scene/aggregate).
+      {"scene_pairs", N, Unit::Count, "scene aggregate: the gt.log pairs of the scene", kSrc3DMatch},
+      {"scene_non_consecutive_pairs", N, Unit::Count,
+       "scene aggregate: pairs with j > i + 1 (those registration recall counts)", kSrc3DMatch},
+      {"scene_registered_pairs", H, Unit::Count, "scene aggregate: non-consecutive pairs with registration_recall 1",
+       kSrc3DMatch},
+      {"scene_failed_pairs", L, Unit::Count,
+       "scene aggregate: pair records that failed (counted as not registered, feature_match_recall 0)", kSrcDiag},
+      {"scene_registration_recall", H, Unit::Ratio,
+       "scene aggregate: scene_registered_pairs / scene_non_consecutive_pairs (3DMatch's recall of one scene; its "
+       "mean over the aggregate records is the mean over scenes); null without non-consecutive pairs or without "
+       "registration",
+       kSrc3DMatch},
+      {"scene_feature_match_recall", H, Unit::Ratio,
+       "scene aggregate: mean feature_match_recall over every pair of the scene (3DMatch's per-scene FMR)",
+       kSrc3DMatch},
+      {"scene_mean_inlier_ratio", H, Unit::Ratio,
+       "scene aggregate: mean inlier_ratio over the scene's pairs that have one", kSrc3DMatch},
   };
   return t;
 }

@@ -113,7 +113,10 @@ class Plan final : public TaskPlan {
   Estimator estimator = Estimator::Native;
   const Registry* reg = nullptr;
 
-  size_t case_count() const override { return pairs.size() * src.pair_count(); }
+  // A dataset's own pairs (one fragments-3dmatch scene) add one aggregate
+  // case per component set, after every pair case (their positions unchanged).
+  size_t aggregate_count() const { return src.item_pairs ? pairs.size() : 0; }
+  size_t case_count() const override { return pairs.size() * src.pair_count() + aggregate_count(); }
   void check_data() const override { src.dataset->check(); }
   // The models and every scene (each a transformed copy of its model).
   Footprint footprint() const override {
@@ -172,18 +175,28 @@ class Plan final : public TaskPlan {
       progress.tick();
     });
 
-    std::vector<json> records(pairs.size() * set.pairs.size());
-    progress.add_total(static_cast<long>(records.size()));
+    const size_t n_pair_cases = pairs.size() * set.pairs.size();
+    // The scene aggregates (fragments-3dmatch): one per component set. A
+    // selected aggregate (run --filter / --shard) needs every pair of its
+    // scene: they are computed then, and left out of the report unless
+    // selected themselves (keep_selected).
+    std::vector<json> aggregates(aggregate_count());
+    std::vector<char> aggregate_selected(aggregates.size(), 0);
+    for (size_t c = 0; c < aggregates.size(); ++c) {
+      aggregates[c] = new_record("matching3d", CaseId{label, case_components(c), "scene", "aggregate"});
+      aggregate_selected[c] = s.runs(n_pair_cases + c, aggregates[c]);
+    }
+    std::vector<json> records(n_pair_cases);
+    progress.add_total(static_cast<long>(records.size() + aggregates.size()));
     fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
       const size_t c = k / set.pairs.size(), pi = k % set.pairs.size();
       const CloudPair& p = set.pairs[pi];
       const ModelCloud& m = set.models[p.item];
-      const std::string cl = component_label(detectors[pairs[c].detector]) + "+" + component_label(pairs[c].descriptor);
+      const std::string cl = case_components(c);
       json rec = new_record("matching3d", CaseId{label, cl, m.item.id, p.id});
-      rec["components"] = {{"detector", detectors[pairs[c].detector].to_json()},
-                           {"descriptor", pairs[c].descriptor.to_json()},
-                           {"normals", src.normals_ref.to_json()}};
-      if (!s.runs(k, rec)) return progress.tick();
+      rec["components"] = components_json(c);
+      const bool selected = s.runs(k, rec);
+      if (!selected && !(aggregates.size() > c && aggregate_selected[c])) return progress.tick();
       describe_cloud_pair(rec, src, set, p);
       const Described& da = described[c * n_img + p.item];
       const Described& db = described[c * n_img + nm + pi];
@@ -198,12 +211,86 @@ class Plan final : public TaskPlan {
         evaluate(rec, set, m, p, da, db, s.repetitions,
                  mix_seed(s.seed, "ransac:" + cl + ":" + m.item.id + ":" + p.id));
       }
-      s.record_done(k, rec);
+      if (selected) s.record_done(k, rec);
       records[k] = std::move(rec);
       progress.tick();
     });
+    for (size_t c = 0; c < aggregates.size(); ++c) {
+      if (!aggregate_selected[c]) {
+        aggregates[c] = json();
+      } else {
+        write_scene_aggregate(aggregates[c], c, set, records);
+        s.record_done(n_pair_cases + c, aggregates[c]);
+      }
+      progress.tick();
+    }
+    for (auto& a : aggregates) records.push_back(std::move(a));
     keep_selected(s, records, progress);
     return records;
+  }
+
+  std::string case_components(size_t c) const {
+    return component_label(detectors[pairs[c].detector]) + "+" + component_label(pairs[c].descriptor);
+  }
+  json components_json(size_t c) const {
+    return {{"detector", detectors[pairs[c].detector].to_json()},
+            {"descriptor", pairs[c].descriptor.to_json()},
+            {"normals", src.normals_ref.to_json()}};
+  }
+
+  // The scene aggregate of component set c over its pair records (3DMatch:
+  // registration recall per scene over its non-consecutive pairs, FMR per
+  // scene over all its pairs; the mean over scenes is the mean of these). A
+  // failed pair counts as not registered and not feature-matched.
+  void write_scene_aggregate(json& rec, size_t c, const CloudSet& set, const std::vector<json>& records) const {
+    rec["components"] = components_json(c);
+    rec["dataset"] = {{"name", src.dataset_ref.name}, {"params", src.dataset_ref.params.values()}, {"item", "scene"}};
+    rec["transform"] = {{"name", "scene-aggregate"},
+                        {"params", json::object()},
+                        {"level", nullptr},
+                        {"unit", ""},
+                        {"target", ""}};
+    const size_t np = set.pairs.size();
+    std::string scene;
+    json ids = json::array();
+    std::vector<ScenePairResult> results;
+    auto number = [](const json& m, const char* k) {
+      return m.contains(k) && m[k].is_number() ? m[k].get<double>() : std::nan("");
+    };
+    for (size_t pi = 0; pi < np; ++pi) {
+      const json& r = records[c * np + pi];
+      const CloudItemPair& q = set.item_pairs[static_cast<size_t>(set.pairs[pi].item_pair)];
+      scene = q.scene;
+      ids.push_back(r.value("case_id", std::string()));
+      ScenePairResult x;
+      x.consecutive = q.source_index == q.target_index + 1;
+      x.ok = r.value("status", std::string()) == "ok";
+      if (x.ok) {
+        x.registration_recall = number(r["metrics"], "registration_recall");
+        x.feature_match_recall = number(r["metrics"], "feature_match_recall");
+        x.inlier_ratio = number(r["metrics"], "inlier_ratio");
+      }
+      results.push_back(x);
+    }
+    const SceneAggregate a = fb::aggregate_scene(results);
+    const double nan = std::nan("");
+    const bool reg = ransac_iterations > 0;
+    set_metric(rec, "scene_pairs", a.pairs, "");
+    set_metric(rec, "scene_non_consecutive_pairs", a.non_consecutive, "");
+    set_metric(rec, "scene_registered_pairs", reg ? a.registered : nan, "no registration (ransac_iterations 0)");
+    set_metric(rec, "scene_failed_pairs", a.failed, "");
+    set_metric(rec, "scene_registration_recall", reg ? a.registration_recall : nan,
+               reg ? "no non-consecutive pair (j > i + 1) in the scene" : "no registration (ransac_iterations 0)");
+    set_metric(rec, "scene_feature_match_recall", a.feature_match_recall, "no pair");
+    set_metric(rec, "scene_mean_inlier_ratio", a.mean_inlier_ratio, "no pair with an inlier ratio");
+    rec["scene_aggregate"] =
+        {{"scene", scene},
+         {"pairs", ids},
+         {"registration_recall",
+          "registered / non-consecutive pairs (j > i + 1); a failed pair counts as not registered"},
+         {"feature_match_recall", "mean over every pair of the scene; a failed pair counts 0"},
+         {"mean_over_scenes",
+          "a task block reads one scene: the mean over scenes is over the blocks' aggregate records"}};
   }
 
   void evaluate(json& rec, const CloudSet& set, const ModelCloud& m, const CloudPair& p, const Described& da,

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include "datasets/fragments3dmatch.hpp"
 #include "harness/core/parallel.hpp"
 #include "harness/tasks/input_guard.hpp"
 #include "harness/core/timed.hpp"
@@ -191,7 +192,11 @@ void describe_cloud_pair(json& rec, const CloudSource& src, const CloudSet& set,
                             {"j", q.source_index},
                             {"n", q.fragments},
                             {"consecutive", q.source_index == q.target_index + 1},
-                            {"gt_info", q.has_info}};
+                            {"gt_info", q.has_info},
+                            {"unit", "m"}};
+    const std::string origin =
+        src.dataset_ref.name == "fragments-3dmatch" ? fragments_scene_origin(src.dataset_ref.params) : "";
+    if (!origin.empty()) rec["fragment_pair"]["generated_from"] = origin;
     return;
   }
   const Transform3DSpec& t = src.transforms[p.transform];
