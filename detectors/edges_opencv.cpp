@@ -10,6 +10,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "detectors/edge2d.hpp"
 #include "harness/core/options.hpp"
@@ -71,27 +73,36 @@ class Canny final : public Edge2D {
     // in float) is cv::magnitude of those. On the one-pixel frame the gradient's
     // BORDER_REFLECT_101 differs: those sums are recomputed after cv::Canny
     // has used dx, dy. The orientation is computed at edge points only.
-    cv::Sobel(g, dx, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
-    cv::Sobel(g, dy, CV_16S, 0, 1, 3, 1, 0, cv::BORDER_REPLICATE);
+    // cv::spatialGradient: both 3x3 Sobel sums in one pass over g (the same
+    // integers as two cv::Sobel calls in CV_16S).
+    cv::spatialGradient(g, dx, dy, 3, cv::BORDER_REPLICATE);
     e.map = recycled_plane(keep_map, g.size(), CV_8U);
     cv::Canny(dx, dy, e.map, 8 * low_, 8 * high_, true);
     sobel16_frame(g, dx, dy);
-    // (dx^2 + dy^2) / 64, exact in float, then cv::sqrt over the plane (SIMD,
-    // correctly rounded as std::sqrt).
+    // One pass per row, while the row's dx, dy are in cache: (dx^2 + dy^2) / 64,
+    // exact in float, cv::sqrt of the row (SIMD, correctly rounded as
+    // std::sqrt), then the row's edge points.
     e.gradient = recycled_plane(keep_gradient, g.size(), CV_32F);
+    e.points.reserve(static_cast<size_t>(cv::countNonZero(e.map)));
     for (int y = 0; y < g.rows; ++y) {
       const short* a = dx.ptr<short>(y);
       const short* b = dy.ptr<short>(y);
-      float* m = e.gradient.ptr<float>(y);
-      for (int x = 0; x < g.cols; ++x) m[x] = static_cast<float>(a[x] * a[x] + b[x] * b[x]) * (1.f / 64);
-    }
-    cv::sqrt(e.gradient, e.gradient);
-    for (int y = 0; y < e.map.rows; ++y) {
+      float* s = e.gradient.ptr<float>(y);
+      for (int x = 0; x < g.cols; ++x) s[x] = static_cast<float>(a[x] * a[x] + b[x] * b[x]) * (1.f / 64);
+      cv::Mat row = e.gradient.row(y);
+      cv::sqrt(row, row);
       const uchar* m = e.map.ptr<uchar>(y);
-      const short* a = dx.ptr<short>(y);
-      const short* b = dy.ptr<short>(y);
-      const float* s = e.gradient.ptr<float>(y);
-      for (int x = 0; x < e.map.cols; ++x)
+      for (int x = 0; x < g.cols; ++x) {
+        // Eight map bytes at a time: most are 0 (the scan was ~40 % of this
+        // function's own time byte by byte).
+        if (x + 8 <= g.cols) {
+          uint64_t eight;
+          std::memcpy(&eight, m + x, 8);
+          if (eight == 0) {
+            x += 7;
+            continue;
+          }
+        }
         if (m[x]) {
           EdgePoint p;
           p.pixel = {x, y};
@@ -103,6 +114,7 @@ class Canny final : public Edge2D {
           p.angle = ang;
           e.points.push_back(p);
         }
+      }
     }
     return e;
   }
