@@ -29,7 +29,10 @@
 // along the step to the neighbour; the step is n quantised to 8 neighbours.
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "detectors/edge2d.hpp"
 #include "harness/core/options.hpp"
@@ -67,58 +70,88 @@ class Cumani final : public Edge2D {
   bool uses_color() const override { return true; }
 
   EdgeMap find(const cv::Mat& bgr8) const override {
-    // This thread's float planes, kept from call to call: a 2048^2 image needs
-    // ~270 MB of them, which glibc would otherwise map and unmap (and the
-    // kernel fault in afresh) on every call. The returned maps are recycled
-    // once the caller has released them (recycled_plane, detectors/edge2d.hpp).
-    thread_local cv::Mat f, fx, fy, E, F, H, n1m, n2m, Dm;
-    bgr8.convertTo(f, CV_32FC3);
+    // The Gaussian derivatives and E, F, H, lambda are computed in horizontal
+    // strips: the strip's rows of the float image (with a halo of the mask
+    // radius above and below) and its two 3-channel derivative planes stay in
+    // L2 (~768 KiB), instead of three full 3-channel float planes (150 MB at
+    // 2048^2) written and read back. The filters run on the strip's rows as a
+    // region of the halo buffer (cv::sepFilter2D reads the halo from it, and
+    // extrapolates only where the buffer ends at the image's border), so every
+    // value is the one the whole-image filter gives.
+    // This thread's scratch, kept from call to call: no big allocation in a
+    // steady state of calls. The returned maps are recycled once the caller
+    // has released them (recycled_plane, detectors/edge2d.hpp).
+    thread_local std::vector<float> fbuf, fxbuf, fybuf;
+    thread_local cv::Mat E, F, H, n1m, n2m, Dm, cand, need, keep_strength, keep_map;
     const cv::Mat g = gaussian_kernel(sigma_), d = gaussian_derivative_kernel(sigma_);
-    cv::sepFilter2D(f, fx, CV_32F, d, g, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-    cv::sepFilter2D(f, fy, CV_32F, g, d, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-    const int W = f.cols, Hh = f.rows;
-    E.create(f.size(), CV_32F);
-    F.create(f.size(), CV_32F);
-    H.create(f.size(), CV_32F);
-    for (int y = 0; y < Hh; ++y) {
-      const float* a = fx.ptr<float>(y);
-      const float* b = fy.ptr<float>(y);
-      float *e = E.ptr<float>(y), *ff = F.ptr<float>(y), *h = H.ptr<float>(y);
-      for (int x = 0; x < W; ++x) {
-        const float* ax = a + 3 * x;
-        const float* bx = b + 3 * x;
-        e[x] = ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2];
-        ff[x] = ax[0] * bx[0] + ax[1] * bx[1] + ax[2] * bx[2];
-        h[x] = bx[0] * bx[0] + bx[1] * bx[1] + bx[2] * bx[2];
+    const int W = bgr8.cols, Hh = bgr8.rows, r = g.rows / 2;
+    // Rows per strip: the halo buffer and the two derivative strips (12 bytes
+    // per pixel each) within ~768 KiB (a core's L2 here is 1.25 MiB), at least
+    // 16 rows so that the halo's repeated conversion and row filtering stays
+    // below 40 % of the strip's at sigma 1.
+    const int strip = std::max(16, ((768 << 10) / (12 * W) - 2 * r) / 3);
+    fbuf.resize(static_cast<size_t>(strip + 2 * r) * 3 * W);
+    fxbuf.resize(static_cast<size_t>(strip) * 3 * W);
+    fybuf.resize(static_cast<size_t>(strip) * 3 * W);
+    E.create(bgr8.size(), CV_32F);
+    F.create(bgr8.size(), CV_32F);
+    H.create(bgr8.size(), CV_32F);
+    cv::Mat strength = recycled_plane(keep_strength, bgr8.size(), CV_32F);
+    cand.create(bgr8.size(), CV_8U);
+    // lambda on the pixels one in from the border, candidates (sqrt(lambda) >=
+    // threshold) two in; zero elsewhere.
+    strength.row(0).setTo(0);
+    strength.row(Hh - 1).setTo(0);
+    cand.rowRange(0, std::min(2, Hh)).setTo(0);
+    cand.rowRange(std::max(0, Hh - 2), Hh).setTo(0);
+    // s < low_ (a double) is s < low for a float s, low the smallest float >= low_.
+    float low = static_cast<float>(low_);
+    if (low < low_) low = std::nextafter(low, std::numeric_limits<float>::infinity());
+    for (int y0 = 0; y0 < Hh; y0 += strip) {
+      const int y1 = std::min(Hh, y0 + strip), a0 = std::max(0, y0 - r), a1 = std::min(Hh, y1 + r);
+      // Headers over the scratch of exactly the rows held, so that the
+      // buffer's own ends are where the filter extrapolates.
+      cv::Mat fs(a1 - a0, W, CV_32FC3, fbuf.data());
+      cv::Mat fx(y1 - y0, W, CV_32FC3, fxbuf.data()), fy(y1 - y0, W, CV_32FC3, fybuf.data());
+      bgr8.rowRange(a0, a1).convertTo(fs, CV_32FC3);
+      const cv::Mat rows = fs.rowRange(y0 - a0, y1 - a0);
+      cv::sepFilter2D(rows, fx, CV_32F, d, g, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+      cv::sepFilter2D(rows, fy, CV_32F, g, d, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+      for (int y = y0; y < y1; ++y) {
+        const float* pa = fx.ptr<float>(y - y0);
+        const float* pb = fy.ptr<float>(y - y0);
+        float *e = E.ptr<float>(y), *ff = F.ptr<float>(y), *h = H.ptr<float>(y);
+        for (int x = 0; x < W; ++x) {
+          const float* ax = pa + 3 * x;
+          const float* bx = pb + 3 * x;
+          e[x] = ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2];
+          ff[x] = ax[0] * bx[0] + ax[1] * bx[1] + ax[2] * bx[2];
+          h[x] = bx[0] * bx[0] + bx[1] * bx[1] + bx[2] * bx[2];
+        }
+        if (y < 1 || y + 1 >= Hh) continue;
+        float* s = strength.ptr<float>(y);
+        s[0] = s[W - 1] = 0;
+        for (int x = 1; x + 1 < W; ++x) {
+          const float half = 0.5f * (e[x] - h[x]);
+          const float root = std::sqrt(half * half + ff[x] * ff[x]);
+          const float lam = 0.5f * (e[x] + h[x]) + root;
+          s[x] = std::sqrt(std::max(lam, 0.f));
+        }
+        if (y < 2 || y + 2 >= Hh) continue;
+        uchar* c = cand.ptr<uchar>(y);
+        std::fill(c, c + std::min(W, 2), uchar(0));
+        std::fill(c + std::max(0, W - 2), c + W, uchar(0));
+        for (int x = 2; x + 2 < W; ++x) c[x] = (s[x] < low || s[x] <= 0) ? 0 : 255;
       }
     }
-    // lambda per pixel; n and D_S only where the zero-crossing test reads
-    // them: at the candidates (sqrt(lambda) >= threshold, two pixels in from
-    // the border) and their 8-neighbours (the steps along n). Elsewhere the
+    // n and D_S only where the zero-crossing test reads them: at the
+    // candidates and their 8-neighbours (the steps along n). Elsewhere the
     // planes keep stale values nobody reads; the atan2/cos/sin of n are most
     // of the per-pixel cost, and most pixels are far from any edge.
-    thread_local cv::Mat cand, need, keep_strength, keep_map;
-    cv::Mat strength = recycled_plane(keep_strength, f.size(), CV_32F);
-    strength.setTo(0);
-    cand.create(f.size(), CV_8U);
-    cand.setTo(0);
-    for (int y = 1; y + 1 < Hh; ++y) {
-      const float *e = E.ptr<float>(y), *ff = F.ptr<float>(y), *h = H.ptr<float>(y);
-      float* s = strength.ptr<float>(y);
-      for (int x = 1; x + 1 < W; ++x) {
-        const float half = 0.5f * (e[x] - h[x]);
-        const float root = std::sqrt(half * half + ff[x] * ff[x]);
-        const float lam = 0.5f * (e[x] + h[x]) + root;
-        s[x] = std::sqrt(std::max(lam, 0.f));
-      }
-      if (y < 2 || y + 2 >= Hh) continue;
-      uchar* c = cand.ptr<uchar>(y);
-      for (int x = 2; x + 2 < W; ++x) c[x] = (s[x] < low_ || s[x] <= 0) ? 0 : 255;
-    }
     cv::dilate(cand, need, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-    n1m.create(f.size(), CV_32F);
-    n2m.create(f.size(), CV_32F);
-    Dm.create(f.size(), CV_32F);
+    n1m.create(bgr8.size(), CV_32F);
+    n2m.create(bgr8.size(), CV_32F);
+    Dm.create(bgr8.size(), CV_32F);
     for (int y = 1; y + 1 < Hh; ++y) {
       const float *e = E.ptr<float>(y), *ff = F.ptr<float>(y), *h = H.ptr<float>(y);
       const float *eu = E.ptr<float>(y - 1), *ed = E.ptr<float>(y + 1), *fu = F.ptr<float>(y - 1),
@@ -140,12 +173,12 @@ class Cumani final : public Edge2D {
     }
     EdgeMap out;
     out.gradient = strength;
-    out.map = recycled_plane(keep_map, f.size(), CV_8U);
+    out.map = recycled_plane(keep_map, bgr8.size(), CV_8U);
     out.map.setTo(0);
     for (int y = 2; y + 2 < Hh; ++y) {
       const float* s = strength.ptr<float>(y);
       for (int x = 2; x + 2 < W; ++x) {
-        if (s[x] < low_ || s[x] <= 0) continue;
+        if (s[x] < low || s[x] <= 0) continue;
         const float n1 = n1m.at<float>(y, x), n2 = n2m.at<float>(y, x), dp = Dm.at<float>(y, x);
         // n quantised to an 8-neighbour step.
         const int sx = std::fabs(n1) > 0.3827f ? (n1 > 0 ? 1 : -1) : 0;

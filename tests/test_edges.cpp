@@ -284,6 +284,85 @@ TEST(Cumani, SubpixelPositionOfAStraightEdge) {
   EXPECT_GE(n, 28);
 }
 
+// cumani computes its derivatives and lambda in horizontal strips with a
+// halo; the result must be bit-identical to the whole-image computation of
+// the formulas in detectors/cumani.cpp, written out here over full planes
+// (n and D_S at every pixel): the strength plane, the map and every point.
+// Sizes: one strip, several with a short last one, strips of the minimum
+// height on a wide image, fewer rows than the halo; sigma 1 and 2.5.
+TEST(Cumani, StripsGiveTheWholeImageResultBitForBit) {
+  for (const cv::Size size : {cv::Size(160, 120), cv::Size(700, 300), cv::Size(2100, 40), cv::Size(300, 9)})
+    for (const double sigma : {1.0, 2.5}) {
+      EdgeSynthOptions eo;
+      eo.noise = 4;
+      eo.size = cv::Size(size.width, std::max(size.height, 64));
+      eo.cell = 32;
+      const cv::Mat img = synthetic_edge_image(eo, 11).image.rowRange(0, size.height).clone();
+      const double low = 4.0;
+      cv::Mat f, fx, fy;
+      img.convertTo(f, CV_32FC3);
+      const cv::Mat g = gaussian_kernel(sigma), d = gaussian_derivative_kernel(sigma);
+      cv::sepFilter2D(f, fx, CV_32F, d, g, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+      cv::sepFilter2D(f, fy, CV_32F, g, d, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+      const int W = size.width, Hh = size.height;
+      cv::Mat E(size, CV_32F), F(size, CV_32F), H(size, CV_32F), s = cv::Mat::zeros(size, CV_32F);
+      cv::Mat n1(size, CV_32F, 0.f), n2(size, CV_32F, 0.f), D(size, CV_32F, 0.f);
+      for (int y = 0; y < Hh; ++y)
+        for (int x = 0; x < W; ++x) {
+          const cv::Vec3f a = fx.at<cv::Vec3f>(y, x), b = fy.at<cv::Vec3f>(y, x);
+          E.at<float>(y, x) = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+          F.at<float>(y, x) = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+          H.at<float>(y, x) = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+        }
+      auto at = [](const cv::Mat& m, int y, int x) { return m.at<float>(y, x); };
+      for (int y = 1; y + 1 < Hh; ++y)
+        for (int x = 1; x + 1 < W; ++x) {
+          const float e = at(E, y, x), ff = at(F, y, x), h = at(H, y, x);
+          const float half = 0.5f * (e - h), lam = 0.5f * (e + h) + std::sqrt(half * half + ff * ff);
+          s.at<float>(y, x) = std::sqrt(std::max(lam, 0.f));
+          const float th = 0.5f * std::atan2(2 * ff, e - h), c = std::cos(th), sn = std::sin(th);
+          n1.at<float>(y, x) = c;
+          n2.at<float>(y, x) = sn;
+          const float Ex = 0.5f * (at(E, y, x + 1) - at(E, y, x - 1)), Ey = 0.5f * (at(E, y + 1, x) - at(E, y - 1, x));
+          const float Fx = 0.5f * (at(F, y, x + 1) - at(F, y, x - 1)), Fy = 0.5f * (at(F, y + 1, x) - at(F, y - 1, x));
+          const float Hx = 0.5f * (at(H, y, x + 1) - at(H, y, x - 1)), Hy = 0.5f * (at(H, y + 1, x) - at(H, y - 1, x));
+          D.at<float>(y, x) =
+              Ex * c * c * c + (Ey + 2 * Fx) * c * c * sn + (Hx + 2 * Fy) * c * sn * sn + Hy * sn * sn * sn;
+        }
+      cv::Mat map = cv::Mat::zeros(size, CV_8U);
+      std::vector<cv::Point2f> pts;
+      for (int y = 2; y + 2 < Hh; ++y)
+        for (int x = 2; x + 2 < W; ++x) {
+          const float sv = at(s, y, x), c = at(n1, y, x), sn = at(n2, y, x), dp = at(D, y, x);
+          if (sv < low || sv <= 0) continue;
+          const int sx = std::fabs(c) > 0.3827f ? (c > 0 ? 1 : -1) : 0;
+          const int sy = std::fabs(sn) > 0.3827f ? (sn > 0 ? 1 : -1) : 0;
+          for (int dir = 1; dir >= -1; dir -= 2) {
+            const int qx = x + dir * sx, qy = y + dir * sy;
+            const float dq = c * at(n1, qy, qx) + sn * at(n2, qy, qx) < 0 ? -at(D, qy, qx) : at(D, qy, qx);
+            const float a = dir * dp, b = dir * dq;
+            if ((!(a > 0 && b < 0) && !(a == 0 && b < 0)) || std::fabs(dp) > std::fabs(dq)) continue;
+            const float t = a / (a - b);
+            map.at<uchar>(y, x) = 255;
+            pts.emplace_back(x + t * dir * sx, y + t * dir * sy);
+            break;
+          }
+        }
+      const auto det = make("cumani", {{"sigma", sigma}});
+      for (int call = 0; call < 2; ++call) {  // the second call on this thread's kept scratch
+        const EdgeMap got = det->detect(img);
+        EXPECT_EQ(cv::norm(got.gradient, s, cv::NORM_INF), 0.0) << size << " sigma " << sigma;
+        EXPECT_EQ(cv::norm(got.map, map, cv::NORM_INF), 0.0) << size << " sigma " << sigma;
+        ASSERT_EQ(got.points.size(), pts.size()) << size << " sigma " << sigma;
+        for (size_t k = 0; k < pts.size(); ++k) {
+          EXPECT_EQ(got.points[k].pt, pts[k]);
+          EXPECT_EQ(got.points[k].strength, s.at<float>(got.points[k].pixel));
+        }
+      }
+      if (size.height > 40) EXPECT_GT(pts.size(), 100u) << size;
+    }
+}
+
 // Section III: straight/curved distinction and corner refinement on shapes
 // with known sides and corners. Measured (defaults, 3 images): cumani
 // accuracy 0.97, corner error 0.3 px refined vs 1.5 px before refinement.
