@@ -35,6 +35,14 @@ cv::Mat harris_response(const cv::Mat& img01, double sigma_d, double sigma_i, do
 // caller that keeps R allocates nothing large in a steady state).
 void harris_response(const cv::Mat& img01, double sigma_d, double sigma_i, double alpha, cv::Mat& R);
 
+// harris-laplace's scale-normalised Laplacian |scale (Lxx + Lyy)| of
+// GaussianBlur(img01, blur) (detectors/harris_laplace.cpp), written into `log`
+// (sized as img01) only in the cell x cell squares whose flag is set in
+// `need` (row-major over the grid of cells); the other pixels are left
+// unset. Each value equals that of the whole-plane computation.
+void laplacian_in_cells(const cv::Mat& img01, double blur, double scale, const std::vector<unsigned char>& need,
+                        int cell, cv::Mat& log);
+
 // R: CV_32F response map. Returns keypoints (response = R at the maximum).
 std::vector<cv::KeyPoint> select_corners(const cv::Mat& R, const CornerSelection& sel);
 

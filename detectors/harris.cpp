@@ -92,9 +92,11 @@ void harris_response(const cv::Mat& img, double sigma_d, double sigma_i, double 
   R.create(img.size(), CV_32F);
   // Horizontal strips with a halo of the integration radius keep the working
   // set in cache. Filtering an ROI reads the parent image beyond it (OpenCV
-  // extrapolates only at the true image border), and the halo absorbs the
-  // strip-edge extrapolation of the smoothing, so the result is the same as
-  // filtering the whole image at once.
+  // extrapolates only at the true image border), so the derivatives of the
+  // strip and its halo rows are those of the whole image, and the integration
+  // smooths only the strip's own rows (an ROI of the product planes, reading
+  // their halo rows from the parent): the result is the same as filtering the
+  // whole image at once, with no smoothing spent on halo rows.
   // The strips' three planes (the products, the derivatives' planes reused
   // for two of them) are kept within ~768 KiB, so that they stay in a core's
   // L2 cache at every width (at 1280 px, five planes of 60 rows did not:
@@ -102,18 +104,25 @@ void harris_response(const cv::Mat& img, double sigma_d, double sigma_i, double 
   // small part of each strip.
   const int ri = ki.rows / 2;
   const int strip = std::max({48, 4 * ri, (768 << 10) / (12 * std::max(1, img.cols)) - 2 * ri});
-  // The strips' planes: this thread's scratch, kept from call to call (no
-  // allocation in a steady state of same-sized calls).
-  thread_local cv::Mat xx, xy, yy;
+  // The strips' planes: this thread's scratch, kept from call to call and
+  // allocated once at the tallest strip's height; each strip uses headers of
+  // its own height on that memory (not ROIs: a ROI would let the filters read
+  // the rows below it instead of extrapolating at the strip's end). Strips of
+  // different heights no longer reallocate the planes (they did twice per
+  // call, and each new plane was faulted in again).
+  thread_local cv::Mat pxx, pxy, pyy;
+  const int hmax = std::min(img.rows, strip + 2 * ri);
+  for (cv::Mat* m : {&pxx, &pxy, &pyy}) m->create(hmax, img.cols, CV_32F);
   const float a32 = static_cast<float>(alpha);
   for (int y0 = 0; y0 < img.rows; y0 += strip) {
     const int y1 = std::min(img.rows, y0 + strip);
     const int h0 = std::max(0, y0 - ri), h1 = std::min(img.rows, y1 + ri);
     const cv::Mat src = img.rowRange(h0, h1);
+    auto plane = [&](cv::Mat& m) { return cv::Mat(h1 - h0, img.cols, CV_32F, m.data, m.step); };
+    cv::Mat xx = plane(pxx), xy = plane(pxy), yy = plane(pyy);
     // Ix into xx, Iy into yy, then the products in place: Ix^2, IxIy, Iy^2.
     cv::sepFilter2D(src, xx, CV_32F, kd, kg, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
     cv::sepFilter2D(src, yy, CV_32F, kg, kd, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-    xy.create(xx.size(), CV_32F);
     for (int y = 0; y < xx.rows; ++y) {
       float* a = xx.ptr<float>(y);
       float* b = xy.ptr<float>(y);
@@ -125,9 +134,10 @@ void harris_response(const cv::Mat& img, double sigma_d, double sigma_i, double 
         c[x] = py * py;
       }
     }
-    cv::sepFilter2D(xx, xx, CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-    cv::sepFilter2D(xy, xy, CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-    cv::sepFilter2D(yy, yy, CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    const cv::Range own(y0 - h0, y1 - h0);  // the strip's rows in its planes
+    cv::sepFilter2D(xx.rowRange(own), xx.rowRange(own), CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    cv::sepFilter2D(xy.rowRange(own), xy.rowRange(own), CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    cv::sepFilter2D(yy.rowRange(own), yy.rowRange(own), CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
     for (int y = y0; y < y1; ++y) {
       const float* a = xx.ptr<float>(y - h0);
       const float* b = xy.ptr<float>(y - h0);

@@ -68,7 +68,8 @@ class HarrisLaplace final : public Detector2D {
     // (sigma 1 px per pyrDown, in the finer grid) is subtracted in quadrature.
     // Scale-normalised R and LoG are dimensionless, so levels stay comparable.
     std::vector<cv::Mat> pyr{img};
-    std::vector<double> pre{0.0};  // smoothing already in octave k, in its pixels
+    thread_local std::vector<cv::Mat> coarse;  // this thread's pyrDown planes, reused
+    std::vector<double> pre{0.0};              // smoothing already in octave k, in its pixels
     const int L = o_.levels;
     std::vector<double> sigma(L);
     std::vector<int> oct(L);
@@ -76,11 +77,15 @@ class HarrisLaplace final : public Detector2D {
     // only when a level's size changes): steady-state calls allocate no
     // response or Laplacian plane.
     thread_local std::vector<cv::Mat> R, log;
-    thread_local cv::Mat g, lap;
+    thread_local std::vector<std::vector<cv::KeyPoint>> cand;  // per level, in level-0 pixels
+    thread_local std::vector<std::vector<unsigned char>> need;
     if (static_cast<int>(R.size()) < L) {
       R.resize(L);
       log.resize(L);
+      need.resize(L);
     }
+    cand.resize(L);
+    std::vector<double> si_of(L), eff_si(L);
     double rmax = 0;
     for (int n = 0; n < L; ++n) {
       sigma[n] = o_.sigma_0 * std::pow(o_.scale_step, n);
@@ -88,9 +93,9 @@ class HarrisLaplace final : public Detector2D {
       while (sigma[n] / std::pow(2.0, k + 1) >= 2.5 && std::min(pyr.back().rows, pyr.back().cols) >= 64) {
         ++k;
         if (static_cast<int>(pyr.size()) <= k) {
-          cv::Mat d;
-          cv::pyrDown(pyr.back(), d);
-          pyr.push_back(d);
+          if (coarse.size() < pyr.size()) coarse.resize(pyr.size());
+          cv::pyrDown(pyr.back(), coarse[pyr.size() - 1]);
+          pyr.push_back(coarse[pyr.size() - 1]);
           pre.push_back(std::sqrt(pre.back() * pre.back() / 4.0 + 0.25));
         }
       }
@@ -101,9 +106,8 @@ class HarrisLaplace final : public Detector2D {
       harris_response(pyr[k], eff(sd), si, o_.alpha, R[n]);
       // The response must be normalised with the nominal derivative scale.
       R[n] *= static_cast<float>(std::pow(sd / eff(sd), 4));
-      cv::GaussianBlur(pyr[k], g, cv::Size(0, 0), eff(si), eff(si), cv::BORDER_REFLECT_101);
-      cv::Laplacian(g, lap, CV_32F, 1, 1.0, 0.0, cv::BORDER_REFLECT_101);
-      log[n] = cv::abs(lap) * (si * si);
+      si_of[n] = si;
+      eff_si[n] = eff(si);
       const int b = border(si);
       if (R[n].rows > 2 * b && R[n].cols > 2 * b) {
         double mx = 0;
@@ -111,32 +115,54 @@ class HarrisLaplace final : public Detector2D {
         rmax = std::max(rmax, mx);
       }
     }
-    auto log_at = [&](int n, double x, double y) {
+    // The pixel of level n's grid where the Laplacian of a point is read.
+    auto grid_at = [&](int n, const cv::Point2f& p) {
       const double f = std::pow(2.0, oct[n]);
-      const cv::Mat& m = log[n];
-      const int xi = std::min(m.cols - 1, std::max(0, static_cast<int>(std::lround(x / f))));
-      const int yi = std::min(m.rows - 1, std::max(0, static_cast<int>(std::lround(y / f))));
-      return m.at<float>(yi, xi);
+      const cv::Size sz = pyr[oct[n]].size();
+      return cv::Point(std::min(sz.width - 1, std::max(0, static_cast<int>(std::lround(p.x / f)))),
+                       std::min(sz.height - 1, std::max(0, static_cast<int>(std::lround(p.y / f)))));
+    };
+    auto log_at = [&](int n, const cv::Point2f& p) {
+      const cv::Point q = grid_at(n, p);
+      return log[n].at<float>(q.y, q.x);
     };
     CornerSelection per_level = o_.selection;
     per_level.mode = CornerSelection::Mode::Absolute;
     per_level.threshold = o_.selection.mode == CornerSelection::Mode::Absolute   ? o_.selection.threshold
                           : o_.selection.mode == CornerSelection::Mode::Relative ? o_.selection.threshold * rmax
                                                                                  : 0.0;
-    std::vector<cv::KeyPoint> out;
     for (int n = 1; n + 1 < L; ++n) {
       const double f = std::pow(2.0, oct[n]);
       per_level.border = border(sigma[n] / f);
       per_level.size = static_cast<float>(2.0 * o_.region_scale * sigma[n]);
-      for (auto k : select_corners(R[n], per_level)) {
-        k.pt *= static_cast<float>(f);
-        const float v = log_at(n, k.pt.x, k.pt.y);
-        if (v > o_.log_threshold && v > log_at(n - 1, k.pt.x, k.pt.y) && v > log_at(n + 1, k.pt.x, k.pt.y)) {
-          k.octave = n;
+      cand[n] = select_corners(R[n], per_level);
+      for (auto& k : cand[n]) k.pt *= static_cast<float>(f);
+    }
+    // The scale-normalised Laplacian |si^2 (Lxx + Lyy)| of G(si) * I is read
+    // only at the candidates of a level and of its two neighbours, so it is
+    // computed only in the kCell x kCell cells of each level's grid that hold
+    // such a point (with the same values as over the whole plane).
+    constexpr int kCell = 32;
+    for (int n = 0; n < L; ++n) {
+      const cv::Mat& img_k = pyr[oct[n]];
+      const int gx = (img_k.cols + kCell - 1) / kCell, gy = (img_k.rows + kCell - 1) / kCell;
+      need[n].assign(static_cast<size_t>(gx) * gy, 0);
+      for (int m = std::max(1, n - 1); m <= std::min(L - 2, n + 1); ++m)
+        for (const auto& k : cand[m]) {
+          const cv::Point q = grid_at(n, k.pt);
+          need[n][static_cast<size_t>(q.y / kCell) * gx + q.x / kCell] = 1;
+        }
+      laplacian_in_cells(img_k, eff_si[n], si_of[n] * si_of[n], need[n], kCell, log[n]);
+    }
+    std::vector<cv::KeyPoint> out;
+    for (int n = 1; n + 1 < L; ++n)
+      for (const auto& k : cand[n]) {
+        const float v = log_at(n, k.pt);
+        if (v > o_.log_threshold && v > log_at(n - 1, k.pt) && v > log_at(n + 1, k.pt)) {
           out.push_back(k);
+          out.back().octave = n;
         }
       }
-    }
     if (o_.selection.mode == CornerSelection::Mode::TopN && static_cast<int>(out.size()) > o_.selection.top_n) {
       canonical_order(out);  // response descending, deterministic ties
       out.resize(static_cast<size_t>(o_.selection.top_n));
@@ -152,6 +178,30 @@ class HarrisLaplace final : public Detector2D {
 };
 
 }  // namespace
+
+void laplacian_in_cells(const cv::Mat& img01, double blur, double scale, const std::vector<unsigned char>& need,
+                        int cell, cv::Mat& log) {
+  // A cell's GaussianBlur filters an ROI of the image (the cell and a one-
+  // pixel ring for the Laplacian's 3x3 stencil) and so reads the image beyond
+  // it, extrapolating only at the true image border; OpenCV's separable and
+  // 3x3 filters compute each pixel by the same sums wherever it lies in the
+  // plane, so a cell's values are those of filtering the whole plane
+  // (HarrisLaplace.LaplacianInCellsIsThatOfTheWholePlane checks it bit for bit).
+  thread_local cv::Mat g, lap, val;
+  log.create(img01.size(), CV_32F);
+  const int gx = (img01.cols + cell - 1) / cell, gy = (img01.rows + cell - 1) / cell;
+  const cv::Rect whole(0, 0, img01.cols, img01.rows);
+  for (int cy = 0; cy < gy; ++cy)
+    for (int cx = 0; cx < gx; ++cx) {
+      if (!need[static_cast<size_t>(cy) * gx + cx]) continue;
+      const cv::Rect c = cv::Rect(cx * cell, cy * cell, cell, cell) & whole;
+      const cv::Rect e = cv::Rect(c.x - 1, c.y - 1, c.width + 2, c.height + 2) & whole;
+      cv::GaussianBlur(img01(e), g, cv::Size(0, 0), blur, blur, cv::BORDER_REFLECT_101);
+      cv::Laplacian(g, lap, CV_32F, 1, 1.0, 0.0, cv::BORDER_REFLECT_101);
+      val = cv::abs(lap(cv::Rect(c.x - e.x, c.y - e.y, c.width, c.height))) * scale;
+      val.copyTo(log(c));
+    }
+}
 
 void register_harris_laplace(Registry& r) {
   ComponentInfo info;

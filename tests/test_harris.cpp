@@ -143,7 +143,9 @@ TEST(Harris, DeterministicAcrossCalls) {
 // image at once with the same kernels (written out here from the header
 // comment of detectors/harris.cpp: sigma_d-normalised Gaussian derivative,
 // Gaussian smoothing, radius ceil(3 sigma)), at widths that give one strip
-// per image, many strips of the minimum height, and a last short strip.
+// per image, many strips of the minimum height, and a last short strip (the
+// strips' planes are allocated at the tallest strip's height), and a width
+// with a SIMD tail (333).
 TEST(Harris, StripsGiveTheWholeImageResponseBitForBit) {
   auto kernel = [](double sigma, bool derivative) {
     const int r = std::max(1, static_cast<int>(std::ceil(3.0 * sigma)));
@@ -158,7 +160,7 @@ TEST(Harris, StripsGiveTheWholeImageResponseBitForBit) {
     return k;
   };
   const double sd = 1.0, si = 2.0, alpha = 0.04;
-  for (const cv::Size size : {cv::Size(160, 120), cv::Size(640, 301), cv::Size(1500, 131)}) {
+  for (const cv::Size size : {cv::Size(160, 120), cv::Size(640, 301), cv::Size(333, 97), cv::Size(1500, 131)}) {
     cv::Mat img;
     to_gray_for_test(synthetic_image(SyntheticKind::Shapes, size, 11)).convertTo(img, CV_32F, 1.0 / 255);
     cv::Mat kd = kernel(sd, true), kg = kernel(sd, false);
@@ -181,6 +183,47 @@ TEST(Harris, StripsGiveTheWholeImageResponseBitForBit) {
     const cv::Mat got = harris_response(img, sd, si, alpha);
     EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0.0) << size;
   }
+}
+
+}  // namespace
+
+namespace {
+
+// harris-laplace computes its Laplacian only in the cells of each level that
+// hold a point where it is read (detectors/harris_laplace.cpp); the values
+// there must be bit-identical to the whole-plane computation the detector
+// used before (GaussianBlur, Laplacian ksize 1, |.| times sigma^2, all
+// BORDER_REFLECT_101), at the image border and inside, for an odd width (a
+// SIMD tail), several blurs and cell sizes, and every other cell or all.
+TEST(HarrisLaplace, LaplacianInCellsIsThatOfTheWholePlane) {
+  cv::Mat img;
+  to_gray_for_test(synthetic_image(SyntheticKind::Shapes, {333, 250}, 5)).convertTo(img, CV_32F, 1.0 / 255);
+  for (const double blur : {1.3, 2.7, 4.9})
+    for (const int cell : {17, 32}) {
+      cv::Mat g, lap;
+      cv::GaussianBlur(img, g, cv::Size(0, 0), blur, blur, cv::BORDER_REFLECT_101);
+      cv::Laplacian(g, lap, CV_32F, 1, 1.0, 0.0, cv::BORDER_REFLECT_101);
+      const double scale = blur * blur * 1.1;
+      const cv::Mat want = cv::abs(lap) * scale;
+      const int gx = (img.cols + cell - 1) / cell, gy = (img.rows + cell - 1) / cell;
+      for (const bool all : {false, true}) {
+        std::vector<unsigned char> need(static_cast<size_t>(gx) * gy);
+        for (size_t i = 0; i < need.size(); ++i) need[i] = all || (i % 3 != 1);
+        cv::Mat got;
+        laplacian_in_cells(img, blur, scale, need, cell, got);
+        double worst = 0;
+        int cells = 0;
+        for (int cy = 0; cy < gy; ++cy)
+          for (int cx = 0; cx < gx; ++cx) {
+            if (!need[static_cast<size_t>(cy) * gx + cx]) continue;
+            const cv::Rect c = cv::Rect(cx * cell, cy * cell, cell, cell) & cv::Rect(0, 0, img.cols, img.rows);
+            worst = std::max(worst, cv::norm(got(c), want(c), cv::NORM_INF));
+            ++cells;
+          }
+        EXPECT_GT(cells, gx * gy / 2);
+        EXPECT_EQ(worst, 0.0) << "blur " << blur << " cell " << cell;
+      }
+    }
 }
 
 }  // namespace
