@@ -15,7 +15,7 @@ include(GNUInstallDirs)
 # new-place state's virtual methods; 3: Descriptor2D::describe_regions, the
 # affine shapes; 2: ImageItem::pairs, ComponentRef::alias,
 # per-instance library objects; 1: the first installed package).
-set(FB_ABI_VERSION 4)
+set(FB_ABI_VERSION 5)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
