@@ -171,6 +171,68 @@ TEST(Overlap, EllipseTipBetweenCircleSamples) {
   EXPECT_NEAR(overlap_error(a, b), 0.4199, 1e-3);
 }
 
+// Intersection area by counting the points of a square grid of spacing h that
+// lie in both (a second oracle, independent of the polar one: no ray geometry).
+double grid_intersection(const Ellipse& a, const Ellipse& b, double h) {
+  const cv::Vec2d ea = ellipse_half_extent(a);
+  auto inside = [](const Ellipse& e, double x, double y) {
+    const cv::Vec2d d(x - e.c.x, y - e.c.y);
+    return (d.t() * e.M * d)[0] <= 1;
+  };
+  long count = 0;
+  for (double y = a.c.y - ea[1] + 0.5 * h; y < a.c.y + ea[1]; y += h)
+    for (double x = a.c.x - ea[0] + 0.5 * h; x < a.c.x + ea[0]; x += h) count += inside(a, x, y) && inside(b, x, y);
+  return count * h * h;
+}
+
+// A circle of radius 30 and an ellipse of semi-axes ~52/27 px whose centre is
+// ~3.5 px away: the ellipse crosses the circle at two far-apart points and the
+// circle pokes out of it between two of the circle's samples (a sliver ~0.05
+// rad wide, |g| ~1e-3 at both samples), where the ellipse's own samples miss it
+// too. The midpoint of the circle's long inside arc fell into that sliver, so
+// the arc read as outside: 520.6 instead of 2622.1 px^2 (5x off). The 2 such
+// pairs of 200,000 random ones (closing-kernels.md's stress test); now found by
+// the curvature bound on the circle's samples. References: polar integration
+// about B's centre (inside both) and a 0.05 px grid count (agrees to ~1e-4).
+TEST(Overlap, CircleSliverOutsideTheEllipseBetweenSamples) {
+  const Ellipse a = circle({0, 0}, 30);
+  const Ellipse bs[] = {{{2.4915403414626827, 2.4390101378389661},
+                         cv::Matx22d(0.0011271463355648297, 0.00046497028394756451, 0.00046497028394756451,
+                                     0.00065864785145158204)},
+                        {{2.633320454814041, -1.7184835474310889},
+                         cv::Matx22d(0.0008438718578568325, -0.00049592393032404035, -0.00049592393032404035,
+                                     0.00091737603097332007)}};
+  const double expected[] = {2622.06, 2650.03};  // the stress test's polar reference (4,000 rays)
+  for (int i = 0; i < 2; ++i) {
+    const Ellipse& b = bs[i];
+    const double ref = polar_intersection(a, b, b.c);
+    EXPECT_NEAR(ref, expected[i], 0.01);
+    EXPECT_NEAR(grid_intersection(a, b, 0.05), ref, 5e-4 * ref) << "pair " << i;  // the two oracles agree
+    EXPECT_NEAR(intersection_area(a, b), ref, 1e-5 * ref) << "pair " << i;
+    EXPECT_NEAR(intersection_area(b, a), ref, 1e-5 * ref) << "pair " << i;
+  }
+}
+
+// The stress test of closing-kernels.md in test size: random pairs of a radius
+// 30 circle and an ellipse of area x e^+-0.25, aspect e^+-0.5 and centre within
+// +-3 px (the near-tangent, four-crossing shapes of detector regions on a
+// viewpoint change) against polar integration about B's centre (4,000 rays:
+// ~1e-7 relative on these smooth boundaries; tolerance 1e-4 relative). The
+// full 200,000-pair run (a one-off) found 2 pairs off by > 0.1 % before the
+// fix (the test above) and none after.
+TEST(Overlap, NearlyEqualCircleEllipsePairsAgreeWithPolarIntegration) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(0, 1);
+  const Ellipse a = circle({0, 0}, 30);
+  for (int k = 0; k < 3000; ++k) {
+    const double s = 30 * std::exp(0.5 * (U(rng) - 0.5)), asp = std::exp(U(rng) - 0.5), th = kPi * U(rng);
+    const cv::Point2d c(6 * (U(rng) - 0.5), 6 * (U(rng) - 0.5));
+    const Ellipse b = ellipse(c, s * asp, s / asp, th);
+    const double ref = polar_intersection(a, b, c, 4000);
+    ASSERT_NEAR(intersection_area(a, b), ref, 1e-4 * ref) << "pair " << k;
+  }
+}
+
 TEST(Overlap, InvariantToCommonSimilarity) {
   const Ellipse a = ellipse({3, 4}, 2, 1, 0.3), b = ellipse({3.5, 4.2}, 1.5, 1.2, 1.1);
   const double e0 = overlap_error(a, b);

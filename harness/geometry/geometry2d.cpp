@@ -142,9 +142,10 @@ const std::array<cv::Point2d, kSamples + 1>& unit_samples() {
 }
 
 // Crossings of the unit circle and the ellipse, sampled on one of the curves:
-// at most one per sample interval, kept on the stack (no allocation per pair).
+// at most two per sample interval, kept on the stack (no allocation per pair).
+constexpr int kMaxCrossings = 2 * kSamples;
 struct Crossings {
-  double x[kSamples], y[kSamples];  // uninitialised beyond n
+  double x[kMaxCrossings], y[kMaxCrossings];  // uninitialised beyond n
   int n = 0;
   void add(cv::Point2d q) {
     x[n] = q.x;
@@ -152,19 +153,61 @@ struct Crossings {
   }
 };
 
+// On the unit circle the ellipse's implicit function is a trigonometric
+// polynomial of degree 2, g(t) = g0 + b1 cos t + c1 sin t + b2 cos 2t + c2 sin 2t,
+// so |g''| <= K = |(b1, c1)| + 4 |(b2, c2)|. Between two samples h apart whose
+// values have the same sign, g can change sign only where min(|g(lo)|,
+// |g(hi)|) <= K h^2 / 8 (g lies within K t (h - t) / 2 of the chord).
+double curvature_bound(const Param& e) {
+  const double n00 = e.N(0, 0), n01 = e.N(0, 1), n11 = e.N(1, 1), cx = e.c.x, cy = e.c.y;
+  const double b1 = -2 * (n00 * cx + n01 * cy), c1 = -2 * (n01 * cx + n11 * cy);
+  const double b2 = 0.5 * (n00 - n11), c2 = n01;
+  return std::hypot(b1, c1) + 4 * std::hypot(b2, c2);
+}
+
+// A point of (lo, hi) where g is on the other side of kOnCurve than at both
+// ends (a pair of crossings between two samples: the circle poking out of the
+// ellipse, or into it, near tangency), found by bisection where the bound above
+// allows a sign change; false when the bound rules one out or the interval
+// falls below ~1e-7 rad (a sliver of relative area < 1e-20).
+template <class F>
+bool hidden_sign_change(F g, double lo, double hi, double glo, double ghi, double K, int depth, double& tm,
+                        double& gm) {
+  const double h = hi - lo;
+  if (std::min(std::fabs(glo - kOnCurve), std::fabs(ghi - kOnCurve)) > K * h * h * 0.125 || depth == 0) return false;
+  const double m = 0.5 * (lo + hi), g_m = g(m);
+  if (in(g_m) != in(glo)) {
+    tm = m;
+    gm = g_m;
+    return true;
+  }
+  return hidden_sign_change(g, lo, m, glo, g_m, K, depth - 1, tm, gm) ||
+         hidden_sign_change(g, m, hi, g_m, ghi, K, depth - 1, tm, gm);
+}
+
 Crossings crossings_on_circle(const Param& e) {
   Crossings out;
   const auto& u = unit_samples();
   auto g = [&](double t) { return e.f({std::cos(t), std::sin(t)}); };
+  const double K = curvature_bound(e);
+  const double h = kTwoPi / kSamples, near = K * h * h * 0.125;
   double g0 = e.f(u[0]);
   for (int k = 1; k <= kSamples; ++k) {
     const double g1 = e.f(u[k]);
+    const double lo = kTwoPi * (k - 1) / kSamples, hi = kTwoPi * k / kSamples;
+    // g at the interval's end as g(hi) computes it: the table's sample is
+    // that same cos, sin but for the last one (u[kSamples] is u[0] exactly).
     if (in(g0) != in(g1)) {
-      // g at the interval's end as g(hi) computes it: the table's sample is
-      // that same cos, sin but for the last one (u[kSamples] is u[0] exactly).
-      const double hi = kTwoPi * k / kSamples;
-      const double t = bracketed_root(g, kTwoPi * (k - 1) / kSamples, hi, g0, k < kSamples ? g1 : g(hi));
+      const double t = bracketed_root(g, lo, hi, g0, k < kSamples ? g1 : g(hi));
       out.add({std::cos(t), std::sin(t)});
+    } else if (std::min(std::fabs(g0 - kOnCurve), std::fabs(g1 - kOnCurve)) <= near) {
+      const double ghi = k < kSamples ? g1 : g(hi);
+      double tm, gm;
+      if (hidden_sign_change(g, lo, hi, g0, ghi, K, 24, tm, gm)) {
+        const double t0 = bracketed_root(g, lo, tm, g0, gm), t1 = bracketed_root(g, tm, hi, gm, ghi);
+        out.add({std::cos(t0), std::sin(t0)});
+        out.add({std::cos(t1), std::sin(t1)});
+      }
     }
     g0 = g1;
   }
@@ -290,7 +333,7 @@ double intersection_area(const Ellipse& A, const Ellipse& B) {
     } else {
       double twice = 0;
       const size_t n = static_cast<size_t>(pts.n);
-      double th[kSamples], tt[kSamples];
+      double th[kMaxCrossings], tt[kMaxCrossings];
       for (size_t i = 0; i < n; ++i) {
         th[i] = wrap(std::atan2(pts.y[i], pts.x[i]));
         tt[i] = e.param_of({pts.x[i], pts.y[i]});
