@@ -158,11 +158,51 @@ struct Crossings {
 // so |g''| <= K = |(b1, c1)| + 4 |(b2, c2)|. Between two samples h apart whose
 // values have the same sign, g can change sign only where min(|g(lo)|,
 // |g(hi)|) <= K h^2 / 8 (g lies within K t (h - t) / 2 of the chord).
-double curvature_bound(const Param& e) {
+struct Trig2 {
+  double g0, b1, c1, b2, c2;
+};
+Trig2 trig2(const Param& e) {
   const double n00 = e.N(0, 0), n01 = e.N(0, 1), n11 = e.N(1, 1), cx = e.c.x, cy = e.c.y;
-  const double b1 = -2 * (n00 * cx + n01 * cy), c1 = -2 * (n01 * cx + n11 * cy);
-  const double b2 = 0.5 * (n00 - n11), c2 = n01;
-  return std::hypot(b1, c1) + 4 * std::hypot(b2, c2);
+  return {0.5 * (n00 + n11) + n00 * cx * cx + 2 * n01 * cx * cy + n11 * cy * cy - 1.0, -2 * (n00 * cx + n01 * cy),
+          -2 * (n01 * cx + n11 * cy), 0.5 * (n00 - n11), n01};
+}
+
+// The crossing in [lo, hi] (g - kOnCurve changes sign: glo, ghi), as a point of
+// the circle: Newton's method on the trigonometric polynomial (g and g' from
+// one cos, sin), kept inside the shrinking bracket (bisection where a step
+// leaves it), from the secant guess; quadratic convergence: ~3-4 evaluations
+// to full precision where regula falsi took ~8.
+cv::Point2d newton_root_on_circle(const Trig2& p, double lo, double hi, double glo, double ghi) {
+  glo -= kOnCurve;
+  ghi -= kOnCurve;
+  double t = (lo * ghi - hi * glo) / (ghi - glo);
+  if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+  double c = std::cos(t), s = std::sin(t);
+  for (int i = 0; i < 40; ++i) {
+    const double c2t = c * c - s * s, s2t = 2 * c * s;
+    const double gt = p.g0 + p.b1 * c + p.c1 * s + p.b2 * c2t + p.c2 * s2t - kOnCurve;
+    const double dg = -p.b1 * s + p.c1 * c - 2 * p.b2 * s2t + 2 * p.c2 * c2t;
+    const double step = gt / dg;
+    if (std::fabs(step) < 1e-13) {
+      // Converged (the step is below the old bracketing's 1e-13): the last
+      // step rotates (c, s) to first order, exact to step^2 < 1e-26.
+      const double c0 = c;
+      c += s * step;
+      s -= c0 * step;
+      break;
+    }
+    if ((gt < 0) == (glo < 0)) {
+      lo = t;
+    } else {
+      hi = t;
+    }
+    t -= step;
+    if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+    c = std::cos(t);
+    s = std::sin(t);
+    if (hi - lo < 1e-13) break;
+  }
+  return {c, s};
 }
 
 // A point of (lo, hi) where g is on the other side of kOnCurve than at both
@@ -189,7 +229,8 @@ Crossings crossings_on_circle(const Param& e) {
   Crossings out;
   const auto& u = unit_samples();
   auto g = [&](double t) { return e.f({std::cos(t), std::sin(t)}); };
-  const double K = curvature_bound(e);
+  const Trig2 tp = trig2(e);
+  const double K = std::hypot(tp.b1, tp.c1) + 4 * std::hypot(tp.b2, tp.c2);
   const double h = kTwoPi / kSamples, near = K * h * h * 0.125;
   double g0 = e.f(u[0]);
   for (int k = 1; k <= kSamples; ++k) {
@@ -198,15 +239,13 @@ Crossings crossings_on_circle(const Param& e) {
     // g at the interval's end as g(hi) computes it: the table's sample is
     // that same cos, sin but for the last one (u[kSamples] is u[0] exactly).
     if (in(g0) != in(g1)) {
-      const double t = bracketed_root(g, lo, hi, g0, k < kSamples ? g1 : g(hi));
-      out.add({std::cos(t), std::sin(t)});
+      out.add(newton_root_on_circle(tp, lo, hi, g0, k < kSamples ? g1 : g(hi)));
     } else if (std::min(std::fabs(g0 - kOnCurve), std::fabs(g1 - kOnCurve)) <= near) {
       const double ghi = k < kSamples ? g1 : g(hi);
       double tm, gm;
       if (hidden_sign_change(g, lo, hi, g0, ghi, K, 24, tm, gm)) {
-        const double t0 = bracketed_root(g, lo, tm, g0, gm), t1 = bracketed_root(g, tm, hi, gm, ghi);
-        out.add({std::cos(t0), std::sin(t0)});
-        out.add({std::cos(t1), std::sin(t1)});
+        out.add(newton_root_on_circle(tp, lo, tm, g0, gm));
+        out.add(newton_root_on_circle(tp, tm, hi, gm, ghi));
       }
     }
     g0 = g1;
