@@ -233,6 +233,46 @@ TEST(Overlap, NearlyEqualCircleEllipsePairsAgreeWithPolarIntegration) {
   }
 }
 
+// Three candidate pairs of the default suite (dumped with %a from
+// region_pairs: natural-transforms harris.opencv leuvenA viewpoint@30 (103,123),
+// fast.opencv leuvenA viewpoint@50 (519,346), synthetic-transforms
+// harris-laplace shapes-1 viewpoint@60 (57,54)) whose overlap error main's code
+// (260e42e) got wrong by 6.0e-8, 8.3e-6 and 2.5e-6: near-tangent crossings
+// hidden between samples. Reference: polar integration about a centre inside
+// both (200,000 rays; agrees with a 400,000-ray long double run to < 2e-13);
+// tolerance 1e-9 on the overlap error. The first one moved a greedy match and
+// the case's localisation error by 6 % (closing-overlap.md, "Settled").
+TEST(Overlap, DefaultSuitePairsMainGotWrongAgreeWithPolarIntegration) {
+  struct Raw {
+    double ax, ay, a00, a01, a11, bx, by, b00, b01, b11;
+  };
+  const Raw raw[] = {{0x1.d7c9b2p+8, 0x1.a22b62p+7, 0x1.23456789abcdfp-10, 0x0p+0, 0x1.23456789abcdfp-10,
+                      0x1.df28765eedd7ep+8, 0x1.a6e1788c8341p+7, 0x1.11315e6acb16fp-11, 0x1.1f36084f16e3bp-16,
+                      0x1.cc7fbb268d3a5p-11},
+                     {0x1.47p+8, 0x1.11p+8, 0x1.23456789abcdfp-10, 0x0p+0, 0x1.23456789abcdfp-10, 0x1.4825200aa92b5p+8,
+                      0x1.1158bdb84ca33p+8, 0x1.cfccd53b8d961p-12, -0x1.6e1ef5234aa66p-15, 0x1.1d55e1fc621b6p-10},
+                     {0x1.762504p+4, 0x1.912dbp+7, 0x1.23456789abcep-10, 0x0p+0, 0x1.23456789abcep-10,
+                      0x1.82c776ff96ae7p+4, 0x1.9213bb7594d67p+7, 0x1.210c88bdcb73fp-10, 0x1.1deacb631b5e2p-13,
+                      0x1.9c48aa6f67c4dp-10}};
+  const double main_value[] = {0.391329175626, 0.376760396158, 0.165521000903};  // main's (wrong) overlap errors
+  auto inside = [](const Ellipse& e, cv::Point2d p) {
+    const cv::Vec2d d(p.x - e.c.x, p.y - e.c.y);
+    return (d.t() * e.M * d)[0] < 1;
+  };
+  for (int i = 0; i < 3; ++i) {
+    const Raw& r = raw[i];
+    const Ellipse a{{r.ax, r.ay}, cv::Matx22d(r.a00, r.a01, r.a01, r.a11)};
+    const Ellipse b{{r.bx, r.by}, cv::Matx22d(r.b00, r.b01, r.b01, r.b11)};
+    const cv::Point2d p0 = inside(a, b.c) ? b.c : a.c;
+    ASSERT_TRUE(inside(a, p0) && inside(b, p0)) << "pair " << i;
+    const double inter = polar_intersection(a, b, p0);
+    const double ref = 1 - inter / (ellipse_area(a) + ellipse_area(b) - inter);
+    EXPECT_GT(std::fabs(ref - main_value[i]), 5e-8) << "pair " << i;  // main's value is off
+    EXPECT_NEAR(overlap_error(a, b), ref, 1e-9) << "pair " << i;
+    EXPECT_NEAR(overlap_error(b, a), ref, 1e-9) << "pair " << i;
+  }
+}
+
 TEST(Overlap, InvariantToCommonSimilarity) {
   const Ellipse a = ellipse({3, 4}, 2, 1, 0.3), b = ellipse({3.5, 4.2}, 1.5, 1.2, 1.1);
   const double e0 = overlap_error(a, b);
