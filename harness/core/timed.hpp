@@ -155,12 +155,13 @@ auto timed_repetitions(int reps, std::vector<double>& wall, std::vector<double>&
 // Meter opened inside another is taken out of the outer one's CPU figures
 // only when it is a loop chunk (AttributedSegment), so stop it before
 // starting the next stage.
+struct MeterReading {
+  double wall_ms = 0, cpu_ms = 0, minor_faults = 0, rss_growth_kb = 0;
+  MeterReading& operator+=(const MeterReading& o);  // stages one after the other
+};
 class Meter {
  public:
-  struct Reading {
-    double wall_ms = 0, cpu_ms = 0, minor_faults = 0, rss_growth_kb = 0;
-    Reading& operator+=(const Reading& o);  // stages one after the other
-  };
+  using Reading = MeterReading;
   Meter();
   Meter(const Meter&) = delete;
   Meter& operator=(const Meter&) = delete;

@@ -100,7 +100,7 @@ ResourceSample this_thread_resources() {
   return r;
 }
 
-Meter::Reading& Meter::Reading::operator+=(const Reading& o) {
+MeterReading& MeterReading::operator+=(const MeterReading& o) {
   wall_ms += o.wall_ms;
   cpu_ms += o.cpu_ms;
   minor_faults += o.minor_faults;

@@ -12,9 +12,13 @@
 
 #include "harness/core/footprint.hpp"
 #include "harness/core/registry.hpp"
-#include "harness/core/timed.hpp"
 
 namespace fb {
+
+// harness/core/timed.hpp
+struct ChildTiming;
+struct Samples;
+struct MeterReading;
 
 struct RunSettings {
   std::uint64_t seed = 1;
@@ -131,7 +135,7 @@ json timing_json(const std::vector<double>& wall_ms, const std::vector<double>& 
 // The same from a stage's measured samples (Meter, harness/core/timed.hpp):
 // with their minor faults and peak-memory growth.
 json timing_json(const Samples& s);
-json timing_json(const Meter::Reading& r);
+json timing_json(const MeterReading& r);
 void fail_record(json& record, const std::string& message);
 // A task's records in its full-run order, null where runs() said no: drops the
 // null and the unselected ones; with a selection each kept record gets
