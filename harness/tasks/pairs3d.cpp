@@ -54,9 +54,9 @@ CloudSource parse_cloud_source(const json& spec, const std::string& path, const 
 }
 
 void estimate_normals(const Normals3D& n, Cloud& c, double mr, int reps, std::vector<double>& wall,
-                      std::vector<double>& cpu) {
+                      std::vector<double>& cpu, ChildTiming& res) {
   const InputGuard guard("normal estimator", c);
-  std::vector<Eigen::Vector3f> out = timed_repetitions(reps, wall, cpu, [&] { return n.estimate(c, mr); });
+  std::vector<Eigen::Vector3f> out = timed_repetitions(reps, wall, cpu, &res, [&] { return n.estimate(c, mr); });
   guard.check();
   c.normals = std::move(out);
 }
@@ -102,7 +102,8 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
         p.scene.cloud = set.models[static_cast<size_t>(q.target)].item.cloud;
         p.scene.T = q.T.cast<float>();
         p.scene_mr = set.models[static_cast<size_t>(q.target)].item.mesh_resolution;
-        estimate_normals(*src.normals, p.scene.cloud, p.scene_mr, s.repetitions, p.normals_wall, p.normals_cpu);
+        estimate_normals(*src.normals, p.scene.cloud, p.scene_mr, s.repetitions, p.normals_wall, p.normals_cpu,
+                         p.normals_res);
         progress.tick();
         return;
       }
@@ -113,7 +114,8 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
       });
       p.scene_mr = mesh_resolution(p.scene.cloud);
       const std::vector<Eigen::Vector3f> ref = p.scene.cloud.normals;
-      estimate_normals(*src.normals, p.scene.cloud, it.mesh_resolution, s.repetitions, p.normals_wall, p.normals_cpu);
+      estimate_normals(*src.normals, p.scene.cloud, it.mesh_resolution, s.repetitions, p.normals_wall, p.normals_cpu,
+                       p.normals_res);
       if (ref.size() == p.scene.cloud.size()) p.normal_error = normal_error(p.scene.cloud.normals, ref);
     } catch (const std::exception& e) {
       p.error = std::string("transform or normals failed: ") + e.what();
@@ -124,8 +126,8 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
     ModelCloud& m = set.models[k];
     try {
       if (m.item.cloud.has_normals()) m.reference = m.item.cloud.normals;
-      estimate_normals(*src.normals, m.item.cloud, m.item.mesh_resolution, s.repetitions, m.normals_wall,
-                       m.normals_cpu);
+      estimate_normals(*src.normals, m.item.cloud, m.item.mesh_resolution, s.repetitions, m.normals_wall, m.normals_cpu,
+                       m.normals_res);
       if (!m.reference.empty()) m.normal_error = normal_error(m.item.cloud.normals, m.reference);
     } catch (const std::exception& e) {
       m.error = std::string("normals failed: ") + e.what();

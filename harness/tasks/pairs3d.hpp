@@ -11,6 +11,7 @@
 #include "datasets/cloud3d.hpp"
 #include "descriptors/descriptor3d.hpp"
 #include "harness/metrics/normal_error.hpp"
+#include "harness/core/timed.hpp"
 #include "harness/metrics/repeatability3d.hpp"
 #include "harness/tasks/pairs2d.hpp"
 #include "harness/tasks/task.hpp"
@@ -47,6 +48,7 @@ struct ModelCloud {
   std::vector<Eigen::Vector3f> reference;  // the dataset's own normals (analytic), or empty
   NormalError normal_error;
   std::vector<double> normals_wall, normals_cpu;
+  ChildTiming normals_res;  // the estimation calls' page faults and peak-memory growth
   std::string error;
 };
 
@@ -58,6 +60,7 @@ struct CloudPair {
   double scene_mr = 0;
   NormalError normal_error;  // against the transformed reference normals
   std::vector<double> normals_wall, normals_cpu;
+  ChildTiming normals_res;  // the estimation calls' page faults and peak-memory growth
   std::string id, error;
 };
 
@@ -91,7 +94,7 @@ CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progres
 
 // Estimates normals (timed over `reps`), returns the reference normals scored.
 void estimate_normals(const Normals3D& n, Cloud& c, double mr, int reps, std::vector<double>& wall,
-                      std::vector<double>& cpu);
+                      std::vector<double>& cpu, ChildTiming& res);
 
 void describe_cloud_pair(json& rec, const CloudSource& src, const CloudSet& set, const CloudPair& p);
 void set_normal_metrics(json& rec, const std::string& prefix, const NormalError& e, bool has_reference);

@@ -107,6 +107,7 @@ struct StackDescription {
   cv::Mat rows;
   std::vector<char> ok;
   std::vector<double> wall, cpu;
+  ChildTiming res;  // the calls' page faults and peak-memory growth
   std::string error;
 };
 
@@ -124,7 +125,7 @@ StackDescription describe_stack(const Descriptor2D& d, const cv::Mat& stack, int
     cv::copyMakeBorder(PatchSequence::patch(stack, i), dst, pad, pad, pad, pad, cv::BORDER_REFLECT_101);
     kps.emplace_back(cv::Point2f(x0 + c, y0 + c), static_cast<float>(kPatchSide / 5.303), 0.0f, 1.0f, 0, i);
   }
-  const Described r = timed_repetitions(reps, out.wall, out.cpu, [&] { return d.compute(mosaic, kps); });
+  const Described r = timed_repetitions(reps, out.wall, out.cpu, &out.res, [&] { return d.compute(mosaic, kps); });
   out.ok.assign(n, 0);
   out.rows = cv::Mat::zeros(n, r.descriptors.cols, r.descriptors.type());
   // Kept keypoints are in order: find each by its tile.
@@ -615,21 +616,25 @@ class Plan final : public TaskPlan {
                  retr.queries.empty() ? "no retrieval query (no reference patch with std > 10)"
                                       : "the distractor pool is smaller than this pool size - 5");
 
-    // Timing: the reference stacks' descriptions.
-    std::vector<double> wall, cpu;
-    for (int q : split.seqs) {
-      const StackDescription& r = stack(q, 0);
-      for (size_t t = 0; t < r.wall.size(); ++t) {
-        if (wall.size() <= t) wall.resize(t + 1, 0.0), cpu.resize(t + 1, 0.0);
-        wall[t] += r.wall[t];
-        cpu[t] += r.cpu[t];
+    // Timing: the reference stacks' descriptions, summed per repetition over
+    // the repetitions every stack has (the series policy may stop one early).
+    size_t n_reps = split.seqs.empty() ? 0 : std::numeric_limits<size_t>::max();
+    for (int q : split.seqs) n_reps = std::min(n_reps, stack(q, 0).wall.size());
+    Samples reference_calls;
+    for (size_t t = 0; t < n_reps; ++t) {
+      Meter::Reading sum;
+      for (int q : split.seqs) {
+        const StackDescription& r = stack(q, 0);
+        sum += {r.wall[t], r.cpu[t], r.res.minor_faults[t], r.res.rss_growth_kb[t]};
       }
+      reference_calls.add(sum);
     }
     json timing = json::object();
-    timing["describe"] = timing_json(wall, cpu);
+    timing["describe"] = timing_json(reference_calls);
     timing["describe"]["input_size"] = patches;
     timing["describe"]["input_unit"] = "patches";
-    if (patches > 0 && !wall.empty()) timing["describe"]["us_per_keypoint"] = 1e3 * median(wall) / patches;
+    if (patches > 0 && !reference_calls.wall.empty())
+      timing["describe"]["us_per_keypoint"] = 1e3 * median(reference_calls.wall) / patches;
     rec["timing"] = timing;
   }
 };

@@ -159,6 +159,7 @@ std::vector<T> masked(const std::vector<T>& v, const std::vector<char>& mask) {
 struct Scored {
   std::vector<double> c;
   std::vector<double> wall, cpu;
+  ChildTiming res;              // the calls' page faults and peak-memory growth
   std::vector<double> outside;  // C of the world's outside places (database: map + outside places)
 };
 
@@ -254,14 +255,13 @@ class Plan final : public TaskPlan {
       }
     std::vector<std::unique_ptr<PlaceIndex>> index(R), outside_index(R);
     std::vector<std::string> error(R);
-    std::vector<double> build_wall(R), build_cpu(R);
+    std::vector<Meter::Reading> build_cost(R);
     fb::parallel_for(size_t(0), R, [&](size_t r) {
       try {
         const auto rec = reg->create<PlaceRecognizer>(recognizers[r]);
-        Stopwatch sw;
+        Meter sw;
         index[r] = rec->build(mw.exploration, n);
-        build_cpu[r] = sw.cpu_ms();
-        build_wall[r] = sw.wall_ms();
+        build_cost[r] = sw.stop();
         if (need_outside) outside_index[r] = rec->build(with_outside, n + S);  // untimed
       } catch (const std::exception& e) {
         error[r] = std::string("cannot build the place database: ") + e.what();
@@ -276,8 +276,8 @@ class Plan final : public TaskPlan {
         try {
           const cv::Mat& gray = routes[ri]->frames[k].gray;  // (a structured binding cannot be captured in C++17)
           const InputGuard guard("place recognizer " + recognizers[r].name, gray);
-          scored[q].c =
-              timed_repetitions(s.repetitions, scored[q].wall, scored[q].cpu, [&] { return index[r]->scores(gray); });
+          scored[q].c = timed_repetitions(s.repetitions, scored[q].wall, scored[q].cpu, &scored[q].res,
+                                          [&] { return index[r]->scores(gray); });
           if (outside_index[r]) {
             const std::vector<double> all = outside_index[r]->scores(gray);  // untimed (the vote timing is the map's)
             scored[q].outside.assign(all.begin() + std::min<size_t>(n, all.size()), all.end());
@@ -333,8 +333,8 @@ class Plan final : public TaskPlan {
         } else {
           try {
             evaluate(rec, w, mw, route, route_scores[w.training.size() + t], model_scores[w.training.size() + t], K,
-                     *model, *index[r], &scored[r * frames.size()], frames, w.training.size() + t, build_wall[r],
-                     build_cpu[r], s.repetitions);
+                     *model, *index[r], &scored[r * frames.size()], frames, w.training.size() + t, build_cost[r],
+                     s.repetitions);
           } catch (const std::exception& e) {
             fail_record(rec, std::string("evaluation failed: ") + e.what());
           }
@@ -351,7 +351,7 @@ class Plan final : public TaskPlan {
   void evaluate(json& rec, const PlaceWorld& w, const MappedWorld& mw, const PlaceRoute& route, const PlaceScores& sc,
                 const PlaceScores& msc, int K, const SequenceModel& model, const PlaceIndex& index,
                 const Scored* scored, const std::vector<std::pair<size_t, size_t>>& frames, size_t route_index,
-                double bw, double bc, int reps) const {
+                const Meter::Reading& build_cost, int reps) const {
     const size_t n_frames = route.frames.size();
     // truth: the mapped place; -1: a withheld place (new).
     std::vector<int> truth, single;
@@ -362,29 +362,44 @@ class Plan final : public TaskPlan {
       mapped[k] = truth.back() >= 0;
     }
     std::vector<int> fwd, vit;
-    std::vector<double> fw, fc, vw, vc;
+    // Per frame: a whole route's filter (smoothing) divided by its frames.
+    const double per = 1.0 / static_cast<double>(std::max<size_t>(1, n_frames));
+    auto per_frame = [per](Meter::Reading r) {
+      r.wall_ms *= per;
+      r.cpu_ms *= per;
+      r.minor_faults *= per;
+      r.rss_growth_kb *= per;
+      return r;
+    };
+    Samples filter_steps, viterbi_steps;
     for (int rep = 0; rep < reps; ++rep) {
-      Stopwatch a;
+      Meter a;
       auto x = model.filter(msc);
-      fc.push_back(a.cpu_ms() / std::max<size_t>(1, n_frames));
-      fw.push_back(a.wall_ms() / std::max<size_t>(1, n_frames));
-      Stopwatch b;
+      filter_steps.add(per_frame(a.stop()));
+      Meter b;
       auto y = model.smooth(msc);
-      vc.push_back(b.cpu_ms() / std::max<size_t>(1, n_frames));
-      vw.push_back(b.wall_ms() / std::max<size_t>(1, n_frames));
+      viterbi_steps.add(per_frame(b.stop()));
       if (rep == 0) {
         fwd = std::move(x);
         vit = std::move(y);
       }
     }
-    // Vote time per frame, per repetition: the mean over the route's frames.
-    std::vector<double> sw(reps, 0.0), scpu(reps, 0.0);
+    // Vote time per frame, per repetition: the mean over the route's frames,
+    // over the repetitions every frame has (the series policy may stop a
+    // frame's series early).
+    size_t vote_reps = static_cast<size_t>(std::max(0, reps));
     for (size_t q = 0; q < frames.size(); ++q)
-      if (frames[q].first == route_index)
-        for (int rep = 0; rep < reps; ++rep) {
-          sw[rep] += scored[q].wall[rep] / n_frames;
-          scpu[rep] += scored[q].cpu[rep] / n_frames;
+      if (frames[q].first == route_index) vote_reps = std::min(vote_reps, scored[q].wall.size());
+    Samples votes;
+    for (size_t rep = 0; rep < vote_reps; ++rep) {
+      Meter::Reading mean;
+      for (size_t q = 0; q < frames.size(); ++q)
+        if (frames[q].first == route_index) {
+          const Scored& f = scored[q];
+          mean += {f.wall[rep], f.cpu[rep], f.res.minor_faults[rep], f.res.rss_growth_kb[rep]};
         }
+      votes.add(per_frame(mean));
+    }
 
     std::vector<char> hard(n_frames), boundary(n_frames);
     for (size_t k = 0; k < n_frames; ++k) {
@@ -452,14 +467,14 @@ class Plan final : public TaskPlan {
       rec["confusion_viterbi"] = confusion_json(mw.map, truth, vit);
     }
     json timing = json::object();
-    timing["build"] = timing_json({bw}, {bc});
+    timing["build"] = timing_json(build_cost);
     timing["build"]["input_size"] = index.views();
     timing["build"]["input_unit"] = "views";
-    timing["vote"] = timing_json(sw, scpu);
+    timing["vote"] = timing_json(votes);
     timing["vote"]["input_size"] = index.features();
     timing["vote"]["input_unit"] = "database features";
-    timing["filter_step"] = timing_json(fw, fc);
-    timing["viterbi_step"] = timing_json(vw, vc);
+    timing["filter_step"] = timing_json(filter_steps);
+    timing["viterbi_step"] = timing_json(viterbi_steps);
     timing["filter_step"]["input_size"] = timing["viterbi_step"]["input_size"] = mw.map.size();
     timing["filter_step"]["input_unit"] = timing["viterbi_step"]["input_unit"] = "places";
     rec["timing"] = timing;

@@ -46,6 +46,7 @@ struct View {
   std::vector<float> desc;
   size_t points = 0;
   std::vector<double> wall, cpu, nwall, ncpu;
+  ChildTiming res, nres;  // the calls' page faults and peak-memory growth
   std::string error;
 };
 
@@ -102,7 +103,7 @@ class Plan final : public TaskPlan {
         Cloud c;
         for (const auto& p : tc.cloud.points) c.points.push_back(Rc * (p - vp));
         mrs[k] = it.mesh_resolution;
-        estimate_normals(*normals, c, it.mesh_resolution, s.repetitions, vw.nwall, vw.ncpu);
+        estimate_normals(*normals, c, it.mesh_resolution, s.repetitions, vw.nwall, vw.ncpu, vw.nres);
         // Orient normals towards the camera (VFH's convention): the camera is the origin.
         for (size_t i = 0; i < c.size(); ++i)
           if (c.normals[i].allFinite() && c.normals[i].dot(-c.points[i]) < 0) c.normals[i] = -c.normals[i];
@@ -121,8 +122,8 @@ class Plan final : public TaskPlan {
         if (vs[k].error.empty()) {
           try {
             const InputGuard guard("global descriptor " + dref.name, clouds[k]);
-            vs[k].desc =
-                timed_repetitions(s.repetitions, vs[k].wall, vs[k].cpu, [&] { return g->compute(clouds[k], mrs[k]); });
+            vs[k].desc = timed_repetitions(s.repetitions, vs[k].wall, vs[k].cpu, &vs[k].res,
+                                           [&] { return g->compute(clouds[k], mrs[k]); });
             guard.check();
           } catch (const std::exception& e) {
             vs[k].error = e.what();
@@ -188,23 +189,22 @@ class Plan final : public TaskPlan {
     json classes = json::array();
     for (const auto& it : items) classes.push_back(it.id);
     rec["confusion"] = {{"classes", classes}, {"matrix", confusion}};
-    std::vector<double> w, c, nw, nc;
+    // Samples: one per view, the medians of its calls.
+    Samples described, normals;
     double pts = 0;
+    auto median_of = [](const std::vector<double>& w, const std::vector<double>& c, const ChildTiming& r) {
+      return Meter::Reading{median(w), median(c), median(r.minor_faults), median(r.rss_growth_kb)};
+    };
     for (const auto& v : vs) {
-      if (!v.wall.empty()) {
-        w.push_back(median(v.wall));
-        c.push_back(median(v.cpu));
-      }
-      if (!v.nwall.empty()) {
-        nw.push_back(median(v.nwall));
-        nc.push_back(median(v.ncpu));
-      }
+      if (!v.wall.empty()) described.add(median_of(v.wall, v.cpu, v.res));
+      if (!v.nwall.empty()) normals.add(median_of(v.nwall, v.ncpu, v.nres));
       pts += v.points;
     }
     json timing = json::object();
-    timing["describe_view"] = timing_json(w, c);  // samples: one median per view
-    if (pts > 0 && !w.empty()) timing["describe_view"]["us_per_point"] = 1e3 * median(w) / (pts / vs.size());
-    timing["normals_view"] = timing_json(nw, nc);
+    timing["describe_view"] = timing_json(described);
+    if (pts > 0 && !described.wall.empty())
+      timing["describe_view"]["us_per_point"] = 1e3 * median(described.wall) / (pts / vs.size());
+    timing["normals_view"] = timing_json(normals);
     rec["timing"] = timing;
     return rec;
   }

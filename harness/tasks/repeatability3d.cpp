@@ -111,7 +111,7 @@ class Plan final : public TaskPlan {
         timing["detect_scene"]["us_per_point"] = 1e3 * median(db.wall) / std::max<size_t>(1, p.scene.cloud.size());
         timing["detect_scene"]["input_size"] = p.scene.cloud.size();
         timing["detect_scene"]["input_unit"] = "points";
-        timing["normals_scene"] = timing_json(p.normals_wall, p.normals_cpu);
+        timing["normals_scene"] = timing_json(p.normals_wall, p.normals_cpu, &p.normals_res);
         timing["normals_scene"]["us_per_point"] =
             1e3 * median(p.normals_wall) / std::max<size_t>(1, p.scene.cloud.size());
         timing["evaluate"] = timing_json(eval);

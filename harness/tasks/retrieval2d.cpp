@@ -74,21 +74,27 @@ struct QueryResult {
   double ap = 0, ap_v = 0, pk = 0, pk_v = 0, top1 = 0, top1_v = 0;
   double true_inliers = 0;  // inliers of the relevant image when it was verified, else 0
   std::vector<double> query_wall, query_cpu, verify_wall, verify_cpu;
+  ChildTiming query_res, verify_res;  // the calls' page faults and peak-memory growth
   std::string error;
 };
 
 // The timing series of a per-query call: sample r = the mean over queries of
 // their r-th call (r below the fewest calls any query made).
-void per_query_series(const std::vector<const std::vector<double>*>& samples, std::vector<double>& out) {
-  out.clear();
-  if (samples.empty()) return;
+Samples per_query_series(const std::vector<const std::vector<double>*>& wall,
+                         const std::vector<const std::vector<double>*>& cpu,
+                         const std::vector<const ChildTiming*>& res) {
+  Samples out;
+  if (wall.empty()) return out;
   size_t reps = std::numeric_limits<size_t>::max();
-  for (const auto* s : samples) reps = std::min(reps, s->size());
+  for (const auto* w : wall) reps = std::min(reps, w->size());
+  const double n = static_cast<double>(wall.size());
   for (size_t r = 0; r < reps; ++r) {
-    double sum = 0;
-    for (const auto* s : samples) sum += (*s)[r];
-    out.push_back(sum / static_cast<double>(samples.size()));
+    Meter::Reading sum;
+    for (size_t q = 0; q < wall.size(); ++q)
+      sum += {(*wall[q])[r], (*cpu[q])[r], res[q]->minor_faults[r], res[q]->rss_growth_kb[r]};
+    out.add({sum.wall_ms / n, sum.cpu_ms / n, sum.minor_faults / n, sum.rss_growth_kb / n});
   }
+  return out;
 }
 
 class Plan final : public TaskPlan {
@@ -243,7 +249,7 @@ class Plan final : public TaskPlan {
     const size_t C = pairs.size(), X = indexes.size();
     std::vector<std::unique_ptr<RetrievalDatabase>> db(C * X);
     std::vector<std::string> db_error(C * X);
-    std::vector<double> build_wall(C * X), build_cpu(C * X);
+    std::vector<Meter::Reading> build_cost(C * X);
     std::vector<size_t> db_descriptors(C, 0);
     for (size_t c = 0; c < C; ++c)
       for (size_t k = 0; k < n_db; ++k) db_descriptors[c] += feat[c * n_img + k].rows.rows;
@@ -258,10 +264,9 @@ class Plan final : public TaskPlan {
       }
       if (db_error[cx].empty()) try {
           const auto index = reg->create<RetrievalIndex>(indexes[x]);
-          Stopwatch sw;
+          Meter sw;
           db[cx] = index->build(rows, mix_seed(s.seed, "retrieval-index:" + indexes[x].key()));
-          build_cpu[cx] = sw.cpu_ms();
-          build_wall[cx] = sw.wall_ms();
+          build_cost[cx] = sw.stop();
         } catch (const std::exception& e) {
           db_error[cx] = std::string("cannot build the index: ") + e.what();
         }
@@ -317,7 +322,7 @@ class Plan final : public TaskPlan {
         if (!err.empty()) {
           fail_record(rec, cl + ": " + err);
         } else {
-          evaluate(rec, in, *db[cx], n_items, distractor_gray.size(), db_descriptors[c], build_wall[cx], build_cpu[cx]);
+          evaluate(rec, in, *db[cx], n_items, distractor_gray.size(), db_descriptors[c], build_cost[cx]);
         }
         records[cx * G + g] = std::move(rec);
       }
@@ -329,10 +334,10 @@ class Plan final : public TaskPlan {
   void run_query(QueryResult& r, const RetrievalDatabase& db, const Features& fq, const Features* dbf, size_t n_db,
                  size_t truth, int reps) const {
     const std::vector<double> scores =
-        timed_repetitions(reps, r.query_wall, r.query_cpu, [&] { return db.scores(fq.rows); });
+        timed_repetitions(reps, r.query_wall, r.query_cpu, &r.query_res, [&] { return db.scores(fq.rows); });
     expects(scores.size() == n_db, "retrieval index: one score per database image");
     const std::vector<int> top = top_k_entries(scores, opt.verify_top);
-    const std::vector<int> inliers = timed_repetitions(reps, r.verify_wall, r.verify_cpu, [&] {
+    const std::vector<int> inliers = timed_repetitions(reps, r.verify_wall, r.verify_cpu, &r.verify_res, [&] {
       std::vector<int> n(top.size());
       for (size_t j = 0; j < top.size(); ++j) {
         const Features& fd = dbf[top[j]];
@@ -354,7 +359,7 @@ class Plan final : public TaskPlan {
   }
 
   void evaluate(json& rec, const std::vector<const QueryResult*>& in, const RetrievalDatabase& db, size_t n_items,
-                size_t n_distractors, size_t n_desc, double bw, double bc) const {
+                size_t n_distractors, size_t n_desc, const Meter::Reading& build_cost) const {
     auto mean = [&](double QueryResult::*f) {
       std::vector<double> v;
       for (const auto* r : in) v.push_back(r->*f);
@@ -380,25 +385,23 @@ class Plan final : public TaskPlan {
                         {"ratio", opt.ratio},
                         {"ransac_threshold_px", opt.ransac_threshold}};
     std::vector<const std::vector<double>*> qw, qc, vw, vc;
+    std::vector<const ChildTiming*> qr, vr;
     for (const auto* r : in) {
       qw.push_back(&r->query_wall);
       qc.push_back(&r->query_cpu);
+      qr.push_back(&r->query_res);
       vw.push_back(&r->verify_wall);
       vc.push_back(&r->verify_cpu);
+      vr.push_back(&r->verify_res);
     }
-    std::vector<double> a, b, cw, cc;
     json timing = json::object();
-    timing["build"] = timing_json({bw}, {bc});
+    timing["build"] = timing_json(build_cost);
     timing["build"]["input_size"] = n_desc;
     timing["build"]["input_unit"] = "database descriptors";
-    per_query_series(qw, a);
-    per_query_series(qc, b);
-    timing["query"] = timing_json(a, b);
+    timing["query"] = timing_json(per_query_series(qw, qc, qr));
     timing["query"]["input_size"] = n_items + n_distractors;
     timing["query"]["input_unit"] = "database images";
-    per_query_series(vw, cw);
-    per_query_series(vc, cc);
-    timing["verify"] = timing_json(cw, cc);
+    timing["verify"] = timing_json(per_query_series(vw, vc, vr));
     timing["verify"]["input_size"] = opt.verify_top;
     timing["verify"]["input_unit"] = "verified images";
     rec["timing"] = timing;
