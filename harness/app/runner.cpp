@@ -173,11 +173,6 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
   tbb::task_group tg;
   std::function<void()> start_more;  // under mu
   auto run_one = [&](size_t ti) {
-    // A task may start on a thread that waits inside another task's timed
-    // call (a worker picks up whatever is queued): a segment of its own keeps
-    // its CPU out of that call's figures (harness/core/parallel.hpp). Its
-    // wall time cannot be kept out; the call's wall_ms then includes it.
-    AttributedSegment own_segment(nullptr);
     auto& t = suite.tasks[ti];
     Slot& slot = slots[ti];
     {
@@ -211,7 +206,12 @@ RunOutcome run_suite(Suite& suite, const RunSettings& settings, bool show_progre
       // A thread waiting inside one task's loops may pick up another whole
       // task meanwhile: tasks hold no lock across their loops.
       tg.run([&, ti] {
-        run_one(ti);
+        // A task may start on a thread that waits inside another task's timed
+        // call (a worker picks up whatever is queued): it then runs as a
+        // segment of its own, kept out of that call's CPU figures, as a loop
+        // chunk is (harness/core/parallel.hpp); elsewhere it is not measured.
+        // Its wall time cannot be kept out; the call's wall_ms includes it.
+        detail::run_chunk(nullptr, [&] { run_one(ti); });
         std::lock_guard<std::mutex> lock(mu);
         --running;
         running_bytes -= slots[ti].bytes;
