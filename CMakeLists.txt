@@ -11,11 +11,13 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 include(GNUInstallDirs)
 # The plugin ABI (harness/core/version.hpp.in): bump when a public interface
-# changes in a way that breaks compiled plugins (4: SequenceModel gained the
+# changes in a way that breaks compiled plugins (6: Edge2D::find takes an
+# EdgeRequest; 5: the place world's members and the dataset and filter
+# interfaces' new methods; 4: SequenceModel gained the
 # new-place state's virtual methods; 3: Descriptor2D::describe_regions, the
 # affine shapes; 2: ImageItem::pairs, ComponentRef::alias,
 # per-instance library objects; 1: the first installed package).
-set(FB_ABI_VERSION 5)
+set(FB_ABI_VERSION 6)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()

@@ -5,6 +5,11 @@
 // Issue 15: the bare OpenCV calls beside them (BM_EdgesBare: cvtColor +
 // GaussianBlur(sigma 1) + cv::Canny, the work canny.opencv wraps): cumani
 // within 4x of it at 512-2048 px, canny.opencv within 1.2x of it.
+// BM_Edges/<name> asks for everything a detector returns (map, points and the
+// gradient plane of every pixel, which the 2-D reconstruction reads);
+// BM_EdgesNoGradient/<name> for the map and the points only (EdgeRequest::
+// gradient false: what the edges task asks for without reconstruction, and
+// the like-for-like peer of a bare cv::Canny, which returns no gradient).
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
@@ -32,14 +37,16 @@ const cv::Mat& image(int side) {
   return it->second;
 }
 
-void BM_Edges(benchmark::State& state, std::string name) {
+void BM_Edges(benchmark::State& state, std::string name, bool gradient) {
   cv::setNumThreads(0);
   const Registry& reg = builtin_registry();
   const auto det = reg.create<Edge2D>(reg.resolve(name, "edge2d", "$"));
   const cv::Mat& img = image(static_cast<int>(state.range(0)));
+  EdgeRequest want;
+  want.gradient = gradient;
   size_t n = 0;
   for (auto _ : state) {
-    EdgeMap e = det->detect(img);
+    EdgeMap e = det->detect(img, want);
     n = e.points.size();
     benchmark::DoNotOptimize(e.map.data);
   }
@@ -65,11 +72,13 @@ BENCHMARK(BM_EdgesBare)->Arg(256)->Arg(512)->Arg(2048)->Unit(benchmark::kMillise
 
 const bool registered = [] {
   for (const auto& name : builtin_registry().names("edge2d"))
-    benchmark::RegisterBenchmark(("BM_Edges/" + name).c_str(), BM_Edges, name)
-        ->Arg(256)
-        ->Arg(512)
-        ->Arg(2048)
-        ->Unit(benchmark::kMillisecond);
+    for (const bool gradient : {true, false})
+      benchmark::RegisterBenchmark(((gradient ? "BM_Edges/" : "BM_EdgesNoGradient/") + name).c_str(), BM_Edges, name,
+                                   gradient)
+          ->Arg(256)
+          ->Arg(512)
+          ->Arg(2048)
+          ->Unit(benchmark::kMillisecond);
   return true;
 }();
 

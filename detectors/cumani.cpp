@@ -69,7 +69,7 @@ class Cumani final : public Edge2D {
       : sigma_(sigma), low_(low), high_(high), consistent_(consistent) {}
   bool uses_color() const override { return true; }
 
-  EdgeMap find(const cv::Mat& bgr8) const override {
+  EdgeMap find(const cv::Mat& bgr8, const EdgeRequest&) const override {
     // The Gaussian derivatives and E, F, H, lambda are computed in horizontal
     // strips: the strip's rows of the float image (with a halo of the mask
     // radius above and below) and its two 3-channel derivative planes stay in

@@ -10,14 +10,16 @@
 
 namespace fb {
 
-EdgeMap Edge2D::detect(const cv::Mat& bgr8) const {
+EdgeMap Edge2D::detect(const cv::Mat& bgr8, const EdgeRequest& want) const {
   expects(!bgr8.empty(), "edge detect: empty image");
   if (bgr8.type() != CV_8UC3)
     precondition_failed("edge detect: expected an 8-bit 3-channel (BGR) image, got type " +
                         std::to_string(bgr8.type()));
-  EdgeMap e = find(bgr8);
+  EdgeMap e = find(bgr8, want);
   if (e.map.size() != bgr8.size() || e.map.type() != CV_8U)
     precondition_failed("edge detect: the edge map is not CV_8U of the image's size");
+  if (want.gradient && (e.gradient.size() != bgr8.size() || e.gradient.type() != CV_32F))
+    precondition_failed("edge detect: the requested gradient plane is not CV_32F of the image's size");
   return e;
 }
 

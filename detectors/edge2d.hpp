@@ -11,7 +11,11 @@
 //    operators, the gradient magnitude for gray ones) and the orientation of
 //    the edge normal in radians (-pi/2, pi/2];
 //  - gradient: CV_32F, the strength of every pixel (the "gradient image" the
-//    2-D reconstruction refines corners on).
+//    2-D reconstruction refines corners on), when the caller asks for it
+//    (EdgeRequest::gradient, the default); otherwise it may be left empty, so
+//    that a detector whose edges need no such plane (cv::Canny keeps its own)
+//    does not compute one nobody reads. A detector that has the plane anyway
+//    may return it either way.
 // Thresholds are in gray levels per pixel of gradient, for every detector, so
 // that settings compare across operators. A detector is const after
 // construction and detect() may be called concurrently.
@@ -35,17 +39,23 @@ struct EdgeMap {
   std::vector<EdgePoint> points;
 };
 
+// What the caller needs besides the map and the points.
+struct EdgeRequest {
+  bool gradient = true;  // EdgeMap::gradient, the strength plane of every pixel
+};
+
 // Template method: detect() checks the input (non-empty CV_8UC3), calls the
-// implementation's find() and checks its map (CV_8U, the image's size).
+// implementation's find() and checks its map (CV_8U, the image's size) and,
+// when requested, its gradient (CV_32F, the image's size).
 class Edge2D {
  public:
   virtual ~Edge2D() = default;
-  EdgeMap detect(const cv::Mat& bgr8) const;
+  EdgeMap detect(const cv::Mat& bgr8, const EdgeRequest& want = {}) const;
   // True when the operator uses the three channels (false: it sees BGR2GRAY).
   virtual bool uses_color() const = 0;
 
  protected:
-  virtual EdgeMap find(const cv::Mat& bgr8) const = 0;
+  virtual EdgeMap find(const cv::Mat& bgr8, const EdgeRequest& want) const = 0;
 };
 
 template <>

@@ -9,6 +9,7 @@
 // Canny's points lie at pixel centres (no subpixel step in OpenCV).
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -33,10 +34,10 @@ void sobel8(const cv::Mat& g, cv::Mat& gx, cv::Mat& gy, cv::Mat& mag) {
 }
 
 // The 3x3 Sobel sums (8x sobel8's gradient; integers below 2^11) on the
-// one-pixel frame of the image with BORDER_REFLECT_101, written into dx, dy:
-// each side's strip of three pixels is filtered as a region of the image
-// (cv::Sobel reads the neighbours inside the image and extrapolates only at
-// its true border), and its outer row or column is copied.
+// one-pixel frame of the image with BORDER_REFLECT_101, written into dx, dy,
+// computed directly: the frame is 2 (W + H) pixels, and the eight cv::Sobel
+// calls on its strips this replaced cost ~10 % of a 512^2 call in filter set-up.
+// The same integers as cv::Sobel (CV_16S, ksize 3): the masks' sums are exact.
 void sobel16_frame(const cv::Mat& g, cv::Mat& dx, cv::Mat& dy) {
   const int W = g.cols, H = g.rows;
   if (W < 3 || H < 3) {
@@ -44,23 +45,26 @@ void sobel16_frame(const cv::Mat& g, cv::Mat& dx, cv::Mat& dy) {
     cv::Sobel(g, dy, CV_16S, 0, 1, 3, 1, 0, cv::BORDER_REFLECT_101);
     return;
   }
-  const cv::Rect strips[4] = {{0, 0, W, 3}, {0, H - 3, W, 3}, {0, 0, 3, H}, {W - 3, 0, 3, H}};
-  const cv::Rect outer[4] = {{0, 0, W, 1}, {0, 2, W, 1}, {0, 0, 1, H}, {2, 0, 1, H}};
-  const cv::Rect at[4] = {{0, 0, W, 1}, {0, H - 1, W, 1}, {0, 0, 1, H}, {W - 1, 0, 1, H}};
-  cv::Mat sx, sy;
-  for (int k = 0; k < 4; ++k) {
-    cv::Sobel(g(strips[k]), sx, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REFLECT_101);
-    cv::Sobel(g(strips[k]), sy, CV_16S, 0, 1, 3, 1, 0, cv::BORDER_REFLECT_101);
-    sx(outer[k]).copyTo(dx(at[k]));
-    sy(outer[k]).copyTo(dy(at[k]));
-  }
+  // BORDER_REFLECT_101 of an index one outside: -1 -> 1, n -> n - 2.
+  const auto rx = [W](int i) { return i < 0 ? -i : (i >= W ? 2 * W - 2 - i : i); };
+  const auto ry = [H](int i) { return i < 0 ? -i : (i >= H ? 2 * H - 2 - i : i); };
+  const auto put = [&](int x, int y) {
+    const uchar* u = g.ptr<uchar>(ry(y - 1));
+    const uchar* c = g.ptr<uchar>(y);
+    const uchar* d = g.ptr<uchar>(ry(y + 1));
+    const int l = rx(x - 1), r = rx(x + 1);
+    dx.at<short>(y, x) = static_cast<short>((u[r] - u[l]) + 2 * (c[r] - c[l]) + (d[r] - d[l]));
+    dy.at<short>(y, x) = static_cast<short>((d[l] - u[l]) + 2 * (d[x] - u[x]) + (d[r] - u[r]));
+  };
+  for (int x = 0; x < W; ++x) put(x, 0), put(x, H - 1);
+  for (int y = 1; y + 1 < H; ++y) put(0, y), put(W - 1, y);
 }
 
 class Canny final : public Edge2D {
  public:
   Canny(double sigma, double low, double high) : sigma_(sigma), low_(low), high_(high) {}
   bool uses_color() const override { return false; }
-  EdgeMap find(const cv::Mat& bgr8) const override {
+  EdgeMap find(const cv::Mat& bgr8, const EdgeRequest& want) const override {
     thread_local cv::Mat g, dx, dy, keep_map, keep_gradient;  // this thread's planes, reused
     cv::cvtColor(bgr8, g, cv::COLOR_BGR2GRAY);
     if (sigma_ > 0) cv::GaussianBlur(g, g, cv::Size(0, 0), sigma_, sigma_, cv::BORDER_REFLECT_101);
@@ -72,47 +76,49 @@ class Canny final : public Edge2D {
     // scale 1/8 returns, and sqrt(dx^2 + dy^2) / 8 (the squares' sum is exact
     // in float) is cv::magnitude of those. On the one-pixel frame the gradient's
     // BORDER_REFLECT_101 differs: those sums are recomputed after cv::Canny
-    // has used dx, dy. The orientation is computed at edge points only.
+    // has used dx, dy. The orientation is computed at edge points only, and so
+    // is the strength when the caller has not asked for the whole plane.
     // cv::spatialGradient: both 3x3 Sobel sums in one pass over g (the same
     // integers as two cv::Sobel calls in CV_16S).
     cv::spatialGradient(g, dx, dy, 3, cv::BORDER_REPLICATE);
     e.map = recycled_plane(keep_map, g.size(), CV_8U);
     cv::Canny(dx, dy, e.map, 8 * low_, 8 * high_, true);
     sobel16_frame(g, dx, dy);
-    // One pass per row, while the row's dx, dy are in cache: (dx^2 + dy^2) / 64,
-    // exact in float, cv::sqrt of the row (SIMD, correctly rounded as
-    // std::sqrt), then the row's edge points.
-    e.gradient = recycled_plane(keep_gradient, g.size(), CV_32F);
-    e.points.reserve(static_cast<size_t>(cv::countNonZero(e.map)));
+    if (want.gradient) e.gradient = recycled_plane(keep_gradient, g.size(), CV_32F);
+    // The points, sized once (the map's count) and written by index.
+    e.points.resize(static_cast<size_t>(cv::countNonZero(e.map)));
+    EdgePoint* out = e.points.data();
     for (int y = 0; y < g.rows; ++y) {
       const short* a = dx.ptr<short>(y);
       const short* b = dy.ptr<short>(y);
-      float* s = e.gradient.ptr<float>(y);
-      for (int x = 0; x < g.cols; ++x) s[x] = static_cast<float>(a[x] * a[x] + b[x] * b[x]) * (1.f / 64);
-      cv::Mat row = e.gradient.row(y);
-      cv::sqrt(row, row);
+      float* s = nullptr;
+      if (want.gradient) {
+        // The plane's row while the row's dx, dy are in cache: (dx^2 + dy^2) /
+        // 64, exact in float, then cv::sqrt of the row (SIMD, correctly
+        // rounded as std::sqrt, so a point's strength below is the same value).
+        s = e.gradient.ptr<float>(y);
+        for (int x = 0; x < g.cols; ++x) s[x] = static_cast<float>(a[x] * a[x] + b[x] * b[x]) * (1.f / 64);
+        cv::Mat row = e.gradient.row(y);
+        cv::sqrt(row, row);
+      }
+      // The map eight bytes at a time (most are 0), its edge pixels (255) found
+      // by the lowest set bit of the word.
       const uchar* m = e.map.ptr<uchar>(y);
-      for (int x = 0; x < g.cols; ++x) {
-        // Eight map bytes at a time: most are 0 (the scan was ~40 % of this
-        // function's own time byte by byte).
-        if (x + 8 <= g.cols) {
-          uint64_t eight;
-          std::memcpy(&eight, m + x, 8);
-          if (eight == 0) {
-            x += 7;
-            continue;
-          }
-        }
-        if (m[x]) {
-          EdgePoint p;
+      for (int x0 = 0; x0 < g.cols; x0 += 8) {
+        uint64_t word = 0;
+        std::memcpy(&word, m + x0, static_cast<size_t>(std::min(8, g.cols - x0)));
+        while (word != 0) {
+          const int k = __builtin_ctzll(word) >> 3;
+          word &= ~(uint64_t{0xff} << (8 * k));
+          const int x = x0 + k;
+          EdgePoint& p = *out++;
           p.pixel = {x, y};
           p.pt = cv::Point2f(static_cast<float>(x), static_cast<float>(y));
-          p.strength = s[x];
+          p.strength = s ? s[x] : std::sqrt(static_cast<float>(a[x] * a[x] + b[x] * b[x]) * (1.f / 64));
           float ang = std::atan2(b[x] * 0.125f, a[x] * 0.125f);
           if (ang <= -float(M_PI) / 2) ang += float(M_PI);
           if (ang > float(M_PI) / 2) ang -= float(M_PI);
           p.angle = ang;
-          e.points.push_back(p);
         }
       }
     }
@@ -127,7 +133,7 @@ class Sobel final : public Edge2D {
  public:
   Sobel(double low, double high) : low_(low), high_(high) {}
   bool uses_color() const override { return false; }
-  EdgeMap find(const cv::Mat& bgr8) const override {
+  EdgeMap find(const cv::Mat& bgr8, const EdgeRequest&) const override {
     cv::Mat gx, gy, mag;
     sobel8(gray_of(bgr8), gx, gy, mag);
     return nms_edges(mag, gx, gy, low_, high_);

@@ -35,7 +35,7 @@ class LoG final : public Edge2D {
  public:
   LoG(double sigma, double threshold) : sigma_(sigma), threshold_(threshold) {}
   bool uses_color() const override { return false; }
-  EdgeMap find(const cv::Mat& bgr8) const override {
+  EdgeMap find(const cv::Mat& bgr8, const EdgeRequest&) const override {
     cv::Mat g, s, L, gx, gy;
     cv::cvtColor(bgr8, g, cv::COLOR_BGR2GRAY);
     g.convertTo(s, CV_32F);

@@ -33,7 +33,7 @@ class SobelColor final : public Edge2D {
  public:
   SobelColor(double low, double high) : low_(low), high_(high) {}
   bool uses_color() const override { return true; }
-  EdgeMap find(const cv::Mat& bgr8) const override {
+  EdgeMap find(const cv::Mat& bgr8, const EdgeRequest&) const override {
     cv::Mat dx, dy;
     cv::Sobel(bgr8, dx, CV_32F, 1, 0, 3, 1.0 / 8, 0, cv::BORDER_REFLECT_101);
     cv::Sobel(bgr8, dy, CV_32F, 0, 1, 3, 1.0 / 8, 0, cv::BORDER_REFLECT_101);

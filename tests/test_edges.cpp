@@ -177,6 +177,20 @@ TEST(CannyOpenCv, SameAsCannyOnTheImageWithItsOwnGradient) {
         EXPECT_EQ(p.angle, a);
         EXPECT_EQ(p.strength, mag.at<float>(p.pixel));
       }
+      // Without the gradient plane (EdgeRequest::gradient false): no plane,
+      // and the same map and points, each strength computed at its point
+      // equal to the plane's value there.
+      EdgeRequest lean;
+      lean.gradient = false;
+      const EdgeMap bare = det->detect(it.image, lean);
+      EXPECT_TRUE(bare.gradient.empty());
+      EXPECT_EQ(cv::norm(bare.map, map, cv::NORM_INF), 0.0) << size << " sigma " << sigma;
+      ASSERT_EQ(bare.points.size(), got.points.size());
+      for (size_t i = 0; i < got.points.size(); ++i) {
+        EXPECT_EQ(bare.points[i].pixel, got.points[i].pixel);
+        EXPECT_EQ(bare.points[i].strength, got.points[i].strength);
+        EXPECT_EQ(bare.points[i].angle, got.points[i].angle);
+      }
     }
 }
 

@@ -187,7 +187,11 @@ class Plan final : public TaskPlan {
     std::vector<double> wall, cpu;
     ChildTiming res;
     const InputGuard guard("edge detector " + rec["components"]["detector"]["name"].get<std::string>(), im.bgr);
-    EdgeMap e = timed_repetitions(reps, wall, cpu, &res, [&] { return det.detect(im.bgr); });
+    // The gradient plane is asked for only when the reconstruction reads it
+    // (a detector may then skip it: canny.opencv does).
+    EdgeRequest want;
+    want.gradient = with_reconstruction;
+    EdgeMap e = timed_repetitions(reps, wall, cpu, &res, [&] { return det.detect(im.bgr, want); });
     guard.check();
     if (e.map.size() != it.truth.size() || e.map.type() != CV_8U)
       throw std::runtime_error("edge map of the wrong size or type");
@@ -215,6 +219,7 @@ class Plan final : public TaskPlan {
     timing["detect"] = timing_json(wall, cpu, &res);
     timing["detect"]["input_size"] = im.bgr.total();
     timing["detect"]["input_unit"] = "px";
+    timing["detect"]["gradient_plane"] = want.gradient;  // whether the call returned the whole strength plane
     timing["evaluate"] = timing_json(eval);
     if (with_reconstruction) {
       Meter rw;
