@@ -27,8 +27,9 @@ target_compile_options(featbench_detectors PRIVATE -Wall -Wextra)
 # cumani's per-pixel lambda loop takes two float square roots: without errno
 # (which std::sqrt would otherwise have to set for a negative argument) they
 # vectorise (sqrtps, correctly rounded as sqrtf: the same values). The file's
-# other libm calls (atan2f, cosf, sinf) are calls either way.
-set_source_files_properties(cumani.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# other libm calls (atan2f, cosf, sinf) are calls either way. Likewise
+# canny.opencv's gradient-plane loop (edges_opencv.cpp).
+set_source_files_properties(cumani.cpp edges_opencv.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # PCL: the 3D keypoint detectors (sift3d.pcl, iss3d.pcl, harris3d.pcl).
 if(FEATBENCH_WITH_PCL)
   target_sources(featbench_detectors PRIVATE keypoints3d_pcl.cpp)

@@ -60,6 +60,33 @@ void sobel16_frame(const cv::Mat& g, cv::Mat& dx, cv::Mat& dy) {
   for (int y = 1; y + 1 < H; ++y) put(0, y), put(W - 1, y);
 }
 
+// The orientation of the edge normal (a, b) folded into (-pi/2, pi/2]: the
+// atan2 of the direction modulo pi is atan(b / a) (pi/2 where a = 0), here by
+// Cephes' atanf (S. L. Moshier, Cephes Math Library: the argument reduced to
+// |t| <= tan(pi/8) around 0, pi/4 or pi/2, then a degree-9 odd polynomial;
+// peak relative error 1.9e-7, within 3e-7 rad of std::atan2 after the fold,
+// test CannyOpenCv.SameAsCannyOnTheImageWithItsOwnGradient). About 5x
+// cheaper than glibc's atan2f, which was ~10 % of a 512^2 call.
+float normal_angle(int a, int b) {
+  if (a == 0) return b == 0 ? 0.f : float(M_PI) / 2;
+  const float t = static_cast<float>(b) / static_cast<float>(a);
+  const float u = std::fabs(t);
+  float base = 0, r = u;
+  if (u > 2.414213562373095f) {  // tan(3 pi / 8)
+    base = float(M_PI) / 2;
+    r = -1.f / u;
+  } else if (u > 0.4142135623730950f) {  // tan(pi / 8)
+    base = float(M_PI) / 4;
+    r = (u - 1.f) / (u + 1.f);
+  }
+  const float z = r * r;
+  const float at =
+      base + (((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z - 3.33329491539e-1f) * z * r +
+      r;
+  // atan(u) = pi/2 only for u = inf (a = 0, handled above); b / a < 0 folds to -at.
+  return t < 0 ? -at : at;
+}
+
 class Canny final : public Edge2D {
  public:
   Canny(double sigma, double low, double high) : sigma_(sigma), low_(low), high_(high) {}
@@ -88,25 +115,26 @@ class Canny final : public Edge2D {
     // The points, sized once (the map's count) and written by index.
     e.points.resize(static_cast<size_t>(cv::countNonZero(e.map)));
     EdgePoint* out = e.points.data();
-    for (int y = 0; y < g.rows; ++y) {
+    const int W = g.cols, H = g.rows;  // locals: g is thread_local, read through TLS and reloaded after every store
+    for (int y = 0; y < H; ++y) {
       const short* a = dx.ptr<short>(y);
       const short* b = dy.ptr<short>(y);
       float* s = nullptr;
       if (want.gradient) {
         // The plane's row while the row's dx, dy are in cache: (dx^2 + dy^2) /
-        // 64, exact in float, then cv::sqrt of the row (SIMD, correctly
-        // rounded as std::sqrt, so a point's strength below is the same value).
+        // 64, exact in float, and its square root, correctly rounded (sqrtps:
+        // this file is compiled without errno, so the loop vectorises), the
+        // same value as a point's strength below.
         s = e.gradient.ptr<float>(y);
-        for (int x = 0; x < g.cols; ++x) s[x] = static_cast<float>(a[x] * a[x] + b[x] * b[x]) * (1.f / 64);
-        cv::Mat row = e.gradient.row(y);
-        cv::sqrt(row, row);
+        for (int x = 0; x < W; ++x) s[x] = std::sqrt(static_cast<float>(a[x] * a[x] + b[x] * b[x]) * (1.f / 64));
       }
       // The map eight bytes at a time (most are 0), its edge pixels (255) found
       // by the lowest set bit of the word.
       const uchar* m = e.map.ptr<uchar>(y);
-      for (int x0 = 0; x0 < g.cols; x0 += 8) {
+      for (int x0 = 0; x0 < W; x0 += 8) {
         uint64_t word = 0;
-        std::memcpy(&word, m + x0, static_cast<size_t>(std::min(8, g.cols - x0)));
+        if (x0 + 8 <= W) std::memcpy(&word, m + x0, 8);  // one load
+        else std::memcpy(&word, m + x0, static_cast<size_t>(W - x0));
         while (word != 0) {
           const int k = __builtin_ctzll(word) >> 3;
           word &= ~(uint64_t{0xff} << (8 * k));
@@ -115,10 +143,7 @@ class Canny final : public Edge2D {
           p.pixel = {x, y};
           p.pt = cv::Point2f(static_cast<float>(x), static_cast<float>(y));
           p.strength = s ? s[x] : std::sqrt(static_cast<float>(a[x] * a[x] + b[x] * b[x]) * (1.f / 64));
-          float ang = std::atan2(b[x] * 0.125f, a[x] * 0.125f);
-          if (ang <= -float(M_PI) / 2) ang += float(M_PI);
-          if (ang > float(M_PI) / 2) ang -= float(M_PI);
-          p.angle = ang;
+          p.angle = normal_angle(a[x], b[x]);
         }
       }
     }

@@ -144,10 +144,11 @@ TEST(EdgeClaims, IsoluminantEdgesExistOnlyInColour) {
 }
 
 // canny.opencv computes one Sobel for cv::Canny and its own gradient and the
-// orientation only at edge points; its output must be bit-identical to the
-// direct computation: cv::Canny on the image, the 3x3 cv::Sobel (CV_32F,
-// scale 1/8, BORDER_REFLECT_101) magnitude and atan2 per edge point (the
-// wrapper as it was before issue 15). Several sizes, odd ones included.
+// orientation only at edge points; its map, gradient and strengths must be
+// bit-identical to the direct computation: cv::Canny on the image, the 3x3
+// cv::Sobel (CV_32F, scale 1/8, BORDER_REFLECT_101) magnitude (the wrapper as
+// it was before issue 15), and its angles within 3e-7 rad of std::atan2 per
+// edge point. Several sizes, odd ones included.
 TEST(CannyOpenCv, SameAsCannyOnTheImageWithItsOwnGradient) {
   for (const cv::Size size : {cv::Size(128, 96), cv::Size(131, 77), cv::Size(320, 240)})
     for (const double sigma : {0.0, 1.0}) {
@@ -174,7 +175,12 @@ TEST(CannyOpenCv, SameAsCannyOnTheImageWithItsOwnGradient) {
         float a = std::atan2(gy.at<float>(p.pixel), gx.at<float>(p.pixel));
         if (a <= -float(M_PI) / 2) a += float(M_PI);
         if (a > float(M_PI) / 2) a -= float(M_PI);
-        EXPECT_EQ(p.angle, a);
+        // Cephes' atanf, not std::atan2: within 3e-7 rad (its peak relative
+        // error is 1.9e-7; pi/2 where the two fold the same direction apart).
+        const float d = std::fabs(p.angle - a);
+        EXPECT_LE(std::min(d, float(M_PI) - d), 3e-7f) << p.pixel;
+        EXPECT_GT(p.angle, -float(M_PI) / 2);
+        EXPECT_LE(p.angle, float(M_PI) / 2);
         EXPECT_EQ(p.strength, mag.at<float>(p.pixel));
       }
       // Without the gradient plane (EdgeRequest::gradient false): no plane,
