@@ -6,6 +6,8 @@
 
 #include <cstdio>
 #include <fstream>
+#include <map>
+#include <set>
 
 #include "harness/app/builtin.hpp"
 #include "datasets/cloud3d.hpp"
@@ -232,6 +234,35 @@ TEST(Tasks3D, RecognitionAndDegradationBehaveAsExpected) {
     }
   }
   EXPECT_GT(auc[0.1], auc[1.0]);  // more noise, worse matching
+}
+
+// A selection (run --filter / --shard) detects and describes only the clouds
+// its cases use (issue 15: a shard paid for the whole section); the cases it
+// runs must have exactly the full run's values.
+TEST(Tasks3D, SelectionComputesOnlyItsCasesWithTheFullRunsValues) {
+  FBTEST_REQUIRE(PCL);
+  const std::string text = R"({"tasks": [
+    {"task": "repeatability3d", "label": "r", "detectors": ["iss3d.pcl", "harris3d.pcl"],
+     "dataset": {"name": "shapes3d", "params": {"shapes": "box,scene", "points": 3000}},
+     "transforms": [{"name": "noise3d", "levels": [0.1, 0.5]}]},
+    {"task": "matching3d", "label": "m", "detectors": ["iss3d.pcl"], "descriptors": ["fpfh.pcl", "lsh"],
+     "dataset": {"name": "shapes3d", "params": {"shapes": "box,scene", "points": 3000}},
+     "transforms": [{"name": "noise3d", "levels": [0.1, 0.5]}]}]})";
+  const json full = run(text);
+  std::map<std::string, json> by_id;
+  for (const auto& rec : full["records"]) by_id[rec["case_id"].get<std::string>()] = rec["metrics"];
+  const std::set<std::string> pick = {"r/harris3d.pcl/scene/noise3d@0.5", "m/iss3d.pcl+lsh/box/noise3d@0.1"};
+  ASSERT_TRUE(by_id.count(*pick.begin()) && by_id.count(*pick.rbegin()));
+  Suite s = parse_suite(text, "t.json", builtin_registry());
+  RunSettings rs;
+  rs.repetitions = 1;  // as run() above
+  rs.select = [&](size_t, const json& r) { return pick.count(r["case_id"].get<std::string>()) > 0; };
+  const json only = run_suite(s, rs, false).report;
+  ASSERT_EQ(only["records"].size(), 2u);
+  for (const auto& rec : only["records"]) {
+    ASSERT_EQ(rec["status"], "ok") << rec["error"];
+    EXPECT_EQ(rec["metrics"], by_id[rec["case_id"].get<std::string>()]) << rec["case_id"];
+  }
 }
 
 TEST(Tasks3D, SuiteErrorsNameThePath) {

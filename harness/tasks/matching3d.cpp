@@ -135,8 +135,45 @@ class Plan final : public TaskPlan {
     for (const auto& d : detectors) dets.push_back(reg->create<Keypoint3D>(d));
     std::vector<std::unique_ptr<Descriptor3D>> descs;
     for (const auto& p : pairs) descs.push_back(reg->create<Descriptor3D>(p.descriptor));
+    const size_t n_pair_cases = pairs.size() * set.pairs.size();
+    auto skeleton = [&](size_t k) {
+      const size_t c = k / set.pairs.size(), pi = k % set.pairs.size();
+      json rec = new_record("matching3d", CaseId{label, case_components(c), set.models[set.pairs[pi].item].item.id,
+                                                 set.pairs[pi].id});
+      rec["components"] = components_json(c);
+      return rec;
+    };
+    // The scene aggregates (fragments-3dmatch): one per component set. A
+    // selected aggregate (run --filter / --shard) needs every pair of its
+    // scene: they are computed then, and left out of the report unless
+    // selected themselves (keep_selected).
+    std::vector<json> aggregates(aggregate_count());
+    std::vector<char> aggregate_selected(aggregates.size(), 0);
+    for (size_t c = 0; c < aggregates.size(); ++c) {
+      aggregates[c] = new_record("matching3d", CaseId{label, case_components(c), "scene", "aggregate"});
+      aggregate_selected[c] = s.runs(n_pair_cases + c, aggregates[c]);
+    }
+    // A selection (run --filter / --shard / --resume): detect and describe
+    // only the clouds that the selected cases (and the pairs of a selected
+    // aggregate) use; the values of those cases are the full run's.
+    std::vector<char> selected(n_pair_cases, 1), computed(n_pair_cases, 1), need_desc, need_det;
+    if (s.select) {
+      need_desc.assign(pairs.size() * n_img, 0);
+      need_det.assign(detectors.size() * n_img, 0);
+      for (size_t k = 0; k < n_pair_cases; ++k) {
+        const size_t c = k / set.pairs.size(), pi = k % set.pairs.size();
+        selected[k] = s.runs(k, skeleton(k));
+        computed[k] = selected[k] || (c < aggregates.size() && aggregate_selected[c]);
+        if (!computed[k]) continue;
+        for (const size_t im : {static_cast<size_t>(set.pairs[pi].item), nm + pi}) {
+          need_desc[c * n_img + im] = 1;
+          need_det[pairs[c].detector * n_img + im] = 1;
+        }
+      }
+    }
     // Detection once per (detector, cloud); description per (pair, cloud).
-    const std::vector<Detection3D> det = detect_all_3d(dets, set, s.repetitions, progress);
+    const std::vector<Detection3D> det =
+        detect_all_3d(dets, set, s.repetitions, progress, s.select ? &need_det : nullptr);
     progress.add_total(static_cast<long>(pairs.size() * n_img));
     std::vector<Described> described(pairs.size() * n_img);
     fb::parallel_for(size_t(0), described.size(), [&](size_t k) {
@@ -144,7 +181,9 @@ class Plan final : public TaskPlan {
       Described& out = described[k];
       const Detection3D& dk = det[pairs[c].detector * n_img + im];
       const Cloud* cl = set.cloud(im);
-      if (!dk.error.empty()) {
+      if (s.select && !need_desc[k]) {
+        out.error = "not run: no selected case uses this cloud";
+      } else if (!dk.error.empty()) {
         out.error = "detector: " + dk.error;
       } else if (cl) {
         try {
@@ -175,28 +214,15 @@ class Plan final : public TaskPlan {
       progress.tick();
     });
 
-    const size_t n_pair_cases = pairs.size() * set.pairs.size();
-    // The scene aggregates (fragments-3dmatch): one per component set. A
-    // selected aggregate (run --filter / --shard) needs every pair of its
-    // scene: they are computed then, and left out of the report unless
-    // selected themselves (keep_selected).
-    std::vector<json> aggregates(aggregate_count());
-    std::vector<char> aggregate_selected(aggregates.size(), 0);
-    for (size_t c = 0; c < aggregates.size(); ++c) {
-      aggregates[c] = new_record("matching3d", CaseId{label, case_components(c), "scene", "aggregate"});
-      aggregate_selected[c] = s.runs(n_pair_cases + c, aggregates[c]);
-    }
     std::vector<json> records(n_pair_cases);
     progress.add_total(static_cast<long>(records.size() + aggregates.size()));
     fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+      if (!computed[k]) return progress.tick();
       const size_t c = k / set.pairs.size(), pi = k % set.pairs.size();
       const CloudPair& p = set.pairs[pi];
       const ModelCloud& m = set.models[p.item];
       const std::string cl = case_components(c);
-      json rec = new_record("matching3d", CaseId{label, cl, m.item.id, p.id});
-      rec["components"] = components_json(c);
-      const bool selected = s.runs(k, rec);
-      if (!selected && !(aggregates.size() > c && aggregate_selected[c])) return progress.tick();
+      json rec = skeleton(k);
       describe_cloud_pair(rec, src, set, p);
       const Described& da = described[c * n_img + p.item];
       const Described& db = described[c * n_img + nm + pi];
@@ -211,7 +237,7 @@ class Plan final : public TaskPlan {
         evaluate(rec, set, m, p, da, db, s.repetitions,
                  mix_seed(s.seed, "ransac:" + cl + ":" + m.item.id + ":" + p.id));
       }
-      if (selected) s.record_done(k, rec);
+      if (selected[k]) s.record_done(k, rec);
       records[k] = std::move(rec);
       progress.tick();
     });

@@ -161,13 +161,15 @@ double CloudSet::mesh_resolution(size_t k) const {
 }
 
 std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoint3D>>& detectors, const CloudSet& set,
-                                       int reps, Progress& progress) {
+                                       int reps, Progress& progress, const std::vector<char>* needed) {
   const size_t n = set.n_clouds();
   std::vector<Detection3D> out(detectors.size() * n);
   progress.add_total(static_cast<long>(out.size()));
   fb::parallel_for(size_t(0), out.size(), [&](size_t k) {
     const size_t d = k / n, im = k % n;
-    if (const Cloud* c = set.cloud(im)) {
+    if (needed && !(*needed)[k]) {
+      out[k].error = "not run: no selected case uses this cloud";
+    } else if (const Cloud* c = set.cloud(im)) {
       Detection3D& o = out[k];
       try {
         const InputGuard guard("3D detector", *c);

@@ -86,9 +86,11 @@ struct Detection3D {
   std::string error;
 };
 // Every detector on every cloud of the set, timed over `reps`, in parallel:
-// result[d * n_clouds + k].
+// result[d * n_clouds + k]. With `needed` (same indexing), only where
+// needed[d * n_clouds + k] is set (the clouds a selected case uses: run
+// --filter / --shard / --resume), as detect_all in pairs2d.hpp.
 std::vector<Detection3D> detect_all_3d(const std::vector<std::unique_ptr<Keypoint3D>>& detectors, const CloudSet& set,
-                                       int reps, Progress& progress);
+                                       int reps, Progress& progress, const std::vector<char>* needed = nullptr);
 
 CloudSet build_cloud_pairs(const CloudSource& src, const RunSettings& s, Progress& progress);
 

@@ -64,17 +64,32 @@ class Plan final : public TaskPlan {
     const size_t nm = set.models.size(), n_img = nm + set.pairs.size();
     std::vector<std::unique_ptr<Keypoint3D>> dets;
     for (const auto& d : detectors) dets.push_back(reg->create<Keypoint3D>(d));
-    const std::vector<Detection3D> det = detect_all_3d(dets, set, s.repetitions, progress);
+    auto skeleton = [&](size_t k) {
+      const size_t d = k / set.pairs.size(), pi = k % set.pairs.size();
+      json rec = new_record("repeatability3d", CaseId{label, component_label(detectors[d]),
+                                                      set.models[set.pairs[pi].item].item.id, set.pairs[pi].id});
+      rec["components"] = {{"detector", detectors[d].to_json()}, {"normals", src.normals_ref.to_json()}};
+      return rec;
+    };
+    // A selection (run --filter/--shard/--resume): detect only on the clouds its cases use.
+    std::vector<char> want(detectors.size() * set.pairs.size(), 1), need;
+    if (s.select) {
+      need.assign(detectors.size() * n_img, 0);
+      for (size_t k = 0; k < want.size(); ++k) {
+        want[k] = s.runs(k, skeleton(k));
+        const size_t d = k / set.pairs.size(), pi = k % set.pairs.size();
+        if (want[k]) need[d * n_img + set.pairs[pi].item] = need[d * n_img + nm + pi] = 1;
+      }
+    }
+    const std::vector<Detection3D> det = detect_all_3d(dets, set, s.repetitions, progress, s.select ? &need : nullptr);
     std::vector<json> records(detectors.size() * set.pairs.size());
     progress.add_total(static_cast<long>(records.size()));
     fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+      if (!want[k]) return progress.tick();
       const size_t d = k / set.pairs.size(), pi = k % set.pairs.size();
       const CloudPair& p = set.pairs[pi];
       const ModelCloud& m = set.models[p.item];
-      const std::string dl = component_label(detectors[d]);
-      json rec = new_record("repeatability3d", CaseId{label, dl, m.item.id, p.id});
-      rec["components"] = {{"detector", detectors[d].to_json()}, {"normals", src.normals_ref.to_json()}};
-      if (!s.runs(k, rec)) return progress.tick();
+      json rec = skeleton(k);
       describe_cloud_pair(rec, src, set, p);
       const Detection3D& da = det[d * n_img + p.item];
       const Detection3D& db = det[d * n_img + nm + pi];
