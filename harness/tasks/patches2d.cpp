@@ -387,6 +387,26 @@ class Plan final : public TaskPlan {
         for (const HPatchesPatchRef& r : f) wanted[r.seq] = 1;
     }
 
+    const size_t n_j = kPatchJitters.size();
+    const std::string item = synthetic ? src.dataset_ref.name : "hpatches-release";
+    auto skeleton = [&](size_t k) {
+      const size_t c = k / (splits.size() * n_j), sp = (k / n_j) % splits.size();
+      json rec = new_record("patches2d", CaseId{label, component_label(descriptors[c]), item,
+                                                splits[sp].name + "@" + jitter_name(kPatchJitters[k % n_j])});
+      rec["components"] = {{"descriptor", descriptors[c].to_json()}};
+      if (synthetic) rec["components"]["detector"] = detector.to_json();
+      return rec;
+    };
+    // A selection (run --filter / --shard / --resume): only the descriptors
+    // of selected cases describe (the sequences are still read and checked:
+    // bad input fails every shard alike).
+    std::vector<char> selected(descriptors.size() * splits.size() * n_j, 1), desc_needed(descriptors.size(), 1);
+    if (s.select) {
+      std::fill(desc_needed.begin(), desc_needed.end(), 0);
+      for (size_t k = 0; k < selected.size(); ++k)
+        if ((selected[k] = s.runs(k, skeleton(k)))) desc_needed[k / (splits.size() * n_j)] = 1;
+    }
+
     // Descriptions: (descriptor, sequence, stack).
     std::vector<std::unique_ptr<Descriptor2D>> descs(descriptors.size());
     std::vector<std::string> desc_error(descriptors.size());
@@ -415,6 +435,10 @@ class Plan final : public TaskPlan {
       for (size_t c = 0; c < descriptors.size(); ++c)
         for (int st = 0; st < kStacks; ++st) {
           StackDescription& out = described[c * per_desc + q * kStacks + st];
+          if (!desc_needed[c]) {
+            out.error = "not run: no selected case uses this descriptor";
+            continue;
+          }
           if (!descs[c]) {
             out.error = desc_error[c];
             continue;
@@ -468,17 +492,14 @@ class Plan final : public TaskPlan {
           draw_retrieval(seqs, splits[k].seqs, opt.retrieval_queries, opt.retrieval_distractors, s.seed * 104729u + h));
     }
 
-    const size_t n_j = kPatchJitters.size();
     std::vector<json> records(descriptors.size() * splits.size() * n_j);
     progress.add_total(static_cast<long>(records.size()));
     fb::parallel_for(size_t(0), records.size(), [&](size_t k) {
+      if (!selected[k]) return progress.tick();
       const size_t c = k / (splits.size() * n_j), sp = (k / n_j) % splits.size();
       const PatchJitter j = kPatchJitters[k % n_j];
       const std::string cl = component_label(descriptors[c]);
-      const std::string item = synthetic ? src.dataset_ref.name : "hpatches-release";
-      json rec = new_record("patches2d", CaseId{label, cl, item, splits[sp].name + "@" + jitter_name(j)});
-      rec["components"] = {{"descriptor", descriptors[c].to_json()}};
-      if (synthetic) rec["components"]["detector"] = detector.to_json();
+      json rec = skeleton(k);
       // The case is over a split's sequences: its item is the source (as in the case id).
       rec["dataset"] =
           synthetic ? json{{"name", src.dataset_ref.name}, {"params", src.dataset_ref.params.values()}, {"item", item}}
