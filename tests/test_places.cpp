@@ -90,6 +90,32 @@ TEST(Places, ResultsDoNotDependOnThreads) {
   EXPECT_EQ(a["records"][0]["confusion"], b["records"][0]["confusion"]);
 }
 
+// A selection (run --filter / --shard) builds, scores and fits only for the
+// recognizers and filters of its cases; those cases keep the full run's
+// values (sampled new place included: its outside database is built then).
+TEST(Places, SelectedCasesKeepTheFullRunsValues) {
+  const char* text = R"({"name": "p", "tasks": [{"task": "places", "recognizers": ["place-votes"],
+    "filters": ["hmm", {"name": "hmm", "params": {"new_place": true, "new_place_likelihood": "sampled",
+                                                  "new_place_samples": 2}}],
+    "dataset": {"name": "synthetic-places", "params": {"places": 4, "test_routes": 1, "route_length": 20,
+                "training_routes": 0, "exploration_frames": 2, "width": 160, "height": 120,
+                "outside_places": 2}}}]})";
+  const json full = run_text(text, 0);
+  ASSERT_EQ(full["records"].size(), 2u);
+  for (size_t pick = 0; pick < 2; ++pick) {
+    const json& want = full["records"][pick];
+    Suite s = parse_suite(text, "t.json", builtin_registry());
+    RunSettings rs;
+    rs.seed = 1;
+    rs.repetitions = 1;
+    rs.select = [&](size_t, const json& r) { return r["case_id"] == want["case_id"]; };
+    const json one = run_suite(s, rs, false).report;
+    ASSERT_EQ(one["records"].size(), 1u) << want["case_id"];
+    EXPECT_EQ(one["records"][0]["status"], "ok") << one["records"][0]["error"];
+    EXPECT_EQ(one["records"][0]["metrics"], want["metrics"]) << want["case_id"];
+  }
+}
+
 TEST(PlaceVotes, CleanViewsVoteForTheirPlace) {
   const Registry& reg = builtin_registry();
   const auto ds = reg.create<PlaceDataset>(reg.resolve(json{{"name", "synthetic-places"},

@@ -253,16 +253,40 @@ class Plan final : public TaskPlan {
         with_outside.frames.push_back(f);
         with_outside.frames.back().place = n + f.place;
       }
+    const size_t F = filters.size(), T = w.test.size();
+    auto skeleton = [&](size_t k) {
+      const size_t r = k / (F * T), f = (k / T) % F;
+      json rec = new_record("places", CaseId{label, component_label(recognizers[r]) + "+" + component_label(filters[f]),
+                                             w.test[k % T].id, ""});
+      rec["components"] = {{"classifier", recognizers[r].to_json()}, {"filter", filters[f].to_json()}};
+      return rec;
+    };
+    // A selection (run --filter / --shard / --resume): only the recognizers
+    // and filters of selected cases build, score and fit (a recognizer scores
+    // every frame: the filters are fitted on the training routes).
+    std::vector<char> selected(R * F * T, 1), rf_needed(R * F, 1), r_needed(R, 1), outside_needed(R, 1);
+    if (s.select) {
+      std::fill(rf_needed.begin(), rf_needed.end(), 0);
+      std::fill(r_needed.begin(), r_needed.end(), 0);
+      std::fill(outside_needed.begin(), outside_needed.end(), 0);
+      for (size_t k = 0; k < selected.size(); ++k) {
+        if (!(selected[k] = s.runs(k, skeleton(k)))) continue;
+        const size_t r = k / (F * T), f = (k / T) % F;
+        rf_needed[r * F + f] = r_needed[r] = 1;
+        if (sampled[f] > 0) outside_needed[r] = 1;
+      }
+    }
     std::vector<std::unique_ptr<PlaceIndex>> index(R), outside_index(R);
     std::vector<std::string> error(R);
     std::vector<Meter::Reading> build_cost(R);
     fb::parallel_for(size_t(0), R, [&](size_t r) {
+      if (!r_needed[r]) return;
       try {
         const auto rec = reg->create<PlaceRecognizer>(recognizers[r]);
         Meter sw;
         index[r] = rec->build(mw.exploration, n);
         build_cost[r] = sw.stop();
-        if (need_outside) outside_index[r] = rec->build(with_outside, n + S);  // untimed
+        if (need_outside && outside_needed[r]) outside_index[r] = rec->build(with_outside, n + S);  // untimed
       } catch (const std::exception& e) {
         error[r] = std::string("cannot build the place database: ") + e.what();
       }
@@ -292,9 +316,9 @@ class Plan final : public TaskPlan {
       progress.tick();
     });
 
-    const size_t F = filters.size(), T = w.test.size();
     std::vector<json> records(R * F * T);
     fb::parallel_for(size_t(0), R * F, [&](size_t rf) {
+      if (!rf_needed[rf]) return;
       const size_t r = rf / F, f = rf % F;
       // Scores per route; the model's rows: the mapped places', then the first K outside places' when it reads them.
       const int K = sampled[f];
@@ -323,10 +347,9 @@ class Plan final : public TaskPlan {
         }
       }
       for (size_t t = 0; t < T; ++t) {
+        if (!selected[rf * T + t]) continue;
         const PlaceRoute& route = w.test[t];
-        const std::string cl = component_label(recognizers[r]) + "+" + component_label(filters[f]);
-        json rec = new_record("places", CaseId{label, cl, route.id, ""});
-        rec["components"] = {{"classifier", recognizers[r].to_json()}, {"filter", filters[f].to_json()}};
+        json rec = skeleton(rf * T + t);
         rec["dataset"] = {{"name", dataset_ref.name}, {"params", dataset_ref.params.values()}, {"item", route.id}};
         if (!err.empty()) {
           fail_record(rec, err);
@@ -342,7 +365,7 @@ class Plan final : public TaskPlan {
         records[rf * T + t] = std::move(rec);
       }
     });
-    // Runs whole; a selection keeps only its records (README: Partial runs).
+    // A selection keeps only its records (README: Partial runs).
     keep_selected(s, records, progress);
     return records;
   }
