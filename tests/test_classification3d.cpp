@@ -429,6 +429,27 @@ TEST(Classification3D, MrfBeatsCodebookKnnAloneOnTinyScenes) {
 // its IoU is undefined and mean IoU must skip it, as CGAL's does). CGAL's
 // confusion(a, b) counts items of result a and truth b (its arguments are
 // swapped relative to their names: DESIGN.md).
+// A selection (run --filter / --shard) runs the shared stages only for the
+// variants it selects (objects only for the object variant); each selected
+// variant keeps the full run's values.
+TEST(Classification3D, SelectedVariantsKeepTheFullRunsValues) {
+  FBTEST_REQUIRE(CGAL);
+  const json full = run_text(kSuite);
+  ASSERT_EQ(full["records"].size(), 3u);
+  for (const size_t pick : {0, 2}) {  // k-NN alone; k-NN + objects + MRF
+    const json& want = full["records"][pick];
+    Suite s = parse_suite(kSuite, "t.json", builtin_registry());
+    RunSettings rs;
+    rs.seed = 1;
+    rs.repetitions = 1;
+    rs.select = [&](size_t, const json& r) { return r["case_id"] == want["case_id"]; };
+    const json one = run_suite(s, rs, false).report;
+    ASSERT_EQ(one["records"].size(), 1u) << want["case_id"];
+    EXPECT_EQ(one["records"][0]["status"], "ok") << one["records"][0]["error"];
+    EXPECT_EQ(one["records"][0]["metrics"], want["metrics"]) << want["case_id"];
+  }
+}
+
 TEST(Classification3D, MetricsAgreeWithCgalEvaluation) {
   FBTEST_REQUIRE(CGAL);
 #if FB_BUILT(CGAL)

@@ -172,6 +172,22 @@ class Plan final : public TaskPlan {
     const std::vector<Variant> vars = variants();
     progress.add_total(static_cast<long>(3 + vars.size() + peers.size()));
     std::vector<json> out, peer_out;
+    // A selection (run --filter / --shard / --resume): the variants share the
+    // descriptor, the classifier and (with objects) the object stage, run
+    // only when a selected variant uses them; a peer runs only when selected;
+    // nothing at all (not even the scenes) when no case is selected.
+    const size_t V = vars.size();
+    std::vector<char> sel(V + peers.size(), 1);
+    if (s.select)
+      for (size_t k = 0; k < sel.size(); ++k) sel[k] = s.runs(k, k < V ? base_record(vars[k]) : peer_record(k - V));
+    const bool any_variant = std::find(sel.begin(), sel.begin() + V, 1) != sel.begin() + V;
+    bool objects_needed = false;
+    for (size_t k = 0; k < V; ++k) objects_needed = objects_needed || (sel[k] && vars[k].objects);
+    if (std::find(sel.begin(), sel.end(), 1) == sel.end()) {
+      out.assign(sel.size(), json());
+      keep_selected(s, out, progress);
+      return out;
+    }
     try {
       Meter clk_data;
       const ScanSplit split = dataset->load(mix_seed(s.seed, "scanset3d:" + dataset_ref.key()));
@@ -179,104 +195,114 @@ class Plan final : public TaskPlan {
       progress.tick();
       // Peers first, on their own: a failure of the MMM pipeline below does not fail them.
       for (size_t k = 0; k < peers.size(); ++k) {
-        peer_out.push_back(run_peer(k, split, data_ms, s.seed));
+        peer_out.push_back(sel[V + k] ? run_peer(k, split, data_ms, s.seed) : json());
         progress.tick();
       }
-      const auto desc = reg->create<Descriptor3D>(descriptor_ref);
-      Ms describe_train_ms, describe_test_ms;
-      std::vector<ScanFeatures> train, test;
-      for (const auto& sc : split.train) train.push_back(describe(*desc, sc.polygons, &describe_train_ms));
-      for (const auto& sc : split.test) test.push_back(describe(*desc, sc.polygons, &describe_test_ms));
-      progress.tick();
-      const auto clf = reg->create<PolygonClassifier>(classifier_ref);
-      Meter clk_train;
-      const int nc = static_cast<int>(split.classes.size());
-      const auto model = clf->train(train, nc, mix_seed(s.seed, "classifier3d:" + classifier_ref.key()));
-      const Ms train_ms = clk_train.stop();
-      std::vector<cv::Mat> P;
-      Meter clk_pred;
-      for (const auto& f : test) P.push_back(model->predict(f));
-      const Ms predict_ms = clk_pred.stop();
-      // Object features (MMM's macro stage), when the task names them.
-      std::unique_ptr<ObjectModel> objects;
-      std::vector<cv::Mat> PO;
-      Ms objects_train, objects_predict;
-      size_t segments = 0;
-      if (objects_ref) {
-        Meter ct;
-        objects = reg->create<ObjectClassifier>(*objects_ref)->train(train, nc);
-        objects_train = ct.stop();
-        Meter cp;
-        for (size_t t = 0; t < test.size(); ++t) PO.push_back(objects->predict(test[t], P[t]));
-        objects_predict = cp.stop();
-        for (size_t t = 0; t < test.size(); ++t) segments += objects->segments(test[t], P[t]);
-      }
-      progress.tick();
-      // Returns the inference figures it wrote.
-      auto finish = [&](json& rec, const std::vector<std::vector<int>>& labels, Ms extra_ms, const char* extra_key) {
-        score(rec, split, labels);
-        set_metric(rec, "codebook_entries", static_cast<double>(model->entries()), "");
-        json t = json::object();
-        t["scenes"] = timing_of(data_ms);
-        t["describe_train"] = timing_of(describe_train_ms);
-        t["describe_test"] = timing_of(describe_test_ms);
-        t["train"] = timing_of(train_ms);
-        t["predict"] = timing_of(predict_ms);
-        Ms inference = describe_test_ms;
-        inference += predict_ms;
-        if (extra_key) {
-          t[extra_key] = timing_of(extra_ms);
-          inference += extra_ms;
+      if (!any_variant) out.assign(V, json());  // no variant selected: their shared stages do not run
+      else {
+        const auto desc = reg->create<Descriptor3D>(descriptor_ref);
+        Ms describe_train_ms, describe_test_ms;
+        std::vector<ScanFeatures> train, test;
+        for (const auto& sc : split.train) train.push_back(describe(*desc, sc.polygons, &describe_train_ms));
+        for (const auto& sc : split.test) test.push_back(describe(*desc, sc.polygons, &describe_test_ms));
+        progress.tick();
+        const auto clf = reg->create<PolygonClassifier>(classifier_ref);
+        Meter clk_train;
+        const int nc = static_cast<int>(split.classes.size());
+        const auto model = clf->train(train, nc, mix_seed(s.seed, "classifier3d:" + classifier_ref.key()));
+        const Ms train_ms = clk_train.stop();
+        std::vector<cv::Mat> P;
+        Meter clk_pred;
+        for (const auto& f : test) P.push_back(model->predict(f));
+        const Ms predict_ms = clk_pred.stop();
+        // Object features (MMM's macro stage), when the task names them.
+        std::unique_ptr<ObjectModel> objects;
+        std::vector<cv::Mat> PO;
+        Ms objects_train, objects_predict;
+        size_t segments = 0;
+        if (objects_ref && objects_needed) {
+          Meter ct;
+          objects = reg->create<ObjectClassifier>(*objects_ref)->train(train, nc);
+          objects_train = ct.stop();
+          Meter cp;
+          for (size_t t = 0; t < test.size(); ++t) PO.push_back(objects->predict(test[t], P[t]));
+          objects_predict = cp.stop();
+          for (size_t t = 0; t < test.size(); ++t) segments += objects->segments(test[t], P[t]);
         }
-        t["inference"] = timing_of(inference);
-        rec["timing"] = t;
-        return inference;
-      };
-      for (const Variant& v : vars) {
-        json rec = base_record(v);
-        if (v.smoother < 0) {
-          std::vector<std::vector<int>> labels;
-          for (const auto& p : P) labels.push_back(argmax_rows(p));
-          finish(rec, labels, Ms{}, nullptr);
+        progress.tick();
+        // Returns the inference figures it wrote.
+        auto finish = [&](json& rec, const std::vector<std::vector<int>>& labels, Ms extra_ms, const char* extra_key) {
+          score(rec, split, labels);
+          set_metric(rec, "codebook_entries", static_cast<double>(model->entries()), "");
+          json t = json::object();
+          t["scenes"] = timing_of(data_ms);
+          t["describe_train"] = timing_of(describe_train_ms);
+          t["describe_test"] = timing_of(describe_test_ms);
+          t["train"] = timing_of(train_ms);
+          t["predict"] = timing_of(predict_ms);
+          Ms inference = describe_test_ms;
+          inference += predict_ms;
+          if (extra_key) {
+            t[extra_key] = timing_of(extra_ms);
+            inference += extra_ms;
+          }
+          t["inference"] = timing_of(inference);
+          rec["timing"] = t;
+          return inference;
+        };
+        for (size_t i = 0; i < V; ++i) {
+          const Variant& v = vars[i];
+          if (!sel[i]) {
+            out.push_back(json());
+            progress.tick();
+            continue;
+          }
+          json rec = base_record(v);
+          if (v.smoother < 0) {
+            std::vector<std::vector<int>> labels;
+            for (const auto& p : P) labels.push_back(argmax_rows(p));
+            finish(rec, labels, Ms{}, nullptr);
+            out.push_back(rec);
+            progress.tick();
+            continue;
+          }
+          try {
+            const auto sm = reg->create<LabelSmoother>(smoothers[v.smoother]);
+            std::vector<std::vector<int>> labels;
+            double e0 = 0, e1 = 0;
+            size_t unconverged = 0, max_cycles = 0;
+            json energies = json::array();
+            Meter clk;
+            for (size_t t = 0; t < test.size(); ++t) {
+              SmoothResult r = sm->smooth(*test[t].polygons, P[t], v.objects ? &PO[t] : nullptr);
+              e0 += r.energy_initial;
+              e1 += r.energy_final;
+              unconverged += r.converged ? 0 : 1;
+              if (!r.cycle_energies.empty()) max_cycles = std::max(max_cycles, r.cycle_energies.size() - 1);
+              energies.push_back(
+                  {{"scene", split.test[t].id}, {"cycles", r.cycle_energies}, {"converged", r.converged}});
+              labels.push_back(std::move(r.labels));
+            }
+            Ms inference = finish(rec, labels, clk.stop(), "smooth");
+            set_metric(rec, "energy_initial", e0, "");
+            set_metric(rec, "energy_final", e1, "");
+            set_metric(rec, "expansion_cycles", static_cast<double>(max_cycles), "");
+            set_metric(rec, "unconverged_scenes", static_cast<double>(unconverged), "");
+            rec["energies"] = energies;
+            if (v.objects) {
+              rec["timing"]["objects_train"] = timing_of(objects_train);
+              rec["timing"]["objects_predict"] = timing_of(objects_predict);
+              inference += objects_predict;
+              rec["timing"]["inference"] = timing_of(inference);
+              set_metric(rec, "object_entries", static_cast<double>(objects->entries()), "");
+              set_metric(rec, "test_segments", static_cast<double>(segments), "");
+            }
+          } catch (const std::exception& e) {
+            fail_record(rec, e.what());
+          }
           out.push_back(rec);
           progress.tick();
-          continue;
         }
-        try {
-          const auto sm = reg->create<LabelSmoother>(smoothers[v.smoother]);
-          std::vector<std::vector<int>> labels;
-          double e0 = 0, e1 = 0;
-          size_t unconverged = 0, max_cycles = 0;
-          json energies = json::array();
-          Meter clk;
-          for (size_t t = 0; t < test.size(); ++t) {
-            SmoothResult r = sm->smooth(*test[t].polygons, P[t], v.objects ? &PO[t] : nullptr);
-            e0 += r.energy_initial;
-            e1 += r.energy_final;
-            unconverged += r.converged ? 0 : 1;
-            if (!r.cycle_energies.empty()) max_cycles = std::max(max_cycles, r.cycle_energies.size() - 1);
-            energies.push_back({{"scene", split.test[t].id}, {"cycles", r.cycle_energies}, {"converged", r.converged}});
-            labels.push_back(std::move(r.labels));
-          }
-          Ms inference = finish(rec, labels, clk.stop(), "smooth");
-          set_metric(rec, "energy_initial", e0, "");
-          set_metric(rec, "energy_final", e1, "");
-          set_metric(rec, "expansion_cycles", static_cast<double>(max_cycles), "");
-          set_metric(rec, "unconverged_scenes", static_cast<double>(unconverged), "");
-          rec["energies"] = energies;
-          if (v.objects) {
-            rec["timing"]["objects_train"] = timing_of(objects_train);
-            rec["timing"]["objects_predict"] = timing_of(objects_predict);
-            inference += objects_predict;
-            rec["timing"]["inference"] = timing_of(inference);
-            set_metric(rec, "object_entries", static_cast<double>(objects->entries()), "");
-            set_metric(rec, "test_segments", static_cast<double>(segments), "");
-          }
-        } catch (const std::exception& e) {
-          fail_record(rec, e.what());
-        }
-        out.push_back(rec);
-        progress.tick();
       }
     } catch (const std::exception& e) {
       out.clear();
@@ -292,7 +318,7 @@ class Plan final : public TaskPlan {
       }
     }
     out.insert(out.end(), peer_out.begin(), peer_out.end());
-    // Runs whole; a selection keeps only its records (README: Partial runs).
+    // A selection keeps only its records (README: Partial runs).
     keep_selected(s, out, progress);
     return out;
   }
