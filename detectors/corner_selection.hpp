@@ -27,13 +27,18 @@ const ParamBinding<CornerSelection>& corner_selection_params();
 // Rejects settings that do not apply to the chosen mode (threshold with top-n, top_n otherwise).
 void check_corner_selection_params(const ParamSet& p, const std::string& path);
 
-// The scale-normalised Harris response of a CV_32F image in [0, 1]
+// The scale-normalised Harris response of a CV_32F image in [0, 1], or of a
+// CV_8U image taken as convertTo(CV_32F, 1 / 255) gives it
 // (detectors/harris.cpp): R = det(A) - alpha trace(A)^2 with Gaussian
 // derivatives of sigma_d (times sigma_d) and a Gaussian window of sigma_i.
 cv::Mat harris_response(const cv::Mat& img01, double sigma_d, double sigma_i, double alpha);
 // The same into `R` (reallocated only when its size or type differs: a
 // caller that keeps R allocates nothing large in a steady state).
 void harris_response(const cv::Mat& img01, double sigma_d, double sigma_i, double alpha, cv::Mat& R);
+// The same response (CV_32F image only) computed with cv::sepFilter2D in
+// strips: the path harris_response takes where its AVX2 one does not apply,
+// and the reference its tests compare that one with.
+cv::Mat harris_response_opencv(const cv::Mat& img01, double sigma_d, double sigma_i, double alpha);
 
 // harris-laplace's scale-normalised Laplacian |scale (Lxx + Lyy)| of
 // GaussianBlur(img01, blur) (detectors/harris_laplace.cpp), written into `log`

@@ -138,15 +138,19 @@ TEST(Harris, DeterministicAcrossCalls) {
   }
 }
 
-// harris_response filters horizontal strips sized to the image width (a
-// cache budget); the result must be bit-identical to filtering the whole
-// image at once with the same kernels (written out here from the header
-// comment of detectors/harris.cpp: sigma_d-normalised Gaussian derivative,
-// Gaussian smoothing, radius ceil(3 sigma)), at widths that give one strip
-// per image, many strips of the minimum height, and a last short strip (the
-// strips' planes are allocated at the tallest strip's height), and a width
-// with a SIMD tail (333).
-TEST(Harris, StripsGiveTheWholeImageResponseBitForBit) {
+// harris_response (detectors/harris.cpp) has two paths: with AVX2/FMA it
+// streams the image through ring buffers with its own vector loops, elsewhere
+// it calls cv::sepFilter2D on horizontal strips. Both must give, bit for bit,
+// the response of filtering the whole image at once with OpenCV
+// (cv::sepFilter2D, BORDER_REFLECT_101) and the kernels written out here from
+// the header comment of detectors/harris.cpp (sigma_d-normalised Gaussian
+// derivative, Gaussian smoothing, radius ceil(3 sigma)): at sizes that give
+// one strip per image, many strips of the minimum height and a last short
+// strip, widths with a SIMD tail (333, 97, 13), images smaller than the
+// window (multiple reflections at the border), a CV_8U input (scaled by 1/255
+// as convertTo does), and sigmas whose kernels have 3 or 5 taps (which
+// OpenCV filters with other code: the fast path then defers to it).
+cv::Mat whole_image_response(const cv::Mat& img, double sd, double si, double alpha) {
   auto kernel = [](double sigma, bool derivative) {
     const int r = std::max(1, static_cast<int>(std::ceil(3.0 * sigma)));
     cv::Mat k(2 * r + 1, 1, CV_32F);
@@ -159,30 +163,53 @@ TEST(Harris, StripsGiveTheWholeImageResponseBitForBit) {
     k /= norm;
     return k;
   };
-  const double sd = 1.0, si = 2.0, alpha = 0.04;
-  for (const cv::Size size : {cv::Size(160, 120), cv::Size(640, 301), cv::Size(333, 97), cv::Size(1500, 131)}) {
-    cv::Mat img;
-    to_gray_for_test(synthetic_image(SyntheticKind::Shapes, size, 11)).convertTo(img, CV_32F, 1.0 / 255);
-    cv::Mat kd = kernel(sd, true), kg = kernel(sd, false);
-    kd *= static_cast<float>(sd);
-    const cv::Mat ki = kernel(si, false);
-    cv::Mat ix, iy, xx, xy, yy;
-    cv::sepFilter2D(img, ix, CV_32F, kd, kg, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-    cv::sepFilter2D(img, iy, CV_32F, kg, kd, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-    cv::multiply(ix, ix, xx);
-    cv::multiply(ix, iy, xy);
-    cv::multiply(iy, iy, yy);
-    for (cv::Mat* m : {&xx, &xy, &yy})
-      cv::sepFilter2D(*m, *m, CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-    cv::Mat want(img.size(), CV_32F);
-    for (int y = 0; y < img.rows; ++y)
-      for (int x = 0; x < img.cols; ++x) {
-        const float a = xx.at<float>(y, x), b = xy.at<float>(y, x), c = yy.at<float>(y, x), tr = a + c;
-        want.at<float>(y, x) = a * c - b * b - static_cast<float>(alpha) * tr * tr;
-      }
-    const cv::Mat got = harris_response(img, sd, si, alpha);
-    EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0.0) << size;
+  cv::Mat kd = kernel(sd, true), kg = kernel(sd, false);
+  kd *= static_cast<float>(sd);
+  const cv::Mat ki = kernel(si, false);
+  cv::Mat ix, iy, xx, xy, yy;
+  cv::sepFilter2D(img, ix, CV_32F, kd, kg, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+  cv::sepFilter2D(img, iy, CV_32F, kg, kd, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+  cv::multiply(ix, ix, xx);
+  cv::multiply(ix, iy, xy);
+  cv::multiply(iy, iy, yy);
+  for (cv::Mat* m : {&xx, &xy, &yy})
+    cv::sepFilter2D(*m, *m, CV_32F, ki, ki, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+  cv::Mat want(img.size(), CV_32F);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const float a = xx.at<float>(y, x), b = xy.at<float>(y, x), c = yy.at<float>(y, x), tr = a + c;
+      want.at<float>(y, x) = a * c - b * b - static_cast<float>(alpha) * tr * tr;
+    }
+  return want;
+}
+
+TEST(Harris, ResponseIsTheWholeImageFilteringBitForBit) {
+  struct Sigmas {
+    double sd, si;
+  };
+  const double alpha = 0.04;
+  for (const Sigmas sg : {Sigmas{1.0, 2.0}, Sigmas{1.4, 3.3}, Sigmas{0.5, 2.0}, Sigmas{1.0, 0.6}}) {
+    for (const cv::Size size : {cv::Size(160, 120), cv::Size(640, 301), cv::Size(333, 97), cv::Size(1500, 131),
+                                cv::Size(97, 250), cv::Size(13, 9), cv::Size(5, 3)}) {
+      const cv::Mat img8 = to_gray_for_test(synthetic_image(SyntheticKind::Shapes, size, 11));
+      cv::Mat img;
+      img8.convertTo(img, CV_32F, 1.0 / 255);
+      const cv::Mat want = whole_image_response(img, sg.sd, sg.si, alpha);
+      EXPECT_EQ(cv::norm(harris_response(img, sg.sd, sg.si, alpha), want, cv::NORM_INF), 0.0)
+          << size << " sigma_d " << sg.sd << " sigma_i " << sg.si;
+      EXPECT_EQ(cv::norm(harris_response(img8, sg.sd, sg.si, alpha), want, cv::NORM_INF), 0.0)
+          << size << " CV_8U, sigma_d " << sg.sd << " sigma_i " << sg.si;
+      EXPECT_EQ(cv::norm(harris_response_opencv(img, sg.sd, sg.si, alpha), want, cv::NORM_INF), 0.0)
+          << size << " strips, sigma_d " << sg.sd << " sigma_i " << sg.si;
+    }
   }
+  // A non-continuous input (an ROI of a wider image) and noise: every pixel a corner candidate.
+  const cv::Mat noise = to_gray_for_test(synthetic_image(SyntheticKind::Noise, {400, 300}, 3));
+  const cv::Mat roi = noise(cv::Rect(17, 9, 301, 200));
+  cv::Mat roi32;
+  roi.convertTo(roi32, CV_32F, 1.0 / 255);
+  EXPECT_EQ(cv::norm(harris_response(roi, 1.0, 2.0, 0.05), whole_image_response(roi32, 1.0, 2.0, 0.05), cv::NORM_INF),
+            0.0);
 }
 
 }  // namespace
