@@ -295,9 +295,9 @@ FB_AVX2 void window_columns_response(const float* const* A, const float* const* 
 
 bool fast_path_available() {
   // OpenCV's filters take their AVX2 (FMA) code path exactly when it reports
-  // both; otherwise they compute without FMA and response_opencv is used.
-  static const bool ok = cv::checkHardwareSupport(CV_CPU_AVX2) && cv::checkHardwareSupport(CV_CPU_FMA3);
-  return ok;
+  // both (not cached: cv::setUseOptimized(false) turns them off at run time);
+  // otherwise they compute without FMA and response_opencv is used.
+  return cv::checkHardwareSupport(CV_CPU_AVX2) && cv::checkHardwareSupport(CV_CPU_FMA3);
 }
 
 // This thread's buffers, kept from call to call (grown, never shrunk).

@@ -210,6 +210,13 @@ TEST(Harris, ResponseIsTheWholeImageFilteringBitForBit) {
   roi.convertTo(roi32, CV_32F, 1.0 / 255);
   EXPECT_EQ(cv::norm(harris_response(roi, 1.0, 2.0, 0.05), whole_image_response(roi32, 1.0, 2.0, 0.05), cv::NORM_INF),
             0.0);
+  // With OpenCV's optimised code off (its filters then compute without FMA),
+  // harris_response must follow it (the fast path is off too).
+  const bool optimized = cv::useOptimized();
+  cv::setUseOptimized(false);
+  const cv::Mat plain = whole_image_response(roi32, 1.0, 2.0, 0.05), got = harris_response(roi, 1.0, 2.0, 0.05);
+  cv::setUseOptimized(optimized);
+  EXPECT_EQ(cv::norm(got, plain, cv::NORM_INF), 0.0);
 }
 
 }  // namespace
