@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 #if defined(__x86_64__)
@@ -251,35 +252,36 @@ FB_AVX2 void derivative_columns(const float* const* X, const float* const* G, co
   }
 }
 
-// The symmetric column filter k over rows S[-r..r] at x .. x + 15.
-FB_AVX2 inline void window_column(const float* const* S, const float* k, int r, int x, __m256& s0, __m256& s1) {
-  const __m256 k0 = _mm256_set1_ps(k[0]), zero = _mm256_setzero_ps();
-  s0 = _mm256_fmadd_ps(_mm256_loadu_ps(S[0] + x), k0, zero);
-  s1 = _mm256_fmadd_ps(_mm256_loadu_ps(S[0] + x + 8), k0, zero);
-  for (int i = 1; i <= r; ++i) {
-    const float *p = S[i] + x, *m = S[-i] + x;
-    const __m256 ki = _mm256_set1_ps(k[i]);
-    s0 = _mm256_fmadd_ps(_mm256_add_ps(_mm256_loadu_ps(p), _mm256_loadu_ps(m)), ki, s0);
-    s1 = _mm256_fmadd_ps(_mm256_add_ps(_mm256_loadu_ps(p + 8), _mm256_loadu_ps(m + 8)), ki, s1);
-  }
-}
-
 FB_AVX2 inline __m256 response8(__m256 a, __m256 b, __m256 c, __m256 al) {
   const __m256 tr = _mm256_add_ps(a, c);
   return _mm256_sub_ps(_mm256_sub_ps(_mm256_mul_ps(a, c), _mm256_mul_ps(b, b)),
                        _mm256_mul_ps(_mm256_mul_ps(al, tr), tr));
 }
 
-// The window's symmetric column filter over the three filtered product rows
-// A, B, C [-r..r], then R = a c - b^2 - alpha (a + c)^2, for x < cols.
-FB_AVX2 void window_columns_response(const float* const* A, const float* const* B, const float* const* C,
+// The window's symmetric column filter over the three filtered product rings
+// A, B, C (rows at the offsets O[-r..r] in each), then R = a c - b^2 - alpha
+// (a + c)^2, for x < cols.
+FB_AVX2 void window_columns_response(const float* A, const float* B, const float* C, const ptrdiff_t* O,
                                      const float* ki, int r, float alpha, float* R, int cols) {
-  const __m256 al = _mm256_set1_ps(alpha);
+  const __m256 al = _mm256_set1_ps(alpha), zero = _mm256_setzero_ps(), k0 = _mm256_set1_ps(ki[0]);
   for (int x = 0; x < cols; x += 16) {
-    __m256 a0, a1, b0, b1, c0, c1;
-    window_column(A, ki, r, x, a0, a1);
-    window_column(B, ki, r, x, b0, b1);
-    window_column(C, ki, r, x, c0, c1);
+    const ptrdiff_t o0 = O[0] + x;
+    __m256 a0 = _mm256_fmadd_ps(_mm256_loadu_ps(A + o0), k0, zero);
+    __m256 a1 = _mm256_fmadd_ps(_mm256_loadu_ps(A + o0 + 8), k0, zero);
+    __m256 b0 = _mm256_fmadd_ps(_mm256_loadu_ps(B + o0), k0, zero);
+    __m256 b1 = _mm256_fmadd_ps(_mm256_loadu_ps(B + o0 + 8), k0, zero);
+    __m256 c0 = _mm256_fmadd_ps(_mm256_loadu_ps(C + o0), k0, zero);
+    __m256 c1 = _mm256_fmadd_ps(_mm256_loadu_ps(C + o0 + 8), k0, zero);
+    for (int i = 1; i <= r; ++i) {
+      const ptrdiff_t p = O[i] + x, m = O[-i] + x;
+      const __m256 kk = _mm256_set1_ps(ki[i]);
+      a0 = _mm256_fmadd_ps(_mm256_add_ps(_mm256_loadu_ps(A + p), _mm256_loadu_ps(A + m)), kk, a0);
+      a1 = _mm256_fmadd_ps(_mm256_add_ps(_mm256_loadu_ps(A + p + 8), _mm256_loadu_ps(A + m + 8)), kk, a1);
+      b0 = _mm256_fmadd_ps(_mm256_add_ps(_mm256_loadu_ps(B + p), _mm256_loadu_ps(B + m)), kk, b0);
+      b1 = _mm256_fmadd_ps(_mm256_add_ps(_mm256_loadu_ps(B + p + 8), _mm256_loadu_ps(B + m + 8)), kk, b1);
+      c0 = _mm256_fmadd_ps(_mm256_add_ps(_mm256_loadu_ps(C + p), _mm256_loadu_ps(C + m)), kk, c0);
+      c1 = _mm256_fmadd_ps(_mm256_add_ps(_mm256_loadu_ps(C + p + 8), _mm256_loadu_ps(C + m + 8)), kk, c1);
+    }
     const __m256 v0 = response8(a0, b0, c0, al), v1 = response8(a1, b1, c1, al);
     if (x + 16 <= cols) {
       _mm256_storeu_ps(R + x, v0);
@@ -304,6 +306,7 @@ bool fast_path_available() {
 struct StreamBuffers {
   std::vector<float> mem;
   std::vector<const float*> ptrs;
+  std::vector<ptrdiff_t> offsets;
   std::vector<int> btab;
 };
 
@@ -346,12 +349,11 @@ void response_stream(const cv::Mat& img, float scale, const HarrisKernels& kn, f
       e[r + cols + i] = e[r + tab[r + i]];
     }
   };
-  buf.ptrs.resize(static_cast<size_t>(2 * nd + 3 * np));
+  buf.ptrs.resize(static_cast<size_t>(2 * nd));
+  buf.offsets.resize(static_cast<size_t>(np));
   const float** X = buf.ptrs.data();
   const float** G = X + nd;
-  const float** A = G + nd;
-  const float** B = A + np;
-  const float** C = B + np;
+  ptrdiff_t* O = buf.offsets.data();  // the window's rows, as offsets in each product's ring
   const float* kd = kn.kd.ptr<float>();
   const float* kg = kn.kg.ptr<float>();
   const float* ki = kn.ki.ptr<float>();
@@ -386,13 +388,8 @@ void response_stream(const cv::Mat& img, float scale, const HarrisKernels& kn, f
   };
   for (int y = 0; y < rows; ++y) {
     for (const int last = std::min(rows - 1, y + ri); next_p <= last;) product_row(next_p++);
-    for (int k = -ri; k <= ri; ++k) {
-      const size_t slot = static_cast<size_t>(reflect(y + k) % np) * rstride;
-      A[k + ri] = P[0] + slot;
-      B[k + ri] = P[1] + slot;
-      C[k + ri] = P[2] + slot;
-    }
-    window_columns_response(A + ri, B + ri, C + ri, ki + ri, ri, a32, R.ptr<float>(y), cols);
+    for (int k = -ri; k <= ri; ++k) O[k + ri] = static_cast<ptrdiff_t>(reflect(y + k) % np) * rstride;
+    window_columns_response(P[0], P[1], P[2], O + ri, ki + ri, ri, a32, R.ptr<float>(y), cols);
   }
 }
 #endif
