@@ -166,7 +166,7 @@ void response_opencv(const cv::Mat& img, const HarrisKernels& k, float a32, cv::
 
 // The fast path: the same separable filters, streamed row by row through
 // ring buffers (one pass over the image, a working set of (2 (2 rd + 1) +
-// 3 (2 ri + 1)) rows: ~430 KiB at 2048 px with the defaults), with the
+// 3 (2 ri + 1)) rows: ~460 KiB at 2048 px with the defaults), with the
 // products fused into the derivatives' column pass and the response into the
 // window's column pass, 8 pixels at a time (AVX2). Every output is the same
 // sequence of IEEE operations as OpenCV 4's float filters with AVX2 use (a
