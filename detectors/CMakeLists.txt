@@ -23,15 +23,15 @@ add_library(featbench_detectors STATIC
   command.cpp
 )
 target_link_libraries(featbench_detectors PUBLIC featbench_datasets)
+# harris's AVX2 path reproduces OpenCV's float filters operation by operation
+# (explicit FMAs where they use them): no other multiply-add may be fused.
+set_source_files_properties(harris.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_compile_options(featbench_detectors PRIVATE -Wall -Wextra)
 # cumani's per-pixel lambda loop takes two float square roots: without errno
 # (which std::sqrt would otherwise have to set for a negative argument) they
 # vectorise (sqrtps, correctly rounded as sqrtf: the same values). The file's
 # other libm calls (atan2f, cosf, sinf) are calls either way.
 set_source_files_properties(cumani.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
-# harris's AVX2 path reproduces OpenCV's float filters operation by operation
-# (explicit FMAs where they use them): no other multiply-add may be fused.
-set_source_files_properties(harris.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # PCL: the 3D keypoint detectors (sift3d.pcl, iss3d.pcl, harris3d.pcl).
 if(FEATBENCH_WITH_PCL)
   target_sources(featbench_detectors PRIVATE keypoints3d_pcl.cpp)
