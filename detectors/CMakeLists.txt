@@ -23,6 +23,9 @@ add_library(featbench_detectors STATIC
   command.cpp
 )
 target_link_libraries(featbench_detectors PUBLIC featbench_datasets)
+# harris's AVX2 path reproduces OpenCV's float filters operation by operation
+# (explicit FMAs where they use them): no other multiply-add may be fused.
+set_source_files_properties(harris.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_compile_options(featbench_detectors PRIVATE -Wall -Wextra)
 # cumani's per-pixel lambda loop takes two float square roots: without errno
 # (which std::sqrt would otherwise have to set for a negative argument) they
