@@ -7,12 +7,14 @@
 // refinement, and the task's bad-input paths.
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
 
 #include "harness/app/builtin.hpp"
 #include "datasets/edges2d.hpp"
+#include "datasets/images2d.hpp"
 #include "detectors/edge2d.hpp"
 #include "detectors/reconstruction2d.hpp"
 #include "harness/metrics/edges_eval.hpp"
@@ -284,83 +286,179 @@ TEST(Cumani, SubpixelPositionOfAStraightEdge) {
   EXPECT_GE(n, 28);
 }
 
-// cumani computes its derivatives and lambda in horizontal strips with a
-// halo; the result must be bit-identical to the whole-image computation of
-// the formulas in detectors/cumani.cpp, written out here over full planes
-// (n and D_S at every pixel): the strength plane, the map and every point.
-// Sizes: one strip, several with a short last one, strips of the minimum
-// height on a wide image, fewer rows than the halo; sigma 1 and 2.5.
+// The formulas of detectors/cumani.cpp written out over whole planes: the
+// Gaussian derivatives of the image converted to float, E, F, H, lambda, n
+// and D_S at every pixel, then the zero-crossing test. n by the half-angle
+// formulas cumani uses, or (trig) as (cos th, sin th), th = 0.5 atan2(2F, E - H),
+// the libm route it took before.
+struct CumaniReference {
+  cv::Mat strength, map, n1, n2;
+  std::vector<cv::Point2f> pts;
+};
+CumaniReference cumani_reference(const cv::Mat& img, double sigma, double low, bool trig) {
+  const cv::Size size = img.size();
+  cv::Mat f, fx, fy;
+  img.convertTo(f, CV_32FC3);
+  const cv::Mat g = gaussian_kernel(sigma), d = gaussian_derivative_kernel(sigma);
+  cv::sepFilter2D(f, fx, CV_32F, d, g, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+  cv::sepFilter2D(f, fy, CV_32F, g, d, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+  const int W = size.width, Hh = size.height;
+  cv::Mat E(size, CV_32F), F(size, CV_32F), H(size, CV_32F), s = cv::Mat::zeros(size, CV_32F);
+  cv::Mat n1(size, CV_32F, 0.f), n2(size, CV_32F, 0.f), D(size, CV_32F, 0.f);
+  for (int y = 0; y < Hh; ++y)
+    for (int x = 0; x < W; ++x) {
+      const cv::Vec3f a = fx.at<cv::Vec3f>(y, x), b = fy.at<cv::Vec3f>(y, x);
+      E.at<float>(y, x) = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+      F.at<float>(y, x) = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+      H.at<float>(y, x) = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+    }
+  auto at = [](const cv::Mat& m, int y, int x) { return m.at<float>(y, x); };
+  for (int y = 1; y + 1 < Hh; ++y)
+    for (int x = 1; x + 1 < W; ++x) {
+      const float e = at(E, y, x), ff = at(F, y, x), h = at(H, y, x);
+      const float half = 0.5f * (e - h), root = std::sqrt(half * half + ff * ff), lam = 0.5f * (e + h) + root;
+      s.at<float>(y, x) = std::sqrt(std::max(lam, 0.f));
+      float c, sn;
+      if (trig) {
+        const float th = 0.5f * std::atan2(2 * ff, e - h);
+        c = std::cos(th);
+        sn = std::sin(th);
+      } else {
+        // cumani's formulas (detectors/cumani.cpp, normal_row).
+        const float t = root + std::fabs(half), q = std::sqrt(2 * root * t);
+        const float inv = 1.f / (q > 0 ? q : 1.f), big = t * inv, other = ff * inv;
+        c = q > 0 ? (half >= 0 ? big : std::fabs(other)) : 1.f;
+        sn = q > 0 ? (half >= 0 ? other : std::copysign(big, ff)) : ff;
+      }
+      n1.at<float>(y, x) = c;
+      n2.at<float>(y, x) = sn;
+      const float Ex = 0.5f * (at(E, y, x + 1) - at(E, y, x - 1)), Ey = 0.5f * (at(E, y + 1, x) - at(E, y - 1, x));
+      const float Fx = 0.5f * (at(F, y, x + 1) - at(F, y, x - 1)), Fy = 0.5f * (at(F, y + 1, x) - at(F, y - 1, x));
+      const float Hx = 0.5f * (at(H, y, x + 1) - at(H, y, x - 1)), Hy = 0.5f * (at(H, y + 1, x) - at(H, y - 1, x));
+      D.at<float>(y, x) = Ex * c * c * c + (Ey + 2 * Fx) * c * c * sn + (Hx + 2 * Fy) * c * sn * sn + Hy * sn * sn * sn;
+    }
+  CumaniReference r{s, cv::Mat::zeros(size, CV_8U), n1, n2, {}};
+  for (int y = 2; y + 2 < Hh; ++y)
+    for (int x = 2; x + 2 < W; ++x) {
+      const float sv = at(s, y, x), c = at(n1, y, x), sn = at(n2, y, x), dp = at(D, y, x);
+      if (sv < low || sv <= 0) continue;
+      const int sx = std::fabs(c) > 0.3827f ? (c > 0 ? 1 : -1) : 0;
+      const int sy = std::fabs(sn) > 0.3827f ? (sn > 0 ? 1 : -1) : 0;
+      for (int dir = 1; dir >= -1; dir -= 2) {
+        const int qx = x + dir * sx, qy = y + dir * sy;
+        const float dq = c * at(n1, qy, qx) + sn * at(n2, qy, qx) < 0 ? -at(D, qy, qx) : at(D, qy, qx);
+        const float a = dir * dp, b = dir * dq;
+        if ((!(a > 0 && b < 0) && !(a == 0 && b < 0)) || std::fabs(dp) > std::fabs(dq)) continue;
+        const float t = a / (a - b);
+        r.map.at<uchar>(y, x) = 255;
+        r.pts.emplace_back(x + t * dir * sx, y + t * dir * sy);
+        break;
+      }
+    }
+  return r;
+}
+
+// cumani computes its derivatives straight from the 8-bit rows in
+// horizontal strips with a halo, and the rest in a pipeline of rows; the
+// result must be bit-identical to the whole-image computation of its
+// formulas (cumani_reference, from the float image): the strength plane, the
+// map and every point. Sizes: one strip, several with a short last one,
+// strips of the minimum height on a wide image, fewer rows than the halo,
+// fewer than the pipeline's depth; widths that leave SIMD tails; sigma 0.6
+// (a 5-tap mask), 1 and 2.5; an image that is a region of a bigger one.
 TEST(Cumani, StripsGiveTheWholeImageResultBitForBit) {
-  for (const cv::Size size : {cv::Size(160, 120), cv::Size(700, 300), cv::Size(2100, 40), cv::Size(300, 9)})
-    for (const double sigma : {1.0, 2.5}) {
+  for (const cv::Size size : {cv::Size(160, 120), cv::Size(700, 300), cv::Size(2100, 40), cv::Size(300, 9),
+                              cv::Size(333, 5), cv::Size(37, 70)})
+    for (const double sigma : {0.6, 1.0, 2.5}) {
       EdgeSynthOptions eo;
       eo.noise = 4;
-      eo.size = cv::Size(size.width, std::max(size.height, 64));
+      eo.size = cv::Size(size.width + 6, std::max(size.height + 6, 64));
       eo.cell = 32;
-      const cv::Mat img = synthetic_edge_image(eo, 11).image.rowRange(0, size.height).clone();
-      const double low = 4.0;
-      cv::Mat f, fx, fy;
-      img.convertTo(f, CV_32FC3);
-      const cv::Mat g = gaussian_kernel(sigma), d = gaussian_derivative_kernel(sigma);
-      cv::sepFilter2D(f, fx, CV_32F, d, g, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-      cv::sepFilter2D(f, fy, CV_32F, g, d, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
-      const int W = size.width, Hh = size.height;
-      cv::Mat E(size, CV_32F), F(size, CV_32F), H(size, CV_32F), s = cv::Mat::zeros(size, CV_32F);
-      cv::Mat n1(size, CV_32F, 0.f), n2(size, CV_32F, 0.f), D(size, CV_32F, 0.f);
-      for (int y = 0; y < Hh; ++y)
-        for (int x = 0; x < W; ++x) {
-          const cv::Vec3f a = fx.at<cv::Vec3f>(y, x), b = fy.at<cv::Vec3f>(y, x);
-          E.at<float>(y, x) = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-          F.at<float>(y, x) = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-          H.at<float>(y, x) = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
-        }
-      auto at = [](const cv::Mat& m, int y, int x) { return m.at<float>(y, x); };
-      for (int y = 1; y + 1 < Hh; ++y)
-        for (int x = 1; x + 1 < W; ++x) {
-          const float e = at(E, y, x), ff = at(F, y, x), h = at(H, y, x);
-          const float half = 0.5f * (e - h), lam = 0.5f * (e + h) + std::sqrt(half * half + ff * ff);
-          s.at<float>(y, x) = std::sqrt(std::max(lam, 0.f));
-          const float th = 0.5f * std::atan2(2 * ff, e - h), c = std::cos(th), sn = std::sin(th);
-          n1.at<float>(y, x) = c;
-          n2.at<float>(y, x) = sn;
-          const float Ex = 0.5f * (at(E, y, x + 1) - at(E, y, x - 1)), Ey = 0.5f * (at(E, y + 1, x) - at(E, y - 1, x));
-          const float Fx = 0.5f * (at(F, y, x + 1) - at(F, y, x - 1)), Fy = 0.5f * (at(F, y + 1, x) - at(F, y - 1, x));
-          const float Hx = 0.5f * (at(H, y, x + 1) - at(H, y, x - 1)), Hy = 0.5f * (at(H, y + 1, x) - at(H, y - 1, x));
-          D.at<float>(y, x) =
-              Ex * c * c * c + (Ey + 2 * Fx) * c * c * sn + (Hx + 2 * Fy) * c * sn * sn + Hy * sn * sn * sn;
-        }
-      cv::Mat map = cv::Mat::zeros(size, CV_8U);
-      std::vector<cv::Point2f> pts;
-      for (int y = 2; y + 2 < Hh; ++y)
-        for (int x = 2; x + 2 < W; ++x) {
-          const float sv = at(s, y, x), c = at(n1, y, x), sn = at(n2, y, x), dp = at(D, y, x);
-          if (sv < low || sv <= 0) continue;
-          const int sx = std::fabs(c) > 0.3827f ? (c > 0 ? 1 : -1) : 0;
-          const int sy = std::fabs(sn) > 0.3827f ? (sn > 0 ? 1 : -1) : 0;
-          for (int dir = 1; dir >= -1; dir -= 2) {
-            const int qx = x + dir * sx, qy = y + dir * sy;
-            const float dq = c * at(n1, qy, qx) + sn * at(n2, qy, qx) < 0 ? -at(D, qy, qx) : at(D, qy, qx);
-            const float a = dir * dp, b = dir * dq;
-            if ((!(a > 0 && b < 0) && !(a == 0 && b < 0)) || std::fabs(dp) > std::fabs(dq)) continue;
-            const float t = a / (a - b);
-            map.at<uchar>(y, x) = 255;
-            pts.emplace_back(x + t * dir * sx, y + t * dir * sy);
-            break;
+      const cv::Mat big = synthetic_edge_image(eo, 11).image;
+      for (const bool region : {false, true}) {
+        const cv::Rect roi(region ? 3 : 0, region ? 3 : 0, size.width, size.height);
+        const cv::Mat img = region ? big(roi) : big(roi).clone();
+        const CumaniReference ref = cumani_reference(img.clone(), sigma, 4.0, false);
+        const auto det = make("cumani", {{"sigma", sigma}});
+        for (int call = 0; call < 2; ++call) {  // the second call on this thread's kept scratch
+          const EdgeMap got = det->detect(img);
+          EXPECT_EQ(cv::norm(got.gradient, ref.strength, cv::NORM_INF), 0.0) << size << " sigma " << sigma;
+          EXPECT_EQ(cv::norm(got.map, ref.map, cv::NORM_INF), 0.0) << size << " sigma " << sigma;
+          ASSERT_EQ(got.points.size(), ref.pts.size()) << size << " sigma " << sigma;
+          for (size_t k = 0; k < ref.pts.size(); ++k) {
+            EXPECT_EQ(got.points[k].pt, ref.pts[k]);
+            EXPECT_EQ(got.points[k].strength, ref.strength.at<float>(got.points[k].pixel));
           }
         }
-      const auto det = make("cumani", {{"sigma", sigma}});
-      for (int call = 0; call < 2; ++call) {  // the second call on this thread's kept scratch
-        const EdgeMap got = det->detect(img);
-        EXPECT_EQ(cv::norm(got.gradient, s, cv::NORM_INF), 0.0) << size << " sigma " << sigma;
-        EXPECT_EQ(cv::norm(got.map, map, cv::NORM_INF), 0.0) << size << " sigma " << sigma;
-        ASSERT_EQ(got.points.size(), pts.size()) << size << " sigma " << sigma;
-        for (size_t k = 0; k < pts.size(); ++k) {
-          EXPECT_EQ(got.points[k].pt, pts[k]);
-          EXPECT_EQ(got.points[k].strength, s.at<float>(got.points[k].pixel));
+        if (size.height > 40) EXPECT_GT(ref.pts.size(), 100u) << size;
+      }
+    }
+}
+
+// The half-angle eigenvector against the libm one, cos and sin of 0.5
+// atan2(2F, E - H), on the edges suite's synthetic images (noise 8 and 16,
+// blur 2, as suites/default.json transforms them) and on two real photos
+// (opencv-doc graf1.png, leuvenA.jpg), sigma 1 and 2. Expected: the vectors
+// within a few float ulps (measured max 1.8e-7, 3 ulps of 1; the margin
+// 1e-6), hence the same edges but where a D_S or a dot product sits at its
+// sign within that rounding (measured: no edge pixel differs on these 10
+// cases; margin 0.1 %), and the points of the common pixels move only by
+// the rounding of D_S in the interpolation (measured 8.6e-5 px; margin 1e-3).
+TEST(Cumani, HalfAngleEigenvectorAgreesWithTrig) {
+  std::vector<cv::Mat> images;
+  EdgeSynthOptions eo;
+  const cv::Mat clean = synthetic_edge_image(eo, 3).image;
+  for (const double noise : {8.0, 16.0}) {
+    cv::Mat n(clean.size(), CV_32FC3), f, out;
+    cv::RNG(7).fill(n, cv::RNG::NORMAL, 0, noise);
+    clean.convertTo(f, CV_32FC3);
+    cv::Mat(f + n).convertTo(out, CV_8UC3);
+    images.push_back(out);
+  }
+  cv::Mat blurred;
+  cv::GaussianBlur(clean, blurred, cv::Size(0, 0), 2.0);
+  images.push_back(blurred);
+  for (const char* file : {"graf1.png", "leuvenA.jpg"}) {
+    const cv::Mat im = cv::imread(opencv_doc_dir() + "/data/" + file, cv::IMREAD_COLOR);
+    ASSERT_FALSE(im.empty()) << file;
+    images.push_back(im);
+  }
+  double worst_n = 0, worst_frac = 0, worst_pt = 0;
+  for (const cv::Mat& img : images)
+    for (const double sigma : {1.0, 2.0}) {
+      const CumaniReference half = cumani_reference(img, sigma, 4.0, false);
+      const CumaniReference trig = cumani_reference(img, sigma, 4.0, true);
+      worst_n = std::max({worst_n, cv::norm(half.n1, trig.n1, cv::NORM_INF), cv::norm(half.n2, trig.n2, cv::NORM_INF)});
+      const int edges = cv::countNonZero(trig.map), differ = cv::countNonZero(half.map != trig.map);
+      ASSERT_GT(edges, 1000) << img.size() << " sigma " << sigma;
+      worst_frac = std::max(worst_frac, double(differ) / edges);
+      // Points of the pixels both keep, matched in row-major order.
+      size_t i = 0, j = 0;
+      std::vector<cv::Point> ph, pt;
+      for (int y = 2; y + 2 < img.rows; ++y)
+        for (int x = 2; x + 2 < img.cols; ++x) {
+          if (half.map.at<uchar>(y, x)) ph.emplace_back(x, y);
+          if (trig.map.at<uchar>(y, x)) pt.emplace_back(x, y);
+        }
+      while (i < ph.size() && j < pt.size()) {
+        const bool lt = ph[i].y < pt[j].y || (ph[i].y == pt[j].y && ph[i].x < pt[j].x);
+        const bool gt = pt[j].y < ph[i].y || (pt[j].y == ph[i].y && pt[j].x < ph[i].x);
+        if (lt) {
+          ++i;
+        } else if (gt) {
+          ++j;
+        } else {
+          worst_pt = std::max(worst_pt, double(cv::norm(half.pts[i] - trig.pts[j])));
+          ++i;
+          ++j;
         }
       }
-      if (size.height > 40) EXPECT_GT(pts.size(), 100u) << size;
     }
+  std::cout << "[ measured ] max |n_half - n_trig| " << worst_n << ", edge pixels differing " << 100 * worst_frac
+            << " %, common points moved " << worst_pt << " px\n";
+  EXPECT_LT(worst_n, 1e-6);
+  EXPECT_LT(worst_frac, 0.001);
+  EXPECT_LT(worst_pt, 1e-3);
 }
 
 // Section III: straight/curved distinction and corner refinement on shapes
