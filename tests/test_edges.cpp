@@ -17,6 +17,7 @@
 #include "datasets/images2d.hpp"
 #include "detectors/edge2d.hpp"
 #include "detectors/reconstruction2d.hpp"
+#include "harness/core/util.hpp"
 #include "harness/metrics/edges_eval.hpp"
 #include "harness/app/suite.hpp"
 
@@ -396,34 +397,44 @@ TEST(Cumani, StripsGiveTheWholeImageResultBitForBit) {
 }
 
 // The half-angle eigenvector against the libm one, cos and sin of 0.5
-// atan2(2F, E - H), on the edges suite's synthetic images (noise 8 and 16,
-// blur 2, as suites/default.json transforms them) and on two real photos
+// atan2(2F, E - H), on the edges suite's images and two real photos
 // (opencv-doc graf1.png, leuvenA.jpg), sigma 1 and 2. Expected: the vectors
-// within a few float ulps (measured max 1.8e-7, 3 ulps of 1; the margin
-// 1e-6), hence the same edges but where a D_S or a dot product sits at its
-// sign within that rounding (measured: no edge pixel differs on these 10
-// cases; margin 0.1 %), and the points of the common pixels move only by
-// the rounding of D_S in the interpolation (measured 8.6e-5 px; margin 1e-3).
+// within a few float ulps (measured max 1.8e-7, 3 ulps of 1; margin 1e-6),
+// hence the same edges but where the crossing test sits at a tie within that
+// rounding: on the clean synthetic images two pixels of a symmetric edge
+// have |D_S| equal but for rounding, and which one claims the crossing
+// flips. Measured: 4 of 321,807 edge pixels differ over the 28 cases (all
+// on clean images), at most 0.19 % of one case's (3 of 1,613, the suite's
+// clean edges-1); margin 0.5 % per case, 0.05 % overall. The points of the common pixels move only
+// by the rounding of D_S in the interpolation (measured 9.2e-5 px; margin 1e-3).
 TEST(Cumani, HalfAngleEigenvectorAgreesWithTrig) {
+  // The suite's three synthetic images (its dataset and seed derivation,
+  // harness/tasks/edges2d.cpp), clean, with noise 8 and 16 (seeded here)
+  // and blurred by 2.
   std::vector<cv::Mat> images;
-  EdgeSynthOptions eo;
-  const cv::Mat clean = synthetic_edge_image(eo, 3).image;
-  for (const double noise : {8.0, 16.0}) {
-    cv::Mat n(clean.size(), CV_32FC3), f, out;
-    cv::RNG(7).fill(n, cv::RNG::NORMAL, 0, noise);
-    clean.convertTo(f, CV_32FC3);
-    cv::Mat(f + n).convertTo(out, CV_8UC3);
-    images.push_back(out);
+  const Registry& reg = builtin_registry();
+  const ComponentRef set = reg.resolve(json{{"name", "synthetic-edges"}, {"params", {{"count", 3}}}}, "edgeset2d", "$");
+  for (const EdgeItem& item : reg.create<EdgeDataset>(set)->load(mix_seed(1, "edgeset:" + set.key()))) {
+    const cv::Mat& clean = item.image;
+    images.push_back(clean);
+    for (const double noise : {8.0, 16.0}) {
+      cv::Mat n(clean.size(), CV_32FC3), f, out;
+      cv::RNG(7).fill(n, cv::RNG::NORMAL, 0, noise);
+      clean.convertTo(f, CV_32FC3);
+      cv::Mat(f + n).convertTo(out, CV_8UC3);
+      images.push_back(out);
+    }
+    cv::Mat blurred;
+    cv::GaussianBlur(clean, blurred, cv::Size(0, 0), 2.0);
+    images.push_back(blurred);
   }
-  cv::Mat blurred;
-  cv::GaussianBlur(clean, blurred, cv::Size(0, 0), 2.0);
-  images.push_back(blurred);
   for (const char* file : {"graf1.png", "leuvenA.jpg"}) {
     const cv::Mat im = cv::imread(opencv_doc_dir() + "/data/" + file, cv::IMREAD_COLOR);
     ASSERT_FALSE(im.empty()) << file;
     images.push_back(im);
   }
   double worst_n = 0, worst_frac = 0, worst_pt = 0;
+  int all_edges = 0, all_differ = 0;
   for (const cv::Mat& img : images)
     for (const double sigma : {1.0, 2.0}) {
       const CumaniReference half = cumani_reference(img, sigma, 4.0, false);
@@ -432,6 +443,8 @@ TEST(Cumani, HalfAngleEigenvectorAgreesWithTrig) {
       const int edges = cv::countNonZero(trig.map), differ = cv::countNonZero(half.map != trig.map);
       ASSERT_GT(edges, 1000) << img.size() << " sigma " << sigma;
       worst_frac = std::max(worst_frac, double(differ) / edges);
+      all_edges += edges;
+      all_differ += differ;
       // Points of the pixels both keep, matched in row-major order.
       size_t i = 0, j = 0;
       std::vector<cv::Point> ph, pt;
@@ -454,10 +467,12 @@ TEST(Cumani, HalfAngleEigenvectorAgreesWithTrig) {
         }
       }
     }
-  std::cout << "[ measured ] max |n_half - n_trig| " << worst_n << ", edge pixels differing " << 100 * worst_frac
-            << " %, common points moved " << worst_pt << " px\n";
+  std::cout << "[ measured ] " << images.size() * 2 << " cases: max |n_half - n_trig| " << worst_n
+            << ", edge pixels differing " << all_differ << " of " << all_edges << " (at most " << 100 * worst_frac
+            << " % of a case's), common points moved " << worst_pt << " px\n";
   EXPECT_LT(worst_n, 1e-6);
-  EXPECT_LT(worst_frac, 0.001);
+  EXPECT_LT(worst_frac, 0.005);
+  EXPECT_LT(all_differ, 0.0005 * all_edges);
   EXPECT_LT(worst_pt, 1e-3);
 }
 
