@@ -183,10 +183,11 @@ class Cumani final : public Edge2D {
 
   EdgeMap find(const cv::Mat& bgr8) const override {
     // The Gaussian derivatives are computed in horizontal strips, straight
-    // from the 8-bit rows (OpenCV's 8u->32f row filter: the values of
-    // convertTo + the float filter, see the test below), into two 3-channel
-    // float strip buffers that stay in L2, instead of three full 3-channel
-    // float planes (150 MB at 2048^2) written and read back. The filters run
+    // from the 8-bit rows (OpenCV's 8u->32f row filter gives the values of
+    // convertTo + its float filter: test
+    // Cumani.StripsGiveTheWholeImageResultBitForBit), into two 3-channel float
+    // strip buffers that stay in L2, instead of three full 3-channel float
+    // planes (150 MB at 2048^2) written and read back. The filters run
     // on the strip's rows as a region of the image, so they read the halo of
     // the mask radius from the image and extrapolate only at its border:
     // every value is the one the whole-image filter gives. Everything after
@@ -243,7 +244,7 @@ class Cumani final : public Edge2D {
     // The zero-crossing test at row y (2 <= y < Hh - 2) on the candidates.
     auto scan = [&](int y) {
       const float* s = strength.ptr<float>(y);
-      const float *n1u = nd(y - 1), *n1c = nd(y), *n1d = nd(y + 1);
+      const float *ndu = nd(y - 1), *ndc = nd(y), *ndd = nd(y + 1);
       uchar* m = out.map.ptr<uchar>(y);
       // The candidates of the row as bytes (a vectorised compare), then
       // skipped 8 at a time where there is none (most of the image).
@@ -259,13 +260,13 @@ class Cumani final : public Edge2D {
           }
         }
         if (!cr[x]) continue;
-        const float n1 = n1c[x], n2 = n1c[W + x], dp = n1c[2 * W + x];
+        const float n1 = ndc[x], n2 = ndc[W + x], dp = ndc[2 * W + x];
         // n quantised to an 8-neighbour step.
         const int sx = std::fabs(n1) > 0.3827f ? (n1 > 0 ? 1 : -1) : 0;
         const int sy = std::fabs(n2) > 0.3827f ? (n2 > 0 ? 1 : -1) : 0;
         for (int dir = 1; dir >= -1; dir -= 2) {
           const int qx = x + dir * sx, qy = dir * sy;
-          const float* q = qy < 0 ? n1u : qy > 0 ? n1d : n1c;
+          const float* q = qy < 0 ? ndu : qy > 0 ? ndd : ndc;
           float dq = q[2 * W + qx];
           if (consistent_ && n1 * q[qx] + n2 * q[W + qx] < 0) dq = -dq;
           // Along +n lambda rises at p and falls at q (or the mirror for -n).
