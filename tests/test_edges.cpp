@@ -396,6 +396,25 @@ TEST(Cumani, StripsGiveTheWholeImageResultBitForBit) {
     }
 }
 
+// Images narrower or lower than the masks and the row pipeline (1 to 9 px
+// each way, random colours): no read outside the image, and the same
+// result as the whole-image formulas (bit for bit, as above).
+TEST(Cumani, TinyImagesMatchTheWholeImageFormulas) {
+  cv::RNG rng(3);
+  for (const int w : {1, 2, 3, 4, 5, 6, 9})
+    for (const int h : {1, 2, 3, 4, 5, 6, 9}) {
+      cv::Mat img(h, w, CV_8UC3);
+      rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+      for (const double sigma : {0.6, 1.0, 3.0}) {
+        const CumaniReference ref = cumani_reference(img, sigma, 4.0, false);
+        const EdgeMap e = make("cumani", {{"sigma", sigma}})->detect(img);
+        EXPECT_EQ(cv::norm(e.gradient, ref.strength, cv::NORM_INF), 0.0) << w << "x" << h << " sigma " << sigma;
+        EXPECT_EQ(cv::norm(e.map, ref.map, cv::NORM_INF), 0.0) << w << "x" << h << " sigma " << sigma;
+        EXPECT_EQ(e.points.size(), ref.pts.size()) << w << "x" << h << " sigma " << sigma;
+      }
+    }
+}
+
 // The half-angle eigenvector against the libm one, cos and sin of 0.5
 // atan2(2F, E - H), on the edges suite's images and two real photos
 // (opencv-doc graf1.png, leuvenA.jpg), sigma 1 and 2. Expected: the vectors
