@@ -91,7 +91,10 @@ def main():
         if target is not None:
             met = max(r_min, r_med) <= target
             tgt = f"<= {target:g}x: {'met' if met else ('min only' if r_min <= target else 'NOT met')}"
-        print(f"| {label} | {m[0]:.3f} / {mm:.3f} | {p[0]:.3f} / {pm:.3f} | {r_min:.3f}x ({r_med:.3f}x) | {tgt} |")
+        ratio = f"{r_min:.3f}x ({r_med:.3f}x)"
+        if r_min < 0.1:  # a speed-up: also as the peer's multiple
+            ratio += f" = 1/{1 / r_min:.0f} (1/{1 / r_med:.0f})"
+        print(f"| {label} | {m[0]:.3f} / {mm:.3f} | {p[0]:.3f} / {pm:.3f} | {ratio} | {tgt} |")
     return 0
 
 
