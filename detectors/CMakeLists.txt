@@ -27,11 +27,10 @@ target_link_libraries(featbench_detectors PUBLIC featbench_datasets)
 # (explicit FMAs where they use them): no other multiply-add may be fused.
 set_source_files_properties(harris.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_compile_options(featbench_detectors PRIVATE -Wall -Wextra)
-# cumani's per-pixel lambda loop takes two float square roots: without errno
-# (which std::sqrt would otherwise have to set for a negative argument) they
-# vectorise (sqrtps, correctly rounded as sqrtf: the same values). The file's
-# other libm calls (atan2f, cosf, sinf) are calls either way. Likewise
-# canny.opencv's gradient-plane loop (edges_opencv.cpp).
+# cumani's scalar row tails and canny.opencv's gradient-plane loop
+# (edges_opencv.cpp) take float square roots: without errno (which std::sqrt
+# would otherwise have to set for a negative argument) they are inlined and
+# vectorise (sqrtps, correctly rounded as sqrtf: the same values).
 set_source_files_properties(cumani.cpp edges_opencv.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # PCL: the 3D keypoint detectors (sift3d.pcl, iss3d.pcl, harris3d.pcl).
 if(FEATBENCH_WITH_PCL)
