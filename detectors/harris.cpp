@@ -394,7 +394,9 @@ void response_stream(const cv::Mat& img, float scale, const HarrisKernels& kn, f
 }
 #endif
 
-void response_of(const cv::Mat& img, double sigma_d, double sigma_i, double alpha, cv::Mat& R) {
+}  // namespace
+
+void harris_response(const cv::Mat& img, double sigma_d, double sigma_i, double alpha, cv::Mat& R) {
   expects(img.type() == CV_32FC1 || img.type() == CV_8UC1, "harris_response: the image is not CV_32F or CV_8U");
   const HarrisKernels k(sigma_d, sigma_i);
   const float a32 = static_cast<float>(alpha);
@@ -416,16 +418,10 @@ void response_of(const cv::Mat& img, double sigma_d, double sigma_i, double alph
   }
 }
 
-}  // namespace
-
 cv::Mat harris_response(const cv::Mat& img, double sigma_d, double sigma_i, double alpha) {
   cv::Mat R;
-  response_of(img, sigma_d, sigma_i, alpha, R);
+  harris_response(img, sigma_d, sigma_i, alpha, R);
   return R;
-}
-
-void harris_response(const cv::Mat& img, double sigma_d, double sigma_i, double alpha, cv::Mat& R) {
-  response_of(img, sigma_d, sigma_i, alpha, R);
 }
 
 cv::Mat harris_response_opencv(const cv::Mat& img, double sigma_d, double sigma_i, double alpha) {
@@ -441,7 +437,6 @@ class Harris final : public Detector2D {
  public:
   explicit Harris(HarrisOptions o) : o_(o) {}
   std::vector<cv::KeyPoint> find(const cv::Mat& gray8) const override {
-    // This thread's image and response planes, reused by its next call.
     // This thread's response plane, reused by its next call. A CV_8U image
     // goes in as it is (harris_response scales it by 1/255 as convertTo would).
     thread_local cv::Mat R;
